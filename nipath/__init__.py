@@ -1,0 +1,43 @@
+"""nipath: non-intersecting, curvature-bounded paths for many robots.
+
+The public surface::
+
+    plan_json(request) -> response      JSON body in, verified GeoJSON body out
+    make_problem(request) -> Problem    validate a request body
+    plan(problem) -> Plan               the planner, a pure function
+    verify(problem, response) -> Verdict  the independent checker
+    InputError, NipathError             errors
+    scenarios                           the thesis benchmark suite
+"""
+
+from nipath import scenarios
+from nipath.api import plan_json, plan_to_geojson
+from nipath.errors import InputError, NipathError
+from nipath.planner import Plan, Reason, RobotPlan, plan
+from nipath.priority import SuccessClass
+from nipath.problem import Options, Problem, Robot, Smoothing, make_problem
+from nipath.verify import Verdict, Violation, verify
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "InputError",
+    "NipathError",
+    "Options",
+    "Plan",
+    "Problem",
+    "Reason",
+    "Robot",
+    "RobotPlan",
+    "Smoothing",
+    "SuccessClass",
+    "Verdict",
+    "Violation",
+    "__version__",
+    "make_problem",
+    "plan",
+    "plan_json",
+    "plan_to_geojson",
+    "scenarios",
+    "verify",
+]

@@ -1,0 +1,140 @@
+"""``plan_json``: the one stable entry point, JSON request in, GeoJSON response out.
+
+This is the imperative shell around the pure planner: it validates, reads the clock,
+plans, writes the response body and verifies exactly what it is about to return.
+The CLI and the service are thin shells over it.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from nipath.pieces import sample_path
+from nipath.planner import Plan, RobotPlan, plan
+from nipath.problem import Problem, make_problem
+from nipath.verify import verify
+
+__all__ = ["OUTPUT_CHORD_REL", "plan_json", "plan_to_geojson"]
+
+#: Chord error of the sampled ``geometry`` LineStrings, relative to the map's scale.
+OUTPUT_CHORD_REL = 1e-4
+#: Decimals kept in the sampled ``geometry`` (the exact path is in ``segments``).
+_GEOMETRY_DECIMALS = 6
+
+
+def _feature(r: RobotPlan, chord_error: float) -> dict[str, Any]:
+    geometry = None
+    segments = None
+    if r.pieces is not None:
+        pts = np.round(sample_path(r.pieces, chord_error), _GEOMETRY_DECIMALS)
+        geometry = {"type": "LineString", "coordinates": pts.tolist()}
+        segments = [{"type": p.kind, "points": p.points.tolist()} for p in r.pieces]
+    return {
+        "type": "Feature",
+        "id": r.robot.id,
+        "geometry": geometry,
+        "properties": {
+            "robot_id": r.robot.id,
+            "status": "planned" if r.planned else "discarded",
+            "success_class": r.success_class.value,
+            "priority": r.priority,
+            "attempts": r.attempts,
+            "attempt_budget": r.budget,
+            "length": r.length,
+            "min_turn_radius": r.min_turn_radius,
+            "reference_path": None if r.reference is None else r.reference.tolist(),
+            "segments": segments,
+            "reason": None if r.reason is None else r.reason.value,
+        },
+    }
+
+
+def plan_to_geojson(problem: Problem, result: Plan) -> dict[str, Any]:
+    """Return the response body for a plan (without verification or timings).
+
+    Parameters
+    ----------
+    problem : Problem
+    result : Plan
+
+    Returns
+    -------
+    dict
+        A GeoJSON FeatureCollection, one feature per robot in request order, and a
+        ``summary``.
+    """
+    chord = OUTPUT_CHORD_REL * problem.tolerance.scale
+    features = [_feature(r, chord) for r in result.robots]
+    planned = sum(r.planned for r in result.robots)
+    return {
+        "type": "FeatureCollection",
+        "features": features,
+        "summary": {
+            "robots": len(result.robots),
+            "planned": planned,
+            "discarded": len(result.robots) - planned,
+            "verified": None,
+            "chord_error": chord,
+            "smoothing": problem.options.smoothing.value,
+            "turning_radius": problem.options.turning_radius,
+        },
+    }
+
+
+def plan_json(request: dict[str, Any]) -> dict[str, Any]:
+    """Plan a request body and return the verified response body (SPEC section 5).
+
+    Parameters
+    ----------
+    request : dict
+        ``map`` (``obstacles`` and optional ``bounds``), ``robots`` and the options
+        ``turning_radius`` (default 0), ``max_attempts`` (default 40) and
+        ``smoothing`` (``"curvature"``, the default, or ``"thesis"``).
+
+    Returns
+    -------
+    dict
+        A GeoJSON FeatureCollection.  ``summary.verified`` is the verifier's verdict on
+        exactly this body, ``summary.violations`` lists what it found, and
+        ``summary.timings_ms`` says where the time went.  Everything except
+        ``timings_ms`` is the same, byte for byte, for the same request.
+
+    Raises
+    ------
+    InputError
+        If the request is invalid; ``location`` names the offending part.
+
+    Examples
+    --------
+    >>> out = plan_json({
+    ...     "map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]]},
+    ...     "robots": [{"id": "a", "source": [0, 0], "destination": [10, 0]}],
+    ...     "turning_radius": 1})
+    >>> out["summary"]["planned"], out["summary"]["verified"]
+    (1, True)
+    >>> [s["type"] for s in out["features"][0]["properties"]["segments"]]
+    ['line', 'quadratic', 'line', 'quadratic', 'line']
+    """
+    t0 = time.perf_counter()
+    problem = make_problem(request)
+    t1 = time.perf_counter()
+    result = plan(problem, clock=time.perf_counter)
+    body = plan_to_geojson(problem, result)
+    t2 = time.perf_counter()
+    verdict = verify(problem, body)
+    t3 = time.perf_counter()
+    summary = body["summary"]
+    summary["verified"] = verdict.ok
+    summary["violations"] = [
+        {"robot_id": v.robot_id, "kind": v.kind, "detail": v.detail} for v in verdict.violations
+    ]
+    ms = {k: round(v * 1000.0, 3) for k, v in result.timings.items()}
+    ms["validation"] = round((t1 - t0) * 1000.0, 3)
+    ms["verification"] = round((t3 - t2) * 1000.0, 3)
+    ms["total"] = round((t3 - t0) * 1000.0, 3)
+    summary["timings_ms"] = ms
+    summary["stats"] = result.stats
+    return body

@@ -1,0 +1,174 @@
+"""Quadratic Bezier arcs: evaluation, splitting, curvature, length and sampling bounds.
+
+A quadratic arc is given by its three control points ``p0, p1, p2``.  These functions
+are the single definition of the arc's geometry that the planner, the verifier and the
+output writer share.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from nipath._types import FloatArray
+
+__all__ = [
+    "quad_chord_error",
+    "quad_length",
+    "quad_min_radius",
+    "quad_points",
+    "quad_subcurve",
+]
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(32)
+_GL_T = 0.5 * (_GL_NODES + 1.0)
+_GL_W = 0.5 * _GL_WEIGHTS
+
+
+def quad_points(p0: FloatArray, p1: FloatArray, p2: FloatArray, t: FloatArray) -> FloatArray:
+    """Return the points of the arc at parameters ``t``.
+
+    Parameters
+    ----------
+    p0, p1, p2 : (2,) array_like of float
+        Control points.
+    t : (n,) array_like of float
+        Parameters in ``[0, 1]``.
+
+    Returns
+    -------
+    (n, 2) ndarray of float
+
+    Examples
+    --------
+    >>> quad_points(np.array([0., 0.]), np.array([1., 1.]), np.array([2., 0.]),
+    ...             np.array([0.5])).tolist()
+    [[1.0, 0.5]]
+    """
+    t = np.asarray(t, dtype=float)[:, None]
+    s = 1.0 - t
+    return s * s * p0 + 2.0 * s * t * p1 + t * t * p2  # type: ignore[no-any-return]
+
+
+def quad_subcurve(
+    p0: FloatArray, p1: FloatArray, p2: FloatArray, t0: float, t1: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Return the control points of the piece of the arc between ``t0`` and ``t1``.
+
+    Parameters
+    ----------
+    p0, p1, p2 : (2,) array_like of float
+    t0, t1 : float
+        Parameter interval, ``0 <= t0 < t1 <= 1``.
+
+    Returns
+    -------
+    tuple of three (2,) ndarray
+
+    Notes
+    -----
+    Uses the blossom of the quadratic: the middle control point of the piece is
+    ``B(t0, t1)``.
+
+    Examples
+    --------
+    >>> a, b, c = quad_subcurve(np.array([0., 0.]), np.array([1., 1.]), np.array([2., 0.]),
+    ...                         0.0, 0.5)
+    >>> b.tolist(), c.tolist()
+    ([0.5, 0.5], [1.0, 0.5])
+    """
+
+    def blossom(u: float, v: float) -> FloatArray:
+        return (  # type: ignore[no-any-return]
+            (1 - u) * (1 - v) * p0 + ((1 - u) * v + u * (1 - v)) * p1 + u * v * p2
+        )
+
+    return blossom(t0, t0), blossom(t0, t1), blossom(t1, t1)
+
+
+def quad_chord_error(p0: FloatArray, p1: FloatArray, p2: FloatArray, n: int) -> float:
+    """Return the bound on the chord error of the arc sampled in ``n`` equal steps.
+
+    Parameters
+    ----------
+    p0, p1, p2 : (2,) array_like of float
+    n : int
+        Number of equal parameter steps (at least 1).
+
+    Returns
+    -------
+    float
+        ``|p0 - 2 p1 + p2| / (4 n^2)``: every point of the arc lies within this
+        distance of the polyline through the ``n + 1`` samples.
+
+    Examples
+    --------
+    >>> quad_chord_error(np.array([0., 0.]), np.array([1., 1.]), np.array([2., 0.]), 1)
+    0.5
+    """
+    return float(np.hypot(*(p0 - 2.0 * p1 + p2))) / (4.0 * n * n)
+
+
+def quad_min_radius(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
+    """Return the smallest radius of curvature of the arc (``inf`` for a straight one).
+
+    Parameters
+    ----------
+    p0, p1, p2 : (2,) array_like of float
+
+    Returns
+    -------
+    float
+
+    Notes
+    -----
+    With ``a = p1 - p0``, ``b = p2 - p1`` the derivative is ``2 w(t)``,
+    ``w(t) = a + t (b - a)``, and ``B' x B''`` is the constant ``4 a x b``; so the radius
+    is ``2 |w(t)|^3 / |a x b|``, smallest where ``|w|`` is, which is found in closed form.
+
+    Examples
+    --------
+    A symmetric corner with legs ``L = 1`` and a right-angle turn has
+    ``rho_min = L cos^2(45 deg) / sin(45 deg)``:
+
+    >>> round(quad_min_radius(np.array([-1., 0.]), np.array([0., 0.]), np.array([0., 1.])), 6)
+    0.707107
+    """
+    a = p1 - p0
+    b = p2 - p1
+    axb = abs(float(a[0] * b[1] - a[1] * b[0]))
+    if axb == 0.0:
+        return math.inf
+    c = b - a
+    cc = float(c @ c)
+    t = 0.0 if cc == 0.0 else min(1.0, max(0.0, -float(a @ c) / cc))
+    w = a + t * c
+    return 2.0 * float(np.hypot(w[0], w[1])) ** 3 / axb
+
+
+def quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
+    """Return the arc length of the arc.
+
+    Parameters
+    ----------
+    p0, p1, p2 : (2,) array_like of float
+
+    Returns
+    -------
+    float
+
+    Notes
+    -----
+    32-point Gauss-Legendre quadrature of ``|B'(t)|``, which is smooth for every arc
+    nipath builds (turns below 180 degrees), so the result is exact to rounding.
+
+    Examples
+    --------
+    >>> quad_length(np.array([0., 0.]), np.array([1., 0.]), np.array([2., 0.]))
+    2.0
+    """
+    a = p1 - p0
+    b = p2 - p1
+    w = a[None, :] + _GL_T[:, None] * (b - a)[None, :]
+    return float(2.0 * np.sum(_GL_W * np.hypot(w[:, 0], w[:, 1])))

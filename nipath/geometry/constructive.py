@@ -1,0 +1,331 @@
+"""Constructive geometry: merged obstacles, erosion, convex hull (over shapely/GEOS).
+
+This module and :mod:`nipath.geometry.index` are the only places in the planner that
+talk to shapely, so that the engine underneath stays swappable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from nipath._types import Coords, FloatArray
+from nipath.geometry.measurement import cross
+
+__all__ = [
+    "MergedObstacle",
+    "Region",
+    "boundary_segments",
+    "convex_hull",
+    "EnvelopeIndex",
+    "erode",
+    "hull_hits",
+    "merge_obstacles",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class MergedObstacle:
+    """One connected obstacle after overlapping inputs were merged.
+
+    Attributes
+    ----------
+    rings : tuple of (k, 2) ndarray
+        The outer ring (counter-clockwise) followed by the holes (clockwise), without
+        closing points and without collinear vertices: the material is on the left of
+        every directed edge.
+    sources : tuple of int
+        Indices of the input obstacles that make up this one.
+    """
+
+    rings: tuple[Coords, ...]
+    sources: tuple[int, ...]
+
+
+def _clean_ring(coords: FloatArray, *, tolerance: float) -> Coords:
+    """Drop the closing point, repeated points and collinear vertices of a ring."""
+    pts = np.asarray(coords, dtype=float)
+    if len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
+        pts = pts[:-1]
+    changed = True
+    while changed and len(pts) > 3:
+        prev = np.roll(pts, 1, axis=0)
+        nxt = np.roll(pts, -1, axis=0)
+        base = np.hypot(*(nxt - prev).T)
+        dist = np.abs(cross(pts - prev, nxt - prev)) / np.where(base > 0, base, 1.0)
+        keep = dist > tolerance
+        changed = not bool(keep.all())
+        if changed:
+            # Drop one vertex at a time so that two neighbours never vanish together.
+            drop = int(np.argmin(np.where(keep, np.inf, dist)))
+            pts = np.delete(pts, drop, axis=0)
+    return pts
+
+
+def _signed_area(ring: FloatArray) -> float:
+    x, y = ring[:, 0], ring[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def merge_obstacles(
+    obstacles: list[Coords] | tuple[Coords, ...], *, tolerance: float
+) -> tuple[MergedObstacle, ...]:
+    """Merge overlapping or touching obstacles into connected, oriented polygons.
+
+    Parameters
+    ----------
+    obstacles : sequence of (k, 2) ndarray
+        Simple polygons, any orientation, without closing points.
+    tolerance : float
+        Collinear vertices within this distance of the line through their neighbours
+        are dropped.
+
+    Returns
+    -------
+    tuple of MergedObstacle
+        Sorted by the smallest input index they contain, so the order is deterministic.
+
+    Examples
+    --------
+    >>> a = np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]])
+    >>> merged = merge_obstacles([a, a + 1.0], tolerance=1e-9)
+    >>> len(merged), len(merged[0].rings[0]), merged[0].sources
+    (1, 8, (0, 1))
+    """
+    polys = [Polygon(o) for o in obstacles]
+    if not polys:
+        return ()
+    union = shapely.unary_union(polys)
+    parts = list(getattr(union, "geoms", [union]))
+    tree = shapely.STRtree(polys)
+    result: list[MergedObstacle] = []
+    for part in parts:
+        part = shapely.geometry.polygon.orient(part, sign=1.0)
+        members = sorted(int(i) for i in tree.query(part, predicate="intersects"))
+        rings = [_clean_ring(np.asarray(part.exterior.coords), tolerance=tolerance)]
+        rings += [_clean_ring(np.asarray(h.coords), tolerance=tolerance) for h in part.interiors]
+        # shapely's orient() guarantees the orientation; re-check after cleaning anyway.
+        fixed = []
+        for k, ring in enumerate(rings):
+            area = _signed_area(ring)
+            want_positive = k == 0
+            fixed.append(ring if (area > 0) == want_positive else ring[::-1].copy())
+        result.append(MergedObstacle(tuple(fixed), tuple(members)))
+    result.sort(key=lambda m: m.sources[0])
+    return tuple(result)
+
+
+def erode(obstacles: tuple[MergedObstacle, ...], distance: float) -> list[BaseGeometry]:
+    """Return each obstacle shrunk by ``distance`` (mitred joins), possibly empty.
+
+    Parameters
+    ----------
+    obstacles : tuple of MergedObstacle
+    distance : float
+        Inward offset in map units.
+
+    Returns
+    -------
+    list of shapely geometries
+
+    Examples
+    --------
+    >>> sq = MergedObstacle((np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]]),), (0,))
+    >>> round(erode((sq,), 0.5)[0].area, 9)
+    1.0
+    """
+    out = []
+    for ob in obstacles:
+        poly = Polygon(ob.rings[0], ob.rings[1:])
+        out.append(poly.buffer(-distance, join_style="mitre", mitre_limit=10.0))
+    return out
+
+
+def convex_hull(obstacles: tuple[MergedObstacle, ...]) -> BaseGeometry:
+    """Return the convex hull of all obstacle vertices (an empty geometry if none).
+
+    Parameters
+    ----------
+    obstacles : tuple of MergedObstacle
+
+    Returns
+    -------
+    shapely geometry
+
+    Examples
+    --------
+    >>> sq = MergedObstacle((np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]]),), (0,))
+    >>> convex_hull((sq,)).area
+    4.0
+    """
+    if not obstacles:
+        return shapely.geometry.GeometryCollection()
+    pts = np.concatenate([ob.rings[0] for ob in obstacles])
+    return shapely.MultiPoint(pts).convex_hull
+
+
+def hull_hits(hull: BaseGeometry, source: FloatArray, destination: FloatArray) -> int:
+    """Count the points where the closed segment meets the boundary of ``hull``.
+
+    Parameters
+    ----------
+    hull : shapely geometry
+        A convex polygon (or an empty / degenerate geometry, which is never hit).
+    source, destination : (2,) array_like of float
+
+    Returns
+    -------
+    int
+        0, 1 or 2.  A segment that runs along a piece of the boundary counts the two
+        ends of that piece.
+
+    Examples
+    --------
+    >>> h = shapely.box(0, 0, 10, 10)
+    >>> hull_hits(h, np.array([-1., 5.]), np.array([11., 5.]))
+    2
+    >>> hull_hits(h, np.array([-1., 5.]), np.array([5., 5.]))
+    1
+    >>> hull_hits(h, np.array([-1., -5.]), np.array([11., -5.]))
+    0
+    """
+    if hull.is_empty or hull.geom_type != "Polygon":
+        return 0
+    inter = LineString([source, destination]).intersection(hull.exterior)
+    if inter.is_empty:
+        return 0
+    points: set[tuple[float, float]] = set()
+    for g in getattr(inter, "geoms", [inter]):
+        if g.geom_type == "Point":
+            points.add((g.x, g.y))
+        else:
+            coords = np.asarray(g.coords)
+            points.add(tuple(coords[0]))  # type: ignore[arg-type]
+            points.add(tuple(coords[-1]))  # type: ignore[arg-type]
+    return min(2, len(points))
+
+
+class Region:
+    """The union of the obstacles, prepared for fast point queries.
+
+    Parameters
+    ----------
+    obstacles : tuple of MergedObstacle
+
+    Examples
+    --------
+    >>> sq = MergedObstacle((np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]]),), (0,))
+    >>> Region((sq,)).strictly_contains(np.array([[1., 1.], [2., 1.], [3., 1.]]),
+    ...                                 tolerance=1e-9).tolist()
+    [True, False, False]
+    """
+
+    def __init__(self, obstacles: tuple[MergedObstacle, ...]) -> None:
+        polys = [Polygon(ob.rings[0], ob.rings[1:]) for ob in obstacles]
+        self._geom = shapely.MultiPolygon(polys) if polys else None
+        if self._geom is not None:
+            shapely.prepare(self._geom)
+            self._boundary = self._geom.boundary
+            shapely.prepare(self._boundary)
+
+    def strictly_contains(self, points: FloatArray, *, tolerance: float) -> np.ndarray:
+        """Return which points lie inside an obstacle, farther than ``tolerance`` from its edge.
+
+        Parameters
+        ----------
+        points : (n, 2) ndarray of float
+        tolerance : float
+
+        Returns
+        -------
+        (n,) ndarray of bool
+        """
+        out = np.zeros(len(points), dtype=bool)
+        if self._geom is None or len(points) == 0:
+            return out
+        inside = shapely.contains_xy(self._geom, points[:, 0], points[:, 1])
+        idx = np.flatnonzero(inside)
+        if len(idx):
+            d = shapely.distance(self._boundary, shapely.points(points[idx]))
+            out[idx] = d > tolerance
+        return out
+
+
+class EnvelopeIndex:
+    """Find which obstacles' bounding boxes segments meet.
+
+    Parameters
+    ----------
+    obstacles : tuple of MergedObstacle
+
+    Examples
+    --------
+    >>> sq = MergedObstacle((np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]]),), (0,))
+    >>> s, o = EnvelopeIndex((sq,)).pairs(np.array([[-1., 1.], [5., 5.]]),
+    ...                                   np.array([[3., 1.], [6., 6.]]))
+    >>> s.tolist(), o.tolist()
+    ([0], [0])
+    """
+
+    def __init__(self, obstacles: tuple[MergedObstacle, ...]) -> None:
+        boxes = [
+            shapely.box(*np.min(ob.rings[0], axis=0), *np.max(ob.rings[0], axis=0))
+            for ob in obstacles
+        ]
+        self._tree = shapely.STRtree(boxes) if boxes else None
+
+    def pairs(self, a: FloatArray, b: FloatArray) -> tuple[np.ndarray, np.ndarray]:
+        """Return pairs ``(segment, obstacle)`` whose bounding boxes intersect.
+
+        Parameters
+        ----------
+        a, b : (n, 2) ndarray of float
+            Segment endpoints.
+
+        Returns
+        -------
+        segment, obstacle : (k,) ndarray of int
+            Sorted by segment, then obstacle.
+        """
+        if self._tree is None or len(a) == 0:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty
+        lines = shapely.linestrings(np.stack([a, b], axis=1))
+        pairs = self._tree.query(lines)
+        order = np.lexsort((pairs[1], pairs[0]))
+        return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)
+
+
+def boundary_segments(geoms: list[BaseGeometry]) -> tuple[FloatArray, FloatArray]:
+    """Return the edges of the boundaries of polygonal geometries as endpoint arrays.
+
+    Parameters
+    ----------
+    geoms : list of shapely geometries
+        Polygons or multipolygons (empty ones are skipped).
+
+    Returns
+    -------
+    a, b : (k, 2) ndarray of float
+
+    Examples
+    --------
+    >>> a, b = boundary_segments([shapely.box(0, 0, 1, 1)])
+    >>> len(a)
+    4
+    """
+    a, b = [], []
+    for g in geoms:
+        if g.is_empty:
+            continue
+        for line in getattr(g.boundary, "geoms", [g.boundary]):
+            c = np.asarray(line.coords)
+            a.append(c[:-1])
+            b.append(c[1:])
+    if not a:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    return np.concatenate(a), np.concatenate(b)

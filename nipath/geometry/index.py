@@ -1,0 +1,56 @@
+"""A spatial index over straight segments (a thin layer over shapely's STRtree)."""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+
+from nipath._types import FloatArray, IntArray
+
+__all__ = ["SegmentIndex"]
+
+
+class SegmentIndex:
+    """Find which indexed segments come within a distance of query segments.
+
+    Parameters
+    ----------
+    a, b : (n, 2) ndarray of float
+        Segment endpoints.
+
+    Examples
+    --------
+    >>> idx = SegmentIndex(np.array([[0., 0.], [0., 5.]]), np.array([[1., 0.], [1., 5.]]))
+    >>> q, t = idx.within(np.array([[0., 1.]]), np.array([[1., 1.]]), 1.5)
+    >>> q.tolist(), t.tolist()
+    ([0], [0])
+    """
+
+    def __init__(self, a: FloatArray, b: FloatArray) -> None:
+        self.size = len(a)
+        self._tree = shapely.STRtree(shapely.linestrings(np.stack([a, b], axis=1)))
+
+    def within(
+        self, a: FloatArray, b: FloatArray, distance: float
+    ) -> tuple[IntArray, IntArray]:
+        """Return index pairs ``(query, indexed)`` of segments within ``distance``.
+
+        Parameters
+        ----------
+        a, b : (m, 2) ndarray of float
+            Query segments.
+        distance : float
+            Exact (GEOS) distance bound, inclusive.
+
+        Returns
+        -------
+        query, indexed : (k,) ndarray of int
+            Sorted by query index, then indexed index.
+        """
+        if self.size == 0 or len(a) == 0:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty
+        lines = shapely.linestrings(np.stack([a, b], axis=1))
+        pairs = self._tree.query(lines, predicate="dwithin", distance=distance)
+        order = np.lexsort((pairs[1], pairs[0]))
+        return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)

@@ -1,0 +1,124 @@
+"""Priority order, convex-hull hits, success classes and attempt budgets (SPEC 2.3-2.5)."""
+
+from __future__ import annotations
+
+import math
+from enum import StrEnum
+
+import numpy as np
+
+from nipath.geometry import MergedObstacle, convex_hull, hull_hits, segment_distance
+from nipath.problem import Robot
+
+__all__ = ["SuccessClass", "attempt_budget", "hull_hit_counts", "priority_order", "success_classes"]
+
+
+class SuccessClass(StrEnum):
+    """How likely a robot is to be planned, judged from earlier robots' straight lines."""
+
+    HIGH = "HIGH"
+    MEDIUM = "MEDIUM"
+    LOW = "LOW"
+
+
+def priority_order(robots: tuple[Robot, ...]) -> list[int]:
+    """Return robot indices sorted by straight-line distance, ties by input order.
+
+    Parameters
+    ----------
+    robots : tuple of Robot
+
+    Returns
+    -------
+    list of int
+
+    Examples
+    --------
+    >>> rs = (Robot("a", (0, 0), (5, 0)), Robot("b", (0, 1), (2, 1)), Robot("c", (0, 2), (2, 2)))
+    >>> priority_order(rs)
+    [1, 2, 0]
+    """
+    return sorted(range(len(robots)), key=lambda i: (math.dist(robots[i].source,
+                                                               robots[i].destination), i))
+
+
+def hull_hit_counts(robots: tuple[Robot, ...], obstacles: tuple[MergedObstacle, ...]) -> list[int]:
+    """Return, per robot, how often its straight segment meets the obstacles' hull boundary.
+
+    Parameters
+    ----------
+    robots : tuple of Robot
+    obstacles : tuple of MergedObstacle
+
+    Returns
+    -------
+    list of int
+        0, 1 or 2 per robot, in robot order.
+    """
+    hull = convex_hull(obstacles)
+    return [hull_hits(hull, np.array(r.source), np.array(r.destination)) for r in robots]
+
+
+def success_classes(
+    robots: tuple[Robot, ...], order: list[int], hits: list[int]
+) -> list[SuccessClass]:
+    """Classify every robot as in SPEC 2.5, looking only at robots earlier in ``order``.
+
+    Parameters
+    ----------
+    robots : tuple of Robot
+    order : list of int
+        The priority order.
+    hits : list of int
+        Hull hit counts, in robot order.
+
+    Returns
+    -------
+    list of SuccessClass
+        In robot order.
+
+    Examples
+    --------
+    >>> rs = (Robot("a", (0, 0), (10, 10)), Robot("b", (0, 10), (10, 0)))
+    >>> [c.value for c in success_classes(rs, [0, 1], [2, 2])]
+    ['HIGH', 'LOW']
+    >>> [c.value for c in success_classes(rs, [0, 1], [1, 1])]
+    ['HIGH', 'MEDIUM']
+    """
+    n = len(robots)
+    s = np.array([r.source for r in robots], dtype=float)
+    d = np.array([r.destination for r in robots], dtype=float)
+    # meets[i, j]: the closed straight segments of robots i and j share a point.
+    meets = segment_distance(s[:, None], d[:, None], s[None, :], d[None, :]) == 0.0
+    out = [SuccessClass.HIGH] * n
+    for rank, i in enumerate(order):
+        earlier = order[:rank]
+        if any(hits[j] >= 2 and meets[i, j] for j in earlier):
+            out[i] = SuccessClass.LOW
+        elif any(hits[j] == 1 and meets[i, j] for j in earlier):
+            out[i] = SuccessClass.MEDIUM
+    return out
+
+
+def attempt_budget(success_class: SuccessClass, max_attempts: int) -> int:
+    """Return the number of attempts a robot of ``success_class`` gets.
+
+    Parameters
+    ----------
+    success_class : SuccessClass
+    max_attempts : int
+
+    Returns
+    -------
+    int
+        ``max_attempts``, ``max_attempts // 2`` or ``max_attempts // 4``; at least 1.
+
+    Examples
+    --------
+    >>> [attempt_budget(c, 40) for c in SuccessClass]
+    [40, 20, 10]
+    >>> attempt_budget(SuccessClass.LOW, 3)
+    1
+    """
+    divisor = {SuccessClass.HIGH: 1, SuccessClass.MEDIUM: 2, SuccessClass.LOW: 4}[success_class]
+    return max(1, max_attempts // divisor)

@@ -1,0 +1,291 @@
+"""The planning problem: its parts, and ``make_problem``, the one place that validates.
+
+``make_problem`` takes the JSON body of a request (a ``dict`` as parsed from JSON) and
+returns a frozen :class:`Problem`, or raises :class:`~nipath.errors.InputError` naming
+the location of the first problem found.  Everything downstream trusts the result.
+
+Decisions taken here (see README, "Maps"):
+
+* Obstacles are simple polygons in any orientation, convex or concave; a repeated
+  closing point is optional and consecutive repeated points are dropped.
+* Obstacles that overlap or touch are merged into one (possibly concave, possibly
+  holed) obstacle before planning.
+* Sources and destinations may lie on an obstacle boundary but not inside one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.geometry import LinearRing, Point, Polygon
+
+from nipath._types import XY, Coords
+from nipath.errors import InputError
+from nipath.geometry import MergedObstacle, Tolerance, merge_obstacles
+
+__all__ = ["Options", "Problem", "Robot", "Smoothing", "make_problem"]
+
+DEFAULT_MAX_ATTEMPTS = 40
+_TOP_LEVEL_KEYS = {"map", "robots", "turning_radius", "max_attempts", "smoothing"}
+_MAP_KEYS = {"obstacles", "bounds"}
+_ROBOT_KEYS = {"id", "source", "destination"}
+
+
+class Smoothing(StrEnum):
+    """How turning points are smoothed (see SPEC section 3)."""
+
+    THESIS = "thesis"
+    CURVATURE = "curvature"
+
+
+@dataclass(frozen=True, slots=True)
+class Robot:
+    """One robot: a unique id, where it starts and where it must go."""
+
+    id: str
+    source: XY
+    destination: XY
+
+
+@dataclass(frozen=True, slots=True)
+class Options:
+    """Planner options (request top-level fields)."""
+
+    turning_radius: float = 0.0
+    max_attempts: int = DEFAULT_MAX_ATTEMPTS
+    smoothing: Smoothing = Smoothing.CURVATURE
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A validated planning problem.
+
+    Attributes
+    ----------
+    obstacles : tuple of (k, 2) ndarray
+        The obstacles as given (closing point and repeats removed), read-only.
+    merged : tuple of MergedObstacle
+        The same obstacles with overlaps merged and rings oriented; what the planner uses.
+    bounds : tuple of four float or None
+        ``(xmin, ymin, xmax, ymax)``.
+    robots : tuple of Robot
+        In request order.
+    options : Options
+    tolerance : Tolerance
+    """
+
+    obstacles: tuple[Coords, ...]
+    merged: tuple[MergedObstacle, ...]
+    bounds: tuple[float, float, float, float] | None
+    robots: tuple[Robot, ...]
+    options: Options
+    tolerance: Tolerance = field(repr=False)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _point(value: Any, where: str) -> XY:
+    if not isinstance(value, list | tuple) or len(value) != 2:
+        raise InputError(where, f"must be a point [x, y], got {_show(value)}")
+    x, y = value
+    if not (_is_number(x) and _is_number(y)):
+        raise InputError(where, f"coordinates must be numbers, got {_show(value)}")
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise InputError(where, f"coordinates must be finite, got {_show(value)}")
+    return (float(x), float(y))
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _polygon(value: Any, where: str) -> Coords:
+    if not isinstance(value, list | tuple):
+        raise InputError(where, "must be a list of [x, y] vertices")
+    pts = [_point(v, f"{where}[{i}]") for i, v in enumerate(value)]
+    if len(pts) > 1 and pts[0] == pts[-1]:
+        pts = pts[:-1]
+    ring = [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
+    if len(ring) > 1 and ring[0] == ring[-1]:
+        ring = ring[:-1]
+    if len(set(ring)) < 3:
+        raise InputError(where, f"needs at least 3 distinct vertices, got {len(set(ring))}")
+    arr = np.array(ring, dtype=float)
+    if not LinearRing(arr).is_simple:
+        raise InputError(where, "is self-intersecting: its edges cross or touch each other")
+    return arr
+
+
+def _bounds(value: Any) -> tuple[float, float, float, float]:
+    where = "map.bounds"
+    if not isinstance(value, list | tuple) or len(value) != 4:
+        raise InputError(where, "must be [xmin, ymin, xmax, ymax]")
+    if not all(_is_number(v) and math.isfinite(v) for v in value):
+        raise InputError(where, f"must be four finite numbers, got {_show(value)}")
+    x0, y0, x1, y1 = (float(v) for v in value)
+    if not (x0 < x1 and y0 < y1):
+        raise InputError(where, "needs xmin < xmax and ymin < ymax")
+    return (x0, y0, x1, y1)
+
+
+def _unknown(keys: Any, allowed: set[str], where: str) -> None:
+    extra = sorted(set(keys) - allowed)
+    if extra:
+        loc = f"{where}.{extra[0]}" if where else extra[0]
+        raise InputError(loc, f"unknown field; allowed: {', '.join(sorted(allowed))}")
+
+
+def make_problem(request: dict[str, Any]) -> Problem:
+    """Validate a request body and return the planning problem it describes.
+
+    Parameters
+    ----------
+    request : dict
+        The JSON body of SPEC section 5: ``map`` (``obstacles``, optional ``bounds``),
+        ``robots``, and the options ``turning_radius``, ``max_attempts``, ``smoothing``.
+
+    Returns
+    -------
+    Problem
+
+    Raises
+    ------
+    InputError
+        For the first invalid part found, with its location in the request.
+
+    Examples
+    --------
+    >>> p = make_problem({"map": {"obstacles": [[[0, 0], [2, 0], [1, 2]]]},
+    ...                   "robots": [{"id": "a", "source": [-1, 0], "destination": [3, 0]}]})
+    >>> p.robots[0].id, p.options.smoothing.value
+    ('a', 'curvature')
+    >>> make_problem({"map": {"obstacles": []}, "robots": []})
+    Traceback (most recent call last):
+    ...
+    nipath.errors.InputError: robots: must list at least one robot
+    """
+    if not isinstance(request, dict):
+        raise InputError("", "the request must be a JSON object")
+    _unknown(request.keys(), _TOP_LEVEL_KEYS, "")
+    options = _options(request)
+    map_ = request.get("map")
+    if not isinstance(map_, dict):
+        raise InputError("map", "is required: an object with 'obstacles' (and optional 'bounds')")
+    _unknown(map_.keys(), _MAP_KEYS, "map")
+    raw_obstacles = map_.get("obstacles", [])
+    if not isinstance(raw_obstacles, list):
+        raise InputError("map.obstacles", "must be a list of polygons")
+    obstacles = tuple(_polygon(o, f"map.obstacles[{i}]") for i, o in enumerate(raw_obstacles))
+    bounds = _bounds(map_["bounds"]) if map_.get("bounds") is not None else None
+    robots = _robots(request.get("robots"))
+
+    coords = [o for o in obstacles] + [np.array([r.source, r.destination]) for r in robots]
+    if bounds is not None:
+        coords.append(np.array([bounds[:2], bounds[2:]]))
+    allc = np.concatenate(coords)
+    scale = max(1.0, float(np.max(np.ptp(allc, axis=0))), float(np.max(np.abs(allc))))
+    tol = Tolerance(scale)
+
+    polys = [Polygon(o) for o in obstacles]
+    for i, poly in enumerate(polys):
+        if poly.area <= tol.linear * scale:
+            raise InputError(f"map.obstacles[{i}]", "has zero area (its vertices are collinear)")
+    for arr in obstacles:
+        arr.setflags(write=False)
+    _check_robots(robots, polys, bounds, tol)
+    merged = merge_obstacles(list(obstacles), tolerance=tol.linear)
+    return Problem(obstacles, merged, bounds, robots, options, tol)
+
+
+def _options(request: dict[str, Any]) -> Options:
+    radius = request.get("turning_radius", 0.0)
+    if not _is_number(radius) or not math.isfinite(radius):
+        raise InputError("turning_radius", f"must be a finite number, got {_show(radius)}")
+    if radius < 0:
+        raise InputError("turning_radius", f"must be >= 0, got {radius}")
+    attempts = request.get("max_attempts", DEFAULT_MAX_ATTEMPTS)
+    if not isinstance(attempts, int) or isinstance(attempts, bool):
+        raise InputError("max_attempts", f"must be an integer, got {_show(attempts)}")
+    if attempts < 1:
+        raise InputError("max_attempts", f"must be >= 1, got {attempts}")
+    smoothing = request.get("smoothing", Smoothing.CURVATURE.value)
+    try:
+        mode = Smoothing(smoothing)
+    except ValueError:
+        allowed = ", ".join(repr(m.value) for m in Smoothing)
+        raise InputError("smoothing", f"must be one of {allowed}, got {_show(smoothing)}") from None
+    return Options(float(radius), attempts, mode)
+
+
+def _robots(value: Any) -> tuple[Robot, ...]:
+    if not isinstance(value, list):
+        raise InputError("robots", "must be a list of {id, source, destination} objects")
+    if not value:
+        raise InputError("robots", "must list at least one robot")
+    robots = []
+    seen: dict[str, int] = {}
+    for i, r in enumerate(value):
+        where = f"robots[{i}]"
+        if not isinstance(r, dict):
+            raise InputError(where, "must be an object with id, source and destination")
+        _unknown(r.keys(), _ROBOT_KEYS, where)
+        for key in ("id", "source", "destination"):
+            if key not in r:
+                raise InputError(f"{where}.{key}", "is required")
+        rid = r["id"]
+        if not isinstance(rid, str) or not rid:
+            raise InputError(f"{where}.id", f"must be a non-empty string, got {_show(rid)}")
+        if rid in seen:
+            raise InputError(f"{where}.id", f"duplicates the id of robots[{seen[rid]}]: {rid!r}")
+        seen[rid] = i
+        robots.append(
+            Robot(rid, _point(r["source"], f"{where}.source"),
+                  _point(r["destination"], f"{where}.destination"))
+        )
+    return tuple(robots)
+
+
+def _check_robots(
+    robots: tuple[Robot, ...],
+    polys: list[Polygon],
+    bounds: tuple[float, float, float, float] | None,
+    tol: Tolerance,
+) -> None:
+    tree = shapely.STRtree(polys) if polys else None
+    owners: list[tuple[XY, str]] = []
+    for i, robot in enumerate(robots):
+        for key in ("source", "destination"):
+            where = f"robots[{i}].{key}"
+            xy: XY = getattr(robot, key)
+            if bounds is not None:
+                x0, y0, x1, y1 = bounds
+                if not (x0 <= xy[0] <= x1 and y0 <= xy[1] <= y1):
+                    raise InputError(where, f"{list(xy)} lies outside map.bounds {list(bounds)}")
+            if tree is not None:
+                pt = Point(xy)
+                for j in sorted(int(k) for k in tree.query(pt, predicate="intersects")):
+                    poly = polys[j]
+                    if poly.contains(pt) and poly.exterior.distance(pt) > tol.linear:
+                        raise InputError(
+                            where, f"{list(xy)} lies inside map.obstacles[{j}]"
+                        )
+            owners.append((xy, where))
+        if math.dist(robot.source, robot.destination) <= tol.linear:
+            raise InputError(f"robots[{i}].destination", "equals the robot's own source")
+    pts = np.array([xy for xy, _ in owners])
+    for k, (xy, where) in enumerate(owners):
+        d = np.hypot(*(pts[:k] - np.array(xy)).T) if k else np.zeros(0)
+        close = np.flatnonzero(d <= tol.linear)
+        for c in close:
+            if owners[c][1].split(".")[0] != where.split(".")[0]:
+                raise InputError(
+                    where, f"{list(xy)} is also {owners[c][1]}: robots may not share an endpoint"
+                )

@@ -1,0 +1,59 @@
+"""Shortest paths in the visibility graph (Dijkstra, via scipy's compiled csgraph)."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from nipath._types import BoolArray, IntArray
+from nipath.visibility import VisibilityGraph
+
+__all__ = ["shortest_path"]
+
+
+def shortest_path(
+    graph: VisibilityGraph, source: int, target: int, *, usable: BoolArray
+) -> IntArray | None:
+    """Return the nodes of a shortest path from ``source`` to ``target``, or None.
+
+    Parameters
+    ----------
+    graph : VisibilityGraph
+    source, target : int
+        Node indices.
+    usable : (m,) ndarray of bool
+        Which edges of ``graph`` may be used.
+
+    Returns
+    -------
+    (k,) ndarray of int or None
+        ``None`` when ``target`` cannot be reached.
+
+    Notes
+    -----
+    O(m log n).  The result is a deterministic function of the graph and the mask:
+    the edge list is sorted, and scipy's Dijkstra settles ties in a fixed order, so
+    the same request always yields the same path.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = VisibilityGraph(np.array([[0., 0.], [1., 0.], [2., 0.]]),
+    ...                     np.array([[0, 1], [1, 2], [0, 2]]), np.array([1., 1., 2.5]),
+    ...                     np.array([-1, -1, -1]), 3)
+    >>> shortest_path(g, 0, 2, usable=np.ones(3, dtype=bool)).tolist()
+    [0, 1, 2]
+    >>> print(shortest_path(g, 0, 2, usable=np.array([True, False, False])))
+    None
+    """
+    n = len(graph.coords)
+    e = graph.edges[usable]
+    mat = csr_matrix((graph.weights[usable], (e[:, 0], e[:, 1])), shape=(n, n))
+    _, pred = dijkstra(mat, directed=False, indices=source, return_predecessors=True)
+    if source != target and pred[target] < 0:
+        return None
+    path = [target]
+    while path[-1] != source:
+        path.append(int(pred[path[-1]]))
+    return np.array(path[::-1], dtype=np.int64)

@@ -1,0 +1,343 @@
+"""The verifier: an independent, conservative check of every promise a plan makes.
+
+It reads a plan in its JSON form (the response body of :func:`nipath.plan_json`) and
+checks, on the exact pieces, that every planned path
+
+* starts at its robot's source and ends at its destination,
+* is a chain of lines and quadratic arcs with matching ends and matching tangents (G1),
+* turns no tighter than the turning radius (``curvature`` smoothing) and reports its
+  true minimum radius and length,
+* stays inside the bounds and out of every obstacle's interior, and
+* shares no point with any other path.
+
+It is written apart from the planner on purpose: it uses the obstacles as given (merged
+by shapely, not by the planner's code), measures distances with GEOS rather than the
+planner's numpy kernels, and computes curvature with the closed form of Deddi, Everett
+and Lazard rather than the planner's.  Arcs are checked through chords whose error is
+bounded by ``|p0 - 2 p1 + p2| / (4 n^2)``; a chord too close to call is split until it
+is certified or the split budget runs out, so the verifier may reject a valid plan but
+never accepts an invalid one (up to ``Tolerance.separation``: a path may touch an
+obstacle, and must keep strictly more than that from other paths).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from nipath._types import FloatArray
+from nipath.problem import Problem, Smoothing, make_problem
+
+__all__ = ["Verdict", "Violation", "verify"]
+
+#: Initial chords per arc, and how often a doubtful chord may be halved.
+_CHORDS = 8
+_MAX_SPLITS = 24
+#: Largest angle between the tangents of two consecutive pieces (radians).
+_G1_ANGLE = 1e-7
+#: Relative agreement required of reported lengths and radii.
+_REPORT_REL = 1e-6
+
+
+@dataclass(frozen=True, slots=True)
+class Violation:
+    """One broken promise: which robot, what kind, and a sentence about it."""
+
+    robot_id: str
+    kind: str
+    detail: str
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    """The result of :func:`verify`: ``ok`` iff there are no violations."""
+
+    violations: tuple[Violation, ...]
+
+    @property
+    def ok(self) -> bool:
+        """Whether every check passed."""
+        return not self.violations
+
+
+@dataclass
+class _Chord:
+    robot: int
+    ctrl: FloatArray  # (2, 2) line or (3, 2) quadratic sub-arc
+    err: float
+
+
+def _del_min_radius(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> tuple[float, float]:
+    """Smallest radius of a quadratic arc, after Deddi, Everett and Lazard.
+
+    Returns the radius and the size of ``p1 - m`` (``m`` the midpoint of ``p0 p2``),
+    on which the formula's rounding error depends.
+    """
+    a, b = p0 - p1, p2 - p1
+    area = abs(float(a[0] * b[1] - a[1] * b[0])) / 2
+    if area == 0.0:
+        return math.inf, 0.0
+    m = (a + b) / 2.0
+    apex = float(np.hypot(*m))
+    outside = float(a @ m) > 0 and float(b @ m) > 0
+    if outside:
+        kappa = apex**3 / area**2
+    else:
+        kappa = max(area / float(np.hypot(*a)) ** 3, area / float(np.hypot(*b)) ** 3)
+    return 1.0 / kappa, apex
+
+
+def _quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
+    """Closed-form arc length of a quadratic (composite Simpson where it degenerates)."""
+    a = p1 - p0
+    c = p2 - 2 * p1 + p0
+    aa, bb, cc = 4 * float(c @ c), 8 * float(a @ c), 4 * float(a @ a)
+    disc = 4 * aa * cc - bb * bb
+    if aa <= 1e-24 * max(cc, 1.0) or disc <= 1e-12 * aa * cc:
+        t = np.linspace(0.0, 1.0, 2001)
+        w = np.hypot(*(2 * (a[:, None] + t[None, :] * c[:, None])))
+        return float((w[0] + w[-1] + 4 * w[1:-1:2].sum() + 2 * w[2:-1:2].sum()) / 6000.0)
+
+    def prim(t: float) -> float:
+        q = math.sqrt(aa * t * t + bb * t + cc)
+        lin = 2 * aa * t + bb
+        return lin * q / (4 * aa) + disc / (8 * aa**1.5) * math.log(2 * math.sqrt(aa) * q + lin)
+
+    return prim(1.0) - prim(0.0)
+
+
+def _sub(ctrl: FloatArray, t0: float, t1: float) -> FloatArray:
+    p0, p1, p2 = ctrl
+    def at(u: float, v: float) -> FloatArray:
+        return (1 - u) * (1 - v) * p0 + ((1 - u) * v + u * (1 - v)) * p1 + u * v * p2  # type: ignore[no-any-return]
+    return np.array([at(t0, t0), at(t0, t1), at(t1, t1)])
+
+
+def _chords_of(robot: int, ctrl: FloatArray) -> list[_Chord]:
+    if len(ctrl) == 2:
+        return [_Chord(robot, ctrl, 0.0)]
+    ts = np.linspace(0.0, 1.0, _CHORDS + 1)
+    return [_split_err(_Chord(robot, _sub(ctrl, float(a), float(b)), 0.0))
+            for a, b in zip(ts[:-1], ts[1:], strict=True)]
+
+
+def _split_err(ch: _Chord) -> _Chord:
+    p0, p1, p2 = ch.ctrl
+    ch.err = float(np.hypot(*(p0 - 2 * p1 + p2))) / 4.0
+    return ch
+
+
+def _halves(ch: _Chord) -> list[_Chord]:
+    return [_split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.0, 0.5), 0.0)),
+            _split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.5, 1.0), 0.0))]
+
+
+def _line(ch: _Chord) -> Any:
+    return shapely.linestrings([ch.ctrl[0], ch.ctrl[-1]])
+
+
+def _parse(feature: Any, where: str) -> list[FloatArray] | str:
+    props = feature.get("properties") or {}
+    segs = props.get("segments")
+    if not isinstance(segs, list) or not segs:
+        return f"{where}: a planned path needs a non-empty 'segments' list"
+    out = []
+    for k, s in enumerate(segs):
+        kind = s.get("type") if isinstance(s, dict) else None
+        pts = np.asarray(s.get("points"), dtype=float) if isinstance(s, dict) else None
+        want = {"line": 2, "quadratic": 3}.get(str(kind))
+        if want is None or pts is None or pts.shape != (want, 2) or not np.isfinite(pts).all():
+            return f"{where}: segments[{k}] must be a line (2 points) or quadratic (3 points)"
+        out.append(pts)
+    return out
+
+
+def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
+    """Check a plan against its problem, conservatively.
+
+    Parameters
+    ----------
+    problem : Problem or dict
+        The problem, or the request body it came from.
+    plan : dict
+        The response body of :func:`nipath.plan_json` (a GeoJSON FeatureCollection).
+
+    Returns
+    -------
+    Verdict
+
+    Raises
+    ------
+    InputError
+        If ``problem`` is a request body that does not validate.
+
+    Examples
+    --------
+    >>> req = {"map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]]},
+    ...        "robots": [{"id": "a", "source": [0, 0], "destination": [10, 0]}]}
+    >>> straight = {"type": "FeatureCollection", "features": [{"id": "a", "properties": {
+    ...     "status": "planned", "segments": [{"type": "line", "points": [[0, 0], [10, 0]]}]}}]}
+    >>> verdict = verify(req, straight)
+    >>> verdict.ok, sorted(v.kind for v in verdict.violations)
+    (False, ['obstacle', 'report'])
+    """
+    prob = problem if isinstance(problem, Problem) else make_problem(problem)
+    tol = prob.tolerance
+    robots = prob.robots
+    bad: list[Violation] = []
+    features = plan.get("features") if isinstance(plan, dict) else None
+    if not isinstance(features, list) or len(features) != len(robots):
+        return Verdict((Violation("", "structure", "the plan needs one feature per robot"),))
+    radius = prob.options.turning_radius
+    paths: dict[int, list[FloatArray]] = {}
+    for i, (robot, feat) in enumerate(zip(robots, features, strict=True)):
+        rid = robot.id
+        if not isinstance(feat, dict) or feat.get("id") != rid:
+            bad.append(Violation(rid, "structure", f"features[{i}] must be robot {rid!r}"))
+            continue
+        if (feat.get("properties") or {}).get("status") != "planned":
+            continue
+        parsed = _parse(feat, f"features[{i}]")
+        if isinstance(parsed, str):
+            bad.append(Violation(rid, "structure", parsed))
+            continue
+        paths[i] = parsed
+        bad += _check_path(rid, robot.source, robot.destination, parsed, feat, prob, radius)
+    bad += _check_obstacles(prob, paths)
+    bad += _check_separation(prob, paths)
+    return Verdict(tuple(bad))
+
+
+def _tangents(ctrl: FloatArray) -> tuple[FloatArray, FloatArray]:
+    return ctrl[1] - ctrl[0], ctrl[-1] - ctrl[-2]
+
+
+def _check_path(
+    rid: str,
+    source: tuple[float, float],
+    destination: tuple[float, float],
+    pieces: list[FloatArray],
+    feat: dict[str, Any],
+    prob: Problem,
+    radius: float,
+) -> list[Violation]:
+    tol = prob.tolerance
+    out: list[Violation] = []
+    if math.dist(pieces[0][0], source) > tol.linear:
+        out.append(Violation(rid, "endpoint", f"starts at {pieces[0][0].tolist()}, not at {list(source)}"))
+    if math.dist(pieces[-1][-1], destination) > tol.linear:
+        out.append(Violation(rid, "endpoint",
+                             f"ends at {pieces[-1][-1].tolist()}, not at {list(destination)}"))
+    for k, ctrl in enumerate(pieces):
+        t0, t1 = _tangents(ctrl)
+        if np.hypot(*t0) <= tol.snap or np.hypot(*t1) <= tol.snap:
+            out.append(Violation(rid, "degenerate", f"segments[{k}] has a zero-length tangent"))
+            return out
+    for k in range(len(pieces) - 1):
+        a, b = pieces[k], pieces[k + 1]
+        gap = math.dist(a[-1], b[0])
+        if gap > tol.linear:
+            out.append(Violation(rid, "gap", f"segments[{k}] and [{k + 1}] are {gap:.3g} apart"))
+        u, v = _tangents(a)[1], _tangents(b)[0]
+        ang = math.atan2(abs(float(u[0] * v[1] - u[1] * v[0])), float(u @ v))
+        if ang > _G1_ANGLE:
+            out.append(Violation(rid, "kink", f"the tangent turns by {math.degrees(ang):.4g} deg "
+                                 f"between segments[{k}] and [{k + 1}]"))
+    arcs = [_del_min_radius(*c) for c in pieces if len(c) == 3]
+    rmin = min((r for r, _ in arcs), default=math.inf)
+    props = feat.get("properties") or {}
+    if prob.options.smoothing is Smoothing.CURVATURE:
+        for k, (r, apex) in enumerate(arcs):
+            # Demand the radius net of this formula's own rounding error (3 x relative
+            # error of the apex offset, which is cubed).
+            doubt = 3.0 * 4.0 * tol.rounding / apex if apex > 0 else 0.0
+            if r * (1.0 - doubt) < radius * (1.0 - tol.curvature):
+                out.append(Violation(rid, "curvature",
+                                     f"arc {k} turns with radius {r:.9g} < {radius:g}"))
+    reported = props.get("min_turn_radius")
+    if (reported is None) != math.isinf(rmin) or (
+        reported is not None and abs(reported - rmin) > _REPORT_REL * max(rmin, 1.0)
+    ):
+        out.append(Violation(rid, "report", f"min_turn_radius {reported} but it is {rmin:.9g}"))
+    length = math.fsum(math.dist(c[0], c[1]) if len(c) == 2 else _quad_length(*c) for c in pieces)
+    rl = props.get("length")
+    if not isinstance(rl, int | float) or abs(rl - length) > _REPORT_REL * max(length, 1.0):
+        out.append(Violation(rid, "report", f"length {rl} but it is {length:.9g}"))
+    if prob.bounds is not None:
+        x0, y0, x1, y1 = prob.bounds
+        pts = np.concatenate(pieces)  # control points: an arc lies in their hull
+        if (pts[:, 0] < x0).any() or (pts[:, 0] > x1).any() or (pts[:, 1] < y0).any() or (
+            pts[:, 1] > y1
+        ).any():
+            out.append(Violation(rid, "bounds", "leaves map.bounds"))
+    return out
+
+
+def _check_obstacles(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[Violation]:
+    if not prob.obstacles or not paths:
+        return []
+    tol = prob.tolerance
+    region = shapely.unary_union([Polygon(o) for o in prob.obstacles])
+    core = region.buffer(-tol.separation, join_style="mitre")
+    if core.is_empty:
+        return []
+    shapely.prepare(core)
+    pending = [ch for i, ps in paths.items() for c in ps for ch in _chords_of(i, c)]
+    failed: set[int] = set()
+    for _ in range(_MAX_SPLITS + 1):
+        if not pending:
+            break
+        d = shapely.distance(core, shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in pending]))
+        nxt: list[_Chord] = []
+        for ch, dist in zip(pending, d, strict=True):
+            if dist > ch.err:
+                continue
+            if ch.err == 0.0:
+                failed.add(ch.robot)
+            else:
+                nxt += _halves(ch)
+        pending = nxt
+    failed |= {c.robot for c in pending}
+    return [Violation(prob.robots[i].id, "obstacle", "enters the interior of an obstacle")
+            for i in sorted(failed)]
+
+
+def _check_separation(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[Violation]:
+    if len(paths) < 2:
+        return []
+    tol = prob.tolerance
+    gap = tol.separation
+    chords = [ch for i, ps in paths.items() for c in ps for ch in _chords_of(i, c)]
+    lines = shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in chords])
+    tree = shapely.STRtree(lines)
+    emax = max(c.err for c in chords)
+    qi, ti = tree.query(lines, predicate="dwithin", distance=gap + 2 * emax)
+    pairs = [(chords[a], chords[b]) for a, b in zip(qi.tolist(), ti.tolist(), strict=True)
+             if a < b and chords[a].robot != chords[b].robot]
+    failed: set[tuple[int, int]] = set()
+    for _ in range(_MAX_SPLITS + 1):
+        if not pairs:
+            break
+        d = shapely.distance(shapely.linestrings([[a.ctrl[0], a.ctrl[-1]] for a, _ in pairs]),
+                             shapely.linestrings([[b.ctrl[0], b.ctrl[-1]] for _, b in pairs]))
+        nxt = []
+        for (a, b), dist in zip(pairs, d, strict=True):
+            if dist > gap + a.err + b.err:
+                continue
+            if a.err == 0.0 and b.err == 0.0:
+                failed.add((min(a.robot, b.robot), max(a.robot, b.robot)))
+                continue
+            big, small = (a, b) if a.err >= b.err else (b, a)
+            nxt += [(h, small) for h in _halves(big)]
+        pairs = nxt
+    failed |= {(min(a.robot, b.robot), max(a.robot, b.robot)) for a, b in pairs}
+    out = []
+    for i, j in sorted(failed):
+        ri, rj = prob.robots[i].id, prob.robots[j].id
+        out.append(Violation(ri, "crossing", f"the paths of {ri!r} and {rj!r} meet"))
+    return out

@@ -1,0 +1,287 @@
+"""The reduced visibility graph over obstacle corners and robot endpoints (SPEC 2.1-2.2).
+
+Why it is built this way:
+
+* Only *convex* obstacle corners can be turning points of a shortest path, and an edge
+  ending at a corner is useful only if it is tangent to the obstacle there.  Both tests
+  are cheap and vectorised, and they discard most of the O(n^2) pairs before any
+  intersection test runs.
+* A segment is visible iff it does not meet the interior of any obstacle.  It is
+  tested exactly (up to the problem's linear tolerance): it is blocked if it properly
+  crosses an obstacle edge; otherwise it meets each obstacle's boundary only at
+  vertices lying on it and along edges it runs on, so it is cut at those vertices and
+  blocked iff the midpoint of some piece lies strictly inside an obstacle.  This is
+  right for concave and holed obstacles, collinear vertices, segments through vertices
+  or along sides, and endpoints on a boundary.
+* Edges at a robot endpoint belong to that robot alone: no robot routes through
+  another robot's source or destination.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nipath._types import BoolArray, Coords, FloatArray, IntArray
+from nipath.geometry import EnvelopeIndex, MergedObstacle, Region, Tolerance, cross
+
+__all__ = ["ObstacleEdges", "VisibilityGraph", "build_visibility_graph", "obstacle_edges"]
+
+_CHUNK = 8192
+
+
+@dataclass(frozen=True)
+class ObstacleEdges:
+    """All directed obstacle edges (material on the left) and the corners between them."""
+
+    a: Coords
+    b: Coords
+    poly: IntArray
+    poly_start: IntArray
+    poly_count: IntArray
+    #: The vertex ``a[k]`` with its ring neighbours ``prev`` / ``b[k]``.
+    prev: Coords
+    convex: BoolArray
+    #: Unit normal of every edge (pointing to the material side).
+    normal: Coords
+    #: Per obstacle: centre and radius of a circle that contains it.
+    centre: Coords
+    radius: FloatArray
+
+
+def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -> ObstacleEdges:
+    """Flatten the obstacles' rings into edge arrays grouped by obstacle.
+
+    Parameters
+    ----------
+    obstacles : tuple of MergedObstacle
+    tolerance : float
+        A corner that turns by less than this (as a distance) is not convex.
+
+    Returns
+    -------
+    ObstacleEdges
+    """
+    a, b, prev, poly = [], [], [], []
+    start, count = [], []
+    for p, ob in enumerate(obstacles):
+        start.append(sum(len(x) for x in a))
+        n = 0
+        for ring in ob.rings:
+            a.append(ring)
+            b.append(np.roll(ring, -1, axis=0))
+            prev.append(np.roll(ring, 1, axis=0))
+            poly.append(np.full(len(ring), p))
+            n += len(ring)
+        count.append(n)
+    if not a:
+        z = np.zeros((0, 2))
+        zi = np.zeros(0, dtype=np.int64)
+        return ObstacleEdges(z, z, zi, zi, zi, z, np.zeros(0, dtype=bool), z, z, np.zeros(0))
+    ea, eb, ep = np.concatenate(a), np.concatenate(b), np.concatenate(prev)
+    base = np.hypot(*(eb - ep).T)
+    turn = cross(ea - ep, eb - ea) / np.where(base > 0, base, 1.0)
+    f = eb - ea
+    normal = np.stack([-f[:, 1], f[:, 0]], axis=1) / np.hypot(f[:, 0], f[:, 1])[:, None]
+    outer = [ob.rings[0] for ob in obstacles]
+    centre = np.array([(o.min(axis=0) + o.max(axis=0)) / 2 for o in outer])
+    radius = np.array([np.max(np.hypot(*(o - c).T)) for o, c in zip(outer, centre, strict=True)])
+    return ObstacleEdges(
+        ea, eb, np.concatenate(poly).astype(np.int64),
+        np.array(start, dtype=np.int64), np.array(count, dtype=np.int64),
+        ep, turn > tolerance, normal, centre, radius,
+    )
+
+
+@dataclass(frozen=True)
+class VisibilityGraph:
+    """The visibility graph: nodes, undirected weighted edges, and edge ownership.
+
+    Attributes
+    ----------
+    coords : (n, 2) ndarray
+        Node positions.  Nodes ``0 .. n_corners - 1`` are obstacle corners; robot ``r``
+        has its source at node ``n_corners + 2 r`` and destination at ``n_corners + 2 r + 1``.
+    edges : (m, 2) ndarray of int
+        Node pairs ``i < j``, sorted.
+    weights : (m,) ndarray of float
+        Euclidean lengths.
+    owner : (m,) ndarray of int
+        ``-1`` for corner-corner edges, else the robot whose endpoint the edge touches.
+    n_corners : int
+    """
+
+    coords: Coords
+    edges: IntArray
+    weights: FloatArray
+    owner: IntArray
+    n_corners: int
+
+    def source_node(self, robot: int) -> int:
+        """Return the node of robot ``robot``'s source."""
+        return self.n_corners + 2 * robot
+
+    def destination_node(self, robot: int) -> int:
+        """Return the node of robot ``robot``'s destination."""
+        return self.n_corners + 2 * robot + 1
+
+
+def _tangent(u: FloatArray, v: FloatArray, p: FloatArray, q: FloatArray, tol: float) -> BoolArray:
+    """True where line ``uv`` has corner neighbours ``p`` and ``q`` on one side (closed)."""
+    d = v - u
+    ld = np.hypot(d[:, 0], d[:, 1])
+    sp = cross(d, p - u) / ld
+    sq = cross(d, q - u) / ld
+    return ~(((sp < -tol) & (sq > tol)) | ((sp > tol) & (sq < -tol)))  # type: ignore[no-any-return]
+
+
+def _blocked(
+    u: FloatArray,
+    v: FloatArray,
+    boxes: EnvelopeIndex,
+    edges: ObstacleEdges,
+    region: Region,
+    tol: float,
+) -> BoolArray:
+    """True where segment ``u[k] v[k]`` meets the interior of some obstacle."""
+    k = len(u)
+    blocked = np.zeros(k, dtype=bool)
+    d = v - u
+    ld = np.hypot(d[:, 0], d[:, 1])
+    normal = np.stack([-d[:, 1], d[:, 0]], axis=1) / ld[:, None]
+    seg, pol = boxes.pairs(u, v)
+    # Keep only obstacles whose bounding circle the segment comes near.
+    rel = edges.centre[pol] - u[seg]
+    along = np.einsum("ij,ij->i", rel, d[seg]) / ld[seg]
+    reach = edges.radius[pol] + tol
+    near = (np.abs(np.einsum("ij,ij->i", rel, normal[seg])) <= reach) & (along >= -reach)
+    near &= along <= ld[seg] + reach
+    seg, pol = seg[near], pol[near]
+    if len(seg) == 0:
+        return blocked
+    counts = edges.poly_count[pol]
+    rows = np.repeat(np.arange(len(seg)), counts)
+    offsets = np.arange(len(rows)) - np.repeat(np.cumsum(counts) - counts, counts)
+    e = edges.poly_start[pol][rows] + offsets
+    s = seg[rows]
+    uu, nn = u[s], normal[s]
+    a = edges.a[e]
+    oa = np.einsum("ij,ij->i", a - uu, nn)
+    ob = np.einsum("ij,ij->i", edges.b[e] - uu, nn)
+    m = edges.normal[e]
+    ou = np.einsum("ij,ij->i", uu - a, m)
+    ov = np.einsum("ij,ij->i", v[s] - a, m)
+    proper = (((oa > tol) & (ob < -tol)) | ((oa < -tol) & (ob > tol))) & (
+        ((ou > tol) & (ov < -tol)) | ((ou < -tol) & (ov > tol))
+    )
+    blocked[s[proper]] = True
+    # Vertices lying on the open segment cut it into pieces (see module docstring).
+    on = np.flatnonzero(np.abs(oa) <= tol)
+    on = on[~blocked[s[on]]]
+    ta = np.einsum("ij,ij->i", a[on] - uu[on], d[s[on]]) / ld[s[on]]
+    inner = (ta > tol) & (ta < ld[s[on]] - tol)
+    on, ta = on[inner], ta[inner]
+    open_ = np.flatnonzero(~blocked)
+    cut_seg = np.concatenate([s[on], open_, open_])
+    cut_t = np.concatenate([ta / ld[s[on]], np.zeros(len(open_)), np.ones(len(open_))])
+    order = np.lexsort((cut_t, cut_seg))
+    cut_seg, cut_t = cut_seg[order], cut_t[order]
+    same = cut_seg[1:] == cut_seg[:-1]
+    mid_seg = cut_seg[1:][same]
+    mid_t = 0.5 * (cut_t[1:][same] + cut_t[:-1][same])
+    points = u[mid_seg] + mid_t[:, None] * d[mid_seg]
+    inside = region.strictly_contains(points, tolerance=tol)
+    blocked[mid_seg[inside]] = True
+    return blocked
+
+
+def build_visibility_graph(
+    obstacles: tuple[MergedObstacle, ...],
+    sources: Coords,
+    destinations: Coords,
+    *,
+    bounds: tuple[float, float, float, float] | None,
+    tolerance: Tolerance,
+) -> VisibilityGraph:
+    """Build the reduced visibility graph of SPEC 2.2.
+
+    Parameters
+    ----------
+    obstacles : tuple of MergedObstacle
+    sources, destinations : (r, 2) ndarray of float
+        Robot endpoints, in robot order.
+    bounds : tuple of four float or None
+        Corners outside the bounds are not nodes.
+    tolerance : Tolerance
+
+    Returns
+    -------
+    VisibilityGraph
+
+    Notes
+    -----
+    Candidate generation is O(c^2 + r c) vectorised (``c`` convex corners, ``r``
+    robots); each candidate is then tested against the edges of the obstacles whose
+    bounding boxes it meets.
+
+    Examples
+    --------
+    >>> from nipath.geometry import merge_obstacles
+    >>> sq = np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]])
+    >>> obs = merge_obstacles([sq], tolerance=1e-9)
+    >>> g = build_visibility_graph(obs, np.array([[-1., 1.]]), np.array([[3., 1.]]),
+    ...                            bounds=None, tolerance=Tolerance(10.0))
+    >>> len(g.coords), len(g.edges)
+    (6, 8)
+    """
+    tol = tolerance.linear
+    edges = obstacle_edges(obstacles, tolerance=tol)
+    keep = edges.convex.copy()
+    if bounds is not None:
+        x0, y0, x1, y1 = bounds
+        ca = edges.a
+        keep &= (ca[:, 0] >= x0) & (ca[:, 0] <= x1) & (ca[:, 1] >= y0) & (ca[:, 1] <= y1)
+    corner = np.flatnonzero(keep)
+    cp, cq, cv = edges.prev[corner], edges.b[corner], edges.a[corner]
+    nc = len(corner)
+    r = len(sources)
+    robot_pts = np.empty((2 * r, 2))
+    robot_pts[0::2] = sources
+    robot_pts[1::2] = destinations
+    coords = np.concatenate([cv, robot_pts])
+
+    cand_i: list[IntArray] = []
+    cand_j: list[IntArray] = []
+    iu, ju = np.triu_indices(nc, k=1)
+    for lo in range(0, len(iu), _CHUNK * 8):
+        i, j = iu[lo : lo + _CHUNK * 8], ju[lo : lo + _CHUNK * 8]
+        ok = _tangent(cv[i], cv[j], cp[i], cq[i], tol) & _tangent(cv[j], cv[i], cp[j], cq[j], tol)
+        cand_i.append(i[ok])
+        cand_j.append(j[ok])
+    if nc:
+        ci = np.tile(np.arange(nc), 2 * r)
+        pi = np.repeat(np.arange(2 * r), nc)
+        ok = _tangent(cv[ci], robot_pts[pi], cp[ci], cq[ci], tol)
+        ok &= np.hypot(*(cv[ci] - robot_pts[pi]).T) > tol
+        cand_i.append(ci[ok])
+        cand_j.append(nc + pi[ok])
+    own = np.arange(r)
+    cand_i.append(nc + 2 * own)
+    cand_j.append(nc + 2 * own + 1)
+    ci_all = np.concatenate(cand_i).astype(np.int64)
+    cj_all = np.concatenate(cand_j).astype(np.int64)
+
+    region = Region(obstacles)
+    boxes = EnvelopeIndex(obstacles)
+    visible = np.zeros(len(ci_all), dtype=bool)
+    for lo in range(0, len(ci_all), _CHUNK):
+        sl = slice(lo, lo + _CHUNK)
+        visible[sl] = ~_blocked(coords[ci_all[sl]], coords[cj_all[sl]], boxes, edges,
+                                region, tol)
+    ei, ej = ci_all[visible], cj_all[visible]
+    order = np.lexsort((ej, ei))
+    ei, ej = ei[order], ej[order]
+    w = np.hypot(*(coords[ej] - coords[ei]).T)
+    owner = np.where(ej >= nc, (ej - nc) // 2, -1).astype(np.int64)
+    return VisibilityGraph(coords, np.stack([ei, ej], axis=1), w, owner, nc)
