@@ -26,7 +26,7 @@ from shapely.geometry import LinearRing, Point, Polygon
 
 from nipath._types import XY, Coords
 from nipath.errors import InputError
-from nipath.geometry import MergedObstacle, Tolerance, merge_obstacles
+from nipath.geometry import MergedObstacle, Region, Tolerance, merge_obstacles
 
 __all__ = ["Options", "Problem", "Robot", "Smoothing", "make_problem"]
 
@@ -202,6 +202,7 @@ def make_problem(request: dict[str, Any]) -> Problem:
         arr.setflags(write=False)
     _check_robots(robots, polys, bounds, tol)
     merged = merge_obstacles(list(obstacles), tolerance=tol.linear)
+    _check_merged(robots, merged, tol)
     return Problem(obstacles, merged, bounds, robots, options, tol)
 
 
@@ -251,6 +252,26 @@ def _robots(value: Any) -> tuple[Robot, ...]:
                   _point(r["destination"], f"{where}.destination"))
         )
     return tuple(robots)
+
+
+def _check_merged(
+    robots: tuple[Robot, ...], merged: tuple[MergedObstacle, ...], tol: Tolerance
+) -> None:
+    """Reject endpoints that only merged obstacles enclose (e.g. on a shared edge)."""
+    for ob in merged:
+        if len(ob.sources) < 2:
+            continue
+        region = Region((ob,))
+        for i, robot in enumerate(robots):
+            for key in ("source", "destination"):
+                xy = getattr(robot, key)
+                if region.strictly_contains(np.array([xy]), tolerance=tol.linear)[0]:
+                    names = ", ".join(f"map.obstacles[{k}]" for k in ob.sources)
+                    raise InputError(
+                        f"robots[{i}].{key}",
+                        f"{list(xy)} lies inside the obstacle formed by {names}, which overlap "
+                        "or touch and are merged",
+                    )
 
 
 def _check_robots(
