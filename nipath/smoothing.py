@@ -22,8 +22,8 @@ from nipath.problem import Smoothing
 
 __all__ = ["Misfit", "Smoothed", "deflections", "leg_lengths", "shift_path", "smooth_path"]
 
-#: How often the shift is recomputed from the shifted polyline's own angles.
-_SHIFT_ROUNDS = 3
+#: How often the shift may be grown where an arc still cuts its corner.
+_SHIFT_ROUNDS = 8
 
 
 def deflections(points: Coords) -> FloatArray:
@@ -82,6 +82,35 @@ def leg_lengths(phi: FloatArray, turning_radius: float, mode: Smoothing) -> Floa
     return np.where(cos > 1e-12, legs, np.inf)  # type: ignore[no-any-return]
 
 
+def _corner_depth(
+    shifted: Coords, corners: Coords, u_in: FloatArray, u_out: FloatArray,
+    turning_radius: float, mode: Smoothing,
+) -> FloatArray:
+    """How far each corner's arc reaches into the corner's obstacle wedge (< 0: clear).
+
+    The wedge at a corner is the region left of both the incoming and the outgoing
+    reference line (right of both, for a right turn): where the obstacle the path turns
+    around must lie.  The depth of a point is its distance past the nearer of the two
+    lines; the arc is sampled densely enough for a heuristic (the collision check
+    decides).
+    """
+    phi = deflections(shifted)
+    legs = leg_lengths(phi, turning_radius, mode)
+    legs = np.where(np.isfinite(legs), legs, 0.0)[:, None]
+    t = shifted[1:-1]
+    back = shifted[:-2] - t
+    ahead = shifted[2:] - t
+    p0 = t + legs * back / np.hypot(*back.T)[:, None]
+    p2 = t + legs * ahead / np.hypot(*ahead.T)[:, None]
+    tau = np.linspace(0.0, 1.0, 33)[None, :, None]
+    arc = (1 - tau) ** 2 * p0[:, None] + 2 * tau * (1 - tau) * t[:, None] + tau**2 * p2[:, None]
+    rel = arc - corners[:, None]
+    side = np.sign(u_in[:, 0] * u_out[:, 1] - u_in[:, 1] * u_out[:, 0])[:, None]
+    c_in = side * (u_in[:, None, 0] * rel[..., 1] - u_in[:, None, 1] * rel[..., 0])
+    c_out = side * (u_out[:, None, 0] * rel[..., 1] - u_out[:, None, 1] * rel[..., 0])
+    return np.max(np.minimum(c_in, c_out), axis=1)  # type: ignore[no-any-return]
+
+
 def shift_path(
     points: Coords, *, turning_radius: float, mode: Smoothing, tolerance: Tolerance
 ) -> Coords:
@@ -94,9 +123,9 @@ def shift_path(
     turning_radius : float
     mode : Smoothing
     tolerance : Tolerance
-        ``tolerance.margin`` is added to every shift when ``turning_radius > 0`` (with
-        ``R = 0`` the path keeps its corners and touches the obstacles there, which is
-        allowed).
+        ``tolerance.margin`` is the clearance sought between each arc and the corner
+        it turns around, when ``turning_radius > 0`` (with ``R = 0`` the path keeps its
+        corners and touches the obstacles there, which is allowed).
 
     Returns
     -------
@@ -104,34 +133,50 @@ def shift_path(
 
     Notes
     -----
-    The thesis shifts by the apex offset computed from the reference angles.  Shifting
-    changes the angles, and with them the arcs, so the offset is recomputed from the
-    shifted polyline a few times; the shift direction stays the reference bisector.
+    The thesis shifts by the apex offset ``d = (L/2) sin(phi/2)`` computed from the
+    reference angles.  That is the first guess here too; but shifting sharpens the
+    turn, which lengthens the legs and deepens the arc, so the shift is then grown
+    where an arc still reaches into its corner's obstacle wedge, a few rounds at most.
 
     Examples
     --------
     >>> p = np.array([[0., 0.], [10., 0.], [10., 10.]])
     >>> shift_path(p, turning_radius=1.0, mode=Smoothing.CURVATURE,
     ...            tolerance=Tolerance(1.0)).round(3).tolist()
-    [[0.0, 0.0], [10.413, -0.413], [10.0, 10.0]]
+    [[0.0, 0.0], [10.415, -0.415], [10.0, 10.0]]
     """
-    if len(points) < 3:
+    if len(points) < 3 or turning_radius <= 0:
         return points.copy()
     phi = deflections(points)
     turning = phi > tolerance.angle
     back = points[:-2] - points[1:-1]
     ahead = points[2:] - points[1:-1]
-    inner = back / np.hypot(*back.T)[:, None] + ahead / np.hypot(*ahead.T)[:, None]
+    u_in = -back / np.hypot(*back.T)[:, None]
+    u_out = ahead / np.hypot(*ahead.T)[:, None]
+    inner = u_out - u_in
     norm = np.hypot(*inner.T)
     inner = inner / np.where(norm > 0, norm, 1.0)[:, None]
+    legs = leg_lengths(phi, turning_radius, mode)
+    d = np.where(turning & np.isfinite(legs),
+                 np.where(np.isfinite(legs), legs, 0.0) / 2.0 * np.sin(phi / 2.0), 0.0)
+    d = d + np.where(turning, tolerance.margin, 0.0)
     shifted = points.copy()
-    margin = tolerance.margin if turning_radius > 0 else 0.0
-    for _ in range(_SHIFT_ROUNDS if turning_radius > 0 else 0):
-        cur = deflections(shifted)
-        legs = leg_lengths(cur, turning_radius, mode)
-        legs = np.where(np.isfinite(legs), legs, 0.0)
-        d = np.where(turning, legs / 2.0 * np.sin(cur / 2.0) + margin, 0.0)
+    rate = np.ones_like(d)
+    last_d = last_depth = None
+    for _ in range(_SHIFT_ROUNDS):
         shifted[1:-1] = points[1:-1] - d[:, None] * inner
+        depth = _corner_depth(shifted, points[1:-1], u_in, u_out, turning_radius, mode)
+        short = turning & (depth > -tolerance.margin / 2.0)
+        if not short.any():
+            break
+        if last_d is not None and last_depth is not None:
+            # Secant estimate of how far the arc moves per unit of shift.
+            moved = d - last_d
+            with np.errstate(divide="ignore", invalid="ignore"):
+                rate = np.where(moved > 0, (last_depth - depth) / moved, rate)
+            rate = np.clip(rate, 0.05, 1.0)
+        last_d, last_depth = d, depth
+        d = d + np.where(short, (depth + tolerance.margin) / rate, 0.0)
     return shifted
 
 
