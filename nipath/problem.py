@@ -119,6 +119,9 @@ def _polygon(value: Any, where: str) -> Coords:
     if len(set(ring)) < 3:
         raise InputError(where, f"needs at least 3 distinct vertices, got {len(set(ring))}")
     arr = np.array(ring, dtype=float)
+    spread = np.linalg.svd(arr - arr.mean(axis=0), compute_uv=False)
+    if spread[1] <= 1e-9 * spread[0]:
+        raise InputError(where, "has zero area (its vertices are collinear)")
     if not LinearRing(arr).is_simple:
         raise InputError(where, "is self-intersecting: its edges cross or touch each other")
     return arr
@@ -195,9 +198,6 @@ def make_problem(request: dict[str, Any]) -> Problem:
     tol = Tolerance(scale)
 
     polys = [Polygon(o) for o in obstacles]
-    for i, poly in enumerate(polys):
-        if poly.area <= tol.linear * scale:
-            raise InputError(f"map.obstacles[{i}]", "has zero area (its vertices are collinear)")
     for arr in obstacles:
         arr.setflags(write=False)
     _check_robots(robots, polys, bounds, tol)

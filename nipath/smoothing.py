@@ -160,6 +160,8 @@ def shift_path(
     d = np.where(turning & np.isfinite(legs),
                  np.where(np.isfinite(legs), legs, 0.0) / 2.0 * np.sin(phi / 2.0), 0.0)
     d = d + np.where(turning, tolerance.margin, 0.0)
+    limit = 0.5 * np.minimum(np.hypot(*back.T), np.hypot(*ahead.T))
+    d = np.minimum(d, limit)
     shifted = points.copy()
     rate = np.ones_like(d)
     last_d = last_depth = None
@@ -176,7 +178,9 @@ def shift_path(
                 rate = np.where(moved > 0, (last_depth - depth) / moved, rate)
             rate = np.clip(rate, 0.05, 1.0)
         last_d, last_depth = d, depth
-        d = d + np.where(short, (depth + tolerance.margin) / rate, 0.0)
+        # Never push a corner past half its shorter leg: beyond that the turn is too
+        # sharp to fix by shifting, and the collision check will say so.
+        d = np.minimum(d + np.where(short, (depth + tolerance.margin) / rate, 0.0), limit)
     return shifted
 
 
@@ -248,6 +252,11 @@ def smooth_path(
     if over.any():
         if mode is Smoothing.CURVATURE:
             return Misfit(int(np.argmax(over)))
+        # A U-turn's infinite leg becomes "as long as the whole path", then shrinks.
+        legs = np.where(np.isfinite(legs), legs, float(seglen.sum()))
+        need = np.zeros(m)
+        need[:-1] += legs
+        need[1:] += legs
         factor = np.where(over, seglen / np.where(need > 0, need, 1.0), 1.0)
         legs = legs * np.minimum(factor[:-1], factor[1:])
     unit = seg / np.where(seglen > 0, seglen, 1.0)[:, None]

@@ -35,9 +35,11 @@ from nipath.problem import Problem, Smoothing, make_problem
 
 __all__ = ["Verdict", "Violation", "verify"]
 
-#: Initial chords per arc, and how often a doubtful chord may be halved.
+#: Initial chords per arc, how often a doubtful chord may be halved, and how many
+#: doubtful chords may be pending at once before the rest are rejected unexamined.
 _CHORDS = 8
 _MAX_SPLITS = 24
+_MAX_PENDING = 50_000
 #: Largest angle between the tangents of two consecutive pieces (radians).
 _G1_ANGLE = 1e-7
 #: Relative agreement required of reported lengths and radii.
@@ -290,14 +292,17 @@ def _check_obstacles(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[
     pending = [ch for i, ps in paths.items() for c in ps for ch in _chords_of(i, c)]
     failed: set[int] = set()
     for _ in range(_MAX_SPLITS + 1):
-        if not pending:
+        pending = [c for c in pending if c.robot not in failed]
+        if not pending or len(pending) > _MAX_PENDING:
             break
         d = shapely.distance(core, shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in pending]))
         nxt: list[_Chord] = []
         for ch, dist in zip(pending, d, strict=True):
             if dist > ch.err:
                 continue
-            if ch.err == 0.0:
+            # A chord too close to call, whose error is already below the tolerance,
+            # cannot be certified: reject rather than split forever.
+            if ch.err <= tol.separation / 4.0:
                 failed.add(ch.robot)
             else:
                 nxt += _halves(ch)
@@ -320,8 +325,13 @@ def _check_separation(prob: Problem, paths: dict[int, list[FloatArray]]) -> list
     pairs = [(chords[a], chords[b]) for a, b in zip(qi.tolist(), ti.tolist(), strict=True)
              if a < b and chords[a].robot != chords[b].robot]
     failed: set[tuple[int, int]] = set()
+
+    def key(a: _Chord, b: _Chord) -> tuple[int, int]:
+        return (min(a.robot, b.robot), max(a.robot, b.robot))
+
     for _ in range(_MAX_SPLITS + 1):
-        if not pairs:
+        pairs = [(a, b) for a, b in pairs if key(a, b) not in failed]
+        if not pairs or len(pairs) > _MAX_PENDING:
             break
         d = shapely.distance(shapely.linestrings([[a.ctrl[0], a.ctrl[-1]] for a, _ in pairs]),
                              shapely.linestrings([[b.ctrl[0], b.ctrl[-1]] for _, b in pairs]))
@@ -329,13 +339,13 @@ def _check_separation(prob: Problem, paths: dict[int, list[FloatArray]]) -> list
         for (a, b), dist in zip(pairs, d, strict=True):
             if dist > gap + a.err + b.err:
                 continue
-            if a.err == 0.0 and b.err == 0.0:
-                failed.add((min(a.robot, b.robot), max(a.robot, b.robot)))
+            if a.err + b.err <= gap / 4.0:
+                failed.add(key(a, b))
                 continue
             big, small = (a, b) if a.err >= b.err else (b, a)
             nxt += [(h, small) for h in _halves(big)]
         pairs = nxt
-    failed |= {(min(a.robot, b.robot), max(a.robot, b.robot)) for a, b in pairs}
+    failed |= {key(a, b) for a, b in pairs}
     out = []
     for i, j in sorted(failed):
         ri, rj = prob.robots[i].id, prob.robots[j].id

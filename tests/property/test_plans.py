@@ -1,0 +1,134 @@
+"""Invariants of whole plans on random problems, with the verifier as the oracle."""
+
+import copy
+
+import numpy as np
+import orjson
+import pytest
+from hypothesis import assume, given, settings
+from shapely.geometry import Polygon
+
+import nipath
+from tests.scenes import brute_force_length, convex_scenes
+
+
+def strip_timings(body):
+    body = copy.deepcopy(body)
+    body["summary"].pop("timings_ms")
+    return body
+
+
+@given(convex_scenes())
+def test_every_plan_passes_the_verifier(body):
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    assert out["summary"]["planned"] + out["summary"]["discarded"] == len(body["robots"])
+    for feat, robot in zip(out["features"], body["robots"], strict=True):
+        props = feat["properties"]
+        assert feat["id"] == robot["id"]
+        if props["status"] == "planned":
+            assert props["reason"] is None and feat["geometry"]["type"] == "LineString"
+            assert props["attempts"] <= props["attempt_budget"]
+            if body["smoothing"] == "curvature" and props["min_turn_radius"] is not None:
+                assert props["min_turn_radius"] >= body["turning_radius"] * (1 - 1e-9)
+        else:
+            assert props["reason"] in {"no_path", "attempts_exhausted", "turning_radius_unmet"}
+            assert feat["geometry"] is None
+
+
+@given(convex_scenes())
+def test_first_robot_gets_the_true_shortest_path_on_a_first_success(body):
+    out = nipath.plan_json(body)
+    first = next(f for f in out["features"] if f["properties"]["priority"] == 0)
+    props = first["properties"]
+    assume(props["status"] == "planned" and props["attempts"] == 1)
+    i = [r["id"] for r in body["robots"]].index(first["id"])
+    ref = np.array(props["reference_path"])
+    got = float(np.sum(np.hypot(*np.diff(ref, axis=0).T)))
+    assert got == pytest.approx(brute_force_length(body, i), rel=1e-9, abs=1e-9)
+    if body["turning_radius"] == 0:
+        assert props["length"] == pytest.approx(got, rel=1e-12)
+
+
+@settings(max_examples=15)
+@given(convex_scenes())
+def test_same_request_same_bytes(body):
+    a = orjson.dumps(strip_timings(nipath.plan_json(copy.deepcopy(body))))
+    b = orjson.dumps(strip_timings(nipath.plan_json(copy.deepcopy(body))))
+    assert a == b
+
+
+def planned(out):
+    return [i for i, f in enumerate(out["features"]) if f["properties"]["status"] == "planned"]
+
+
+def kinds(body, out):
+    return {v.kind for v in nipath.verify(body, out).violations}
+
+
+@given(convex_scenes())
+def test_verifier_rejects_a_missed_destination(body):
+    out = nipath.plan_json(body)
+    assume(planned(out))
+    segs = out["features"][planned(out)[0]]["properties"]["segments"]
+    segs[-1]["points"][-1][0] += 0.5
+    assert "endpoint" in kinds(body, out)
+
+
+@given(convex_scenes())
+def test_verifier_rejects_a_kink(body):
+    out = nipath.plan_json(body)
+    assume(planned(out))
+    props = out["features"][planned(out)[0]]["properties"]
+    line = next(k for k, s in enumerate(props["segments"]) if s["type"] == "line")
+    a, b = (np.array(p) for p in props["segments"][line]["points"])
+    mid = (a + b) / 2 + 1e-3 * np.array([-(b - a)[1], (b - a)[0]])
+    props["segments"][line:line + 1] = [{"type": "line", "points": [a.tolist(), mid.tolist()]},
+                                        {"type": "line", "points": [mid.tolist(), b.tolist()]}]
+    assert "kink" in kinds(body, out)
+
+
+@given(convex_scenes())
+def test_verifier_rejects_an_arc_tighter_than_r(body):
+    assume(body["smoothing"] == "curvature" and body["turning_radius"] > 0)
+    out = nipath.plan_json(body)
+    arcs = [(i, k) for i in planned(out)
+            for k, s in enumerate(out["features"][i]["properties"]["segments"])
+            if s["type"] == "quadratic"]
+    assume(arcs)
+    i, k = arcs[0]
+    segs = out["features"][i]["properties"]["segments"]
+    p0, p1, p2 = (np.array(p) for p in segs[k]["points"])
+    q0, q2 = p1 + 0.5 * (p0 - p1), p1 + 0.5 * (p2 - p1)  # same tangents, half the legs
+    segs[k:k + 1] = [{"type": "line", "points": [p0.tolist(), q0.tolist()]},
+                     {"type": "quadratic", "points": [q0.tolist(), p1.tolist(), q2.tolist()]},
+                     {"type": "line", "points": [q2.tolist(), p2.tolist()]}]
+    assert "curvature" in kinds(body, out)
+
+
+@given(convex_scenes())
+def test_verifier_rejects_an_incursion(body):
+    assume(body["map"]["obstacles"])
+    out = nipath.plan_json(body)
+    assume(planned(out))
+    i = planned(out)[0]
+    robot = body["robots"][i]
+    c = list(Polygon(body["map"]["obstacles"][0]).representative_point().coords[0])
+    out["features"][i]["properties"]["segments"] = [
+        {"type": "line", "points": [robot["source"], c]},
+        {"type": "line", "points": [c, robot["destination"]]}]
+    assert "obstacle" in kinds(body, out)
+
+
+@given(convex_scenes(max_robots=4))
+def test_verifier_rejects_a_crossing(body):
+    out = nipath.plan_json(body)
+    assume(len(planned(out)) >= 2)
+    i, j = planned(out)[:2]
+    other = out["features"][i]["properties"]["segments"][0]["points"]
+    meet = ((np.array(other[0]) + np.array(other[-1])) / 2).tolist()
+    robot = body["robots"][j]
+    out["features"][j]["properties"]["segments"] = [
+        {"type": "line", "points": [robot["source"], meet]},
+        {"type": "line", "points": [meet, robot["destination"]]}]
+    assert "crossing" in kinds(body, out)

@@ -1,0 +1,112 @@
+import copy
+import math
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from nipath import InputError, make_problem
+
+BASE = {
+    "map": {"obstacles": [[[10, 10], [20, 10], [20, 20], [10, 20]],
+                          [[40, 10], [50, 10], [45, 20]]],
+            "bounds": [0, 0, 100, 100]},
+    "robots": [{"id": "a", "source": [1, 1], "destination": [90, 90]},
+               {"id": "b", "source": [1, 50], "destination": [90, 50]}],
+    "turning_radius": 2,
+    "max_attempts": 10,
+}
+
+
+def edited(path, value):
+    body = copy.deepcopy(BASE)
+    target = body
+    for key in path[:-1]:
+        target = target[key]
+    if value is KeyError:
+        del target[path[-1]]
+    else:
+        target[path[-1]] = value
+    return body
+
+
+CASES = [
+    (("robots", 0, "source"), [1, math.nan], "robots[0].source", "finite"),
+    (("robots", 0, "source"), [1, math.inf], "robots[0].source", "finite"),
+    (("robots", 0, "source"), ["1", 2], "robots[0].source", "numbers"),
+    (("robots", 0, "source"), [1, True], "robots[0].source", "numbers"),
+    (("robots", 0, "source"), [1, 2, 3], "robots[0].source", "point"),
+    (("robots", 1, "source"), [15, 15], "robots[1].source", "inside map.obstacles[0]"),
+    (("robots", 1, "destination"), [150, 15], "robots[1].destination", "outside map.bounds"),
+    (("robots", 1, "id"), "a", "robots[1].id", "duplicates"),
+    (("robots", 1, "id"), "", "robots[1].id", "non-empty"),
+    (("robots", 1, "id"), 7, "robots[1].id", "string"),
+    (("robots", 1, "destination"), [90, 90], "robots[1].destination", "share an endpoint"),
+    (("robots", 1, "destination"), [1, 50], "robots[1].destination", "own source"),
+    (("robots", 1, "source"), KeyError, "robots[1].source", "required"),
+    (("robots",), [], "robots", "at least one"),
+    (("map", "obstacles", 0), [[0, 0], [1, 1]], "map.obstacles[0]", "3 distinct"),
+    (("map", "obstacles", 0), [[0, 0], [1, 1], [0, 0]], "map.obstacles[0]", "3 distinct"),
+    (("map", "obstacles", 0), [[30, 30], [40, 40], [40, 30], [30, 40]], "map.obstacles[0]",
+     "self-intersecting"),
+    (("map", "obstacles", 0), [[30, 30], [40, 40], [50, 50]], "map.obstacles[0]", "zero area"),
+    (("map", "obstacles", 1, 2), [45, "x"], "map.obstacles[1][2]", "numbers"),
+    (("map", "bounds"), [0, 0, -1, 100], "map.bounds", "xmin < xmax"),
+    (("map", "bounds"), [0, 0, 100], "map.bounds", "xmin, ymin"),
+    (("turning_radius",), -1, "turning_radius", ">= 0"),
+    (("turning_radius",), "big", "turning_radius", "number"),
+    (("max_attempts",), 0, "max_attempts", ">= 1"),
+    (("max_attempts",), 2.5, "max_attempts", "integer"),
+    (("smoothing",), "g2", "smoothing", "one of"),
+    (("turning_raduis",), 3, "turning_raduis", "unknown field"),
+    (("map", "obstacle"), [], "map.obstacle", "unknown field"),
+]
+
+
+@pytest.mark.parametrize(("path", "value", "where", "words"), CASES)
+def test_invalid_input_names_location_and_problem(path, value, where, words):
+    with pytest.raises(InputError) as err:
+        make_problem(edited(path, value))
+    assert err.value.location == where
+    assert words in err.value.message
+    assert isinstance(err.value, ValueError)
+
+
+def test_valid_request_and_closing_point_optional():
+    body = edited(("map", "obstacles", 0), [[10, 10], [20, 10], [20, 20], [10, 20], [10, 10]])
+    p = make_problem(body)
+    assert p.obstacles[0].shape == (4, 2)
+    assert not p.obstacles[0].flags.writeable
+
+
+def test_orientation_does_not_matter():
+    cw = edited(("map", "obstacles", 0), [[10, 10], [10, 20], [20, 20], [20, 10]])
+    a = make_problem(cw).merged
+    b = make_problem(BASE).merged
+    assert [len(m.rings[0]) for m in a] == [len(m.rings[0]) for m in b]
+
+
+def test_overlapping_obstacles_are_merged_and_shared_edge_point_is_inside():
+    body = copy.deepcopy(BASE)
+    body["map"]["obstacles"].append([[20, 10], [30, 10], [30, 20], [20, 20]])
+    p = make_problem(body)
+    assert len(p.merged) == 2 and p.merged[0].sources == (0, 2)
+    body["robots"][1]["source"] = [20, 15]  # on the shared edge: inside the merged one
+    with pytest.raises(InputError, match="merged"):
+        make_problem(body)
+
+
+def test_point_on_boundary_is_allowed():
+    make_problem(edited(("robots", 1, "source"), [10, 15]))
+
+
+@given(st.recursive(st.none() | st.booleans() | st.floats() | st.integers() | st.text(),
+                    lambda c: st.lists(c, max_size=4) | st.dictionaries(st.text(), c, max_size=4),
+                    max_leaves=20))
+def test_totality_arbitrary_input_is_a_problem_or_an_input_error(junk):
+    for body in (junk, {"map": junk, "robots": junk}, {"map": {"obstacles": junk},
+                                                       "robots": BASE["robots"]}):
+        try:
+            make_problem(body)
+        except InputError:
+            pass
