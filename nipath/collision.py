@@ -40,6 +40,10 @@ class Samples:
     err: FloatArray
     #: Reference-edge index each sample segment follows.
     edge: IntArray
+    #: Every control point of every piece, and the first sample segment of its piece
+    #: (the arc lies in the hull of its control points: the exact bounds test).
+    ctrl: Coords
+    ctrl_sample: IntArray
 
 
 def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
@@ -55,8 +59,13 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     Samples
     """
     pts, errs, edges = [], [], []
+    ctrl, ctrl_sample = [], []
+    count = 0
     for piece, (first, second) in zip(smoothed.pieces, smoothed.edges, strict=True):
+        ctrl.append(piece.points)
+        ctrl_sample.append(np.full(len(piece.points), count))
         n = steps_for(piece, chord_error)
+        count += n
         if piece.kind == "line":
             pts.append(piece.points)
             errs.append(np.zeros(1))
@@ -68,7 +77,8 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
         edges.append(np.where(np.arange(n) < n // 2, first, second))
     a = np.concatenate([p[:-1] for p in pts])
     b = np.concatenate([p[1:] for p in pts])
-    return Samples(a, b, np.concatenate(errs), np.concatenate(edges).astype(np.int64))
+    return Samples(a, b, np.concatenate(errs), np.concatenate(edges).astype(np.int64),
+                   np.concatenate(ctrl), np.concatenate(ctrl_sample).astype(np.int64))
 
 
 class CollisionChecker:
@@ -138,14 +148,11 @@ class CollisionChecker:
                 hits.append(int(bad[0]))
         if self._bounds is not None:
             x0, y0, x1, y1 = self._bounds
-            out = np.zeros(len(a), dtype=bool)
-            for p in (a, b):
-                # A chord within the bounds shrunk by its error keeps its arc inside.
-                out |= (p[:, 0] < x0 + err) | (p[:, 0] > x1 - err)
-                out |= (p[:, 1] < y0 + err) | (p[:, 1] > y1 - err)
+            c = samples.ctrl
+            out = (c[:, 0] < x0) | (c[:, 0] > x1) | (c[:, 1] < y0) | (c[:, 1] > y1)
             bad = np.flatnonzero(out)
             if len(bad):
-                hits.append(int(bad[0]))
+                hits.append(int(samples.ctrl_sample[bad[0]]))
         return min(hits) if hits else None
 
     def accept(self, samples: Samples) -> None:

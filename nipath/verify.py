@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 import shapely
+from scipy.integrate import quad
 from shapely.geometry import Polygon
 
 from nipath._types import FloatArray
@@ -95,22 +96,18 @@ def _del_min_radius(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> tuple[flo
 
 
 def _quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
-    """Closed-form arc length of a quadratic (composite Simpson where it degenerates)."""
-    a = p1 - p0
-    c = p2 - 2 * p1 + p0
-    aa, bb, cc = 4 * float(c @ c), 8 * float(a @ c), 4 * float(a @ a)
-    disc = 4 * aa * cc - bb * bb
-    if aa <= 1e-24 * max(cc, 1.0) or disc <= 1e-12 * aa * cc:
-        t = np.linspace(0.0, 1.0, 2001)
-        w = np.hypot(*(2 * (a[:, None] + t[None, :] * c[:, None])))
-        return float((w[0] + w[-1] + 4 * w[1:-1:2].sum() + 2 * w[2:-1:2].sum()) / 6000.0)
-
-    def prim(t: float) -> float:
-        q = math.sqrt(aa * t * t + bb * t + cc)
-        lin = 2 * aa * t + bb
-        return lin * q / (4 * aa) + disc / (8 * aa**1.5) * math.log(2 * math.sqrt(aa) * q + lin)
-
-    return prim(1.0) - prim(0.0)
+    """Arc length by adaptive quadrature (QUADPACK) of |B'(t)|, split where it is least."""
+    d0, d1 = 2 * (p1 - p0), 2 * (p2 - p1)
+    dd = d1 - d0
+    den = float(dd @ dd)
+    cut = min(1.0, max(0.0, -float(d0 @ dd) / den)) if den > 0 else 0.0
+    total = 0.0
+    for a, b in ((0.0, cut), (cut, 1.0)):
+        if b > a:
+            val, _ = quad(lambda t: math.hypot(*((1 - t) * d0 + t * d1)), a, b,
+                          epsabs=0.0, epsrel=1e-12, limit=200)
+            total += val
+    return total
 
 
 def _sub(ctrl: FloatArray, t0: float, t1: float) -> FloatArray:

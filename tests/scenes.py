@@ -27,7 +27,11 @@ def request(obstacles: list[Any], robots: list[tuple[Any, Any]], **opts: Any) ->
 
 
 @st.composite
-def convex_scenes(draw: Any, *, max_robots: int = 4, cells: int = 4) -> dict[str, Any]:
+def convex_scenes(
+    draw: Any, *, max_robots: int = 4, cells: int = 4,
+    radii: tuple[float, ...] = (0.0, 0.5, 2.0),
+    smoothings: tuple[str, ...] = ("curvature", "thesis"),
+) -> dict[str, Any]:
     """Random non-overlapping convex polygons in a jittered grid, endpoints in free space."""
     size = 100.0
     cell = size / cells
@@ -72,8 +76,8 @@ def convex_scenes(draw: Any, *, max_robots: int = 4, cells: int = 4) -> dict[str
         except AssertionError:
             assume(False)
         robots.append((s, d))
-    radius = draw(st.sampled_from([0.0, 0.5, 2.0]))
-    smoothing = draw(st.sampled_from(["curvature", "thesis"]))
+    radius = draw(st.sampled_from(radii))
+    smoothing = draw(st.sampled_from(smoothings))
     body = request(obstacles, robots, turning_radius=radius, smoothing=smoothing)
     body["map"]["bounds"] = [0.0, 0.0, size, size]
     return body

@@ -21,9 +21,6 @@ __all__ = [
     "quad_subcurve",
 ]
 
-_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(32)
-_GL_T = 0.5 * (_GL_NODES + 1.0)
-_GL_W = 0.5 * _GL_WEIGHTS
 
 
 def quad_points(p0: FloatArray, p1: FloatArray, p2: FloatArray, t: FloatArray) -> FloatArray:
@@ -160,15 +157,30 @@ def quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
 
     Notes
     -----
-    32-point Gauss-Legendre quadrature of ``|B'(t)|``, which is smooth for every arc
-    nipath builds (turns below 180 degrees), so the result is exact to rounding.
+    ``B'(t) = 2 (a + t c)`` with ``a = p1 - p0``, ``c = p2 - 2 p1 + p0``.  Writing
+    ``|a + t c| = |c| sqrt(s^2 + h^2)`` with ``s = t + a.c / |c|^2`` and
+    ``h = |a x c| / |c|^2`` gives the closed form
+    ``|c| [s sqrt(s^2 + h^2) + h^2 asinh(s / h)]`` between the ends, which stays
+    accurate for flat and for cusp-like arcs alike.
 
     Examples
     --------
     >>> quad_length(np.array([0., 0.]), np.array([1., 0.]), np.array([2., 0.]))
     2.0
+    >>> round(quad_length(np.array([0., 0.]), np.array([1., 1.]), np.array([2., 0.])), 9)
+    2.295587149
     """
     a = p1 - p0
-    b = p2 - p1
-    w = a[None, :] + _GL_T[:, None] * (b - a)[None, :]
-    return float(2.0 * np.sum(_GL_W * np.hypot(w[:, 0], w[:, 1])))
+    c = p2 - 2.0 * p1 + p0
+    cc = float(c @ c)
+    if cc == 0.0:
+        return 2.0 * float(np.hypot(a[0], a[1]))
+    h = abs(float(a[0] * c[1] - a[1] * c[0])) / cc
+    s0 = float(a @ c) / cc
+    s1 = s0 + 1.0
+
+    def prim(s: float) -> float:
+        r = math.hypot(s, h)
+        return s * r + (h * h * math.asinh(s / h) if h > 0 else 0.0)
+
+    return math.sqrt(cc) * (prim(s1) - prim(s0))

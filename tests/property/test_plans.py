@@ -88,9 +88,8 @@ def test_verifier_rejects_a_kink(body):
     assert "kink" in kinds(body, out)
 
 
-@given(convex_scenes())
+@given(convex_scenes(radii=(0.5, 2.0), smoothings=("curvature",)))
 def test_verifier_rejects_an_arc_tighter_than_r(body):
-    assume(body["smoothing"] == "curvature" and body["turning_radius"] > 0)
     out = nipath.plan_json(body)
     arcs = [(i, k) for i in planned(out)
             for k, s in enumerate(out["features"][i]["properties"]["segments"])
