@@ -35,8 +35,9 @@ def timed(fn, repeat):
     return statistics.median(times), result
 
 
-def nipath_graph(request):
-    p = make_problem(request)
+def nipath_graph(p):
+    # The validated problem is built outside the timing: only the graph is timed, as
+    # only epf's prepare() is (its store() is timed with it, being its graph setup).
     s = np.array([r.source for r in p.robots])
     d = np.array([r.destination for r in p.robots])
     return build_visibility_graph(p.merged, s, d, bounds=p.bounds, tolerance=p.tolerance)
@@ -88,7 +89,8 @@ def main() -> int:
     for formation in (1, 3):
         req = scenario("hexagon", 9, 1, formation, robots=40, turning_radius=10,
                        max_attempts=40).request
-        t_graph, graph = timed(lambda req=req: nipath_graph(req), args.repeat)
+        prob = make_problem(req)
+        t_graph, graph = timed(lambda prob=prob: nipath_graph(prob), args.repeat)
         t_plan, out = timed(lambda req=req: nipath.plan_json(req), args.repeat)
         t_prep, env = timed(lambda req=req: epf_prepare(req), args.repeat)
         t_query, _ = timed(lambda env=env, req=req: epf_queries(env, req), args.repeat)

@@ -48,6 +48,8 @@ class ObstacleEdges:
     #: Per obstacle: centre and radius of a circle that contains it.
     centre: Coords
     radius: FloatArray
+    #: Per obstacle: all its corners, padded to one length by repeating the last.
+    padded: FloatArray
 
 
 def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -> ObstacleEdges:
@@ -78,7 +80,8 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
     if not a:
         z = np.zeros((0, 2))
         zi = np.zeros(0, dtype=np.int64)
-        return ObstacleEdges(z, z, zi, zi, zi, z, np.zeros(0, dtype=bool), z, z, np.zeros(0))
+        return ObstacleEdges(z, z, zi, zi, zi, z, np.zeros(0, dtype=bool), z, z, np.zeros(0),
+                             np.zeros((0, 1, 2)))
     ea, eb, ep = np.concatenate(a), np.concatenate(b), np.concatenate(prev)
     base = np.hypot(*(eb - ep).T)
     turn = cross(ea - ep, eb - ea) / np.where(base > 0, base, 1.0)
@@ -87,10 +90,15 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
     outer = [ob.rings[0] for ob in obstacles]
     centre = np.array([(o.min(axis=0) + o.max(axis=0)) / 2 for o in outer])
     radius = np.array([np.max(np.hypot(*(o - c).T)) for o, c in zip(outer, centre, strict=True)])
+    width = max(count)
+    padded = np.empty((len(obstacles), width, 2))
+    for p, (lo, n) in enumerate(zip(start, count, strict=True)):
+        padded[p, :n] = ea[lo : lo + n]
+        padded[p, n:] = ea[lo + n - 1]
     return ObstacleEdges(
         ea, eb, np.concatenate(poly).astype(np.int64),
         np.array(start, dtype=np.int64), np.array(count, dtype=np.int64),
-        ep, turn > tolerance, normal, centre, radius,
+        ep, turn > tolerance, normal, centre, radius, padded,
     )
 
 
@@ -158,6 +166,11 @@ def _blocked(
     near = (np.abs(np.einsum("ij,ij->i", rel, normal[seg])) <= reach) & (along >= -reach)
     near &= along <= ld[seg] + reach
     seg, pol = seg[near], pol[near]
+    # Keep only obstacles with corners strictly on both sides of the segment's line:
+    # a line that leaves all corners on one (closed) side cannot enter the interior.
+    proj = np.einsum("ijk,ik->ij", edges.padded[pol] - u[seg][:, None, :], normal[seg])
+    straddle = (proj.max(axis=1) > tol) & (proj.min(axis=1) < -tol)
+    seg, pol = seg[straddle], pol[straddle]
     if len(seg) == 0:
         return blocked
     counts = edges.poly_count[pol]

@@ -289,15 +289,14 @@ class EnvelopeIndex:
         Returns
         -------
         segment, obstacle : (k,) ndarray of int
-            Sorted by segment, then obstacle.
+            In no particular order.
         """
         if self._tree is None or len(a) == 0:
             empty = np.zeros(0, dtype=np.int64)
             return empty, empty
         lines = shapely.linestrings(np.stack([a, b], axis=1))
         pairs = self._tree.query(lines)
-        order = np.lexsort((pairs[1], pairs[0]))
-        return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)
+        return pairs[0].astype(np.int64), pairs[1].astype(np.int64)
 
 
 def boundary_segments(geoms: list[BaseGeometry]) -> tuple[FloatArray, FloatArray]:
