@@ -87,45 +87,75 @@ def main() -> int:
     warnings.simplefilter("ignore")
     rows = []
     for formation in (1, 3):
-        req = scenario("hexagon", 9, 1, formation, robots=40, turning_radius=10,
-                       max_attempts=40).request
+        req = scenario(
+            "hexagon", 9, 1, formation, robots=40, turning_radius=10, max_attempts=40
+        ).request
         prob = make_problem(req)
         t_graph, graph = timed(lambda prob=prob: nipath_graph(prob), args.repeat)
         t_plan, out = timed(lambda req=req: nipath.plan_json(req), args.repeat)
         t_prep, env = timed(lambda req=req: epf_prepare(req), args.repeat)
         t_query, _ = timed(lambda env=env, req=req: epf_queries(env, req), args.repeat)
-        row = {"formation": formation, "graph": t_graph, "plan": t_plan, "epf_prepare": t_prep,
-               "epf_queries": t_query, "summary": out["summary"], "edges": len(graph.edges)}
+        row = {
+            "formation": formation,
+            "graph": t_graph,
+            "plan": t_plan,
+            "epf_prepare": t_prep,
+            "epf_queries": t_query,
+            "summary": out["summary"],
+            "edges": len(graph.edges),
+        }
         if not args.skip_pyvisgraph:
             t_build, g = timed(lambda req=req: pvg_build(req), 1)
             t_pq, _ = timed(lambda g=g, req=req: pvg_queries(g, req), 1)
             row.update(pvg_build=t_build, pvg_queries=t_pq)
         rows.append(row)
 
-    print(f"hexagons k=9 (81 obstacles, 486 vertices), pattern 1, N=40, R=10, 40 attempts; "
-          f"median of {args.repeat}")
+    print(
+        f"hexagons k=9 (81 obstacles, 486 vertices), pattern 1, N=40, R=10, 40 attempts; "
+        f"median of {args.repeat}"
+    )
     print()
-    hdr = ("formation", "nipath graph", "epf prepare", "prep/graph", "nipath plan",
-           "epf prep+40q", "plan/(epf)", "planned", "verified")
+    hdr = (
+        "formation",
+        "nipath graph",
+        "epf prepare",
+        "prep/graph",
+        "nipath plan",
+        "epf prep+40q",
+        "plan/(epf)",
+        "planned",
+        "verified",
+    )
     print("| " + " | ".join(hdr) + " |")
     print("|" + "---|" * len(hdr))
     for r in rows:
         epf_total = r["epf_prepare"] + r["epf_queries"]
-        print(f"| {r['formation']} | {r['graph'] * 1e3:.0f} ms | {r['epf_prepare'] * 1e3:.0f} ms "
-              f"| {r['epf_prepare'] / r['graph']:.1f}x | {r['plan'] * 1e3:.0f} ms "
-              f"| {epf_total * 1e3:.0f} ms | {r['plan'] / epf_total:.2f}x "
-              f"| {r['summary']['planned']}/40 | {r['summary']['verified']} |")
+        print(
+            f"| {r['formation']} | {r['graph'] * 1e3:.0f} ms | {r['epf_prepare'] * 1e3:.0f} ms "
+            f"| {r['epf_prepare'] / r['graph']:.1f}x | {r['plan'] * 1e3:.0f} ms "
+            f"| {epf_total * 1e3:.0f} ms | {r['plan'] / epf_total:.2f}x "
+            f"| {r['summary']['planned']}/40 | {r['summary']['verified']} |"
+        )
     if not args.skip_pyvisgraph:
         print()
         print("| formation | pyvisgraph build | pyvisgraph 40 queries | build/nipath graph |")
         print("|---|---|---|---|")
         for r in rows:
-            print(f"| {r['formation']} | {r['pvg_build'] * 1e3:.0f} ms "
-                  f"| {r['pvg_queries'] * 1e3:.0f} ms | {r['pvg_build'] / r['graph']:.0f}x |")
+            print(
+                f"| {r['formation']} | {r['pvg_build'] * 1e3:.0f} ms "
+                f"| {r['pvg_queries'] * 1e3:.0f} ms | {r['pvg_build'] / r['graph']:.0f}x |"
+            )
     print()
     print("nipath plan split (ms, last run):")
-    keys = ("validation", "visibility_graph", "search", "smoothing", "collision", "verification",
-            "total")
+    keys = (
+        "validation",
+        "visibility_graph",
+        "search",
+        "smoothing",
+        "collision",
+        "verification",
+        "total",
+    )
     print("| formation | " + " | ".join(keys) + " |")
     print("|" + "---|" * (len(keys) + 1))
     for r in rows:
@@ -135,8 +165,10 @@ def main() -> int:
     ok &= rows[0]["plan"] <= 0.5 * (rows[0]["epf_prepare"] + rows[0]["epf_queries"])
     ok &= rows[1]["plan"] <= 1.0 * (rows[1]["epf_prepare"] + rows[1]["epf_queries"])
     print()
-    print("targets (graph >= 10x faster than epf prepare; plan <= 0.5x / 1x of epf prepare + "
-          f"40 queries for formations 1 / 3): {'met' if ok else 'NOT met'}")
+    print(
+        "targets (graph >= 10x faster than epf prepare; plan <= 0.5x / 1x of epf prepare + "
+        f"40 queries for formations 1 / 3): {'met' if ok else 'NOT met'}"
+    )
     return 0
 
 

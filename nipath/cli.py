@@ -68,7 +68,8 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
     from nipath import scenarios, thesis
 
     cases = [
-        c for c in scenarios.suite(robots=args.robots)
+        c
+        for c in scenarios.suite(robots=args.robots)
         if (not args.shapes or c.shape in args.shapes) and (not args.ks or c.k in args.ks)
     ]
     modes = args.smoothing or ["curvature", "thesis"]
@@ -81,9 +82,15 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
         writer.writeheader()
         writer.writerows(dataclasses.asdict(r) for r in rows)
     fitted = thesis.fits(rows)
-    (outdir / "thesis.json").write_bytes(orjson.dumps(
-        {"rows": [dataclasses.asdict(r) for r in rows],
-         "fits": [dataclasses.asdict(f) for f in fitted]}, option=orjson.OPT_INDENT_2))
+    (outdir / "thesis.json").write_bytes(
+        orjson.dumps(
+            {
+                "rows": [dataclasses.asdict(r) for r in rows],
+                "fits": [dataclasses.asdict(f) for f in fitted],
+            },
+            option=orjson.OPT_INDENT_2,
+        )
+    )
     ks = sorted({r.k for r in rows})
     for mode in modes:
         print(f"\nplanned robots (of {args.robots}), smoothing={mode}")
@@ -91,8 +98,12 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
         for shape in sorted({r.shape for r in rows}):
             for pattern in (1, 2):
                 for formation in (1, 2, 3, 4):
-                    sel = {r.k: r for r in rows if (r.shape, r.pattern, r.formation, r.smoothing)
-                           == (shape, pattern, formation, mode)}
+                    sel = {
+                        r.k: r
+                        for r in rows
+                        if (r.shape, r.pattern, r.formation, r.smoothing)
+                        == (shape, pattern, formation, mode)
+                    }
                     if not sel:
                         continue
                     cells = " ".join(f"{sel[k].planned:>4}" if k in sel else "   -" for k in ks)
@@ -101,11 +112,15 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
     print(f"{'shape':9} {'pat':>3} {'form':>4} {'mode':9} {'a':>8} {'b':>7}  thesis")
     for f in fitted:
         ref = thesis.THESIS_REFERENCE[(f.pattern, f.formation)]
-        print(f"{f.shape:9} {f.pattern:>3} {f.formation:>4} {f.smoothing:9} {f.a:>8.2f} "
-              f"{f.b:>7.3f}  {ref}")
+        print(
+            f"{f.shape:9} {f.pattern:>3} {f.formation:>4} {f.smoothing:9} {f.a:>8.2f} "
+            f"{f.b:>7.3f}  {ref}"
+        )
     unverified = [r for r in rows if not r.verified]
-    print(f"\n{len(rows)} plans, {len(unverified)} not verified; written to {outdir}/thesis.csv"
-          " and thesis.json")
+    print(
+        f"\n{len(rows)} plans, {len(unverified)} not verified; written to {outdir}/thesis.csv"
+        " and thesis.json"
+    )
     return 0 if not unverified else 1
 
 
@@ -123,8 +138,9 @@ def _parser() -> argparse.ArgumentParser:
     bsub = be.add_subparsers(dest="bench", required=True)
     th = bsub.add_parser("thesis", help="the thesis suite: planned counts and power-law fits")
     th.add_argument("--robots", type=int, default=40)
-    th.add_argument("--shape", dest="shapes", action="append",
-                    choices=["triangle", "square", "hexagon"])
+    th.add_argument(
+        "--shape", dest="shapes", action="append", choices=["triangle", "square", "hexagon"]
+    )
     th.add_argument("--k", dest="ks", action="append", type=int, choices=range(2, 10))
     th.add_argument("--smoothing", action="append", choices=["curvature", "thesis"])
     th.add_argument("--out", default="bench/out", help="folder for thesis.csv / thesis.json")

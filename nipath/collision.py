@@ -71,14 +71,21 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
             errs.append(np.zeros(1))
             edges.append(np.array([first]))
             continue
-        p = quad_points(*piece.points, np.linspace(0.0, 1.0, n + 1))
+        c = piece.points
+        p = quad_points(c[0], c[1], c[2], np.linspace(0.0, 1.0, n + 1))
         pts.append(p)
-        errs.append(np.full(n, quad_chord_error(*piece.points, n)))
+        errs.append(np.full(n, quad_chord_error(c[0], c[1], c[2], n)))
         edges.append(np.where(np.arange(n) < n // 2, first, second))
     a = np.concatenate([p[:-1] for p in pts])
     b = np.concatenate([p[1:] for p in pts])
-    return Samples(a, b, np.concatenate(errs), np.concatenate(edges).astype(np.int64),
-                   np.concatenate(ctrl), np.concatenate(ctrl_sample).astype(np.int64))
+    return Samples(
+        a,
+        b,
+        np.concatenate(errs),
+        np.concatenate(edges).astype(np.int64),
+        np.concatenate(ctrl),
+        np.concatenate(ctrl_sample).astype(np.int64),
+    )
 
 
 class CollisionChecker:

@@ -35,7 +35,8 @@ class Piece:
         """Return the exact length of the piece."""
         if self.kind == "line":
             return math.dist(self.points[0], self.points[1])
-        return quad_length(*self.points)
+        p = self.points
+        return quad_length(p[0], p[1], p[2])
 
 
 def path_length(pieces: tuple[Piece, ...]) -> float:
@@ -79,7 +80,8 @@ def steps_for(piece: Piece, chord_error: float) -> int:
     """
     if piece.kind == "line":
         return 1
-    n = math.ceil(math.sqrt(quad_chord_error(*piece.points, 1) / chord_error))
+    pts = piece.points
+    n = math.ceil(math.sqrt(quad_chord_error(pts[0], pts[1], pts[2], 1) / chord_error))
     n = max(2, n)
     return n + (n % 2)
 
@@ -107,5 +109,6 @@ def sample_path(pieces: tuple[Piece, ...], chord_error: float) -> Coords:
         if p.kind == "line":
             out.append(p.points[1:])
         else:
-            out.append(quad_points(*p.points, np.arange(1, n + 1) / n))
+            c = p.points
+            out.append(quad_points(c[0], c[1], c[2], np.arange(1, n + 1) / n))
     return np.concatenate(out)

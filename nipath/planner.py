@@ -12,7 +12,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from nipath._types import Coords
+from nipath._types import BoolArray, Coords
 from nipath.collision import CollisionChecker, sample_smoothed
 from nipath.geometry import SegmentIndex
 from nipath.pieces import Piece, path_length
@@ -125,7 +125,6 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     """
     timer = _Timer(clock)
     robots = problem.robots
-    opts = problem.options
     tol = problem.tolerance
     timer.start("visibility_graph")
     sources = np.array([r.source for r in robots], dtype=float)
@@ -157,7 +156,7 @@ def _plan_one(
     edge_id: dict[tuple[int, int], int],
     graph_index: SegmentIndex,
     checker: CollisionChecker,
-    alive: np.ndarray,
+    alive: BoolArray,
     i: int,
     rank: int,
     success_class: SuccessClass,
@@ -179,16 +178,21 @@ def _plan_one(
         stats["searches"] += 1
         nodes = shortest_path(graph, src, dst, usable=usable)
         if nodes is None:
-            return RobotPlan(robot, rank, success_class, budget, attempts, None, reference,
-                             None, Reason.NO_PATH)
+            return RobotPlan(
+                robot, rank, success_class, budget, attempts, None, reference, None, Reason.NO_PATH
+            )
         reference = graph.coords[nodes]
-        path_edges = [edge_id[(min(a, b), max(a, b))] for a, b in
-                      zip(nodes[:-1].tolist(), nodes[1:].tolist(), strict=True)]
+        path_edges = [
+            edge_id[(min(a, b), max(a, b))]
+            for a, b in zip(nodes[:-1].tolist(), nodes[1:].tolist(), strict=True)
+        ]
         timer.start("smoothing")
-        shifted = shift_path(reference, turning_radius=opts.turning_radius,
-                             mode=opts.smoothing, tolerance=tol)
-        smoothed = smooth_path(shifted, turning_radius=opts.turning_radius,
-                               mode=opts.smoothing, tolerance=tol)
+        shifted = shift_path(
+            reference, turning_radius=opts.turning_radius, mode=opts.smoothing, tolerance=tol
+        )
+        smoothed = smooth_path(
+            shifted, turning_radius=opts.turning_radius, mode=opts.smoothing, tolerance=tol
+        )
         if isinstance(smoothed, Misfit):
             usable[path_edges[smoothed.edge]] = False
             continue
@@ -203,10 +207,20 @@ def _plan_one(
         checker.accept(samples)
         interior = nodes[1:-1]
         alive &= ~np.isin(graph.edges, interior).any(axis=1)
-        q, t = graph_index.within(samples.a, samples.b,
-                                  float(samples.err.max(initial=0.0)) + 2 * tol.separation)
+        _q, t = graph_index.within(
+            samples.a, samples.b, float(samples.err.max(initial=0.0)) + 2 * tol.separation
+        )
         alive[t] = False
-        return RobotPlan(robot, rank, success_class, budget, attempts, smoothed.pieces,
-                         reference, smoothed.min_radius, None)
+        return RobotPlan(
+            robot,
+            rank,
+            success_class,
+            budget,
+            attempts,
+            smoothed.pieces,
+            reference,
+            smoothed.min_radius,
+            None,
+        )
     reason = Reason.TURNING_RADIUS if misfits_only else Reason.ATTEMPTS_EXHAUSTED
     return RobotPlan(robot, rank, success_class, budget, attempts, None, reference, None, reason)

@@ -38,8 +38,9 @@ def priority_order(robots: tuple[Robot, ...]) -> list[int]:
     >>> priority_order(rs)
     [1, 2, 0]
     """
-    return sorted(range(len(robots)), key=lambda i: (math.dist(robots[i].source,
-                                                               robots[i].destination), i))
+    return sorted(
+        range(len(robots)), key=lambda i: (math.dist(robots[i].source, robots[i].destination), i)
+    )
 
 
 def hull_hit_counts(robots: tuple[Robot, ...], obstacles: tuple[MergedObstacle, ...]) -> list[int]:

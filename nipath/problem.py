@@ -190,7 +190,7 @@ def make_problem(request: dict[str, Any]) -> Problem:
     bounds = _bounds(map_["bounds"]) if map_.get("bounds") is not None else None
     robots = _robots(request.get("robots"))
 
-    coords = [o for o in obstacles] + [np.array([r.source, r.destination]) for r in robots]
+    coords = list(obstacles) + [np.array([r.source, r.destination]) for r in robots]
     if bounds is not None:
         coords.append(np.array([bounds[:2], bounds[2:]]))
     allc = np.concatenate(coords)
@@ -248,8 +248,11 @@ def _robots(value: Any) -> tuple[Robot, ...]:
             raise InputError(f"{where}.id", f"duplicates the id of robots[{seen[rid]}]: {rid!r}")
         seen[rid] = i
         robots.append(
-            Robot(rid, _point(r["source"], f"{where}.source"),
-                  _point(r["destination"], f"{where}.destination"))
+            Robot(
+                rid,
+                _point(r["source"], f"{where}.source"),
+                _point(r["destination"], f"{where}.destination"),
+            )
         )
     return tuple(robots)
 
@@ -295,9 +298,7 @@ def _check_robots(
                 for j in sorted(int(k) for k in tree.query(pt, predicate="intersects")):
                     poly = polys[j]
                     if poly.contains(pt) and poly.exterior.distance(pt) > tol.linear:
-                        raise InputError(
-                            where, f"{list(xy)} lies inside map.obstacles[{j}]"
-                        )
+                        raise InputError(where, f"{list(xy)} lies inside map.obstacles[{j}]")
             owners.append((xy, where))
         if math.dist(robot.source, robot.destination) <= tol.linear:
             raise InputError(f"robots[{i}].destination", "equals the robot's own source")

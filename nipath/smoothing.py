@@ -79,12 +79,16 @@ def leg_lengths(phi: FloatArray, turning_radius: float, mode: Smoothing) -> Floa
             legs = turning_radius * np.tan(half)
         else:
             legs = turning_radius * np.sin(half) / (cos * cos)
-    return np.where(cos > 1e-12, legs, np.inf)  # type: ignore[no-any-return]
+    return np.where(cos > 1e-12, legs, np.inf)
 
 
 def _corner_depth(
-    shifted: Coords, corners: Coords, u_in: FloatArray, u_out: FloatArray,
-    turning_radius: float, mode: Smoothing,
+    shifted: Coords,
+    corners: Coords,
+    u_in: FloatArray,
+    u_out: FloatArray,
+    turning_radius: float,
+    mode: Smoothing,
 ) -> FloatArray:
     """How far each corner's arc reaches into the corner's obstacle wedge (< 0: clear).
 
@@ -157,8 +161,11 @@ def shift_path(
     norm = np.hypot(*inner.T)
     inner = inner / np.where(norm > 0, norm, 1.0)[:, None]
     legs = leg_lengths(phi, turning_radius, mode)
-    d = np.where(turning & np.isfinite(legs),
-                 np.where(np.isfinite(legs), legs, 0.0) / 2.0 * np.sin(phi / 2.0), 0.0)
+    d = np.where(
+        turning & np.isfinite(legs),
+        np.where(np.isfinite(legs), legs, 0.0) / 2.0 * np.sin(phi / 2.0),
+        0.0,
+    )
     d = d + np.where(turning, tolerance.margin, 0.0)
     limit = 0.5 * np.minimum(np.hypot(*back.T), np.hypot(*ahead.T))
     d = np.minimum(d, limit)

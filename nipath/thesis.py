@@ -89,9 +89,20 @@ def run_suite(
             request = dict(case.request, smoothing=mode)
             out = plan_json(request)
             s = out["summary"]
-            rows.append(Row(case.shape, case.k, case.pattern, case.formation, mode,
-                            case.k * case.k, s["robots"], s["planned"], s["verified"],
-                            s["timings_ms"]["total"]))
+            rows.append(
+                Row(
+                    case.shape,
+                    case.k,
+                    case.pattern,
+                    case.formation,
+                    mode,
+                    case.k * case.k,
+                    s["robots"],
+                    s["planned"],
+                    s["verified"],
+                    s["timings_ms"]["total"],
+                )
+            )
             if progress is not None:
                 progress()
     return rows
@@ -141,8 +152,11 @@ def fits(rows: list[Row]) -> list[Fit]:
     keys = sorted({(r.shape, r.pattern, r.formation, r.smoothing) for r in rows})
     out = []
     for shape, pattern, formation, mode in keys:
-        sel = [r for r in rows if (r.shape, r.pattern, r.formation, r.smoothing)
-               == (shape, pattern, formation, mode)]
+        sel = [
+            r
+            for r in rows
+            if (r.shape, r.pattern, r.formation, r.smoothing) == (shape, pattern, formation, mode)
+        ]
         a, b, n = fit_power_law([r.obstacles for r in sel], [r.planned for r in sel])
         out.append(Fit(shape, pattern, formation, mode, a, b, n))
     return out

@@ -22,6 +22,7 @@ obstacle, and must keep strictly more than that from other paths).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -104,16 +105,24 @@ def _quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
     total = 0.0
     for a, b in ((0.0, cut), (cut, 1.0)):
         if b > a:
-            val, _ = quad(lambda t: math.hypot(*((1 - t) * d0 + t * d1)), a, b,
-                          epsabs=0.0, epsrel=1e-12, limit=200)
+            val, _ = quad(
+                lambda t: math.hypot(*((1 - t) * d0 + t * d1)),
+                a,
+                b,
+                epsabs=0.0,
+                epsrel=1e-12,
+                limit=200,
+            )
             total += val
     return total
 
 
 def _sub(ctrl: FloatArray, t0: float, t1: float) -> FloatArray:
     p0, p1, p2 = ctrl
+
     def at(u: float, v: float) -> FloatArray:
         return (1 - u) * (1 - v) * p0 + ((1 - u) * v + u * (1 - v)) * p1 + u * v * p2  # type: ignore[no-any-return]
+
     return np.array([at(t0, t0), at(t0, t1), at(t1, t1)])
 
 
@@ -121,8 +130,10 @@ def _chords_of(robot: int, ctrl: FloatArray) -> list[_Chord]:
     if len(ctrl) == 2:
         return [_Chord(robot, ctrl, 0.0)]
     ts = np.linspace(0.0, 1.0, _CHORDS + 1)
-    return [_split_err(_Chord(robot, _sub(ctrl, float(a), float(b)), 0.0))
-            for a, b in zip(ts[:-1], ts[1:], strict=True)]
+    return [
+        _split_err(_Chord(robot, _sub(ctrl, float(a), float(b)), 0.0))
+        for a, b in itertools.pairwise(ts)
+    ]
 
 
 def _split_err(ch: _Chord) -> _Chord:
@@ -132,8 +143,10 @@ def _split_err(ch: _Chord) -> _Chord:
 
 
 def _halves(ch: _Chord) -> list[_Chord]:
-    return [_split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.0, 0.5), 0.0)),
-            _split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.5, 1.0), 0.0))]
+    return [
+        _split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.0, 0.5), 0.0)),
+        _split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.5, 1.0), 0.0)),
+    ]
 
 
 def _line(ch: _Chord) -> Any:
@@ -186,7 +199,6 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
     (False, ['obstacle', 'report'])
     """
     prob = problem if isinstance(problem, Problem) else make_problem(problem)
-    tol = prob.tolerance
     robots = prob.robots
     bad: list[Violation] = []
     features = plan.get("features") if isinstance(plan, dict) else None
@@ -228,10 +240,15 @@ def _check_path(
     tol = prob.tolerance
     out: list[Violation] = []
     if math.dist(pieces[0][0], source) > tol.linear:
-        out.append(Violation(rid, "endpoint", f"starts at {pieces[0][0].tolist()}, not at {list(source)}"))
+        out.append(
+            Violation(rid, "endpoint", f"starts at {pieces[0][0].tolist()}, not at {list(source)}")
+        )
     if math.dist(pieces[-1][-1], destination) > tol.linear:
-        out.append(Violation(rid, "endpoint",
-                             f"ends at {pieces[-1][-1].tolist()}, not at {list(destination)}"))
+        out.append(
+            Violation(
+                rid, "endpoint", f"ends at {pieces[-1][-1].tolist()}, not at {list(destination)}"
+            )
+        )
     for k, ctrl in enumerate(pieces):
         t0, t1 = _tangents(ctrl)
         if np.hypot(*t0) <= tol.snap or np.hypot(*t1) <= tol.snap:
@@ -245,8 +262,14 @@ def _check_path(
         u, v = _tangents(a)[1], _tangents(b)[0]
         ang = math.atan2(abs(float(u[0] * v[1] - u[1] * v[0])), float(u @ v))
         if ang > _G1_ANGLE:
-            out.append(Violation(rid, "kink", f"the tangent turns by {math.degrees(ang):.4g} deg "
-                                 f"between segments[{k}] and [{k + 1}]"))
+            out.append(
+                Violation(
+                    rid,
+                    "kink",
+                    f"the tangent turns by {math.degrees(ang):.4g} deg "
+                    f"between segments[{k}] and [{k + 1}]",
+                )
+            )
     arcs = [_del_min_radius(*c) for c in pieces if len(c) == 3]
     rmin = min((r for r, _ in arcs), default=math.inf)
     props = feat.get("properties") or {}
@@ -256,8 +279,9 @@ def _check_path(
             # error of the apex offset, which is cubed).
             doubt = 3.0 * 4.0 * tol.rounding / apex if apex > 0 else 0.0
             if r * (1.0 - doubt) < radius * (1.0 - tol.curvature):
-                out.append(Violation(rid, "curvature",
-                                     f"arc {k} turns with radius {r:.9g} < {radius:g}"))
+                out.append(
+                    Violation(rid, "curvature", f"arc {k} turns with radius {r:.9g} < {radius:g}")
+                )
     reported = props.get("min_turn_radius")
     if (reported is None) != math.isinf(rmin) or (
         reported is not None and abs(reported - rmin) > _REPORT_REL * max(rmin, 1.0)
@@ -270,9 +294,12 @@ def _check_path(
     if prob.bounds is not None:
         x0, y0, x1, y1 = prob.bounds
         pts = np.concatenate(pieces)  # control points: an arc lies in their hull
-        if (pts[:, 0] < x0).any() or (pts[:, 0] > x1).any() or (pts[:, 1] < y0).any() or (
-            pts[:, 1] > y1
-        ).any():
+        if (
+            (pts[:, 0] < x0).any()
+            or (pts[:, 0] > x1).any()
+            or (pts[:, 1] < y0).any()
+            or (pts[:, 1] > y1).any()
+        ):
             out.append(Violation(rid, "bounds", "leaves map.bounds"))
     return out
 
@@ -305,8 +332,10 @@ def _check_obstacles(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[
                 nxt += _halves(ch)
         pending = nxt
     failed |= {c.robot for c in pending}
-    return [Violation(prob.robots[i].id, "obstacle", "enters the interior of an obstacle")
-            for i in sorted(failed)]
+    return [
+        Violation(prob.robots[i].id, "obstacle", "enters the interior of an obstacle")
+        for i in sorted(failed)
+    ]
 
 
 def _check_separation(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[Violation]:
@@ -319,8 +348,11 @@ def _check_separation(prob: Problem, paths: dict[int, list[FloatArray]]) -> list
     tree = shapely.STRtree(lines)
     emax = max(c.err for c in chords)
     qi, ti = tree.query(lines, predicate="dwithin", distance=gap + 2 * emax)
-    pairs = [(chords[a], chords[b]) for a, b in zip(qi.tolist(), ti.tolist(), strict=True)
-             if a < b and chords[a].robot != chords[b].robot]
+    pairs = [
+        (chords[a], chords[b])
+        for a, b in zip(qi.tolist(), ti.tolist(), strict=True)
+        if a < b and chords[a].robot != chords[b].robot
+    ]
     failed: set[tuple[int, int]] = set()
 
     def key(a: _Chord, b: _Chord) -> tuple[int, int]:
@@ -330,8 +362,10 @@ def _check_separation(prob: Problem, paths: dict[int, list[FloatArray]]) -> list
         pairs = [(a, b) for a, b in pairs if key(a, b) not in failed]
         if not pairs or len(pairs) > _MAX_PENDING:
             break
-        d = shapely.distance(shapely.linestrings([[a.ctrl[0], a.ctrl[-1]] for a, _ in pairs]),
-                             shapely.linestrings([[b.ctrl[0], b.ctrl[-1]] for _, b in pairs]))
+        d = shapely.distance(
+            shapely.linestrings([[a.ctrl[0], a.ctrl[-1]] for a, _ in pairs]),
+            shapely.linestrings([[b.ctrl[0], b.ctrl[-1]] for _, b in pairs]),
+        )
         nxt = []
         for (a, b), dist in zip(pairs, d, strict=True):
             if dist > gap + a.err + b.err:

@@ -65,10 +65,14 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
     -------
     ObstacleEdges
     """
-    a, b, prev, poly = [], [], [], []
-    start, count = [], []
+    a: list[Coords] = []
+    b: list[Coords] = []
+    prev: list[Coords] = []
+    poly: list[IntArray] = []
+    start: list[int] = []
+    count: list[int] = []
     for p, ob in enumerate(obstacles):
-        start.append(sum(len(x) for x in a))
+        start.append(int(sum(len(x) for x in a)))
         n = 0
         for ring in ob.rings:
             a.append(ring)
@@ -80,8 +84,9 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
     if not a:
         z = np.zeros((0, 2))
         zi = np.zeros(0, dtype=np.int64)
-        return ObstacleEdges(z, z, zi, zi, zi, z, np.zeros(0, dtype=bool), z, z, np.zeros(0),
-                             np.zeros((0, 1, 2)))
+        return ObstacleEdges(
+            z, z, zi, zi, zi, z, np.zeros(0, dtype=bool), z, z, np.zeros(0), np.zeros((0, 1, 2))
+        )
     ea, eb, ep = np.concatenate(a), np.concatenate(b), np.concatenate(prev)
     base = np.hypot(*(eb - ep).T)
     turn = cross(ea - ep, eb - ea) / np.where(base > 0, base, 1.0)
@@ -96,9 +101,17 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
         padded[p, :n] = ea[lo : lo + n]
         padded[p, n:] = ea[lo + n - 1]
     return ObstacleEdges(
-        ea, eb, np.concatenate(poly).astype(np.int64),
-        np.array(start, dtype=np.int64), np.array(count, dtype=np.int64),
-        ep, turn > tolerance, normal, centre, radius, padded,
+        ea,
+        eb,
+        np.concatenate(poly).astype(np.int64),
+        np.array(start, dtype=np.int64),
+        np.array(count, dtype=np.int64),
+        ep,
+        turn > tolerance,
+        normal,
+        centre,
+        radius,
+        padded,
     )
 
 
@@ -136,7 +149,7 @@ class VisibilityGraph:
 
 
 def _tangent(u: FloatArray, v: FloatArray, p: FloatArray, q: FloatArray, tol: float) -> BoolArray:
-    """True where line ``uv`` has corner neighbours ``p`` and ``q`` on one side (closed)."""
+    """Tell where line ``uv`` has corner neighbours ``p`` and ``q`` on one (closed) side."""
     d = v - u
     ld = np.hypot(d[:, 0], d[:, 1])
     sp = cross(d, p - u) / ld
@@ -152,7 +165,7 @@ def _blocked(
     region: Region,
     tol: float,
 ) -> BoolArray:
-    """True where segment ``u[k] v[k]`` meets the interior of some obstacle."""
+    """Tell where segment ``u[k] v[k]`` meets the interior of some obstacle."""
     k = len(u)
     blocked = np.zeros(k, dtype=bool)
     d = v - u
@@ -290,8 +303,7 @@ def build_visibility_graph(
     visible = np.zeros(len(ci_all), dtype=bool)
     for lo in range(0, len(ci_all), _CHUNK):
         sl = slice(lo, lo + _CHUNK)
-        visible[sl] = ~_blocked(coords[ci_all[sl]], coords[cj_all[sl]], boxes, edges,
-                                region, tol)
+        visible[sl] = ~_blocked(coords[ci_all[sl]], coords[cj_all[sl]], boxes, edges, region, tol)
     ei, ej = ci_all[visible], cj_all[visible]
     order = np.lexsort((ej, ei))
     ei, ej = ei[order], ej[order]

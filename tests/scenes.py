@@ -19,8 +19,10 @@ def square(x0: float, y0: float, size: float) -> list[list[float]]:
 def request(obstacles: list[Any], robots: list[tuple[Any, Any]], **opts: Any) -> dict[str, Any]:
     body: dict[str, Any] = {
         "map": {"obstacles": obstacles},
-        "robots": [{"id": f"r{i}", "source": list(s), "destination": list(d)}
-                   for i, (s, d) in enumerate(robots)],
+        "robots": [
+            {"id": f"r{i}", "source": list(s), "destination": list(d)}
+            for i, (s, d) in enumerate(robots)
+        ],
     }
     body.update(opts)
     return body
@@ -28,7 +30,10 @@ def request(obstacles: list[Any], robots: list[tuple[Any, Any]], **opts: Any) ->
 
 @st.composite
 def convex_scenes(
-    draw: Any, *, max_robots: int = 4, cells: int = 4,
+    draw: Any,
+    *,
+    max_robots: int = 4,
+    cells: int = 4,
     radii: tuple[float, ...] = (0.0, 0.5, 2.0),
     smoothings: tuple[str, ...] = ("curvature", "thesis"),
 ) -> dict[str, Any]:
@@ -45,8 +50,16 @@ def convex_scenes(
             cx = cell * (col + 0.5) + draw(st.floats(-0.05, 0.05)) * cell
             cy = cell * (row + 0.5) + draw(st.floats(-0.05, 0.05)) * cell
             n = draw(st.integers(3, 7))
-            angles = sorted(draw(st.lists(st.floats(0, 2 * math.pi, exclude_max=True),
-                                          min_size=n, max_size=n, unique=True)))
+            angles = sorted(
+                draw(
+                    st.lists(
+                        st.floats(0, 2 * math.pi, exclude_max=True),
+                        min_size=n,
+                        max_size=n,
+                        unique=True,
+                    )
+                )
+            )
             pts = [[cx + r * math.cos(a), cy + r * math.sin(a)] for a in angles]
             poly = Polygon(pts)
             if not poly.is_valid or poly.area < 0.05 * r * r:

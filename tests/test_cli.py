@@ -49,8 +49,9 @@ def test_bad_input_is_one_line_on_stderr_with_exit_2(tmp_path, capsys):
     assert "robots[2].source" in err and "inside map.obstacles[0]" in err
 
 
-@pytest.mark.parametrize(("content", "words"), [("{not json", "not valid JSON"),
-                                                (None, "cannot read")])
+@pytest.mark.parametrize(
+    ("content", "words"), [("{not json", "not valid JSON"), (None, "cannot read")]
+)
 def test_unreadable_requests(tmp_path, capsys, content, words):
     path = tmp_path / "r.json"
     if content is not None:
@@ -72,8 +73,24 @@ def test_console_script_entry_point(request_file):
 
 
 def test_bench_thesis_small_slice(tmp_path, capsys):
-    code = main(["bench", "thesis", "--shape", "square", "--k", "2", "--k", "3", "--robots", "6",
-                 "--smoothing", "curvature", "--out", str(tmp_path)])
+    code = main(
+        [
+            "bench",
+            "thesis",
+            "--shape",
+            "square",
+            "--k",
+            "2",
+            "--k",
+            "3",
+            "--robots",
+            "6",
+            "--smoothing",
+            "curvature",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert code == 0
     out = capsys.readouterr().out
     assert "power-law fits" in out and "thesis" in out

@@ -2,9 +2,27 @@ import nipath
 
 
 def test_exported_members_are_exact():
-    public = sorted(name for name in vars(nipath) if not name.startswith("_") and name not in {
-        "api", "cli", "collision", "errors", "geometry", "pieces", "planner", "priority",
-        "problem", "search", "smoothing", "thesis", "visibility"})
+    public = sorted(
+        name
+        for name in vars(nipath)
+        if not name.startswith("_")
+        and name
+        not in {
+            "api",
+            "cli",
+            "collision",
+            "errors",
+            "geometry",
+            "pieces",
+            "planner",
+            "priority",
+            "problem",
+            "search",
+            "smoothing",
+            "thesis",
+            "visibility",
+        }
+    )
     assert sorted(set(nipath.__all__) - {"__version__"}) == public
 
 

@@ -17,7 +17,8 @@ def test_suite_size_and_geometry():
     # first square: centre (125, 125)... circumradius 0.35 c, first vertex at 45 degrees
     cx, cy = 100 + c / 2, 100 + c / 2
     r = 0.35 * c
-    assert obs[0][0] == pytest.approx([cx + r * math.cos(math.pi / 4), cy + r * math.sin(math.pi / 4)])
+    q = math.pi / 4
+    assert obs[0][0] == pytest.approx([cx + r * math.cos(q), cy + r * math.sin(q)])
 
 
 @pytest.mark.parametrize("formation", [1, 2, 3, 4])

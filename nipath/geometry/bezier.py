@@ -22,7 +22,6 @@ __all__ = [
 ]
 
 
-
 def quad_points(p0: FloatArray, p1: FloatArray, p2: FloatArray, t: FloatArray) -> FloatArray:
     """Return the points of the arc at parameters ``t``.
 

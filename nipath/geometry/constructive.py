@@ -13,7 +13,7 @@ import shapely
 from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from nipath._types import Coords, FloatArray
+from nipath._types import BoolArray, Coords, FloatArray, IntArray
 from nipath.geometry.measurement import cross
 
 __all__ = [
@@ -204,8 +204,8 @@ def hull_hits(hull: BaseGeometry, source: FloatArray, destination: FloatArray) -
             points.add((g.x, g.y))
         else:
             coords = np.asarray(g.coords)
-            points.add(tuple(coords[0]))  # type: ignore[arg-type]
-            points.add(tuple(coords[-1]))  # type: ignore[arg-type]
+            points.add((float(coords[0][0]), float(coords[0][1])))
+            points.add((float(coords[-1][0]), float(coords[-1][1])))
     return min(2, len(points))
 
 
@@ -232,7 +232,7 @@ class Region:
             self._boundary = self._geom.boundary
             shapely.prepare(self._boundary)
 
-    def strictly_contains(self, points: FloatArray, *, tolerance: float) -> np.ndarray:
+    def strictly_contains(self, points: FloatArray, *, tolerance: float) -> BoolArray:
         """Return which points lie inside an obstacle, farther than ``tolerance`` from its edge.
 
         Parameters
@@ -278,7 +278,7 @@ class EnvelopeIndex:
         ]
         self._tree = shapely.STRtree(boxes) if boxes else None
 
-    def pairs(self, a: FloatArray, b: FloatArray) -> tuple[np.ndarray, np.ndarray]:
+    def pairs(self, a: FloatArray, b: FloatArray) -> tuple[IntArray, IntArray]:
         """Return pairs ``(segment, obstacle)`` whose bounding boxes intersect.
 
         Parameters

@@ -30,9 +30,7 @@ class SegmentIndex:
         self.size = len(a)
         self._tree = shapely.STRtree(shapely.linestrings(np.stack([a, b], axis=1)))
 
-    def within(
-        self, a: FloatArray, b: FloatArray, distance: float
-    ) -> tuple[IntArray, IntArray]:
+    def within(self, a: FloatArray, b: FloatArray, distance: float) -> tuple[IntArray, IntArray]:
         """Return index pairs ``(query, indexed)`` of segments within ``distance``.
 
         Parameters

@@ -25,7 +25,7 @@ def cross(a: FloatArray, b: FloatArray) -> FloatArray:
     >>> float(cross(np.array([1.0, 0.0]), np.array([0.0, 1.0])))
     1.0
     """
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]  # type: ignore[no-any-return]
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 def point_segment_distance(p: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
@@ -53,9 +53,7 @@ def point_segment_distance(p: FloatArray, a: FloatArray, b: FloatArray) -> Float
     return np.hypot(p[..., 0] - q[..., 0], p[..., 1] - q[..., 1])  # type: ignore[no-any-return]
 
 
-def segment_distance(
-    p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray
-) -> FloatArray:
+def segment_distance(p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray) -> FloatArray:
     """Return the distance between closed segments ``p0-p1`` and ``q0-q1`` (broadcast).
 
     Parameters
@@ -92,4 +90,4 @@ def segment_distance(
     o3 = cross(dq, p0 - q0)
     o4 = cross(dq, p1 - q0)
     crossing = (o1 * o2 < 0) & (o3 * o4 < 0)
-    return np.where(crossing, 0.0, d)  # type: ignore[no-any-return]
+    return np.where(crossing, 0.0, d)

@@ -49,4 +49,3 @@ def points_strictly_inside(
     odd = (np.count_nonzero(hits, axis=1) % 2) == 1
     near = np.min(point_segment_distance(p, a, b), axis=1) <= tolerance
     return odd & ~near  # type: ignore[no-any-return]
-

@@ -83,25 +83,32 @@ def test_verifier_rejects_a_kink(body):
     line = next(k for k, s in enumerate(props["segments"]) if s["type"] == "line")
     a, b = (np.array(p) for p in props["segments"][line]["points"])
     mid = (a + b) / 2 + 1e-3 * np.array([-(b - a)[1], (b - a)[0]])
-    props["segments"][line:line + 1] = [{"type": "line", "points": [a.tolist(), mid.tolist()]},
-                                        {"type": "line", "points": [mid.tolist(), b.tolist()]}]
+    props["segments"][line : line + 1] = [
+        {"type": "line", "points": [a.tolist(), mid.tolist()]},
+        {"type": "line", "points": [mid.tolist(), b.tolist()]},
+    ]
     assert "kink" in kinds(body, out)
 
 
 @given(convex_scenes(radii=(0.5, 2.0), smoothings=("curvature",)))
 def test_verifier_rejects_an_arc_tighter_than_r(body):
     out = nipath.plan_json(body)
-    arcs = [(i, k) for i in planned(out)
-            for k, s in enumerate(out["features"][i]["properties"]["segments"])
-            if s["type"] == "quadratic"]
+    arcs = [
+        (i, k)
+        for i in planned(out)
+        for k, s in enumerate(out["features"][i]["properties"]["segments"])
+        if s["type"] == "quadratic"
+    ]
     assume(arcs)
     i, k = arcs[0]
     segs = out["features"][i]["properties"]["segments"]
     p0, p1, p2 = (np.array(p) for p in segs[k]["points"])
     q0, q2 = p1 + 0.5 * (p0 - p1), p1 + 0.5 * (p2 - p1)  # same tangents, half the legs
-    segs[k:k + 1] = [{"type": "line", "points": [p0.tolist(), q0.tolist()]},
-                     {"type": "quadratic", "points": [q0.tolist(), p1.tolist(), q2.tolist()]},
-                     {"type": "line", "points": [q2.tolist(), p2.tolist()]}]
+    segs[k : k + 1] = [
+        {"type": "line", "points": [p0.tolist(), q0.tolist()]},
+        {"type": "quadratic", "points": [q0.tolist(), p1.tolist(), q2.tolist()]},
+        {"type": "line", "points": [q2.tolist(), p2.tolist()]},
+    ]
     assert "curvature" in kinds(body, out)
 
 
@@ -115,7 +122,8 @@ def test_verifier_rejects_an_incursion(body):
     c = list(Polygon(body["map"]["obstacles"][0]).representative_point().coords[0])
     out["features"][i]["properties"]["segments"] = [
         {"type": "line", "points": [robot["source"], c]},
-        {"type": "line", "points": [c, robot["destination"]]}]
+        {"type": "line", "points": [c, robot["destination"]]},
+    ]
     assert "obstacle" in kinds(body, out)
 
 
@@ -129,5 +137,6 @@ def test_verifier_rejects_a_crossing(body):
     robot = body["robots"][j]
     out["features"][j]["properties"]["segments"] = [
         {"type": "line", "points": [robot["source"], meet]},
-        {"type": "line", "points": [meet, robot["destination"]]}]
+        {"type": "line", "points": [meet, robot["destination"]]},
+    ]
     assert "crossing" in kinds(body, out)

@@ -8,11 +8,14 @@ from hypothesis import strategies as st
 from nipath import InputError, make_problem
 
 BASE = {
-    "map": {"obstacles": [[[10, 10], [20, 10], [20, 20], [10, 20]],
-                          [[40, 10], [50, 10], [45, 20]]],
-            "bounds": [0, 0, 100, 100]},
-    "robots": [{"id": "a", "source": [1, 1], "destination": [90, 90]},
-               {"id": "b", "source": [1, 50], "destination": [90, 50]}],
+    "map": {
+        "obstacles": [[[10, 10], [20, 10], [20, 20], [10, 20]], [[40, 10], [50, 10], [45, 20]]],
+        "bounds": [0, 0, 100, 100],
+    },
+    "robots": [
+        {"id": "a", "source": [1, 1], "destination": [90, 90]},
+        {"id": "b", "source": [1, 50], "destination": [90, 50]},
+    ],
     "turning_radius": 2,
     "max_attempts": 10,
 }
@@ -47,8 +50,12 @@ CASES = [
     (("robots",), [], "robots", "at least one"),
     (("map", "obstacles", 0), [[0, 0], [1, 1]], "map.obstacles[0]", "3 distinct"),
     (("map", "obstacles", 0), [[0, 0], [1, 1], [0, 0]], "map.obstacles[0]", "3 distinct"),
-    (("map", "obstacles", 0), [[30, 30], [40, 40], [40, 30], [30, 40]], "map.obstacles[0]",
-     "self-intersecting"),
+    (
+        ("map", "obstacles", 0),
+        [[30, 30], [40, 40], [40, 30], [30, 40]],
+        "map.obstacles[0]",
+        "self-intersecting",
+    ),
     (("map", "obstacles", 0), [[30, 30], [40, 40], [50, 50]], "map.obstacles[0]", "zero area"),
     (("map", "obstacles", 1, 2), [45, "x"], "map.obstacles[1][2]", "numbers"),
     (("map", "bounds"), [0, 0, -1, 100], "map.bounds", "xmin < xmax"),
@@ -100,12 +107,19 @@ def test_point_on_boundary_is_allowed():
     make_problem(edited(("robots", 1, "source"), [10, 15]))
 
 
-@given(st.recursive(st.none() | st.booleans() | st.floats() | st.integers() | st.text(),
-                    lambda c: st.lists(c, max_size=4) | st.dictionaries(st.text(), c, max_size=4),
-                    max_leaves=20))
+@given(
+    st.recursive(
+        st.none() | st.booleans() | st.floats() | st.integers() | st.text(),
+        lambda c: st.lists(c, max_size=4) | st.dictionaries(st.text(), c, max_size=4),
+        max_leaves=20,
+    )
+)
 def test_totality_arbitrary_input_is_a_problem_or_an_input_error(junk):
-    for body in (junk, {"map": junk, "robots": junk}, {"map": {"obstacles": junk},
-                                                       "robots": BASE["robots"]}):
+    for body in (
+        junk,
+        {"map": junk, "robots": junk},
+        {"map": {"obstacles": junk}, "robots": BASE["robots"]},
+    ):
         try:
             make_problem(body)
         except InputError:

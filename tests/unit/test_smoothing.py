@@ -1,3 +1,4 @@
+import itertools
 import math
 
 import numpy as np
@@ -51,8 +52,9 @@ def test_shift_distance_matches_formula_for_one_pass():
 
 def test_curvature_mode_reports_misfit_on_short_segment():
     pts = np.array([[0, 0], [10, 0], [10, 1], [0, 1]], dtype=float)
-    assert smooth_path(pts, turning_radius=5.0, mode=Smoothing.CURVATURE,
-                       tolerance=TOL) == Misfit(1)
+    assert smooth_path(pts, turning_radius=5.0, mode=Smoothing.CURVATURE, tolerance=TOL) == Misfit(
+        1
+    )
 
 
 def test_thesis_mode_shortens_legs_and_reports_real_radius():
@@ -61,7 +63,7 @@ def test_thesis_mode_shortens_legs_and_reports_real_radius():
     assert not isinstance(sm, Misfit)
     assert sm.min_radius < 5.0
     ends = [(p.start, p.end) for p in sm.pieces]
-    for (_, e), (s, _) in zip(ends[:-1], ends[1:]):
+    for (_, e), (s, _) in itertools.pairwise(ends):
         assert np.allclose(e, s)
 
 

@@ -20,8 +20,12 @@ def graph_for(obstacles, pairs, bounds=None, scale=100.0):
 
 
 def path_length(g, robot=0):
-    nodes = shortest_path(g, g.source_node(robot), g.destination_node(robot),
-                          usable=(g.owner == -1) | (g.owner == robot))
+    nodes = shortest_path(
+        g,
+        g.source_node(robot),
+        g.destination_node(robot),
+        usable=(g.owner == -1) | (g.owner == robot),
+    )
     if nodes is None:
         return None, None
     pts = g.coords[nodes]
@@ -39,7 +43,7 @@ def test_around_two_squares():
     sq1 = [[2, -2], [4, -2], [4, 2], [2, 2]]
     sq2 = [[6, -1], [8, -1], [8, 3], [6, 3]]
     g = graph_for([sq1, sq2], [((0, 0), (10, 0))])
-    length, pts = path_length(g)
+    length, _pts = path_length(g)
     # below both, cutting from sq1's corner straight to sq2's far corner:
     # (0,0)-(2,-2)-(4,-2)-(8,-1)-(10,0)
     want = np.hypot(2, 2) + 2 + np.hypot(4, 1) + np.hypot(2, 1)
@@ -58,7 +62,7 @@ def test_segment_along_a_side_and_through_collinear_vertices():
     # exactly along it must be allowed to pass along the sides and through the corners
     squares = [[[x, 0], [x + 2, 0], [x + 2, 2], [x, 2]] for x in (0, 4, 8)]
     g = graph_for(squares, [((-2, 2), (12, 2))])
-    length, pts = path_length(g)
+    length, _pts = path_length(g)
     assert length == pytest.approx(14.0)
 
 
@@ -71,7 +75,7 @@ def test_segment_through_a_vertex_into_the_interior_is_blocked():
 
 def test_endpoint_on_the_boundary():
     g = graph_for([[[0, 0], [2, 0], [2, 2], [0, 2]]], [((1, 0), (1, 2))])
-    length, pts = path_length(g)
+    length, _pts = path_length(g)
     assert length == pytest.approx(4.0)  # along the bottom, up a side, along the top
 
 
@@ -83,15 +87,17 @@ def test_concave_obstacle_pocket():
     length, pts = path_length(g)
     assert length == pytest.approx(np.hypot(1, 2) + 2 + 6 + np.hypot(3, 2))
     poly = Polygon(u)
-    assert all(not LineString([a, b]).relate_pattern(poly, "T********")
-               for a, b in itertools.pairwise(pts.tolist()))
+    assert all(
+        not LineString([a, b]).relate_pattern(poly, "T********")
+        for a, b in itertools.pairwise(pts.tolist())
+    )
 
 
 def test_merged_touching_obstacles_block_the_seam():
     a = [[0, 0], [2, 0], [2, 2], [0, 2]]
     b = [[2, 0], [4, 0], [4, 2], [2, 2]]
     g = graph_for([a, b], [((2, -1), (2, 3))])
-    length, pts = path_length(g)
+    length, _pts = path_length(g)
     assert length == pytest.approx(2 * np.hypot(2, 1) + 2)  # around, not along the seam
 
 
@@ -100,9 +106,11 @@ def test_merged_touching_obstacles_block_the_seam():
 def test_shortest_length_equals_brute_force(body):
     from tests.scenes import brute_force_length
 
-    g = graph_for(body["map"]["obstacles"],
-                  [(r["source"], r["destination"]) for r in body["robots"]],
-                  bounds=tuple(body["map"]["bounds"]))
+    g = graph_for(
+        body["map"]["obstacles"],
+        [(r["source"], r["destination"]) for r in body["robots"]],
+        bounds=tuple(body["map"]["bounds"]),
+    )
     length, _ = path_length(g)
     want = brute_force_length(body, 0)
     if want is None:
@@ -114,8 +122,9 @@ def test_shortest_length_equals_brute_force(body):
 @settings(max_examples=25)
 @given(convex_scenes(max_robots=2))
 def test_every_edge_avoids_every_interior(body):
-    g = graph_for(body["map"]["obstacles"],
-                  [(r["source"], r["destination"]) for r in body["robots"]])
+    g = graph_for(
+        body["map"]["obstacles"], [(r["source"], r["destination"]) for r in body["robots"]]
+    )
     union = shapely.unary_union([Polygon(o) for o in body["map"]["obstacles"]])
     if union.is_empty:
         return
