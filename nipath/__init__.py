@@ -16,6 +16,7 @@ from nipath.errors import InputError, NipathError
 from nipath.planner import Plan, Reason, RobotPlan, plan
 from nipath.priority import SuccessClass
 from nipath.problem import Options, Problem, Robot, Smoothing, make_problem
+from nipath.render import render_svg
 from nipath.verify import Verdict, Violation, verify
 
 __version__ = "0.1.0"
@@ -38,6 +39,7 @@ __all__ = [
     "plan",
     "plan_json",
     "plan_to_geojson",
+    "render_svg",
     "scenarios",
     "verify",
 ]

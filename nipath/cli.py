@@ -10,6 +10,7 @@ import argparse
 import csv
 import dataclasses
 import json
+import os
 import sys
 from importlib import resources
 from pathlib import Path
@@ -124,6 +125,13 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
     return 0 if not unverified else 1
 
 
+def _cmd_serve(args: argparse.Namespace) -> int:
+    # The library never imports the service: hand over to its own entry point.
+    argv = [sys.executable, "-m", "service", *args.rest]
+    os.execv(sys.executable, argv)
+    return 0  # pragma: no cover - execv does not return
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="nipath", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -134,6 +142,10 @@ def _parser() -> argparse.ArgumentParser:
     de = sub.add_parser("demo", help="plan the bundled demo request")
     de.add_argument("-o", "--output", help="write the response here instead of stdout")
     de.set_defaults(func=_cmd_demo)
+    se = sub.add_parser("serve", help="run the REST service (options: --host --port --workers)",
+                        add_help=False)
+    se.add_argument("rest", nargs=argparse.REMAINDER)
+    se.set_defaults(func=_cmd_serve)
     be = sub.add_parser("bench", help="benchmarks")
     bsub = be.add_subparsers(dest="bench", required=True)
     th = bsub.add_parser("thesis", help="the thesis suite: planned counts and power-law fits")

@@ -1,5 +1,5 @@
 import json
-import shutil
+from pathlib import Path
 import subprocess
 import sys
 
@@ -65,9 +65,10 @@ def test_demo_command(capsys):
     assert json.loads(capsys.readouterr().out)["summary"]["verified"] is True
 
 
-@pytest.mark.skipif(shutil.which("nipath") is None, reason="console script not installed")
+@pytest.mark.skipif(not (Path(sys.executable).parent / "nipath").exists(), reason="no console script")
 def test_console_script_entry_point(request_file):
-    proc = subprocess.run(["nipath", "plan", str(request_file)], capture_output=True, check=False)
+    exe = str(Path(sys.executable).parent / "nipath")
+    proc = subprocess.run([exe, "plan", str(request_file)], capture_output=True, check=False)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["summary"]["robots"] == 6
 

@@ -1,0 +1,1 @@
+"""nipath's REST microservice: a thin FastAPI shell over :func:`nipath.plan_json`."""

@@ -1,0 +1,47 @@
+"""Service settings, read from ``NIPATH_*`` environment variables."""
+
+from __future__ import annotations
+
+import os
+from functools import lru_cache
+from typing import Annotated
+
+from pydantic import Field, field_validator
+from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
+
+__all__ = ["Settings", "get_settings"]
+
+
+def _cores() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
+
+
+class Settings(BaseSettings):
+    """Every knob of the service; each maps to ``NIPATH_<NAME>`` (e.g. ``NIPATH_PORT``)."""
+
+    model_config = SettingsConfigDict(env_prefix="NIPATH_", env_ignore_empty=True, extra="ignore")
+
+    host: str = "127.0.0.1"
+    port: int = Field(8000, ge=0, le=65535)
+    workers: int = Field(default_factory=_cores, ge=1, description="planner processes")
+    queue_size: int = Field(64, ge=1, description="plans that may wait for a worker")
+    time_budget: float = Field(30.0, gt=0, description="seconds a plan may take")
+    max_body_bytes: int = Field(8 * 1024 * 1024, ge=1024)
+    max_obstacles: int = Field(10_000, ge=1)
+    max_vertices: int = Field(200_000, ge=3)
+    max_robots: int = Field(1_000, ge=1)
+    api_keys: Annotated[list[str], NoDecode] = Field(default_factory=list)
+    cors_origins: Annotated[list[str], NoDecode] = Field(default_factory=list)
+
+    @field_validator("api_keys", "cors_origins", mode="before")
+    @classmethod
+    def _split(cls, value: object) -> object:
+        if isinstance(value, str):
+            return [v.strip() for v in value.split(",") if v.strip()]
+        return value
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """Return the settings, read once from the environment."""
+    return Settings()
