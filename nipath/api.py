@@ -12,9 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from nipath.io import load_problem
 from nipath.pieces import sample_path
 from nipath.planner import Plan, RobotPlan, plan
-from nipath.problem import Problem, make_problem
+from nipath.problem import Problem
 from nipath.verify import verify
 
 __all__ = ["OUTPUT_CHORD_REL", "plan_json", "plan_to_geojson"]
@@ -119,7 +120,7 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     ['line', 'quadratic', 'line', 'quadratic', 'line']
     """
     t0 = time.perf_counter()
-    problem = make_problem(request)
+    problem = load_problem(request)
     t1 = time.perf_counter()
     result = plan(problem, clock=time.perf_counter)
     body = plan_to_geojson(problem, result)

@@ -142,8 +142,9 @@ def _parser() -> argparse.ArgumentParser:
     de = sub.add_parser("demo", help="plan the bundled demo request")
     de.add_argument("-o", "--output", help="write the response here instead of stdout")
     de.set_defaults(func=_cmd_demo)
-    se = sub.add_parser("serve", help="run the REST service (options: --host --port --workers)",
-                        add_help=False)
+    se = sub.add_parser(
+        "serve", help="run the REST service (options: --host --port --workers)", add_help=False
+    )
     se.add_argument("rest", nargs=argparse.REMAINDER)
     se.set_defaults(func=_cmd_serve)
     be = sub.add_parser("bench", help="benchmarks")

@@ -146,7 +146,7 @@ def _unknown(keys: Any, allowed: set[str], where: str) -> None:
         raise InputError(loc, f"unknown field; allowed: {', '.join(sorted(allowed))}")
 
 
-def make_problem(request: dict[str, Any]) -> Problem:
+def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = None) -> Problem:
     """Validate a request body and return the planning problem it describes.
 
     Parameters
@@ -154,6 +154,9 @@ def make_problem(request: dict[str, Any]) -> Problem:
     request : dict
         The JSON body of SPEC section 5: ``map`` (``obstacles``, optional ``bounds``),
         ``robots``, and the options ``turning_radius``, ``max_attempts``, ``smoothing``.
+        (SVG and GeoJSON maps are read by :func:`nipath.io.load_problem`.)
+    obstacle_names : list of str, optional
+        How to name each obstacle in errors (default ``map.obstacles[i]``).
 
     Returns
     -------
@@ -186,7 +189,8 @@ def make_problem(request: dict[str, Any]) -> Problem:
     raw_obstacles = map_.get("obstacles", [])
     if not isinstance(raw_obstacles, list):
         raise InputError("map.obstacles", "must be a list of polygons")
-    obstacles = tuple(_polygon(o, f"map.obstacles[{i}]") for i, o in enumerate(raw_obstacles))
+    names = obstacle_names or [f"map.obstacles[{i}]" for i in range(len(raw_obstacles))]
+    obstacles = tuple(_polygon(o, names[i]) for i, o in enumerate(raw_obstacles))
     bounds = _bounds(map_["bounds"]) if map_.get("bounds") is not None else None
     robots = _robots(request.get("robots"))
 
@@ -200,9 +204,9 @@ def make_problem(request: dict[str, Any]) -> Problem:
     polys = [Polygon(o) for o in obstacles]
     for arr in obstacles:
         arr.setflags(write=False)
-    _check_robots(robots, polys, bounds, tol)
+    _check_robots(robots, polys, bounds, tol, names)
     merged = merge_obstacles(list(obstacles), tolerance=tol.linear)
-    _check_merged(robots, merged, tol)
+    _check_merged(robots, merged, tol, names)
     return Problem(obstacles, merged, bounds, robots, options, tol)
 
 
@@ -258,7 +262,10 @@ def _robots(value: Any) -> tuple[Robot, ...]:
 
 
 def _check_merged(
-    robots: tuple[Robot, ...], merged: tuple[MergedObstacle, ...], tol: Tolerance
+    robots: tuple[Robot, ...],
+    merged: tuple[MergedObstacle, ...],
+    tol: Tolerance,
+    names: list[str],
 ) -> None:
     """Reject endpoints that only merged obstacles enclose (e.g. on a shared edge)."""
     for ob in merged:
@@ -269,10 +276,10 @@ def _check_merged(
             for key in ("source", "destination"):
                 xy = getattr(robot, key)
                 if region.strictly_contains(np.array([xy]), tolerance=tol.linear)[0]:
-                    names = ", ".join(f"map.obstacles[{k}]" for k in ob.sources)
+                    parts = ", ".join(names[k] for k in ob.sources)
                     raise InputError(
                         f"robots[{i}].{key}",
-                        f"{list(xy)} lies inside the obstacle formed by {names}, which overlap "
+                        f"{list(xy)} lies inside the obstacle formed by {parts}, which overlap "
                         "or touch and are merged",
                     )
 
@@ -282,6 +289,7 @@ def _check_robots(
     polys: list[Polygon],
     bounds: tuple[float, float, float, float] | None,
     tol: Tolerance,
+    names: list[str],
 ) -> None:
     tree = shapely.STRtree(polys) if polys else None
     owners: list[tuple[XY, str]] = []
@@ -298,7 +306,7 @@ def _check_robots(
                 for j in sorted(int(k) for k in tree.query(pt, predicate="intersects")):
                     poly = polys[j]
                     if poly.contains(pt) and poly.exterior.distance(pt) > tol.linear:
-                        raise InputError(where, f"{list(xy)} lies inside map.obstacles[{j}]")
+                        raise InputError(where, f"{list(xy)} lies inside {names[j]}")
             owners.append((xy, where))
         if math.dist(robot.source, robot.destination) <= tol.linear:
             raise InputError(f"robots[{i}].destination", "equals the robot's own source")

@@ -7,7 +7,8 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from nipath.problem import Problem, make_problem
+from nipath.io import load_problem
+from nipath.problem import Problem
 
 __all__ = ["render_svg"]
 
@@ -56,7 +57,7 @@ def render_svg(problem: Problem | dict[str, Any], response: dict[str, Any]) -> s
     >>> svg.startswith("<?xml") and "<path" in svg
     True
     """
-    prob = problem if isinstance(problem, Problem) else make_problem(problem)
+    prob = problem if isinstance(problem, Problem) else load_problem(problem)
     pts = [np.asarray(o) for o in prob.obstacles]
     pts += [np.array([r.source, r.destination]) for r in prob.robots]
     if prob.bounds is not None:
@@ -103,15 +104,17 @@ def render_svg(problem: Problem | dict[str, Any], response: dict[str, Any]) -> s
             )
         if props.get("status") == "planned" and props.get("segments"):
             segs = props["segments"]
-            d = [f"M {_fmt(segs[0]['points'][0][0])} {_fmt(segs[0]['points'][0][1])}"]
+            cmds = [f"M {_fmt(segs[0]['points'][0][0])} {_fmt(segs[0]['points'][0][1])}"]
             for s in segs:
                 p = s["points"]
                 if s["type"] == "line":
-                    d.append(f"L {_fmt(p[1][0])} {_fmt(p[1][1])}")
+                    cmds.append(f"L {_fmt(p[1][0])} {_fmt(p[1][1])}")
                 else:
-                    d.append(f"Q {_fmt(p[1][0])} {_fmt(p[1][1])} {_fmt(p[2][0])} {_fmt(p[2][1])}")
+                    cmds.append(
+                        f"Q {_fmt(p[1][0])} {_fmt(p[1][1])} {_fmt(p[2][0])} {_fmt(p[2][1])}"
+                    )
             out.append(
-                f'<path d="{" ".join(d)}" fill="none" stroke="{colour}" '
+                f'<path d="{" ".join(cmds)}" fill="none" stroke="{colour}" '
                 f'stroke-width="{_fmt(unit * 0.6)}"/>'
             )
         else:

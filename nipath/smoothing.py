@@ -274,6 +274,11 @@ def smooth_path(
     for k in range(1, m):
         leg = float(legs[k - 1])
         if leg <= 0.0:
+            if phi[k - 1] > tolerance.angle:
+                # R = 0: the corner stays a corner of the polyline.
+                pieces.append(Piece("line", np.array([cursor, points[k]])))
+                halves.append((k - 1, k - 1))
+                cursor = points[k]
             continue
         start = points[k] - leg * unit[k - 1]
         if math.dist(cursor, start) > tolerance.snap:

@@ -4,7 +4,8 @@ It reads a plan in its JSON form (the response body of :func:`nipath.plan_json`)
 checks, on the exact pieces, that every planned path
 
 * starts at its robot's source and ends at its destination,
-* is a chain of lines and quadratic arcs with matching ends and matching tangents (G1),
+* is a chain of lines and quadratic arcs with matching ends and, when the turning radius
+  is positive, matching tangents (G1; with ``R = 0`` a path is a polyline),
 * turns no tighter than the turning radius (``curvature`` smoothing) and reports its
   true minimum radius and length,
 * stays inside the bounds and out of every obstacle's interior, and
@@ -33,7 +34,8 @@ from scipy.integrate import quad
 from shapely.geometry import Polygon
 
 from nipath._types import FloatArray
-from nipath.problem import Problem, Smoothing, make_problem
+from nipath.io import load_problem
+from nipath.problem import Problem, Smoothing
 
 __all__ = ["Verdict", "Violation", "verify"]
 
@@ -198,7 +200,7 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
     >>> verdict.ok, sorted(v.kind for v in verdict.violations)
     (False, ['obstacle', 'report'])
     """
-    prob = problem if isinstance(problem, Problem) else make_problem(problem)
+    prob = problem if isinstance(problem, Problem) else load_problem(problem)
     robots = prob.robots
     bad: list[Violation] = []
     features = plan.get("features") if isinstance(plan, dict) else None
@@ -261,7 +263,7 @@ def _check_path(
             out.append(Violation(rid, "gap", f"segments[{k}] and [{k + 1}] are {gap:.3g} apart"))
         u, v = _tangents(a)[1], _tangents(b)[0]
         ang = math.atan2(abs(float(u[0] * v[1] - u[1] * v[0])), float(u @ v))
-        if ang > _G1_ANGLE:
+        if ang > _G1_ANGLE and radius > 0:
             out.append(
                 Violation(
                     rid,

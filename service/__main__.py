@@ -28,8 +28,12 @@ class _JsonFormatter(logging.Formatter):
                 payload = {"message": msg}
         else:
             payload = {"message": msg}
-        payload = {"ts": round(record.created, 3), "level": record.levelname.lower(),
-                   "logger": record.name, **payload}
+        payload = {
+            "ts": round(record.created, 3),
+            "level": record.levelname.lower(),
+            "logger": record.name,
+            **payload,
+        }
         if record.exc_info:
             payload["exception"] = self.formatException(record.exc_info)
         return json.dumps(payload)
@@ -39,8 +43,13 @@ LOG_CONFIG = {
     "version": 1,
     "disable_existing_loggers": False,
     "formatters": {"json": {"()": _JsonFormatter}},
-    "handlers": {"stderr": {"class": "logging.StreamHandler", "formatter": "json",
-                            "stream": "ext://sys.stderr"}},
+    "handlers": {
+        "stderr": {
+            "class": "logging.StreamHandler",
+            "formatter": "json",
+            "stream": "ext://sys.stderr",
+        }
+    },
     "loggers": {
         "nipath": {"handlers": ["stderr"], "level": "INFO", "propagate": False},
         "uvicorn": {"handlers": ["stderr"], "level": "INFO", "propagate": False},
@@ -62,8 +71,15 @@ def main(argv: list[str] | None = None) -> int:
             os.environ[f"NIPATH_{name.upper()}"] = str(value)
     get_settings.cache_clear()
     cfg = get_settings()
-    uvicorn.run("service.main:asgi_app", factory=True, host=cfg.host, port=cfg.port,
-                log_config=LOG_CONFIG, access_log=False, timeout_graceful_shutdown=60)
+    uvicorn.run(
+        "service.main:asgi_app",
+        factory=True,
+        host=cfg.host,
+        port=cfg.port,
+        log_config=LOG_CONFIG,
+        access_log=False,
+        timeout_graceful_shutdown=60,
+    )
     return 0
 
 

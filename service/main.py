@@ -47,22 +47,34 @@ _ERRORS = {
 }
 _EXAMPLE_RESPONSE = {
     "type": "FeatureCollection",
-    "features": [{
-        "type": "Feature", "id": "r1",
-        "geometry": {"type": "LineString", "coordinates": [[10, 120], [990, 130]]},
-        "properties": {"robot_id": "r1", "status": "planned", "success_class": "HIGH",
-                       "priority": 0, "attempts": 1, "attempt_budget": 40, "length": 980.05,
-                       "min_turn_radius": None, "reference_path": [[10, 120], [990, 130]],
-                       "segments": [{"type": "line", "points": [[10, 120], [990, 130]]}],
-                       "reason": None},
-    }],
+    "features": [
+        {
+            "type": "Feature",
+            "id": "r1",
+            "geometry": {"type": "LineString", "coordinates": [[10, 120], [990, 130]]},
+            "properties": {
+                "robot_id": "r1",
+                "status": "planned",
+                "success_class": "HIGH",
+                "priority": 0,
+                "attempts": 1,
+                "attempt_budget": 40,
+                "length": 980.05,
+                "min_turn_radius": None,
+                "reference_path": [[10, 120], [990, 130]],
+                "segments": [{"type": "line", "points": [[10, 120], [990, 130]]}],
+                "reason": None,
+            },
+        }
+    ],
     "summary": {"robots": 1, "planned": 1, "discarded": 0, "verified": True},
 }
 
 
 def _validation_problem(errors: list[dict[str, Any]]) -> Response:
-    items = [{"location": location(tuple(e.get("loc", ()))), "detail": e.get("msg", "")}
-             for e in errors]
+    items = [
+        {"location": location(tuple(e.get("loc", ()))), "detail": e.get("msg", "")} for e in errors
+    ]
     first = items[0] if items else {"location": "", "detail": "invalid request"}
     where = f"{first['location']}: " if first["location"] else ""
     return problem(422, "invalid-request", f"{where}{first['detail']}", errors=items)
@@ -76,63 +88,115 @@ async def _read_request(request: Request) -> dict[str, Any] | Response:
         try:
             data = orjson.loads(raw)
         except orjson.JSONDecodeError as err:
-            return problem(422, "invalid-request", f"the body is not valid JSON: {err}",
-                           errors=[{"location": "", "detail": str(err)}])
+            return problem(
+                422,
+                "invalid-request",
+                f"the body is not valid JSON: {err}",
+                errors=[{"location": "", "detail": str(err)}],
+            )
     elif ctype == "multipart/form-data":
         form = await request.form()
         part = form.get("request")
-        text = (await part.read()).decode("utf-8", "replace") if isinstance(part, UploadFile) \
+        text = (
+            (await part.read()).decode("utf-8", "replace")
+            if isinstance(part, UploadFile)
             else (part or "{}")
+        )
         try:
             data = orjson.loads(text)
         except orjson.JSONDecodeError as err:
-            return problem(422, "invalid-request", f"the 'request' part is not JSON: {err}",
-                           errors=[{"location": "request", "detail": str(err)}])
+            return problem(
+                422,
+                "invalid-request",
+                f"the 'request' part is not JSON: {err}",
+                errors=[{"location": "request", "detail": str(err)}],
+            )
         if not isinstance(data, dict):
-            return problem(422, "invalid-request", "the 'request' part must be a JSON object",
-                           errors=[{"location": "request", "detail": "not an object"}])
+            return problem(
+                422,
+                "invalid-request",
+                "the 'request' part must be a JSON object",
+                errors=[{"location": "request", "detail": "not an object"}],
+            )
         mpart = form.get("map")
         if mpart is None:
-            return problem(422, "invalid-request", "map: the 'map' file part is missing",
-                           errors=[{"location": "map", "detail": "missing"}])
-        mtext = (await mpart.read()).decode("utf-8", "replace") if isinstance(mpart, UploadFile) \
+            return problem(
+                422,
+                "invalid-request",
+                "map: the 'map' file part is missing",
+                errors=[{"location": "map", "detail": "missing"}],
+            )
+        mtext = (
+            (await mpart.read()).decode("utf-8", "replace")
+            if isinstance(mpart, UploadFile)
             else mpart
+        )
         stripped = mtext.lstrip()
         if stripped.startswith("{"):
             try:
                 data["map"] = orjson.loads(mtext)
             except orjson.JSONDecodeError as err:
-                return problem(422, "invalid-request", f"map: the map part is not JSON: {err}",
-                               errors=[{"location": "map", "detail": str(err)}])
+                return problem(
+                    422,
+                    "invalid-request",
+                    f"map: the map part is not JSON: {err}",
+                    errors=[{"location": "map", "detail": str(err)}],
+                )
         else:
             data["map"] = {"svg": mtext}
     else:
-        return problem(415, "unsupported-media-type",
-                       f"send application/json or multipart/form-data, not {ctype or 'nothing'}")
+        return problem(
+            415,
+            "unsupported-media-type",
+            f"send application/json or multipart/form-data, not {ctype or 'nothing'}",
+        )
     if not isinstance(data, dict):
-        return problem(422, "invalid-request", "the body must be a JSON object",
-                       errors=[{"location": "", "detail": "not an object"}])
+        return problem(
+            422,
+            "invalid-request",
+            "the body must be a JSON object",
+            errors=[{"location": "", "detail": "not an object"}],
+        )
     return data
 
 
 def _limits(req: PlanRequest, settings: Settings) -> Response | None:
     msgs = []
     if len(req.robots) > settings.max_robots:
-        msgs.append(("robots", f"{len(req.robots)} robots exceed this service's limit of "
-                     f"{settings.max_robots} (NIPATH_MAX_ROBOTS)"))
+        msgs.append(
+            (
+                "robots",
+                f"{len(req.robots)} robots exceed this service's limit of "
+                f"{settings.max_robots} (NIPATH_MAX_ROBOTS)",
+            )
+        )
     obstacles = getattr(req.map, "obstacles", None)
     if obstacles is not None:
         if len(obstacles) > settings.max_obstacles:
-            msgs.append(("map.obstacles", f"{len(obstacles)} obstacles exceed the limit of "
-                         f"{settings.max_obstacles} (NIPATH_MAX_OBSTACLES)"))
+            msgs.append(
+                (
+                    "map.obstacles",
+                    f"{len(obstacles)} obstacles exceed the limit of "
+                    f"{settings.max_obstacles} (NIPATH_MAX_OBSTACLES)",
+                )
+            )
         vertices = sum(len(o) for o in obstacles)
         if vertices > settings.max_vertices:
-            msgs.append(("map.obstacles", f"{vertices} vertices exceed the limit of "
-                         f"{settings.max_vertices} (NIPATH_MAX_VERTICES)"))
+            msgs.append(
+                (
+                    "map.obstacles",
+                    f"{vertices} vertices exceed the limit of "
+                    f"{settings.max_vertices} (NIPATH_MAX_VERTICES)",
+                )
+            )
     if not msgs:
         return None
-    return problem(422, "invalid-request", f"{msgs[0][0]}: {msgs[0][1]}",
-                   errors=[{"location": a, "detail": b} for a, b in msgs])
+    return problem(
+        422,
+        "invalid-request",
+        f"{msgs[0][0]}: {msgs[0][1]}",
+        errors=[{"location": a, "detail": b} for a, b in msgs],
+    )
 
 
 def _wants_picture(request: Request) -> bool:
@@ -155,22 +219,29 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         pool = PlanPool(cfg.workers, cfg.queue_size, on_queue=metrics.queue_depth.set)
         app.state.pool = pool
-        log.info(orjson.dumps({"event": "startup", "workers": pool.size,
-                               "queue_size": cfg.queue_size}).decode())
+        log.info(
+            orjson.dumps(
+                {"event": "startup", "workers": pool.size, "queue_size": cfg.queue_size}
+            ).decode()
+        )
         try:
             yield
         finally:
             await asyncio.get_running_loop().run_in_executor(None, pool.close)
             log.info('{"event": "shutdown"}')
 
-    app = FastAPI(title="nipath", version="0.1.0", lifespan=lifespan,
-                  description="Non-intersecting, curvature-bounded paths for many robots.")
+    app = FastAPI(
+        title="nipath",
+        version="0.1.0",
+        lifespan=lifespan,
+        description="Non-intersecting, curvature-bounded paths for many robots.",
+    )
     app.state.settings = cfg
     app.state.metrics = metrics
 
     @app.exception_handler(RequestValidationError)
     async def _on_validation(request: Request, exc: RequestValidationError) -> Response:
-        return _validation_problem(list(exc.errors()))
+        return _validation_problem([dict(e) for e in exc.errors()])
 
     @app.exception_handler(StarletteHTTPException)
     async def _on_http(request: Request, exc: StarletteHTTPException) -> Response:
@@ -180,27 +251,37 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @app.exception_handler(Exception)
     async def _on_error(request: Request, exc: Exception) -> Response:
         log.exception("unhandled error")
-        return problem(500, "internal", "an internal error occurred; the request id is in "
-                       "the X-Request-ID header")
+        return problem(
+            500,
+            "internal",
+            "an internal error occurred; the request id is in the X-Request-ID header",
+        )
 
     @app.get("/healthz", summary="Liveness", tags=["health"])
     def healthz() -> dict[str, str]:
         """Return 200 while the process is up."""
         return {"status": "ok"}
 
-    @app.get("/readyz", summary="Readiness", tags=["health"],
-             responses={503: {"description": "workers are not all up", "content": _PROBLEM}})
+    @app.get(
+        "/readyz",
+        summary="Readiness",
+        tags=["health"],
+        responses={503: {"description": "workers are not all up", "content": _PROBLEM}},
+    )
     def readyz(request: Request) -> Response:
         """Return 200 when every planner worker is running."""
         pool: PlanPool | None = getattr(request.app.state, "pool", None)
         if pool is None or not pool.alive():
             return problem(503, "queue-full" if pool else "internal", "workers are not up")
-        return JSONResponse({"status": "ready", "workers": pool.size,
-                             "queue_depth": pool.depth()})
+        return JSONResponse({"status": "ready", "workers": pool.size, "queue_depth": pool.depth()})
 
-    @app.get("/metrics", summary="Prometheus metrics", tags=["health"],
-             response_class=Response,
-             responses={200: {"content": {"text/plain": {"schema": {"type": "string"}}}}})
+    @app.get(
+        "/metrics",
+        summary="Prometheus metrics",
+        tags=["health"],
+        response_class=Response,
+        responses={200: {"content": {"text/plain": {"schema": {"type": "string"}}}}},
+    )
     def metrics_route() -> Response:
         """Return the metrics in the Prometheus text format."""
         return Response(metrics.render(), media_type="text/plain; version=0.0.4; charset=utf-8")
@@ -218,7 +299,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         try:
             model = PlanRequest.model_validate(parsed)
         except ValidationError as err:
-            return _validation_problem(list(err.errors()))
+            return _validation_problem([dict(e) for e in err.errors()])
         too_big = _limits(model, cfg)
         if too_big is not None:
             return too_big
@@ -230,17 +311,25 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             except ValueError:
                 value = float("nan")
             if not value > 0:
-                return problem(422, "invalid-request", "time_budget: must be a number > 0",
-                               errors=[{"location": "time_budget", "detail": "must be > 0"}])
+                return problem(
+                    422,
+                    "invalid-request",
+                    "time_budget: must be a number > 0",
+                    errors=[{"location": "time_budget", "detail": "must be > 0"}],
+                )
             budget = min(budget, value)
         picture = _wants_picture(request)
         pool: PlanPool = request.app.state.pool
         try:
             future = pool.submit(parsed, picture=picture, budget=budget)
         except QueueFull:
-            return problem(503, "queue-full", f"all {pool.size} workers are busy and "
-                           f"{cfg.queue_size} plans are waiting; retry shortly",
-                           headers={"Retry-After": "1"})
+            return problem(
+                503,
+                "queue-full",
+                f"all {pool.size} workers are busy and "
+                f"{cfg.queue_size} plans are waiting; retry shortly",
+                headers={"Retry-After": "1"},
+            )
         outcome: Outcome = await asyncio.wrap_future(future)
         metrics.plan_seconds.labels(outcome.kind).observe(outcome.seconds)
         if outcome.kind == "ok":
@@ -249,15 +338,27 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             return Response(outcome.body, media_type=SVG if picture else GEOJSON)
         if outcome.kind == "input_error":
             where = f"{outcome.location}: " if outcome.location else ""
-            return problem(422, "invalid-request", f"{where}{outcome.message}",
-                           errors=[{"location": outcome.location, "detail": outcome.message}])
+            return problem(
+                422,
+                "invalid-request",
+                f"{where}{outcome.message}",
+                errors=[{"location": outcome.location, "detail": outcome.message}],
+            )
         if outcome.kind == "timeout":
-            return problem(504, "timeout", f"the plan took longer than its budget of {budget:g} s;"
-                           " its worker was stopped and replaced")
+            return problem(
+                504,
+                "timeout",
+                f"the plan took longer than its budget of {budget:g} s;"
+                " its worker was stopped and replaced",
+            )
         if outcome.kind == "crashed":
-            return problem(500, "worker-crashed", "the worker planning this request died "
-                           f"({outcome.message}: killed or out of memory); it was replaced, "
-                           "the request was not completed")
+            return problem(
+                500,
+                "worker-crashed",
+                "the worker planning this request died "
+                f"({outcome.message}: killed or out of memory); it was replaced, "
+                "the request was not completed",
+            )
         log.error(orjson.dumps({"event": "plan-error", "error": outcome.message}).decode())
         return problem(500, "internal", "an internal error occurred while planning")
 
@@ -266,58 +367,109 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             "required": True,
             "content": {
                 "application/json": {"schema": {"$ref": "#/components/schemas/PlanRequest"}},
-                "multipart/form-data": {"schema": {
-                    "type": "object", "required": ["map", "request"],
-                    "properties": {
-                        "map": {"type": "string", "format": "binary",
-                                "description": "the map: an SVG document, or JSON"},
-                        "request": {"type": "string", "format": "binary",
-                                    "description": "the request JSON without its map"}}}},
+                "multipart/form-data": {
+                    "schema": {
+                        "type": "object",
+                        "required": ["map", "request"],
+                        "properties": {
+                            "map": {
+                                "type": "string",
+                                "format": "binary",
+                                "description": "the map: an SVG document, or JSON",
+                            },
+                            "request": {
+                                "type": "string",
+                                "format": "binary",
+                                "description": "the request JSON without its map",
+                            },
+                        },
+                    }
+                },
             },
         },
-        "parameters": [{"name": "time_budget", "in": "query", "required": False,
-                        "schema": {"type": "number", "exclusiveMinimum": 0},
-                        "description": "seconds; lowers the service's budget for this plan"}],
+        "parameters": [
+            {
+                "name": "time_budget",
+                "in": "query",
+                "required": False,
+                "schema": {"type": "number", "exclusiveMinimum": 0},
+                "description": "seconds; lowers the service's budget for this plan",
+            }
+        ],
         "responses": {
-            "200": {"description": "One feature per robot, planned or discarded",
-                    "content": {GEOJSON: {"schema": {"$ref": "#/components/schemas/PlanResponse"},
-                                          "example": _EXAMPLE_RESPONSE},
-                                SVG: {"schema": {"type": "string"}}}},
-            **{str(code): {"description": text, "content": _PROBLEM}
-               for code, text in _ERRORS.items()},
+            "200": {
+                "description": "One feature per robot, planned or discarded",
+                "content": {
+                    GEOJSON: {
+                        "schema": {"$ref": "#/components/schemas/PlanResponse"},
+                        "example": _EXAMPLE_RESPONSE,
+                    },
+                    SVG: {"schema": {"type": "string"}},
+                },
+            },
+            **{
+                str(code): {"description": text, "content": _PROBLEM}
+                for code, text in _ERRORS.items()
+            },
         },
     }
     for path in ("/plan", "/v1/plan"):
-        app.add_api_route(path, plan, methods=["POST"], tags=["plan"], summary="Plan paths",
-                          response_class=Response, openapi_extra=plan_openapi,
-                          include_in_schema=path == "/plan", operation_id=f"plan{path}")
+        app.add_api_route(
+            path,
+            plan,
+            methods=["POST"],
+            tags=["plan"],
+            summary="Plan paths",
+            response_class=Response,
+            openapi_extra=plan_openapi,
+            include_in_schema=path == "/plan",
+            operation_id=f"plan{path}",
+        )
 
     def openapi() -> dict[str, Any]:
         if app.openapi_schema:
             return app.openapi_schema
-        doc = get_openapi(title=app.title, version=app.version, description=app.description,
-                          routes=app.routes)
+        doc = get_openapi(
+            title=app.title, version=app.version, description=app.description, routes=app.routes
+        )
         comps = doc.setdefault("components", {}).setdefault("schemas", {})
         req = PlanRequest.model_json_schema(ref_template="#/components/schemas/{model}")
         comps.update(req.pop("$defs", {}))
         comps["PlanRequest"] = req
         comps["Problem"] = {
-            "type": "object", "required": ["type", "title", "status", "detail"],
-            "properties": {"type": {"type": "string"}, "title": {"type": "string"},
-                           "status": {"type": "integer"}, "detail": {"type": "string"},
-                           "errors": {"type": "array", "items": {
-                               "type": "object",
-                               "properties": {"location": {"type": "string"},
-                                              "detail": {"type": "string"}}}}}}
+            "type": "object",
+            "required": ["type", "title", "status", "detail"],
+            "properties": {
+                "type": {"type": "string"},
+                "title": {"type": "string"},
+                "status": {"type": "integer"},
+                "detail": {"type": "string"},
+                "errors": {
+                    "type": "array",
+                    "items": {
+                        "type": "object",
+                        "properties": {
+                            "location": {"type": "string"},
+                            "detail": {"type": "string"},
+                        },
+                    },
+                },
+            },
+        }
         comps["PlanResponse"] = {
-            "type": "object", "required": ["type", "features", "summary"],
-            "properties": {"type": {"const": "FeatureCollection"},
-                           "features": {"type": "array", "items": {"type": "object"}},
-                           "summary": {"type": "object"}}}
+            "type": "object",
+            "required": ["type", "features", "summary"],
+            "properties": {
+                "type": {"const": "FeatureCollection"},
+                "features": {"type": "array", "items": {"type": "object"}},
+                "summary": {"type": "object"},
+            },
+        }
         for route in doc["paths"].values():
             for op in route.values():
                 if isinstance(op, dict) and op.get("responses", {}).get("422", {}).get(
-                        "content", {}).get("application/json"):
+                    "content", {}
+                ).get("application/json"):
                     op["responses"]["422"] = {"description": _ERRORS[422], "content": _PROBLEM}
         comps.pop("HTTPValidationError", None)
         comps.pop("ValidationError", None)
@@ -330,9 +482,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     wrapped: Any = BodyLimit(inner, cfg.max_body_bytes)
     wrapped = ApiKeys(wrapped, cfg.api_keys)
     if cfg.cors_origins:
-        wrapped = CORSMiddleware(wrapped, allow_origins=cfg.cors_origins,
-                                 allow_methods=["GET", "POST"], allow_headers=["*"],
-                                 expose_headers=["X-Request-ID", "Retry-After"])
+        wrapped = CORSMiddleware(
+            wrapped,
+            allow_origins=cfg.cors_origins,
+            allow_methods=["GET", "POST"],
+            allow_headers=["*"],
+            expose_headers=["X-Request-ID", "Retry-After"],
+        )
     wrapped = AccessLog(wrapped, metrics)
     app.state.asgi = wrapped
     return app

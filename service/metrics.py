@@ -14,18 +14,32 @@ class Metrics:
 
     def __init__(self) -> None:
         self.registry = CollectorRegistry()
-        self.requests = Counter("nipath_http_requests_total", "HTTP requests by route and status",
-                                ["route", "method", "status"], registry=self.registry)
-        self.latency = Histogram("nipath_http_request_duration_seconds",
-                                 "HTTP request latency", ["route"], buckets=_LATENCY,
-                                 registry=self.registry)
-        self.plan_seconds = Histogram("nipath_plan_duration_seconds",
-                                      "Time a worker spent on a plan", ["outcome"],
-                                      buckets=_LATENCY, registry=self.registry)
-        self.queue_depth = Gauge("nipath_queue_depth", "Plans waiting for a worker",
-                                 registry=self.registry)
-        self.robots = Counter("nipath_robots_total", "Robots by outcome", ["status"],
-                              registry=self.registry)
+        self.requests = Counter(
+            "nipath_http_requests_total",
+            "HTTP requests by route and status",
+            ["route", "method", "status"],
+            registry=self.registry,
+        )
+        self.latency = Histogram(
+            "nipath_http_request_duration_seconds",
+            "HTTP request latency",
+            ["route"],
+            buckets=_LATENCY,
+            registry=self.registry,
+        )
+        self.plan_seconds = Histogram(
+            "nipath_plan_duration_seconds",
+            "Time a worker spent on a plan",
+            ["outcome"],
+            buckets=_LATENCY,
+            registry=self.registry,
+        )
+        self.queue_depth = Gauge(
+            "nipath_queue_depth", "Plans waiting for a worker", registry=self.registry
+        )
+        self.robots = Counter(
+            "nipath_robots_total", "Robots by outcome", ["status"], registry=self.registry
+        )
 
     def render(self) -> bytes:
         """Return the metrics in the Prometheus text format."""

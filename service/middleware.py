@@ -27,14 +27,18 @@ _ROUTES = {"/plan", "/v1/plan", "/healthz", "/readyz", "/metrics", "/openapi.jso
 
 
 class AccessLog:
-    """Give every request an id (``X-Request-ID``, generated when absent), log it as JSON
-    and count it in the metrics."""
+    """Give every request an id and log and count it.
+
+    The id is the request's ``X-Request-ID`` (generated when absent); it is echoed in the
+    response and in the JSON access-log line.
+    """
 
     def __init__(self, app: ASGIApp, metrics: Metrics) -> None:
         self.app = app
         self.metrics = metrics
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Handle one ASGI event."""
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
@@ -60,11 +64,19 @@ class AccessLog:
             route = path if path in _ROUTES else "other"
             self.metrics.requests.labels(route, scope.get("method", ""), str(status)).inc()
             self.metrics.latency.labels(route).observe(seconds)
-            log.info(json.dumps({
-                "event": "request", "request_id": rid, "method": scope.get("method"),
-                "path": path, "status": status, "duration_ms": round(seconds * 1000, 3),
-                "client": (scope.get("client") or [None])[0],
-            }))
+            log.info(
+                json.dumps(
+                    {
+                        "event": "request",
+                        "request_id": rid,
+                        "method": scope.get("method"),
+                        "path": path,
+                        "status": status,
+                        "duration_ms": round(seconds * 1000, 3),
+                        "client": (scope.get("client") or [None])[0],
+                    }
+                )
+            )
 
 
 class ApiKeys:
@@ -75,37 +87,50 @@ class ApiKeys:
         self.keys = [k.encode() for k in keys]
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Handle one ASGI event."""
         if scope["type"] != "http" or not self.keys or scope.get("path") in _OPEN:
             await self.app(scope, receive, send)
             return
         auth = dict(scope.get("headers") or []).get(b"authorization", b"")
         scheme, _, token = auth.partition(b" ")
-        ok = scheme.lower() == b"bearer" and any(hmac.compare_digest(token.strip(), k)
-                                                 for k in self.keys)
+        ok = scheme.lower() == b"bearer" and any(
+            hmac.compare_digest(token.strip(), k) for k in self.keys
+        )
         if not ok:
-            detail = ("send 'Authorization: Bearer <key>' with one of the service's API keys"
-                      if not auth else "the API key is not valid")
-            resp = problem(401, "unauthorized", detail,
-                           headers={"WWW-Authenticate": 'Bearer realm="nipath"'})
+            detail = (
+                "send 'Authorization: Bearer <key>' with one of the service's API keys"
+                if not auth
+                else "the API key is not valid"
+            )
+            resp = problem(
+                401, "unauthorized", detail, headers={"WWW-Authenticate": 'Bearer realm="nipath"'}
+            )
             await resp(scope, receive, send)
             return
         await self.app(scope, receive, send)
 
 
 class BodyLimit:
-    """Refuse a body over ``max_bytes`` with 413: at once if its Content-Length says so,
-    else as soon as that many bytes have arrived (the rest is never read)."""
+    """Refuse a body over ``max_bytes`` with 413.
+
+    At once if its Content-Length says so, else as soon as that many bytes have arrived
+    (the rest is never read).
+    """
 
     def __init__(self, app: ASGIApp, max_bytes: int) -> None:
         self.app = app
         self.max_bytes = max_bytes
 
     def _too_large(self) -> Any:
-        return problem(413, "too-large",
-                       f"the body exceeds this service's limit of {self.max_bytes} bytes "
-                       "(NIPATH_MAX_BODY_BYTES)")
+        return problem(
+            413,
+            "too-large",
+            f"the body exceeds this service's limit of {self.max_bytes} bytes "
+            "(NIPATH_MAX_BODY_BYTES)",
+        )
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Handle one ASGI event."""
         if scope["type"] != "http" or scope.get("method") in ("GET", "HEAD", "OPTIONS"):
             await self.app(scope, receive, send)
             return

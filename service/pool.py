@@ -60,12 +60,11 @@ def _worker_main(conn: Connection) -> None:
         try:
             body = nipath.plan_json(request)
             s = body["summary"]
-            data = (nipath.render_svg(request, body).encode() if picture
-                    else orjson.dumps(body))
+            data = nipath.render_svg(request, body).encode() if picture else orjson.dumps(body)
             conn.send(("ok", data, s["planned"], s["discarded"]))
         except nipath.InputError as err:
             conn.send(("input_error", err.location, err.message))
-        except Exception as err:  # noqa: BLE001 - reported to the client as a 500
+        except Exception as err:
             conn.send(("error", f"{type(err).__name__}: {err}"))
 
 
@@ -119,16 +118,18 @@ class PlanPool:
         Called with the queue depth whenever it changes (for metrics).
     """
 
-    def __init__(self, workers: int, queue_size: int,
-                 on_queue: Callable[[int], None] | None = None) -> None:
+    def __init__(
+        self, workers: int, queue_size: int, on_queue: Callable[[int], None] | None = None
+    ) -> None:
         self._ctx = mp.get_context("spawn")
         self._queue: queue.Queue[_Job | None] = queue.Queue(maxsize=queue_size)
         self._on_queue = on_queue or (lambda depth: None)
         self._workers = [_Worker(self._ctx) for _ in range(workers)]
         self._busy = [False] * workers
-        self._threads = [threading.Thread(target=self._drive, args=(i,), daemon=True,
-                                          name=f"nipath-worker-{i}")
-                         for i in range(workers)]
+        self._threads = [
+            threading.Thread(target=self._drive, args=(i,), daemon=True, name=f"nipath-worker-{i}")
+            for i in range(workers)
+        ]
         self._closed = False
         for t in self._threads:
             t.start()
@@ -147,7 +148,7 @@ class PlanPool:
         return not self._closed and all(w.ready and w.process.is_alive() for w in self._workers)
 
     def depth(self) -> int:
-        """Number of plans waiting for a worker."""
+        """Return the number of plans waiting for a worker."""
         return self._queue.qsize()
 
     def submit(self, request: dict[str, Any], *, picture: bool, budget: float) -> Future[Outcome]:
@@ -170,7 +171,7 @@ class PlanPool:
             self._busy[i] = True
             try:
                 job.future.set_result(self._run(self._workers[i], job))
-            except Exception as err:  # noqa: BLE001 - never let a driver thread die
+            except Exception as err:
                 job.future.set_result(Outcome("error", message=repr(err)))
             finally:
                 self._busy[i] = False
@@ -199,8 +200,7 @@ class PlanPool:
             code = worker.process.exitcode
             worker.restart()
             worker.wait_ready()
-            return Outcome("crashed", message=f"exit code {code}",
-                           seconds=time.perf_counter() - t0)
+            return Outcome("crashed", message=f"exit code {code}", seconds=time.perf_counter() - t0)
         elapsed = time.perf_counter() - t0
         if msg[0] == "ok":
             return Outcome("ok", body=msg[1], seconds=elapsed, robots=(msg[2], msg[3]))

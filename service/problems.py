@@ -26,8 +26,9 @@ PROBLEM_TYPES = {
 }
 
 
-def problem(status: int, kind: str, detail: str, *, headers: dict[str, str] | None = None,
-            **extra: Any) -> Response:
+def problem(
+    status: int, kind: str, detail: str, *, headers: dict[str, str] | None = None, **extra: Any
+) -> Response:
     """Build an ``application/problem+json`` response.
 
     Parameters
@@ -41,7 +42,16 @@ def problem(status: int, kind: str, detail: str, *, headers: dict[str, str] | No
     **extra
         Extension members (e.g. ``errors``).
     """
-    body = {"type": _BASE + kind, "title": PROBLEM_TYPES[kind], "status": status,
-            "detail": detail, **extra}
-    return Response(orjson.dumps(body), status_code=status, headers=headers,
-                    media_type="application/problem+json")
+    body = {
+        "type": _BASE + kind,
+        "title": PROBLEM_TYPES[kind],
+        "status": status,
+        "detail": detail,
+        **extra,
+    }
+    return Response(
+        orjson.dumps(body),
+        status_code=status,
+        headers=headers,
+        media_type="application/problem+json",
+    )

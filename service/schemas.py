@@ -10,8 +10,9 @@ __all__ = ["PlanRequest", "location"]
 
 Coordinate = Annotated[float, Field(allow_inf_nan=False)]
 Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2, examples=[[10, 120]])]
-Bounds = Annotated[list[Coordinate], Field(min_length=4, max_length=4,
-                                           description="[xmin, ymin, xmax, ymax]")]
+Bounds = Annotated[
+    list[Coordinate], Field(min_length=4, max_length=4, description="[xmin, ymin, xmax, ymax]")
+]
 
 
 class _Strict(BaseModel):
@@ -22,7 +23,8 @@ class ObstacleMap(_Strict):
     """Obstacles as polygons (lists of [x, y] vertices)."""
 
     obstacles: list[Annotated[list[Point], Field(min_length=3)]] = Field(
-        default_factory=list, examples=[[[[100, 100], [200, 100], [150, 180]]]])
+        default_factory=list, examples=[[[[100, 100], [200, 100], [150, 180]]]]
+    )
     bounds: Bounds | None = None
 
 
@@ -67,12 +69,20 @@ class PlanRequest(_Strict):
 
     model_config = ConfigDict(
         extra="forbid",
-        json_schema_extra={"examples": [{
-            "map": {"obstacles": [[[100, 100], [200, 100], [150, 180]]],
-                    "bounds": [0, 0, 1000, 1000]},
-            "robots": [{"id": "r1", "source": [10, 120], "destination": [990, 130]}],
-            "turning_radius": 10, "max_attempts": 40, "smoothing": "curvature",
-        }]},
+        json_schema_extra={
+            "examples": [
+                {
+                    "map": {
+                        "obstacles": [[[100, 100], [200, 100], [150, 180]]],
+                        "bounds": [0, 0, 1000, 1000],
+                    },
+                    "robots": [{"id": "r1", "source": [10, 120], "destination": [990, 130]}],
+                    "turning_radius": 10,
+                    "max_attempts": 40,
+                    "smoothing": "curvature",
+                }
+            ]
+        },
     )
 
     map: Annotated[

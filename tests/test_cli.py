@@ -1,7 +1,7 @@
 import json
-from pathlib import Path
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -65,7 +65,9 @@ def test_demo_command(capsys):
     assert json.loads(capsys.readouterr().out)["summary"]["verified"] is True
 
 
-@pytest.mark.skipif(not (Path(sys.executable).parent / "nipath").exists(), reason="no console script")
+@pytest.mark.skipif(
+    not (Path(sys.executable).parent / "nipath").exists(), reason="no console script"
+)
 def test_console_script_entry_point(request_file):
     exe = str(Path(sys.executable).parent / "nipath")
     proc = subprocess.run([exe, "plan", str(request_file)], capture_output=True, check=False)

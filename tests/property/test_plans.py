@@ -75,7 +75,7 @@ def test_verifier_rejects_a_missed_destination(body):
     assert "endpoint" in kinds(body, out)
 
 
-@given(convex_scenes())
+@given(convex_scenes(radii=(0.5, 2.0)))
 def test_verifier_rejects_a_kink(body):
     out = nipath.plan_json(body)
     assume(planned(out))
@@ -140,3 +140,17 @@ def test_verifier_rejects_a_crossing(body):
         {"type": "line", "points": [meet, robot["destination"]]},
     ]
     assert "crossing" in kinds(body, out)
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.5])
+def test_a_robot_goes_around_one_square(radius):
+    body = {
+        "map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]]},
+        "robots": [{"id": "a", "source": [0, 0], "destination": [10, 0]}],
+        "turning_radius": radius,
+    }
+    out = nipath.plan_json(body)
+    props = out["features"][0]["properties"]
+    assert props["status"] == "planned" and props["attempts"] == 1
+    assert out["summary"]["verified"]
+    assert props["length"] >= 2 * np.hypot(4, 1) + 2 - 1e-9

@@ -72,3 +72,10 @@ def test_straight_path_is_one_line():
     sm = smooth_path(pts, turning_radius=5.0, mode=Smoothing.CURVATURE, tolerance=TOL)
     assert [p.kind for p in sm.pieces] == ["line", "line"] or len(sm.pieces) == 1
     assert sm.min_radius is None
+
+
+def test_zero_radius_keeps_the_corners():
+    pts = np.array([[0, 0], [4, -1], [6, -1], [10, 0]], dtype=float)
+    sm = smooth_path(pts, turning_radius=0.0, mode=Smoothing.CURVATURE, tolerance=TOL)
+    assert [p.kind for p in sm.pieces] == ["line", "line", "line"]
+    assert np.allclose([p.end for p in sm.pieces], pts[1:])
