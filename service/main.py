@@ -95,15 +95,16 @@ async def _read_request(request: Request) -> dict[str, Any] | Response:
                 errors=[{"location": "", "detail": str(err)}],
             )
     elif ctype == "multipart/form-data":
-        form = await request.form()
-        part = form.get("request")
-        text = (
-            (await part.read()).decode("utf-8", "replace")
-            if isinstance(part, UploadFile)
-            else (part or "{}")
-        )
+        async with request.form() as form:
+            parts = {}
+            for name in ("map", "request"):
+                part = form.get(name)
+                if isinstance(part, UploadFile):
+                    parts[name] = (await part.read()).decode("utf-8", "replace")
+                elif part is not None:
+                    parts[name] = part
         try:
-            data = orjson.loads(text)
+            data = orjson.loads(parts.get("request", "{}"))
         except orjson.JSONDecodeError as err:
             return problem(
                 422,
@@ -118,21 +119,15 @@ async def _read_request(request: Request) -> dict[str, Any] | Response:
                 "the 'request' part must be a JSON object",
                 errors=[{"location": "request", "detail": "not an object"}],
             )
-        mpart = form.get("map")
-        if mpart is None:
+        mtext = parts.get("map")
+        if mtext is None:
             return problem(
                 422,
                 "invalid-request",
                 "map: the 'map' file part is missing",
                 errors=[{"location": "map", "detail": "missing"}],
             )
-        mtext = (
-            (await mpart.read()).decode("utf-8", "replace")
-            if isinstance(mpart, UploadFile)
-            else mpart
-        )
-        stripped = mtext.lstrip()
-        if stripped.startswith("{"):
+        if mtext.lstrip().startswith("{"):
             try:
                 data["map"] = orjson.loads(mtext)
             except orjson.JSONDecodeError as err:
@@ -219,6 +214,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         pool = PlanPool(cfg.workers, cfg.queue_size, on_queue=metrics.queue_depth.set)
         app.state.pool = pool
+        # Serve only once the workers have imported the planner.
+        await asyncio.get_running_loop().run_in_executor(None, pool.wait_ready)
         log.info(
             orjson.dumps(
                 {"event": "startup", "workers": pool.size, "queue_size": cfg.queue_size}

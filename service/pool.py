@@ -126,6 +126,7 @@ class PlanPool:
         self._on_queue = on_queue or (lambda depth: None)
         self._workers = [_Worker(self._ctx) for _ in range(workers)]
         self._busy = [False] * workers
+        self._started = [threading.Event() for _ in range(workers)]
         self._threads = [
             threading.Thread(target=self._drive, args=(i,), daemon=True, name=f"nipath-worker-{i}")
             for i in range(workers)
@@ -161,8 +162,14 @@ class PlanPool:
         self._on_queue(self._queue.qsize())
         return job.future
 
+    def wait_ready(self, timeout: float = 120.0) -> bool:
+        """Block until every worker has started (or ``timeout``); return whether all did."""
+        deadline = time.monotonic() + timeout
+        return all(e.wait(max(0.0, deadline - time.monotonic())) for e in self._started)
+
     def _drive(self, i: int) -> None:
         self._workers[i].wait_ready()
+        self._started[i].set()
         while True:
             job = self._queue.get()
             self._on_queue(self._queue.qsize())
