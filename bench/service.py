@@ -30,9 +30,28 @@ PLANS = {
 }
 
 
+WARMUP = 5
+
+
 def pct(values, q):
     values = sorted(values)
     return values[min(len(values) - 1, round(q * (len(values) - 1)))]
+
+
+def load_sequential(url, body, total):
+    """Concurrency 1: one client, one connection, one request after another."""
+    latencies = []
+    with httpx.Client(timeout=300) as client:
+        for _ in range(WARMUP):  # steady state: warm connection, worker and caches
+            client.post(url, json=body)
+        t0 = time.perf_counter()
+        for _ in range(total):
+            t = time.perf_counter()
+            r = client.post(url, json=body)
+            latencies.append(time.perf_counter() - t)
+            assert r.status_code == 200, r.text
+        wall = time.perf_counter() - t0
+    return total / wall, pct(latencies, 0.5), pct(latencies, 0.99)
 
 
 async def load(url, body, total, concurrency):
@@ -41,7 +60,8 @@ async def load(url, body, total, concurrency):
     sem = asyncio.Semaphore(concurrency)
     async with httpx.AsyncClient(timeout=300, limits=httpx.Limits(
             max_connections=concurrency, max_keepalive_connections=concurrency)) as client:
-        await client.post(url, json=body)  # warm the connection and the worker
+        for _ in range(WARMUP):  # steady state: warm connections, workers and caches
+            await asyncio.gather(*(client.post(url, json=body) for _ in range(concurrency)))
 
         async def one():
             async with sem:
@@ -79,7 +99,9 @@ def main() -> int:
             for name, body in PLANS.items():
                 total = args.small if name == "small" else args.medium
                 for c in (1, 4, 16):
-                    rps, p50, p99 = asyncio.run(load(server.url + "/plan", body, total, c))
+                    url = server.url + "/plan"
+                    rps, p50, p99 = (load_sequential(url, body, total) if c == 1
+                                     else asyncio.run(load(url, body, total, c)))
                     rows.append((workers, name, c, rps, p50, p99))
         finally:
             server.close()
