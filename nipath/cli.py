@@ -20,6 +20,7 @@ import orjson
 
 from nipath.api import plan_json
 from nipath.errors import InputError
+from nipath.render import render_svg
 
 __all__ = ["main"]
 
@@ -53,14 +54,37 @@ def demo_request() -> dict[str, Any]:
     return json.loads(text)  # type: ignore[no-any-return]
 
 
-def _cmd_plan(args: argparse.Namespace) -> int:
-    _emit(plan_json(_read_json(args.request)), args.output)
+def _read_map(path: str) -> Any:
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError("", f"cannot read map {path}: {err}") from err
+    if text.lstrip().startswith("{"):
+        try:
+            return orjson.loads(text)
+        except orjson.JSONDecodeError as err:
+            raise InputError("", f"{path} is not valid JSON: {err}") from err
+    return {"svg": text}
+
+
+def _plan(request: Any, args: argparse.Namespace) -> int:
+    if getattr(args, "map", None):
+        if not isinstance(request, dict):
+            raise InputError("", "the request must be a JSON object")
+        request = {**request, "map": _read_map(args.map)}
+    body = plan_json(request)
+    _emit(body, args.output)
+    if getattr(args, "svg", None):
+        Path(args.svg).write_text(render_svg(request, body), encoding="utf-8")
     return 0
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    return _plan(_read_json(args.request), args)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    _emit(plan_json(demo_request()), args.output)
-    return 0
+    return _plan(demo_request(), args)
 
 
 def _cmd_bench_thesis(args: argparse.Namespace) -> int:
@@ -138,9 +162,12 @@ def _parser() -> argparse.ArgumentParser:
     pl = sub.add_parser("plan", help="plan a request (JSON file, or - for stdin)")
     pl.add_argument("request", help="request JSON file, or - to read stdin")
     pl.add_argument("-o", "--output", help="write the response here instead of stdout")
+    pl.add_argument("--map", help="take the map from this SVG or JSON / GeoJSON file")
+    pl.add_argument("--svg", help="also draw the plan into this SVG file")
     pl.set_defaults(func=_cmd_plan)
     de = sub.add_parser("demo", help="plan the bundled demo request")
     de.add_argument("-o", "--output", help="write the response here instead of stdout")
+    de.add_argument("--svg", help="also draw the plan into this SVG file")
     de.set_defaults(func=_cmd_demo)
     se = sub.add_parser(
         "serve", help="run the REST service (options: --host --port --workers)", add_help=False
