@@ -20,9 +20,9 @@ import httpx
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import nipath  # noqa: E402
-from nipath.scenarios import scenario  # noqa: E402
-from tests.e2e.server import Server  # noqa: E402
+import nipath
+from nipath.scenarios import scenario
+from tests.e2e.server import Server
 
 PLANS = {
     "small": scenario("square", 2, 1, 1, robots=4).request,
@@ -58,8 +58,10 @@ async def load(url, body, total, concurrency):
     latencies = []
     codes = []
     sem = asyncio.Semaphore(concurrency)
-    async with httpx.AsyncClient(timeout=300, limits=httpx.Limits(
-            max_connections=concurrency, max_keepalive_connections=concurrency)) as client:
+    async with httpx.AsyncClient(
+        timeout=300,
+        limits=httpx.Limits(max_connections=concurrency, max_keepalive_connections=concurrency),
+    ) as client:
         for _ in range(WARMUP):  # steady state: warm connections, workers and caches
             await asyncio.gather(*(client.post(url, json=body) for _ in range(concurrency)))
 
@@ -100,13 +102,18 @@ def main() -> int:
                 total = args.small if name == "small" else args.medium
                 for c in (1, 4, 16):
                     url = server.url + "/plan"
-                    rps, p50, p99 = (load_sequential(url, body, total) if c == 1
-                                     else asyncio.run(load(url, body, total, c)))
+                    rps, p50, p99 = (
+                        load_sequential(url, body, total)
+                        if c == 1
+                        else asyncio.run(load(url, body, total, c))
+                    )
                     rows.append((workers, name, c, rps, p50, p99))
         finally:
             server.close()
-    print("in-process plan_json, median: " + ", ".join(
-        f"{k} {v * 1e3:.1f} ms" for k, v in base.items()))
+    print(
+        "in-process plan_json, median: "
+        + ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in base.items())
+    )
     print()
     print("| workers | plan | concurrency | req/s | p50 ms | p99 ms |")
     print("|---|---|---|---|---|---|")
@@ -114,12 +121,15 @@ def main() -> int:
         print(f"| {w} | {name} | {c} | {rps:.1f} | {p50 * 1e3:.1f} | {p99 * 1e3:.1f} |")
     small_p50 = next(r[4] for r in rows if r[0] == 1 and r[1] == "small" and r[2] == 1)
     overhead = (small_p50 - base["small"]) * 1e3
-    rps = {w: next(r[3] for r in rows if r[0] == w and r[1] == "medium" and r[2] == 16)
-           for w in (1, 2)}
+    rps = {
+        w: next(r[3] for r in rows if r[0] == w and r[1] == "medium" and r[2] == 16) for w in (1, 2)
+    }
     print()
     print(f"HTTP overhead, small plan, p50 over in-process: {overhead:.2f} ms (target < 5 ms)")
-    print(f"medium plan throughput at concurrency 16, 2 workers / 1 worker: "
-          f"{rps[2] / rps[1]:.2f}x (target >= 1.7x)")
+    print(
+        f"medium plan throughput at concurrency 16, 2 workers / 1 worker: "
+        f"{rps[2] / rps[1]:.2f}x (target >= 1.7x)"
+    )
     return 0
 
 

@@ -106,7 +106,7 @@ class CollisionChecker:
         ea, eb = boundary_segments(erode(problem.merged, tol.separation / 2.0))
         self._obstacles = SegmentIndex(ea, eb)
         self._oa, self._ob = ea, eb
-        self._bounds = problem.bounds
+        self._bounds = problem.inner_bounds
         self._endpoints = np.array(
             [xy for r in problem.robots for xy in (r.source, r.destination)], dtype=float
         )

@@ -130,14 +130,14 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     sources = np.array([r.source for r in robots], dtype=float)
     destinations = np.array([r.destination for r in robots], dtype=float)
     graph = build_visibility_graph(
-        problem.merged, sources, destinations, bounds=problem.bounds, tolerance=tol
+        problem.merged, sources, destinations, bounds=problem.inner_bounds, tolerance=tol
     )
     edge_id = {(int(i), int(j)): k for k, (i, j) in enumerate(graph.edges)}
     graph_index = SegmentIndex(graph.coords[graph.edges[:, 0]], graph.coords[graph.edges[:, 1]])
     order = priority_order(robots)
     classes = success_classes(robots, order, hull_hit_counts(robots, problem.merged))
     timer.start("collision")
-    checker = CollisionChecker(problem, separation=0.0)
+    checker = CollisionChecker(problem, separation=problem.options.separation)
     alive = np.ones(len(graph.edges), dtype=bool)
     results: dict[int, RobotPlan] = {}
     stats = {"nodes": len(graph.coords), "edges": len(graph.edges), "searches": 0, "checks": 0}

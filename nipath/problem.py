@@ -26,12 +26,20 @@ from shapely.geometry import LinearRing, Point, Polygon
 
 from nipath._types import XY, Coords
 from nipath.errors import InputError
-from nipath.geometry import MergedObstacle, Region, Tolerance, merge_obstacles
+from nipath.geometry import MergedObstacle, Region, Tolerance, grow_obstacles, merge_obstacles
 
 __all__ = ["Options", "Problem", "Robot", "Smoothing", "make_problem"]
 
 DEFAULT_MAX_ATTEMPTS = 40
-_TOP_LEVEL_KEYS = {"map", "robots", "turning_radius", "max_attempts", "smoothing"}
+_TOP_LEVEL_KEYS = {
+    "map",
+    "robots",
+    "turning_radius",
+    "max_attempts",
+    "smoothing",
+    "robot_radius",
+    "clearance",
+}
 _MAP_KEYS = {"obstacles", "bounds"}
 _ROBOT_KEYS = {"id", "source", "destination"}
 
@@ -59,6 +67,15 @@ class Options:
     turning_radius: float = 0.0
     max_attempts: int = DEFAULT_MAX_ATTEMPTS
     smoothing: Smoothing = Smoothing.CURVATURE
+    #: Robots are disks of this radius: obstacles are grown by it.
+    robot_radius: float = 0.0
+    #: Extra gap kept between the footprints of two robots.
+    clearance: float = 0.0
+
+    @property
+    def separation(self) -> float:
+        """Smallest distance between the paths (centres) of two robots."""
+        return 2.0 * self.robot_radius + self.clearance
 
 
 @dataclass(frozen=True)
@@ -85,6 +102,15 @@ class Problem:
     robots: tuple[Robot, ...]
     options: Options
     tolerance: Tolerance = field(repr=False)
+
+    @property
+    def inner_bounds(self) -> tuple[float, float, float, float] | None:
+        """The bounds shrunk by the robot radius: where a robot's centre may go."""
+        if self.bounds is None:
+            return None
+        r = self.options.robot_radius
+        x0, y0, x1, y1 = self.bounds
+        return (x0 + r, y0 + r, x1 - r, y1 - r)
 
 
 def _is_number(value: Any) -> bool:
@@ -207,6 +233,12 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
     _check_robots(robots, polys, bounds, tol, names)
     merged = merge_obstacles(list(obstacles), tolerance=tol.linear)
     _check_merged(robots, merged, tol, names)
+    if options.robot_radius > 0 or options.clearance > 0:
+        _check_footprints(robots, bounds, options, tol)
+    if options.robot_radius > 0:
+        grown = grow_obstacles(list(obstacles), options.robot_radius)
+        merged = merge_obstacles(grown, tolerance=tol.linear)
+        _check_grown(robots, merged, tol, names, options.robot_radius)
     return Problem(obstacles, merged, bounds, robots, options, tol)
 
 
@@ -227,7 +259,80 @@ def _options(request: dict[str, Any]) -> Options:
     except ValueError:
         allowed = ", ".join(repr(m.value) for m in Smoothing)
         raise InputError("smoothing", f"must be one of {allowed}, got {_show(smoothing)}") from None
-    return Options(float(radius), attempts, mode)
+    return Options(
+        float(radius),
+        attempts,
+        mode,
+        _non_negative(request, "robot_radius"),
+        _non_negative(request, "clearance"),
+    )
+
+
+def _non_negative(request: dict[str, Any], key: str) -> float:
+    value = request.get(key, 0.0)
+    if not _is_number(value) or not math.isfinite(value):
+        raise InputError(key, f"must be a finite number, got {_show(value)}")
+    if value < 0:
+        raise InputError(key, f"must be >= 0, got {value}")
+    return float(value)
+
+
+def _check_footprints(
+    robots: tuple[Robot, ...],
+    bounds: tuple[float, float, float, float] | None,
+    options: Options,
+    tol: Tolerance,
+) -> None:
+    """Reject robots that stick out of the bounds or start or end too close together."""
+    r = options.robot_radius
+    sep = options.separation
+    ends = [
+        (xy, f"robots[{i}].{key}", i)
+        for i, rb in enumerate(robots)
+        for key, xy in (("source", rb.source), ("destination", rb.destination))
+    ]
+    if bounds is not None and r > 0:
+        x0, y0, x1, y1 = bounds
+        for xy, where, _ in ends:
+            if not (x0 + r <= xy[0] <= x1 - r and y0 + r <= xy[1] <= y1 - r):
+                raise InputError(
+                    where,
+                    f"{list(xy)} is closer than robot_radius {r:g} to "
+                    "map.bounds: the robot would stick out",
+                )
+    pts = np.array([xy for xy, _, _ in ends])
+    for k, (xy, where, owner) in enumerate(ends):
+        if k == 0:
+            continue
+        d = np.hypot(*(pts[:k] - np.array(xy)).T)
+        for c in np.flatnonzero(d < sep - tol.linear):
+            if ends[c][2] != owner:
+                raise InputError(
+                    where,
+                    f"{list(xy)} is {d[c]:.6g} from {ends[c][1]}; robots "
+                    f"need 2 * robot_radius + clearance = {sep:g} between them",
+                )
+
+
+def _check_grown(
+    robots: tuple[Robot, ...],
+    merged: tuple[MergedObstacle, ...],
+    tol: Tolerance,
+    names: list[str],
+    radius: float,
+) -> None:
+    """Reject endpoints whose robot disk would overlap an obstacle."""
+    for ob in merged:
+        region = Region((ob,))
+        for i, robot in enumerate(robots):
+            for key in ("source", "destination"):
+                xy = getattr(robot, key)
+                if region.strictly_contains(np.array([xy]), tolerance=tol.linear)[0]:
+                    parts = ", ".join(names[k] for k in ob.sources)
+                    raise InputError(
+                        f"robots[{i}].{key}",
+                        f"{list(xy)} is closer than robot_radius {radius:g} to {parts}",
+                    )
 
 
 def _robots(value: Any) -> tuple[Robot, ...]:

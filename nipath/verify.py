@@ -293,8 +293,8 @@ def _check_path(
     rl = props.get("length")
     if not isinstance(rl, int | float) or abs(rl - length) > _REPORT_REL * max(length, 1.0):
         out.append(Violation(rid, "report", f"length {rl} but it is {length:.9g}"))
-    if prob.bounds is not None:
-        x0, y0, x1, y1 = prob.bounds
+    if prob.inner_bounds is not None:
+        x0, y0, x1, y1 = prob.inner_bounds
         pts = np.concatenate(pieces)  # control points: an arc lies in their hull
         if (
             (pts[:, 0] < x0).any()
@@ -311,7 +311,13 @@ def _check_obstacles(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[
         return []
     tol = prob.tolerance
     region = shapely.unary_union([Polygon(o) for o in prob.obstacles])
-    core = region.buffer(-tol.separation, join_style="mitre")
+    radius = prob.options.robot_radius
+    if radius > 0:
+        # The robot's disk must not overlap an obstacle: its centre keeps >= radius
+        # from the obstacles as given (not from the planner's grown polygons).
+        core, reach = region, radius - tol.separation
+    else:
+        core, reach = region.buffer(-tol.separation, join_style="mitre"), 0.0
     if core.is_empty:
         return []
     shapely.prepare(core)
@@ -324,7 +330,7 @@ def _check_obstacles(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[
         d = shapely.distance(core, shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in pending]))
         nxt: list[_Chord] = []
         for ch, dist in zip(pending, d, strict=True):
-            if dist > ch.err:
+            if dist > ch.err + reach:
                 continue
             # A chord too close to call, whose error is already below the tolerance,
             # cannot be certified: reject rather than split forever.
@@ -334,17 +340,21 @@ def _check_obstacles(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[
                 nxt += _halves(ch)
         pending = nxt
     failed |= {c.robot for c in pending}
-    return [
-        Violation(prob.robots[i].id, "obstacle", "enters the interior of an obstacle")
-        for i in sorted(failed)
-    ]
+    what = (
+        f"comes closer than robot_radius {radius:g} to an obstacle"
+        if radius > 0
+        else "enters the interior of an obstacle"
+    )
+    return [Violation(prob.robots[i].id, "obstacle", what) for i in sorted(failed)]
 
 
 def _check_separation(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[Violation]:
     if len(paths) < 2:
         return []
     tol = prob.tolerance
-    gap = tol.separation
+    # Footprints (disks of robot_radius) plus clearance must not meet; point robots
+    # must simply not share a point.
+    gap = prob.options.separation + tol.separation
     chords = [ch for i, ps in paths.items() for c in ps for ch in _chords_of(i, c)]
     lines = shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in chords])
     tree = shapely.STRtree(lines)

@@ -33,6 +33,8 @@ class SvgMap(_Strict):
 
     svg: str = Field(min_length=1)
     bounds: Bounds | None = None
+    units: Literal["user", "px", "mm"] = "user"
+    tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
 
 
 class GeoJsonMap(BaseModel):
@@ -95,6 +97,8 @@ class PlanRequest(_Strict):
     turning_radius: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
     max_attempts: Annotated[int, Field(ge=1, le=10_000)] = 40
     smoothing: Literal["curvature", "thesis"] = "curvature"
+    robot_radius: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
+    clearance: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
 
 
 def location(loc: tuple[int | str, ...]) -> str:

@@ -14,6 +14,7 @@ from nipath.geometry.constructive import (
     boundary_segments,
     convex_hull,
     erode,
+    grow_obstacles,
     hull_hits,
     merge_obstacles,
 )
@@ -32,6 +33,7 @@ __all__ = [
     "convex_hull",
     "cross",
     "erode",
+    "grow_obstacles",
     "hull_hits",
     "merge_obstacles",
     "point_segment_distance",

@@ -23,6 +23,7 @@ __all__ = [
     "convex_hull",
     "EnvelopeIndex",
     "erode",
+    "grow_obstacles",
     "hull_hits",
     "merge_obstacles",
 ]
@@ -117,6 +118,44 @@ def merge_obstacles(
         result.append(MergedObstacle(tuple(fixed), tuple(members)))
     result.sort(key=lambda m: m.sources[0])
     return tuple(result)
+
+
+#: Segments per quarter circle when a disk is polygonised.
+_QUAD_SEGS = 8
+
+
+def grow_obstacles(obstacles: list[Coords], radius: float) -> list[Coords]:
+    """Return each obstacle grown by ``radius`` (Minkowski sum with a disk), conservatively.
+
+    Parameters
+    ----------
+    obstacles : list of (k, 2) ndarray
+    radius : float
+
+    Returns
+    -------
+    list of (m, 2) ndarray
+        Outer rings; each contains the true Minkowski sum.
+
+    Notes
+    -----
+    A buffer's round corners are polygons inscribed in a circle, which would cut into the
+    true sum; buffering by ``radius / cos(pi / (4 q))`` (``q`` segments per quarter
+    circle) makes them circumscribed instead.
+
+    Examples
+    --------
+    >>> sq = np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]])
+    >>> grown = grow_obstacles([sq], 1.0)[0]
+    >>> bool(Polygon(grown).contains(shapely.Point(2.7071, 2.7071)))
+    True
+    """
+    r = radius / np.cos(np.pi / (4 * _QUAD_SEGS))
+    out = []
+    for o in obstacles:
+        g = Polygon(o).buffer(r, quad_segs=_QUAD_SEGS)
+        out.append(np.asarray(g.exterior.coords)[:-1])
+    return out
 
 
 def erode(obstacles: tuple[MergedObstacle, ...], distance: float) -> list[BaseGeometry]:
