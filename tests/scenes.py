@@ -36,6 +36,7 @@ def convex_scenes(
     cells: int = 4,
     radii: tuple[float, ...] = (0.0, 0.5, 2.0),
     smoothings: tuple[str, ...] = ("curvature", "thesis"),
+    footprints: bool = False,
 ) -> dict[str, Any]:
     """Random non-overlapping convex polygons in a jittered grid, endpoints in free space."""
     size = 100.0
@@ -66,16 +67,20 @@ def convex_scenes(
                 continue
             obstacles.append(pts)
             discs.append((cx, cy, r))
+    robot_radius = draw(st.sampled_from([0.5, 1.5])) if footprints else 0.0
+    clearance = draw(st.sampled_from([0.0, 1.0])) if footprints else 0.0
     n_robots = draw(st.integers(1, max_robots))
     robots = []
     used: list[tuple[float, float]] = []
 
     def free_point() -> tuple[float, float]:
         for _ in range(50):
-            x = draw(st.floats(1.0, size - 1.0))
-            y = draw(st.floats(1.0, size - 1.0))
-            if all(math.hypot(x - cx, y - cy) > r + 0.5 for cx, cy, r in discs) and all(
-                math.hypot(x - u, y - v) > 2.0 for u, v in used
+            x = draw(st.floats(1.0 + robot_radius, size - 1.0 - robot_radius))
+            y = draw(st.floats(1.0 + robot_radius, size - 1.0 - robot_radius))
+            away = robot_radius + 0.5
+            apart = 2.0 + 2 * robot_radius + clearance
+            if all(math.hypot(x - cx, y - cy) > r + away for cx, cy, r in discs) and all(
+                math.hypot(x - u, y - v) > apart for u, v in used
             ):
                 used.append((x, y))
                 return (x, y)
@@ -92,6 +97,8 @@ def convex_scenes(
     radius = draw(st.sampled_from(radii))
     smoothing = draw(st.sampled_from(smoothings))
     body = request(obstacles, robots, turning_radius=radius, smoothing=smoothing)
+    if footprints:
+        body.update(robot_radius=robot_radius, clearance=clearance)
     body["map"]["bounds"] = [0.0, 0.0, size, size]
     return body
 

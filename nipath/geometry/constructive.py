@@ -150,10 +150,18 @@ def grow_obstacles(obstacles: list[Coords], radius: float) -> list[Coords]:
     >>> bool(Polygon(grown).contains(shapely.Point(2.7071, 2.7071)))
     True
     """
-    r = radius / np.cos(np.pi / (4 * _QUAD_SEGS))
     out = []
     for o in obstacles:
-        g = Polygon(o).buffer(r, quad_segs=_QUAD_SEGS)
+        poly = Polygon(o)
+        r = radius / np.cos(np.pi / (4 * _QUAD_SEGS))
+        for _ in range(8):
+            g = poly.buffer(r, quad_segs=_QUAD_SEGS)
+            # GEOS may cut an arc into slightly longer chords than the quantum: measure
+            # how close the ring really comes and grow again until it keeps ``radius``.
+            reach = float(g.exterior.distance(poly))
+            if reach >= radius:
+                break
+            r *= radius / reach * (1 + 1e-12)
         out.append(np.asarray(g.exterior.coords)[:-1])
     return out
 

@@ -79,7 +79,7 @@ def load_geojson_map(
         coords = geom.get("coordinates")
         polygons: list[Any] | None
         if kind == "Polygon":
-            polygons = [coords]
+            polygons = [coords] if isinstance(coords, list) else None
         elif kind == "MultiPolygon":
             polygons = coords if isinstance(coords, list) else None
         else:

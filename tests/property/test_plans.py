@@ -154,3 +154,49 @@ def test_a_robot_goes_around_one_square(radius):
     assert props["status"] == "planned" and props["attempts"] == 1
     assert out["summary"]["verified"]
     assert props["length"] >= 2 * np.hypot(4, 1) + 2 - 1e-9
+
+
+@given(convex_scenes(footprints=True))
+def test_footprints_keep_their_distances(body):
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    # an independent look at the separations the verifier certified
+    import shapely
+
+    sep = 2 * body["robot_radius"] + body["clearance"]
+    lines = {
+        f["id"]: shapely.LineString(f["geometry"]["coordinates"])
+        for f in out["features"]
+        if f["geometry"]
+    }
+    union = shapely.unary_union([Polygon(o) for o in body["map"]["obstacles"]])
+    chord = out["summary"]["chord_error"]
+    for rid, line in lines.items():
+        if not union.is_empty:
+            assert line.distance(union) >= body["robot_radius"] - chord - 1e-6, rid
+    ids = sorted(lines)
+    for a in range(len(ids)):
+        for b in range(a + 1, len(ids)):
+            assert lines[ids[a]].distance(lines[ids[b]]) >= sep - 2 * chord - 1e-6
+
+
+def test_verifier_rejects_paths_closer_than_the_footprints_allow():
+    body = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "a", "source": [0, 0], "destination": [10, 0]},
+            {"id": "b", "source": [0, 4], "destination": [10, 4]},
+        ],
+        "robot_radius": 1.0,
+        "clearance": 0.5,
+    }
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"] and out["summary"]["planned"] == 2
+    # bend b to within 2.2 of a: less than 2 * 1.0 + 0.5
+    out["features"][1]["properties"]["segments"] = [
+        {"type": "line", "points": [[0, 4], [5, 2.2]]},
+        {"type": "line", "points": [[5, 2.2], [10, 4]]},
+    ]
+    assert "crossing" in {v.kind for v in nipath.verify(body, out).violations}
+    with pytest.raises(nipath.InputError, match="2 \\* robot_radius \\+ clearance"):
+        nipath.plan_json({**body, "clearance": 2.5})

@@ -1,0 +1,199 @@
+"""SVG maps: where obstacles end up, planning through them, and hostile documents."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+from shapely.geometry import Point, Polygon
+
+import nipath
+from nipath import InputError
+from nipath.io import load_svg_map
+
+NS = 'xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape"'
+
+
+def doc(body, root=""):
+    return f"<svg {NS} {root}>{body}</svg>"
+
+
+def polys(text, **kw):
+    obstacles, names, _ = load_svg_map(text, **kw)
+    return [np.array(o) for o in obstacles], names
+
+
+def same_ring(got, want, tol=1e-6):
+    a, b = Polygon(got), Polygon(want)
+    return a.symmetric_difference(b).area <= tol * max(b.area, 1.0)
+
+
+def test_translated_inkscape_layer():
+    text = doc(
+        '<g inkscape:groupmode="layer" id="layer1" transform="translate(10,5)">'
+        '<rect id="r" x="1" y="2" width="3" height="4"/></g>'
+    )
+    (got,), names = polys(text)
+    assert same_ring(got, [[11, 7], [14, 7], [14, 11], [11, 11]])
+    assert names == ["map.svg <rect id='r'>"]
+
+
+def test_rotated_rect_and_nested_groups():
+    text = doc(
+        '<g transform="translate(100,0)"><g transform="scale(2)">'
+        '<rect id="r" x="0" y="0" width="10" height="10" transform="rotate(90)"/></g></g>'
+    )
+    (got,), _ = polys(text)
+    # rotate(90) maps (x, y) -> (-y, x); then scale 2; then +100 in x
+    assert same_ring(got, [[100, 0], [100, 20], [80, 20], [80, 0]])
+
+
+def test_relative_path_commands_and_hv():
+    text = doc('<path id="p" d="m 10,10 h 5 v 5 l -5,0 z M 30 30 H 40 V 40 H 30 Z"/>')
+    got, names = polys(text)
+    assert len(got) == 2
+    assert same_ring(got[0], [[10, 10], [15, 10], [15, 15], [10, 15]])
+    assert same_ring(got[1], [[30, 30], [40, 30], [40, 40], [30, 40]])
+    assert names[0].endswith("subpath 0")
+
+
+def test_mm_units_with_viewbox():
+    text = doc(
+        '<rect id="r" x="10" y="10" width="20" height="5"/>',
+        'width="210mm" height="297mm" viewBox="0 0 210 297"',
+    )
+    (user,), _ = polys(text)
+    assert same_ring(user, [[10, 10], [30, 10], [30, 15], [10, 15]])
+    (px,), _ = polys(text, units="px")
+    k = 96 / 25.4
+    # svgelements rounds its mm -> px factor to 7 digits
+    want = [[10 * k, 10 * k], [30 * k, 10 * k], [30 * k, 15 * k], [10 * k, 15 * k]]
+    assert same_ring(px, want, tol=1e-4)
+    (mm,), _ = polys(text, units="mm")
+    assert same_ring(mm, user, tol=1e-4)
+
+
+def test_curves_are_flattened_to_contain_the_true_shape():
+    text = doc(
+        '<circle id="c" cx="50" cy="50" r="10"/><path id="q" d="M 0 0 Q 10 20 20 0 Z"/>',
+        'viewBox="0 0 100 100"',
+    )
+    (circle, bump), _ = polys(text, tolerance=0.05)
+    poly = Polygon(circle)
+    angles = np.linspace(0, 2 * np.pi, 2000)
+    on_circle = [Point(50 + 10 * math.cos(a), 50 + 10 * math.sin(a)) for a in angles]
+    assert all(poly.buffer(1e-9).contains(p) for p in on_circle)
+    assert poly.area == pytest.approx(math.pi * 100, rel=0.02)
+    t = np.linspace(0, 1, 500)
+    curve = np.stack([20 * t, 40 * t * (1 - t)], axis=1)  # the quadratic through (10, 20)
+    assert all(Polygon(bump).buffer(1e-9).contains(Point(p)) for p in curve)
+
+
+def test_hidden_layers_defs_and_metadata_are_skipped():
+    text = doc(
+        '<defs><rect id="tpl" width="5" height="5"/></defs>'
+        '<g style="display:none"><rect id="hidden" width="5" height="5"/></g>'
+        '<rect id="hidden2" width="5" height="5" display="none"/>'
+        '<rect id="kept" x="20" y="20" width="5" height="5"/>'
+    )
+    _got, names = polys(text)
+    assert names == ["map.svg <rect id='kept'>"]
+
+
+def test_polygon_and_closed_polyline():
+    text = doc(
+        '<polygon id="a" points="0,0 4,0 2,3"/><polyline id="b" points="10,0 14,0 12,3 10,0"/>'
+    )
+    got, _ = polys(text)
+    assert len(got) == 2 and same_ring(got[1], [[10, 0], [14, 0], [12, 3]])
+
+
+@pytest.mark.parametrize(
+    ("body", "words"),
+    [
+        ('<polyline id="open" points="0,0 4,0 2,3"/>', "<polyline id='open'> has an open"),
+        ('<path id="p" d="M 0 0 L 5 0 L 5 5"/>', "<path id='p'> has an open"),
+        ('<line id="l" x1="0" y1="0" x2="5" y2="5"/>', "<line id='l'> is a line"),
+        ('<text x="1" y="1">only text</text>', "no usable obstacle"),
+        ('<polygon id="flat" points="0,0 1,1 2,2"/>', "zero area"),
+    ],
+)
+def test_unusable_documents_name_the_element(body, words):
+    text = doc(body)
+    req = {
+        "map": {"svg": text},
+        "robots": [{"id": "r", "source": [-5, -5], "destination": [-9, -9]}],
+    }
+    with pytest.raises(InputError) as err:
+        nipath.plan_json(req)
+    assert words in str(err.value)
+
+
+def test_planning_through_an_svg_map_verifies_against_the_intended_polygons():
+    text = doc(
+        '<g transform="translate(40,20)"><rect id="a" width="20" height="20"/></g>'
+        '<rect id="b" x="20" y="0" width="10" height="10" transform="rotate(30 25 5)"/>'
+        '<circle id="c" cx="75" cy="40" r="6"/>',
+        'width="100mm" viewBox="0 0 100 60"',
+    )
+    robots = [
+        {"id": "a", "source": [5, 30], "destination": [95, 30]},
+        {"id": "b", "source": [5, 55], "destination": [95, 55]},
+    ]
+    out = nipath.plan_json({"map": {"svg": text}, "robots": robots, "turning_radius": 2})
+    assert out["summary"]["planned"] == 2 and out["summary"]["verified"]
+    rot = [
+        [
+            25 + dx * math.cos(math.pi / 6) - dy * math.sin(math.pi / 6),
+            5 + dx * math.sin(math.pi / 6) + dy * math.cos(math.pi / 6),
+        ]
+        for dx, dy in ((-5, -5), (5, -5), (5, 5), (-5, 5))
+    ]
+    circle = [[75 + 6 * math.cos(a), 40 + 6 * math.sin(a)] for a in np.linspace(0, 6.28, 400)]
+    intended = {
+        "map": {"obstacles": [[[40, 20], [60, 20], [60, 40], [40, 40]], rot, circle]},
+        "robots": robots,
+        "turning_radius": 2,
+    }
+    assert nipath.verify(intended, out).ok
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        '<?xml version="1.0"?><!DOCTYPE lolz [<!ENTITY lol "lol"><!ENTITY lol2 "&lol;&lol;&lol;">'
+        '<!ENTITY lol3 "&lol2;&lol2;&lol2;&lol2;">]><svg xmlns="http://www.w3.org/2000/svg">'
+        "<text>&lol3;</text></svg>",
+        '<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>'
+        '<svg xmlns="http://www.w3.org/2000/svg"><text>&xxe;</text></svg>',
+        '<?xml version="1.0"?><!DOCTYPE svg SYSTEM "http://127.0.0.1:9/evil.dtd">'
+        '<svg xmlns="http://www.w3.org/2000/svg"><rect width="1" height="1"/></svg>',
+    ],
+)
+def test_entity_bombs_and_external_entities_are_refused_quickly(text):
+    t = time.perf_counter()
+    with pytest.raises(InputError, match="refused"):
+        load_svg_map(text)
+    assert time.perf_counter() - t < 2.0
+
+
+def test_huge_document_is_refused_before_parsing():
+    text = doc('<rect width="1" height="1"/>' + "<!-- pad -->" * (2 * 1024 * 1024))
+    assert len(text) > 20 * 1024 * 1024
+    t = time.perf_counter()
+    with pytest.raises(InputError, match="larger than"):
+        load_svg_map(text)
+    assert time.perf_counter() - t < 2.0
+
+
+def test_deeply_nested_groups_are_refused():
+    text = doc("<g>" * 5000 + '<rect width="1" height="1"/>' + "</g>" * 5000)
+    with pytest.raises(InputError, match="deeper than"):
+        load_svg_map(text)
+
+
+def test_not_xml_and_not_svg():
+    with pytest.raises(InputError, match="well-formed"):
+        load_svg_map("<svg")
+    with pytest.raises(InputError, match="not <svg>"):
+        load_svg_map("<html/>")
