@@ -16,6 +16,7 @@ Decisions taken here (see README, "Maps"):
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -322,17 +323,11 @@ def _check_grown(
     radius: float,
 ) -> None:
     """Reject endpoints whose robot disk would overlap an obstacle."""
-    for ob in merged:
-        region = Region((ob,))
-        for i, robot in enumerate(robots):
-            for key in ("source", "destination"):
-                xy = getattr(robot, key)
-                if region.strictly_contains(np.array([xy]), tolerance=tol.linear)[0]:
-                    parts = ", ".join(names[k] for k in ob.sources)
-                    raise InputError(
-                        f"robots[{i}].{key}",
-                        f"{list(xy)} is closer than robot_radius {radius:g} to {parts}",
-                    )
+    hit = _endpoint_inside(robots, merged, tol)
+    if hit is not None:
+        where, xy, ob = hit
+        parts = ", ".join(names[k] for k in ob.sources)
+        raise InputError(where, f"{list(xy)} is closer than robot_radius {radius:g} to {parts}")
 
 
 def _robots(value: Any) -> tuple[Robot, ...]:
@@ -366,6 +361,20 @@ def _robots(value: Any) -> tuple[Robot, ...]:
     return tuple(robots)
 
 
+def _endpoint_inside(
+    robots: tuple[Robot, ...], obstacles: Iterable[MergedObstacle], tol: Tolerance
+) -> tuple[str, XY, MergedObstacle] | None:
+    """Return the first robot endpoint strictly inside one of ``obstacles``, if any."""
+    for ob in obstacles:
+        region = Region((ob,))
+        for i, robot in enumerate(robots):
+            for key in ("source", "destination"):
+                xy: XY = getattr(robot, key)
+                if region.strictly_contains(np.array([xy]), tolerance=tol.linear)[0]:
+                    return f"robots[{i}].{key}", xy, ob
+    return None
+
+
 def _check_merged(
     robots: tuple[Robot, ...],
     merged: tuple[MergedObstacle, ...],
@@ -373,20 +382,15 @@ def _check_merged(
     names: list[str],
 ) -> None:
     """Reject endpoints that only merged obstacles enclose (e.g. on a shared edge)."""
-    for ob in merged:
-        if len(ob.sources) < 2:
-            continue
-        region = Region((ob,))
-        for i, robot in enumerate(robots):
-            for key in ("source", "destination"):
-                xy = getattr(robot, key)
-                if region.strictly_contains(np.array([xy]), tolerance=tol.linear)[0]:
-                    parts = ", ".join(names[k] for k in ob.sources)
-                    raise InputError(
-                        f"robots[{i}].{key}",
-                        f"{list(xy)} lies inside the obstacle formed by {parts}, which overlap "
-                        "or touch and are merged",
-                    )
+    hit = _endpoint_inside(robots, (ob for ob in merged if len(ob.sources) > 1), tol)
+    if hit is not None:
+        where, xy, ob = hit
+        parts = ", ".join(names[k] for k in ob.sources)
+        raise InputError(
+            where,
+            f"{list(xy)} lies inside the obstacle formed by {parts}, "
+            "which overlap or touch and are merged",
+        )
 
 
 def _check_robots(
