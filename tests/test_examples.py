@@ -27,8 +27,16 @@ def test_warehouse_svg_layers_transforms_and_hidden_layer():
 
     obstacles, names, _ = load_svg_map((EXAMPLES / "warehouse.svg").read_text())
     ids = [n.split("id=")[1].rstrip(">") for n in names]
-    assert ids == ["'rack-a1'", "'rack-a2'", "'rack-a3'", "'rack-b1'", "'rack-b2'", "'rack-b3'",
-                   "'column-1'", "'column-2'"]
+    assert ids == [
+        "'rack-a1'",
+        "'rack-a2'",
+        "'rack-a3'",
+        "'rack-b1'",
+        "'rack-b2'",
+        "'rack-b3'",
+        "'column-1'",
+        "'column-2'",
+    ]
     assert obstacles[0] == [[30.0, 20.0], [70.0, 20.0], [70.0, 30.0], [30.0, 30.0]]
 
 
@@ -36,9 +44,20 @@ def test_warehouse_over_multipart():
     from tests.service.conftest import make_client
 
     with make_client() as client:
-        r = client.post("/plan", files={
-            "map": ("warehouse.svg", (EXAMPLES / "warehouse.svg").read_bytes(), "image/svg+xml"),
-            "request": ("r.json", (EXAMPLES / "warehouse-robots.json").read_bytes(),
-                        "application/json")})
+        r = client.post(
+            "/plan",
+            files={
+                "map": (
+                    "warehouse.svg",
+                    (EXAMPLES / "warehouse.svg").read_bytes(),
+                    "image/svg+xml",
+                ),
+                "request": (
+                    "r.json",
+                    (EXAMPLES / "warehouse-robots.json").read_bytes(),
+                    "application/json",
+                ),
+            },
+        )
     assert r.status_code == 200, r.text
     assert r.json()["summary"]["planned"] == 4
