@@ -149,10 +149,9 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
     return 0 if not unverified else 1
 
 
-def _cmd_serve(args: argparse.Namespace) -> int:
+def _serve(rest: list[str]) -> int:
     # The library never imports the service: hand over to its own entry point.
-    argv = [sys.executable, "-m", "service", *args.rest]
-    os.execv(sys.executable, argv)
+    os.execv(sys.executable, [sys.executable, "-m", "service", *rest])
     return 0  # pragma: no cover - execv does not return
 
 
@@ -173,7 +172,6 @@ def _parser() -> argparse.ArgumentParser:
         "serve", help="run the REST service (options: --host --port --workers)", add_help=False
     )
     se.add_argument("rest", nargs=argparse.REMAINDER)
-    se.set_defaults(func=_cmd_serve)
     be = sub.add_parser("bench", help="benchmarks")
     bsub = be.add_subparsers(dest="bench", required=True)
     th = bsub.add_parser("thesis", help="the thesis suite: planned counts and power-law fits")
@@ -201,6 +199,10 @@ def main(argv: list[str] | None = None) -> int:
     int
         0 on success, 2 on invalid input.
     """
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["serve"]:
+        # Everything after "serve" belongs to the service's own parser.
+        return _serve(argv[1:])
     args = _parser().parse_args(argv)
     try:
         return int(args.func(args))

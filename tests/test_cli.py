@@ -100,3 +100,14 @@ def test_bench_thesis_small_slice(tmp_path, capsys):
     data = json.loads((tmp_path / "thesis.json").read_text())
     assert len(data["rows"]) == 2 * 2 * 4
     assert (tmp_path / "thesis.csv").read_text().startswith("shape,k,pattern")
+
+
+def test_serve_hands_over_to_the_service_entry_point():
+    proc = subprocess.run(
+        [sys.executable, "-m", "nipath.cli", "serve", "--help"],
+        capture_output=True,
+        check=False,
+        timeout=60,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert b"--workers" in proc.stdout and b"nipath serve" in proc.stdout

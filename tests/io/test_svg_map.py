@@ -197,3 +197,89 @@ def test_not_xml_and_not_svg():
         load_svg_map("<svg")
     with pytest.raises(InputError, match="not <svg>"):
         load_svg_map("<html/>")
+
+
+@pytest.mark.parametrize(
+    ("width", "user"),
+    [("1in", 96), ("72pt", 96), ("2.54cm", 96), ("25.4mm", 96), ("96px", 96), ("96", 96)],
+)
+def test_element_lengths_with_units(width, user):
+    (got,), _ = polys(doc(f'<rect id="r" width="{width}" height="10"/>'))
+    assert got[:, 0].max() == pytest.approx(user, rel=1e-5)
+
+
+def test_cubic_and_arc_commands_are_contained():
+    text = doc(
+        '<path id="c" d="M 0 0 C 0 20 20 20 20 0 Z"/><path id="a" d="M 40 0 A 10 10 0 0 1 60 0 Z"/>'
+    )
+    (cubic, arc), _ = polys(text, tolerance=0.02)
+    t = np.linspace(0, 1, 400)[:, None]
+    p0, p1, p2, p3 = (np.array(p, float) for p in ([0, 0], [0, 20], [20, 20], [20, 0]))
+    curve = (1 - t) ** 3 * p0 + 3 * (1 - t) ** 2 * t * p1 + 3 * (1 - t) * t**2 * p2 + t**3 * p3
+    assert all(Polygon(cubic).buffer(1e-9).contains(Point(p)) for p in curve)
+    poly = Polygon(arc)
+    side = -1.0 if poly.centroid.y < 0 else 1.0  # which way the sweep flag bent it
+    semicircle = [
+        Point(50 + 10 * math.cos(a), side * 10 * math.sin(a)) for a in np.linspace(0, np.pi, 200)
+    ]
+    assert all(poly.buffer(1e-9).contains(p) for p in semicircle)
+    assert poly.area == pytest.approx(math.pi * 50, rel=0.02)
+
+
+FIXTURES = {
+    "translated layer": (
+        '<g inkscape:groupmode="layer" transform="translate(40,20)">'
+        '<rect id="r" width="20" height="20"/></g>',
+        "",
+        [[[40, 20], [60, 20], [60, 40], [40, 40]]],
+    ),
+    "rotated rect": (
+        '<rect id="r" x="40" y="20" width="20" height="20" transform="rotate(45 50 30)"/>',
+        "",
+        [[[50, 30 - 14.1421356], [64.1421356, 30], [50, 44.1421356], [35.8578644, 30]]],
+    ),
+    "relative path": (
+        '<path id="p" d="m 40,20 h 20 v 20 h -20 z"/>',
+        "",
+        [[[40, 20], [60, 20], [60, 40], [40, 40]]],
+    ),
+    "mm with viewBox": (
+        '<rect id="r" x="40" y="20" width="20" height="20"/>',
+        'width="100mm" height="60mm" viewBox="0 0 100 60"',
+        [[[40, 20], [60, 20], [60, 40], [40, 40]]],
+    ),
+    "curved path": (
+        '<path id="q" d="M 40 40 Q 50 10 60 40 Z"/>',
+        "",
+        [[[40 + 20 * s, 40 - 60 * s * (1 - s)] for s in np.linspace(0, 1, 60)]],
+    ),
+    "hidden layer": (
+        '<g style="display:none"><rect width="100" height="60"/></g>'
+        '<rect id="r" x="40" y="20" width="20" height="20"/>',
+        "",
+        [[[40, 20], [60, 20], [60, 40], [40, 40]]],
+    ),
+}
+
+
+@pytest.mark.parametrize("name", list(FIXTURES))
+def test_planning_through_each_fixture_verifies_against_the_intended_polygons(name):
+    body, root, intended = FIXTURES[name]
+    robots = [
+        {"id": "a", "source": [5, 30], "destination": [95, 30]},
+        {"id": "b", "source": [5, 5], "destination": [95, 8]},
+    ]
+    out = nipath.plan_json(
+        {
+            "map": {"svg": doc(body, root), "bounds": [0, 0, 100, 60]},
+            "robots": robots,
+            "turning_radius": 2,
+        }
+    )
+    assert out["summary"]["verified"] and out["summary"]["planned"] >= 1
+    intended_request = {
+        "map": {"obstacles": [np.asarray(p).tolist() for p in intended], "bounds": [0, 0, 100, 60]},
+        "robots": robots,
+        "turning_radius": 2,
+    }
+    assert nipath.verify(intended_request, out).ok
