@@ -269,7 +269,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         """Return 200 when every planner worker is running."""
         pool: PlanPool | None = getattr(request.app.state, "pool", None)
         if pool is None or not pool.alive():
-            return problem(503, "queue-full" if pool else "internal", "workers are not up")
+            return problem(503, "not-ready", "the planner worker processes are not all up yet")
         return JSONResponse({"status": "ready", "workers": pool.size, "queue_depth": pool.depth()})
 
     @app.get(

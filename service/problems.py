@@ -22,7 +22,7 @@ PROBLEM_TYPES = {
     "timeout": "The plan exceeded its time budget",
     "worker-crashed": "The worker planning this request died",
     "internal": "Internal error",
-    "not-acceptable": "Not acceptable",
+    "not-ready": "The planner workers are not all up",
 }
 
 
