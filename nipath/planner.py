@@ -207,9 +207,10 @@ def _plan_one(
         checker.accept(samples)
         interior = nodes[1:-1]
         alive &= ~np.isin(graph.edges, interior).any(axis=1)
-        _q, t = graph_index.within(
-            samples.a, samples.b, float(samples.err.max(initial=0.0)) + 2 * tol.separation
-        )
+        # Every edge that touches the accepted path, or comes closer to it than two
+        # robots may, is gone for good: a later path along it could only collide.
+        reach = opts.separation + float(samples.err.max(initial=0.0)) + 2 * tol.separation
+        _q, t = graph_index.within(samples.a, samples.b, reach)
         alive[t] = False
         return RobotPlan(
             robot,
