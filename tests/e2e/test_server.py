@@ -28,6 +28,18 @@ def without_timings(body):
     return body
 
 
+def post_in_background(url, body):
+    """Start a POST in a thread; return the thread and the dict its response lands in."""
+    result = {}
+
+    def call():
+        result["r"] = httpx.post(url, json=body, timeout=60)
+
+    t = threading.Thread(target=call)
+    t.start()
+    return t, result
+
+
 def requests_32():
     out = []
     for i in range(32):
@@ -84,13 +96,7 @@ def test_time_budget_gives_504_and_the_next_request_succeeds():
 def test_killed_worker_gives_5xx_and_the_service_keeps_serving():
     server = Server(workers=1)
     try:
-        result = {}
-
-        def call():
-            result["r"] = httpx.post(server.url + "/plan", json=SLOW, timeout=60)
-
-        t = threading.Thread(target=call)
-        t.start()
+        t, result = post_in_background(server.url + "/plan", SLOW)
         time.sleep(0.5)
         for pid in server.workers():
             os.kill(pid, signal.SIGKILL)
@@ -107,13 +113,7 @@ def test_killed_worker_gives_5xx_and_the_service_keeps_serving():
 
 def test_graceful_shutdown_finishes_the_request_in_flight():
     server = Server(workers=1)
-    result = {}
-
-    def call():
-        result["r"] = httpx.post(server.url + "/plan", json=SLOW, timeout=60)
-
-    t = threading.Thread(target=call)
-    t.start()
+    t, result = post_in_background(server.url + "/plan", SLOW)
     time.sleep(0.5)
     code = server.stop(signal.SIGTERM)
     t.join(60)
