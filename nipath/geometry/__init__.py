@@ -1,11 +1,10 @@
-"""Geometry kernels: tolerances, measurements, predicates, Bezier arcs, constructions."""
+"""Geometry kernels: tolerances, measurements, Bezier arcs, constructions, spatial indexes."""
 
 from nipath.geometry.bezier import (
     quad_chord_error,
     quad_length,
     quad_min_radius,
     quad_points,
-    quad_subcurve,
 )
 from nipath.geometry.constructive import (
     EnvelopeIndex,
@@ -20,7 +19,6 @@ from nipath.geometry.constructive import (
 )
 from nipath.geometry.index import SegmentIndex
 from nipath.geometry.measurement import cross, point_segment_distance, segment_distance
-from nipath.geometry.predicates import points_strictly_inside
 from nipath.geometry.tolerance import Tolerance
 
 __all__ = [
@@ -37,11 +35,9 @@ __all__ = [
     "hull_hits",
     "merge_obstacles",
     "point_segment_distance",
-    "points_strictly_inside",
     "quad_chord_error",
     "quad_length",
     "quad_min_radius",
     "quad_points",
-    "quad_subcurve",
     "segment_distance",
 ]

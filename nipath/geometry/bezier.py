@@ -18,7 +18,6 @@ __all__ = [
     "quad_length",
     "quad_min_radius",
     "quad_points",
-    "quad_subcurve",
 ]
 
 
@@ -45,42 +44,6 @@ def quad_points(p0: FloatArray, p1: FloatArray, p2: FloatArray, t: FloatArray) -
     t = np.asarray(t, dtype=float)[:, None]
     s = 1.0 - t
     return s * s * p0 + 2.0 * s * t * p1 + t * t * p2  # type: ignore[no-any-return]
-
-
-def quad_subcurve(
-    p0: FloatArray, p1: FloatArray, p2: FloatArray, t0: float, t1: float
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Return the control points of the piece of the arc between ``t0`` and ``t1``.
-
-    Parameters
-    ----------
-    p0, p1, p2 : (2,) array_like of float
-    t0, t1 : float
-        Parameter interval, ``0 <= t0 < t1 <= 1``.
-
-    Returns
-    -------
-    tuple of three (2,) ndarray
-
-    Notes
-    -----
-    Uses the blossom of the quadratic: the middle control point of the piece is
-    ``B(t0, t1)``.
-
-    Examples
-    --------
-    >>> a, b, c = quad_subcurve(np.array([0., 0.]), np.array([1., 1.]), np.array([2., 0.]),
-    ...                         0.0, 0.5)
-    >>> b.tolist(), c.tolist()
-    ([0.5, 0.5], [1.0, 0.5])
-    """
-
-    def blossom(u: float, v: float) -> FloatArray:
-        return (  # type: ignore[no-any-return]
-            (1 - u) * (1 - v) * p0 + ((1 - u) * v + u * (1 - v)) * p1 + u * v * p2
-        )
-
-    return blossom(t0, t0), blossom(t0, t1), blossom(t1, t1)
 
 
 def quad_chord_error(p0: FloatArray, p1: FloatArray, p2: FloatArray, n: int) -> float:

@@ -10,7 +10,6 @@ from nipath.geometry import (
     quad_length,
     quad_min_radius,
     quad_points,
-    quad_subcurve,
     segment_distance,
 )
 from nipath.problem import Smoothing
@@ -70,19 +69,6 @@ def test_chord_error_bound_holds(coords, n):
     # every dense point is within the bound of the sampled polyline
     d = segment_distance(dense[:, None], dense[:, None], samples[None, :-1], samples[None, 1:])
     assert d.min(axis=1).max() <= bound * (1 + 1e-9) + 1e-9
-
-
-@given(
-    st.lists(st.floats(-50, 50), min_size=6, max_size=6), st.floats(0, 0.9), st.floats(0.05, 1.0)
-)
-def test_subcurve_matches_curve(coords, t0, width):
-    p0, p1, p2 = np.array(coords).reshape(3, 2)
-    t1 = min(1.0, t0 + width)
-    a, b, c = quad_subcurve(p0, p1, p2, t0, t1)
-    u = np.linspace(0, 1, 11)
-    assert np.allclose(
-        quad_points(a, b, c, u), quad_points(p0, p1, p2, t0 + u * (t1 - t0)), atol=1e-9
-    )
 
 
 def test_length_of_quadratic():
