@@ -194,6 +194,10 @@ def _limits(req: PlanRequest, settings: Settings) -> Response | None:
     )
 
 
+def _request_id(request: Request) -> str:
+    return str(request.scope.get("state", {}).get("request_id", ""))
+
+
 def _wants_picture(request: Request) -> bool:
     accept = request.headers.get("accept", "")
     return SVG in accept and "json" not in accept
@@ -247,7 +251,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @app.exception_handler(Exception)
     async def _on_error(request: Request, exc: Exception) -> Response:
-        log.exception("unhandled error")
+        log.exception(
+            orjson.dumps({"event": "unhandled-error", "request_id": _request_id(request)}).decode()
+        )
         return problem(
             500,
             "internal",
@@ -356,7 +362,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 f"({outcome.message}: killed or out of memory); it was replaced, "
                 "the request was not completed",
             )
-        log.error(orjson.dumps({"event": "plan-error", "error": outcome.message}).decode())
+        log.error(
+            orjson.dumps(
+                {
+                    "event": "plan-error",
+                    "request_id": _request_id(request),
+                    "error": outcome.message,
+                }
+            ).decode()
+        )
         return problem(500, "internal", "an internal error occurred while planning")
 
     plan_openapi = {
