@@ -3,7 +3,8 @@
 The public surface::
 
     plan_json(request) -> response      JSON body in, verified GeoJSON body out
-    make_problem(request) -> Problem    validate a request body
+    make_problem(request) -> Problem    validate a request body (obstacle maps)
+    load_problem(request) -> Problem    the same for any map format (SVG, GeoJSON)
     plan(problem) -> Plan               the planner, a pure function
     verify(problem, response) -> Verdict  the independent checker
     InputError, NipathError             errors
@@ -13,6 +14,7 @@ The public surface::
 from nipath import scenarios
 from nipath.api import plan_json, plan_to_geojson
 from nipath.errors import InputError, NipathError
+from nipath.io import load_problem
 from nipath.planner import Plan, Reason, RobotPlan, plan
 from nipath.priority import SuccessClass
 from nipath.problem import Options, Problem, Robot, Smoothing, make_problem
@@ -35,6 +37,7 @@ __all__ = [
     "Verdict",
     "Violation",
     "__version__",
+    "load_problem",
     "make_problem",
     "plan",
     "plan_json",

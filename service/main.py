@@ -27,7 +27,7 @@ from service.metrics import Metrics
 from service.middleware import AccessLog, ApiKeys, BodyLimit
 from service.pool import Outcome, PlanPool, QueueFull
 from service.problems import problem
-from service.schemas import PlanRequest, location
+from service.schemas import ObstacleMap, PlanRequest, location
 
 __all__ = ["asgi_app", "create_app"]
 
@@ -324,7 +324,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         picture = _wants_picture(request)
         pool: PlanPool = request.app.state.pool
         try:
-            future = pool.submit(parsed, picture=picture, budget=budget)
+            # Obstacle maps were counted above; SVG and GeoJSON maps only once read.
+            limits = (
+                {}
+                if isinstance(model.map, ObstacleMap)
+                else {"max_obstacles": cfg.max_obstacles, "max_vertices": cfg.max_vertices}
+            )
+            future = pool.submit(parsed, picture=picture, budget=budget, limits=limits)
         except QueueFull:
             return problem(
                 503,

@@ -44,7 +44,28 @@ class _Job:
     request: dict[str, Any]
     picture: bool
     budget: float
+    limits: dict[str, int] = field(default_factory=dict)
     future: Future[Outcome] = field(default_factory=Future)
+
+
+def _over_limits(request: dict[str, Any], limits: dict[str, int]) -> tuple[str, str] | None:
+    """Size limits for maps only known once read (SVG, GeoJSON), checked in the worker."""
+    import nipath
+
+    problem = nipath.load_problem(request)
+    obstacles = len(problem.obstacles)
+    vertices = sum(len(o) for o in problem.obstacles)
+    if obstacles > limits.get("max_obstacles", obstacles):
+        return "map", (
+            f"{obstacles} obstacles exceed this service's limit of "
+            f"{limits['max_obstacles']} (NIPATH_MAX_OBSTACLES)"
+        )
+    if vertices > limits.get("max_vertices", vertices):
+        return "map", (
+            f"{vertices} vertices exceed this service's limit of "
+            f"{limits['max_vertices']} (NIPATH_MAX_VERTICES)"
+        )
+    return None
 
 
 def _worker_main(conn: Connection) -> None:
@@ -54,10 +75,15 @@ def _worker_main(conn: Connection) -> None:
     conn.send(("ready",))
     while True:
         try:
-            request, picture = conn.recv()
+            request, picture, limits = conn.recv()
         except (EOFError, OSError):
             return
         try:
+            if limits:
+                over = _over_limits(request, limits)
+                if over is not None:
+                    conn.send(("input_error", *over))
+                    continue
             body = nipath.plan_json(request)
             s = body["summary"]
             data = nipath.render_svg(request, body).encode() if picture else orjson.dumps(body)
@@ -152,9 +178,20 @@ class PlanPool:
         """Return the number of plans waiting for a worker."""
         return self._queue.qsize()
 
-    def submit(self, request: dict[str, Any], *, picture: bool, budget: float) -> Future[Outcome]:
-        """Queue a plan; raise :class:`QueueFull` at once if there is no room."""
-        job = _Job(request, picture, budget)
+    def submit(
+        self,
+        request: dict[str, Any],
+        *,
+        picture: bool,
+        budget: float,
+        limits: dict[str, int] | None = None,
+    ) -> Future[Outcome]:
+        """Queue a plan; raise :class:`QueueFull` at once if there is no room.
+
+        ``limits`` (``max_obstacles``, ``max_vertices``) are checked in the worker once
+        the map is read, for maps whose size is unknown before (SVG, GeoJSON).
+        """
+        job = _Job(request, picture, budget, limits or {})
         try:
             self._queue.put_nowait(job)
         except queue.Full:
@@ -192,7 +229,7 @@ class PlanPool:
         if conn is None or not worker.ready:
             return Outcome("crashed", message="the worker could not start")
         try:
-            conn.send((job.request, job.picture))
+            conn.send((job.request, job.picture, job.limits))
             ready = conn.poll(job.budget)
         except (OSError, EOFError):
             ready = True

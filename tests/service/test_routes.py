@@ -194,3 +194,11 @@ def test_openapi_document_matches_the_committed_file(client):
     plan = committed["paths"]["/plan"]["post"]
     assert {"200", "401", "413", "415", "422", "500", "503", "504"} <= set(plan["responses"])
     assert "examples" in committed["components"]["schemas"]["PlanRequest"]
+
+
+def test_limits_apply_to_svg_maps_once_read():
+    with make_client(max_obstacles=1) as c:
+        two = SVG_MAP.replace("</svg>", '<rect id="x" x="80" y="0" width="5" height="5"/></svg>')
+        body = problem_of(c.post("/plan", json={"map": {"svg": two}, **SVG_ROBOTS}), 422)
+        assert "NIPATH_MAX_OBSTACLES" in body["detail"]
+        assert c.post("/plan", json={"map": {"svg": SVG_MAP}, **SVG_ROBOTS}).status_code == 200
