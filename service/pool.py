@@ -90,7 +90,7 @@ def _worker_main(conn: Connection) -> None:
             conn.send(("ok", data, s["planned"], s["discarded"]))
         except nipath.InputError as err:
             conn.send(("input_error", err.location, err.message))
-        except Exception as err:
+        except Exception as err:  # any planner bug becomes a 500 for this request only
             conn.send(("error", f"{type(err).__name__}: {err}"))
 
 
@@ -151,7 +151,6 @@ class PlanPool:
         self._queue: queue.Queue[_Job | None] = queue.Queue(maxsize=queue_size)
         self._on_queue = on_queue or (lambda depth: None)
         self._workers = [_Worker(self._ctx) for _ in range(workers)]
-        self._busy = [False] * workers
         self._started = [threading.Event() for _ in range(workers)]
         self._threads = [
             threading.Thread(target=self._drive, args=(i,), daemon=True, name=f"nipath-worker-{i}")
@@ -212,13 +211,10 @@ class PlanPool:
             self._on_queue(self._queue.qsize())
             if job is None:
                 return
-            self._busy[i] = True
             try:
                 job.future.set_result(self._run(self._workers[i], job))
-            except Exception as err:
+            except Exception as err:  # a driver thread must never die with its job
                 job.future.set_result(Outcome("error", message=repr(err)))
-            finally:
-                self._busy[i] = False
 
     def _run(self, worker: _Worker, job: _Job) -> Outcome:
         t0 = time.perf_counter()
