@@ -135,7 +135,7 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     edge_id = {(int(i), int(j)): k for k, (i, j) in enumerate(graph.edges)}
     graph_index = SegmentIndex(graph.coords[graph.edges[:, 0]], graph.coords[graph.edges[:, 1]])
     order = priority_order(robots)
-    classes = success_classes(robots, order, hull_hit_counts(robots, problem.merged))
+    classes = success_classes(robots, order, hull_hit_counts(robots, problem.obstacles))
     timer.start("collision")
     checker = CollisionChecker(problem, separation=problem.options.separation)
     alive = np.ones(len(graph.edges), dtype=bool)

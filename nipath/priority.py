@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from enum import StrEnum
 
 import numpy as np
 
-from nipath.geometry import MergedObstacle, convex_hull, hull_hits, segment_distance
+from nipath._types import Coords
+from nipath.geometry import convex_hull, hull_hits, segment_distance
 from nipath.problem import Robot
 
 __all__ = ["SuccessClass", "attempt_budget", "hull_hit_counts", "priority_order", "success_classes"]
@@ -43,13 +45,15 @@ def priority_order(robots: tuple[Robot, ...]) -> list[int]:
     )
 
 
-def hull_hit_counts(robots: tuple[Robot, ...], obstacles: tuple[MergedObstacle, ...]) -> list[int]:
+def hull_hit_counts(robots: tuple[Robot, ...], obstacles: Sequence[Coords]) -> list[int]:
     """Return, per robot, how often its straight segment meets the obstacles' hull boundary.
 
     Parameters
     ----------
     robots : tuple of Robot
-    obstacles : tuple of MergedObstacle
+    obstacles : sequence of (k, 2) ndarray
+        The obstacles as given (SPEC 2.4: the hull of all obstacle vertices), not the
+        ones grown by a robot radius.
 
     Returns
     -------

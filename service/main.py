@@ -80,6 +80,17 @@ def _validation_problem(errors: list[dict[str, Any]]) -> Response:
     return problem(422, "invalid-request", f"{where}{first['detail']}", errors=items)
 
 
+def _invalid(location: str, message: str, detail: str | None = None) -> Response:
+    """Return a 422 problem with one error at ``location``."""
+    where = f"{location}: " if location else ""
+    return problem(
+        422,
+        "invalid-request",
+        f"{where}{message}",
+        errors=[{"location": location, "detail": detail or message}],
+    )
+
+
 async def _read_request(request: Request) -> dict[str, Any] | Response:
     """Parse a JSON or multipart body into the request dict (or an error response)."""
     ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
@@ -88,12 +99,7 @@ async def _read_request(request: Request) -> dict[str, Any] | Response:
         try:
             data = orjson.loads(raw)
         except orjson.JSONDecodeError as err:
-            return problem(
-                422,
-                "invalid-request",
-                f"the body is not valid JSON: {err}",
-                errors=[{"location": "", "detail": str(err)}],
-            )
+            return _invalid("", f"the body is not valid JSON: {err}", str(err))
     elif ctype == "multipart/form-data":
         async with request.form() as form:
             parts = {}
@@ -106,37 +112,17 @@ async def _read_request(request: Request) -> dict[str, Any] | Response:
         try:
             data = orjson.loads(parts.get("request", "{}"))
         except orjson.JSONDecodeError as err:
-            return problem(
-                422,
-                "invalid-request",
-                f"the 'request' part is not JSON: {err}",
-                errors=[{"location": "request", "detail": str(err)}],
-            )
+            return _invalid("request", f"the 'request' part is not JSON: {err}", str(err))
         if not isinstance(data, dict):
-            return problem(
-                422,
-                "invalid-request",
-                "the 'request' part must be a JSON object",
-                errors=[{"location": "request", "detail": "not an object"}],
-            )
+            return _invalid("request", "the 'request' part must be a JSON object", "not an object")
         mtext = parts.get("map")
         if mtext is None:
-            return problem(
-                422,
-                "invalid-request",
-                "map: the 'map' file part is missing",
-                errors=[{"location": "map", "detail": "missing"}],
-            )
+            return _invalid("map", "the 'map' file part is missing", "missing")
         if mtext.lstrip().startswith("{"):
             try:
                 data["map"] = orjson.loads(mtext)
             except orjson.JSONDecodeError as err:
-                return problem(
-                    422,
-                    "invalid-request",
-                    f"map: the map part is not JSON: {err}",
-                    errors=[{"location": "map", "detail": str(err)}],
-                )
+                return _invalid("map", f"the map part is not JSON: {err}", str(err))
         else:
             data["map"] = {"svg": mtext}
     else:
@@ -146,12 +132,7 @@ async def _read_request(request: Request) -> dict[str, Any] | Response:
             f"send application/json or multipart/form-data, not {ctype or 'nothing'}",
         )
     if not isinstance(data, dict):
-        return problem(
-            422,
-            "invalid-request",
-            "the body must be a JSON object",
-            errors=[{"location": "", "detail": "not an object"}],
-        )
+        return _invalid("", "the body must be a JSON object", "not an object")
     return data
 
 
@@ -314,12 +295,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             except ValueError:
                 value = float("nan")
             if not value > 0:
-                return problem(
-                    422,
-                    "invalid-request",
-                    "time_budget: must be a number > 0",
-                    errors=[{"location": "time_budget", "detail": "must be > 0"}],
-                )
+                return _invalid("time_budget", "must be a number > 0", "must be > 0")
             budget = min(budget, value)
         picture = _wants_picture(request)
         pool: PlanPool = request.app.state.pool
@@ -346,13 +322,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             metrics.robots.labels("discarded").inc(outcome.robots[1])
             return Response(outcome.body, media_type=SVG if picture else GEOJSON)
         if outcome.kind == "input_error":
-            where = f"{outcome.location}: " if outcome.location else ""
-            return problem(
-                422,
-                "invalid-request",
-                f"{where}{outcome.message}",
-                errors=[{"location": outcome.location, "detail": outcome.message}],
-            )
+            return _invalid(outcome.location, outcome.message)
         if outcome.kind == "timeout":
             return problem(
                 504,

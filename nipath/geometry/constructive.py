@@ -6,6 +6,7 @@ talk to shapely, so that the engine underneath stays swappable.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -192,12 +193,13 @@ def erode(obstacles: tuple[MergedObstacle, ...], distance: float) -> list[BaseGe
     return out
 
 
-def convex_hull(obstacles: tuple[MergedObstacle, ...]) -> BaseGeometry:
+def convex_hull(obstacles: Sequence[Coords]) -> BaseGeometry:
     """Return the convex hull of all obstacle vertices (an empty geometry if none).
 
     Parameters
     ----------
-    obstacles : tuple of MergedObstacle
+    obstacles : sequence of (k, 2) ndarray
+        Polygon vertices.
 
     Returns
     -------
@@ -205,13 +207,12 @@ def convex_hull(obstacles: tuple[MergedObstacle, ...]) -> BaseGeometry:
 
     Examples
     --------
-    >>> sq = MergedObstacle((np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]]),), (0,))
-    >>> convex_hull((sq,)).area
+    >>> convex_hull([np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]])]).area
     4.0
     """
-    if not obstacles:
+    if not len(obstacles):
         return shapely.geometry.GeometryCollection()
-    pts = np.concatenate([ob.rings[0] for ob in obstacles])
+    pts = np.concatenate(list(obstacles))
     return shapely.MultiPoint(pts).convex_hull
 
 
