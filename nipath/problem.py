@@ -40,6 +40,12 @@ _TOP_LEVEL_KEYS = {
     "smoothing",
     "robot_radius",
     "clearance",
+    "strategy",
+    "order",
+    "waves",
+    # Read by nipath.motion / nipath.vda5050 (timing and fleet orders), not the planner.
+    "motion",
+    "vda5050",
 }
 _MAP_KEYS = {"obstacles", "bounds"}
 _ROBOT_KEYS = {"id", "source", "destination"}
