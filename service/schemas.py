@@ -99,6 +99,9 @@ class PlanRequest(_Strict):
     smoothing: Literal["curvature", "thesis"] = "curvature"
     robot_radius: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
     clearance: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
+    strategy: Literal["lanes", "thesis"] = "lanes"
+    order: Literal["shortest_first", "fewest_crossings"] | None = None
+    waves: bool = False
 
 
 def location(loc: tuple[int | str, ...]) -> str:
