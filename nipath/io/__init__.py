@@ -18,7 +18,12 @@ from nipath.problem import Problem, make_problem
 __all__ = ["MAX_SVG_BYTES", "load_geojson_map", "load_problem", "load_svg_map", "resolve_map"]
 
 
-def resolve_map(request: dict[str, Any]) -> tuple[dict[str, Any], list[str] | None]:
+def resolve_map(
+    request: dict[str, Any],
+    *,
+    max_obstacles: int | None = None,
+    max_vertices: int | None = None,
+) -> tuple[dict[str, Any], list[str] | None]:
     """Return the request with its map as ``{"obstacles", "bounds"}``, and obstacle names.
 
     Parameters
@@ -26,6 +31,8 @@ def resolve_map(request: dict[str, Any]) -> tuple[dict[str, Any], list[str] | No
     request : dict
         A request body whose ``map`` is an obstacle map, a GeoJSON FeatureCollection or
         ``{"svg": "<svg ...>"}``.
+    max_obstacles, max_vertices : int, optional
+        Size limits of SVG and GeoJSON maps, checked while they are read.
 
     Returns
     -------
@@ -51,10 +58,16 @@ def resolve_map(request: dict[str, Any]) -> tuple[dict[str, Any], list[str] | No
                 f"map.{extra[0]}", "unknown field; allowed: bounds, svg, tolerance, units"
             )
         obstacles, names, bounds = load_svg_map(
-            map_["svg"], units=map_.get("units", "user"), tolerance=map_.get("tolerance")
+            map_["svg"],
+            units=map_.get("units", "user"),
+            tolerance=map_.get("tolerance"),
+            max_obstacles=max_obstacles,
+            max_vertices=max_vertices,
         )
     elif map_.get("type") == "FeatureCollection":
-        obstacles, names, bounds = load_geojson_map(map_)
+        obstacles, names, bounds = load_geojson_map(
+            map_, max_obstacles=max_obstacles, max_vertices=max_vertices
+        )
     else:
         return request, None
     new_map: dict[str, Any] = {"obstacles": obstacles}
@@ -65,12 +78,20 @@ def resolve_map(request: dict[str, Any]) -> tuple[dict[str, Any], list[str] | No
     return {**request, "map": new_map}, names
 
 
-def load_problem(request: dict[str, Any]) -> Problem:
+def load_problem(
+    request: dict[str, Any],
+    *,
+    max_obstacles: int | None = None,
+    max_vertices: int | None = None,
+) -> Problem:
     """Validate a request body with any map format and return its problem.
 
     Parameters
     ----------
     request : dict
+    max_obstacles, max_vertices : int, optional
+        Size limits of SVG and GeoJSON maps, checked while they are read, before any
+        merging or validation of the polygons.
 
     Returns
     -------
@@ -88,5 +109,5 @@ def load_problem(request: dict[str, Any]) -> Problem:
     >>> p.obstacles[0].tolist()
     [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]
     """
-    resolved, names = resolve_map(request)
+    resolved, names = resolve_map(request, max_obstacles=max_obstacles, max_vertices=max_vertices)
     return make_problem(resolved, obstacle_names=names)

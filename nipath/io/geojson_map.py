@@ -7,9 +7,11 @@ are rejected: split them into simple polygons.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from nipath.errors import InputError
+from nipath.io.svg_map import MAX_COORDINATE
 
 __all__ = ["load_geojson_map"]
 
@@ -19,6 +21,15 @@ def _name(i: int, feature: Any) -> str:
     return f"map.features[{i}]" + (f" (id {fid!r})" if fid is not None else "")
 
 
+def _coordinate(value: Any) -> bool:
+    return (
+        isinstance(value, int | float)
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+        and abs(value) <= MAX_COORDINATE
+    )
+
+
 def _ring(ring: Any, where: str) -> list[list[Any]]:
     if not isinstance(ring, list):
         raise InputError(where, "a polygon ring must be a list of positions")
@@ -26,12 +37,31 @@ def _ring(ring: Any, where: str) -> list[list[Any]]:
     for k, pos in enumerate(ring):
         if not isinstance(pos, list) or len(pos) not in (2, 3):
             raise InputError(where, f"position {k} must be [x, y] (or [x, y, z])")
+        # Checked here, before any geometry, so that the error names the feature.
+        if not (_coordinate(pos[0]) and _coordinate(pos[1])):
+            raise InputError(
+                where,
+                f"position {k} must hold finite numbers within +-{MAX_COORDINATE:g}, "
+                f"got {str(pos[:2])[:80]}",
+            )
         out.append(list(pos[:2]))
     return out
 
 
+def _check_size(
+    obstacles: int, vertices: int, max_obstacles: int | None, max_vertices: int | None
+) -> None:
+    if max_obstacles is not None and obstacles > max_obstacles:
+        raise InputError("map", f"has more than {max_obstacles} obstacles, the limit")
+    if max_vertices is not None and vertices > max_vertices:
+        raise InputError("map", f"has more than {max_vertices} vertices, the limit")
+
+
 def load_geojson_map(
     collection: dict[str, Any],
+    *,
+    max_obstacles: int | None = None,
+    max_vertices: int | None = None,
 ) -> tuple[list[list[list[Any]]], list[str], list[float] | None]:
     """Read the obstacles of a GeoJSON FeatureCollection.
 
@@ -40,6 +70,9 @@ def load_geojson_map(
     collection : dict
         ``{"type": "FeatureCollection", "features": [...]}``; an optional foreign
         member ``bounds`` gives the workspace bounds.
+    max_obstacles, max_vertices : int, optional
+        Stop with an error as soon as the map has more obstacles or vertices than this
+        (before the rest of the collection is read).
 
     Returns
     -------
@@ -52,7 +85,8 @@ def load_geojson_map(
     ------
     InputError
         For a feature that is not a Polygon / MultiPolygon, a polygon with holes, or bad
-        coordinates; the message names the feature and its id.
+        coordinates (not finite, or beyond ``MAX_COORDINATE``); the message names the
+        feature and its id.  For a map over ``max_obstacles`` / ``max_vertices``.
 
     Examples
     --------
@@ -68,6 +102,7 @@ def load_geojson_map(
         raise InputError("map.features", "must be a list of GeoJSON features")
     obstacles: list[list[list[Any]]] = []
     names: list[str] = []
+    vertices = 0
     for i, feature in enumerate(features):
         where = _name(i, feature)
         if not isinstance(feature, dict) or feature.get("type") != "Feature":
@@ -98,6 +133,9 @@ def load_geojson_map(
                     "has a polygon with holes, which nipath does not "
                     "support: split it into simple polygons",
                 )
+            # Counted before each ring is read, so a huge map stops at its first excess.
+            vertices += len(poly[0]) if isinstance(poly[0], list) else 0
+            _check_size(len(obstacles) + 1, vertices, max_obstacles, max_vertices)
             obstacles.append(_ring(poly[0], where))
             names.append(where if len(polygons) == 1 else f"{where} polygon {k}")
     bounds = collection.get("bounds")

@@ -18,12 +18,22 @@ Rules:
   ``tolerance`` (default 1/1000 of the document's extent) and the polygon is then grown
   by that tolerance, so that it contains the true shape: nipath never plans through a
   sliver of a curved obstacle.
+* ``<symbol>``, ``<mask>``, ``<marker>``, ``<clipPath>`` and ``<pattern>`` contents are
+  not drawn where they stand, only where a ``<use>`` instantiates them.  A nested
+  ``<svg>`` maps its ``viewBox`` into its ``x`` / ``y`` / ``width`` / ``height``.
+* Work is bounded before any geometry is built: the document as ``<use>`` expands it
+  may have at most :data:`MAX_SVG_ELEMENTS` elements, :data:`MAX_SVG_USES` ``<use>``
+  instances and :data:`MAX_SVG_PATH_VALUES` numbers in ``d`` / ``points``; flattened
+  curves at most :data:`MAX_SVG_POINTS` points in all.  Coordinates beyond
+  :data:`MAX_COORDINATE` (or not finite) are refused as soon as they are computed.
+  Every failure names the element, as an :class:`~nipath.errors.InputError`.
 """
 
 from __future__ import annotations
 
 import io
 import math
+import re
 import xml.etree.ElementTree as ET
 from typing import Any
 
@@ -49,22 +59,60 @@ from svgelements import (
 from nipath._types import FloatArray
 from nipath.errors import InputError
 
-__all__ = ["MAX_SVG_BYTES", "MAX_SVG_DEPTH", "load_svg_map"]
+__all__ = [
+    "MAX_COORDINATE",
+    "MAX_SVG_BYTES",
+    "MAX_SVG_DEPTH",
+    "MAX_SVG_ELEMENTS",
+    "MAX_SVG_PATH_VALUES",
+    "MAX_SVG_POINTS",
+    "MAX_SVG_USES",
+    "load_svg_map",
+]
 
 #: Largest SVG document accepted (bytes of UTF-8).
 MAX_SVG_BYTES = 8 * 1024 * 1024
-#: Deepest element nesting accepted.
+#: Deepest element nesting accepted, counted through ``<use>`` references.
 MAX_SVG_DEPTH = 64
+#: Most elements of the document once every ``<use>`` is expanded.
+MAX_SVG_ELEMENTS = 50_000
+#: Most ``<use>`` instances once nested ones are expanded.
+MAX_SVG_USES = 10_000
+#: Most numbers in ``d`` and ``points`` attributes once ``<use>`` is expanded.
+MAX_SVG_PATH_VALUES = 2_000_000
+#: Most points all obstacles may have after curves are flattened.
+MAX_SVG_POINTS = 1_000_000
+#: Largest absolute coordinate: float geometry loses every digit past ~1e15.
+MAX_COORDINATE = 1e15
 #: Most points a flattened curve may have.
 _MAX_CURVE_POINTS = 4096
 _UNITS = {"user": None, "px": 96.0, "mm": 25.4}
 _WHERE = "map.svg"
+_SVG_NS = "http://www.w3.org/2000/svg"
+_XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
+# Containers whose children are templates, never drawn in place (SVG 1.1, 2).
+_TEMPLATES = {"symbol", "mask", "marker", "clipPath", "pattern"}
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
 def _label(element: Any) -> str:
     tag = type(element).__name__.lower()
     tag = {"simpleline": "line"}.get(tag, tag)
     eid = getattr(element, "id", None)
+    return f"<{tag} id={eid!r}>" if eid else f"<{tag}> (no id)"
+
+
+def _local(tag: Any) -> str:
+    """Return the local name of an SVG element, or "" for another namespace."""
+    if not isinstance(tag, str):  # comments and processing instructions
+        return ""
+    ns, _, name = tag[1:].partition("}") if tag.startswith("{") else (_SVG_NS, "", tag)
+    return name if ns == _SVG_NS else ""
+
+
+def _node_label(node: ET.Element) -> str:
+    eid = node.get("id")
+    tag = _local(node.tag) or str(node.tag)
     return f"<{tag} id={eid!r}>" if eid else f"<{tag}> (no id)"
 
 
@@ -79,8 +127,10 @@ def _parse_xml(text: str) -> ET.Element:
         ) from err
     except ET.ParseError as err:
         raise InputError(_WHERE, f"is not well-formed XML: {err}") from err
-    if not root.tag.endswith("svg"):
-        raise InputError(_WHERE, f"the root element is <{root.tag}>, not <svg>")
+    if _local(root.tag) != "svg":
+        raise InputError(
+            _WHERE, f"the root element is <{root.tag}>, not <svg> (of the SVG namespace)"
+        )
     stack = [(root, 1)]
     while stack:
         node, depth = stack.pop()
@@ -88,6 +138,104 @@ def _parse_xml(text: str) -> ET.Element:
             raise InputError(_WHERE, f"nests elements deeper than {MAX_SVG_DEPTH} levels")
         stack.extend((child, depth + 1) for child in node)
     return root  # type: ignore[no-any-return]
+
+
+def _hoist_templates(root: ET.Element) -> None:
+    """Move template containers into a ``<defs>``, where nothing is drawn in place.
+
+    ``<use>`` still finds them by id; moving them out of their group is right, since an
+    instance takes the transform of its ``<use>``, not of the template's ancestors.
+    """
+    found: list[tuple[ET.Element, ET.Element]] = []
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        for child in node:
+            name = _local(child.tag)
+            if name in _TEMPLATES:
+                found.append((node, child))
+            elif name != "defs":
+                stack.append(child)
+    if found:
+        defs = ET.SubElement(root, f"{{{_SVG_NS}}}defs")
+        for parent, child in found:
+            parent.remove(child)
+            defs.append(child)
+
+
+def _href(node: ET.Element) -> str | None:
+    ref = node.get("href") or node.get(_XLINK_HREF)
+    return ref[1:] if ref and ref.startswith("#") else None
+
+
+def _check_expansion(root: ET.Element) -> None:
+    """Refuse a document whose ``<use>`` expansion is too large, before expanding it.
+
+    The cost of an element is counted once and reused for every ``<use>`` of it, so the
+    check is linear in the document even when the expansion is exponential.
+    """
+    ids = {n.get("id"): n for n in root.iter() if n.get("id")}
+    cost: dict[int, tuple[int, int, int, int]] = {}  # elements, uses, values, depth
+    active: set[int] = set()
+
+    def measure(node: ET.Element, depth: int) -> tuple[int, int, int, int]:
+        key = id(node)
+        if key in cost:
+            return cost[key]
+        if key in active:
+            raise InputError(_WHERE, f"{_node_label(node)} refers to itself through <use>")
+        if depth > MAX_SVG_DEPTH:
+            raise InputError(
+                _WHERE, f"nests elements deeper than {MAX_SVG_DEPTH} levels once <use> is expanded"
+            )
+        active.add(key)
+        elements, uses, values, height = 1, 0, 0, 1
+        values += len(_NUMBER.findall(node.get("d", ""))) + len(
+            _NUMBER.findall(node.get("points", ""))
+        )
+        children = list(node)
+        target = ids.get(_href(node)) if _local(node.tag) == "use" else None
+        if target is not None:
+            children.append(target)
+            uses += 1
+        for child in children:
+            e, u, v, h = measure(child, depth + 1)
+            elements, uses, values, height = elements + e, uses + u, values + v, max(height, h + 1)
+        active.discard(key)
+        if depth + height - 1 > MAX_SVG_DEPTH:
+            raise InputError(
+                _WHERE, f"nests elements deeper than {MAX_SVG_DEPTH} levels once <use> is expanded"
+            )
+        for total, cap, what in (
+            (elements, MAX_SVG_ELEMENTS, "elements"),
+            (uses, MAX_SVG_USES, "<use> instances"),
+            (values, MAX_SVG_PATH_VALUES, "numbers in d and points attributes"),
+        ):
+            if total > cap:
+                raise InputError(
+                    _WHERE,
+                    f"{_node_label(node)} expands to more than {cap} {what} "
+                    "(through <use>); draw the shapes directly or simplify the drawing",
+                )
+        cost[key] = (elements, uses, values, height)
+        return cost[key]
+
+    measure(root, 1)
+
+
+def _user_viewport(root: ET.Element) -> None:
+    """Make the root viewport map 1:1 onto user units, so nested viewports still work.
+
+    The root's ``viewBox`` size becomes its ``width`` / ``height`` (what a nested
+    ``<svg width="50%">`` is relative to), and the ``viewBox`` itself goes: user units
+    are the coordinates as drawn.
+    """
+    box = root.attrib.pop("viewBox", None)
+    numbers = _NUMBER.findall(box or "")
+    if len(numbers) == 4 and float(numbers[2]) > 0 and float(numbers[3]) > 0:
+        root.set("width", numbers[2])
+        root.set("height", numbers[3])
+    # Without a viewBox one user unit is one px whatever the width says: keep it.
 
 
 def _flatten(seg: Any, tol: float) -> FloatArray:
@@ -144,18 +292,72 @@ def _rings(element: Any, tol: float) -> list[tuple[FloatArray, bool]]:
     return rings
 
 
-def _extent(svg: Any) -> float:
-    try:
-        box = svg.bbox()
-    except (AttributeError, ValueError, TypeError):
-        box = None
-    if not box:
-        return 1.0
-    return max(float(box[2] - box[0]), float(box[3] - box[1]), 1e-9)
+def _shapes(elements: list[Any]) -> list[tuple[Any, str, tuple[float, ...]]]:
+    """Return the obstacle elements, each with its name and checked bounding box.
+
+    The boxes are checked before anything is flattened, so that a circle of radius
+    1e300 is refused by name instead of making a tolerance no geometry survives.
+    """
+    out = []
+    for element in elements:
+        if isinstance(element, SVGImage):
+            raise InputError(
+                _WHERE, f"{_label(element)}: images are not obstacles; draw shapes instead"
+            )
+        if not isinstance(element, Shape):
+            continue
+        if isinstance(element, SimpleLine):
+            raise InputError(_WHERE, f"{_label(element)} is a line, not a closed shape")
+        name = f"{_WHERE} {_label(element)}"
+        try:
+            box = element.bbox()
+        except Exception as err:  # svgelements on hostile numbers: overflow, zero division
+            raise InputError(name, f"cannot be measured: {type(err).__name__}: {err}") from err
+        if box is None:  # nothing drawn (an empty path): as before, not an obstacle
+            continue
+        _check_points(np.array(box, dtype=float), name)
+        out.append((element, name, tuple(float(v) for v in box)))
+    return out
+
+
+def _check_points(pts: FloatArray, name: str) -> None:
+    """Refuse coordinates that are not finite or too large for float geometry."""
+    if pts.size and not (np.isfinite(pts).all() and float(np.abs(pts).max()) <= MAX_COORDINATE):
+        raise InputError(
+            name,
+            f"has coordinates that are not finite or beyond +-{MAX_COORDINATE:g} "
+            "once its transforms are applied",
+        )
+
+
+def _obstacle_rings(element: Any, tol: float, name: str) -> list[tuple[str, list[list[float]]]]:
+    """Return the obstacle polygons of one shape element, each with its name."""
+    rings = _rings(element, tol)
+    out = []
+    for k, (ring, curved) in enumerate(rings):
+        where = name + (f" subpath {k}" if len(rings) > 1 else "")
+        _check_points(ring, where)
+        if len(ring) > 1 and np.array_equal(ring[0], ring[-1]):
+            ring = ring[:-1]
+        if len(np.unique(ring, axis=0)) < 3:
+            raise InputError(where, "is degenerate: fewer than 3 distinct points")
+        if curved:
+            grown = Polygon(ring).buffer(tol, join_style="mitre")
+            if grown.geom_type != "Polygon" or grown.is_empty:
+                raise InputError(where, "is degenerate after flattening its curves")
+            ring = np.asarray(shapely.get_exterior_ring(grown).coords)[:-1]
+            _check_points(ring, where)
+        out.append((where, ring.tolist()))
+    return out
 
 
 def load_svg_map(
-    text: str, *, units: str = "user", tolerance: float | None = None
+    text: str,
+    *,
+    units: str = "user",
+    tolerance: float | None = None,
+    max_obstacles: int | None = None,
+    max_vertices: int | None = None,
 ) -> tuple[list[list[list[float]]], list[str], list[float] | None]:
     """Read the obstacles of an SVG document.
 
@@ -167,6 +369,8 @@ def load_svg_map(
         See the module docstring.
     tolerance : float, optional
         Largest distance between a curve and its polygon, in map units.
+    max_obstacles, max_vertices : int, optional
+        Stop with an error as soon as the map has more obstacles or vertices than this.
 
     Returns
     -------
@@ -179,8 +383,9 @@ def load_svg_map(
     Raises
     ------
     InputError
-        For a document that is too large, not well-formed, hostile (DTD, entities),
-        has no obstacle, or has an open or degenerate shape (named by tag and id).
+        For a document that is too large or expands to too much, is not well-formed,
+        hostile (DTD, entities), has no obstacle, or has an open, degenerate or
+        out-of-range shape (named by tag and id).
 
     Examples
     --------
@@ -192,7 +397,7 @@ def load_svg_map(
     """
     if not isinstance(text, str):
         raise InputError(_WHERE, "must be the SVG document as a string")
-    if len(text) > MAX_SVG_BYTES or len(text.encode("utf-8")) > MAX_SVG_BYTES:
+    if len(text) > MAX_SVG_BYTES or len(text.encode("utf-8", "surrogatepass")) > MAX_SVG_BYTES:
         raise InputError(_WHERE, f"is larger than {MAX_SVG_BYTES // (1024 * 1024)} MiB")
     if units not in _UNITS:
         raise InputError("map.units", f"must be one of {', '.join(map(repr, _UNITS))}")
@@ -204,42 +409,49 @@ def load_svg_map(
     ):
         raise InputError("map.tolerance", "must be a number > 0")
     root = _parse_xml(text)
+    _hoist_templates(root)
+    _check_expansion(root)
     ppi = _UNITS[units]
     if ppi is None:
-        for attr in ("width", "height", "viewBox"):
-            root.attrib.pop(attr, None)
+        _user_viewport(root)
         ppi = 96.0
     data = ET.tostring(root)
     try:
         svg = SVG.parse(io.BytesIO(data), reify=True, ppi=ppi)
+        elements = list(svg.elements())
     except Exception as err:  # svgelements raises many kinds on malformed input
         raise InputError(_WHERE, f"cannot be read: {type(err).__name__}: {err}") from err
-    tol = float(tolerance) if tolerance is not None else 1e-3 * _extent(svg)
+    shapes = _shapes(elements)
+    if tolerance is not None:
+        tol = float(tolerance)
+    else:
+        boxes = np.array([box for _, _, box in shapes], dtype=float).reshape(-1, 4)
+        extent = max(
+            float((boxes[:, 2].max() - boxes[:, 0].min()) if len(boxes) else 0.0),
+            float((boxes[:, 3].max() - boxes[:, 1].min()) if len(boxes) else 0.0),
+        )
+        tol = 1e-3 * (extent if extent > 0 else 1.0)
     obstacles: list[list[list[float]]] = []
     names: list[str] = []
-    for element in svg.elements():
-        if isinstance(element, SVGImage):
+    points = 0
+    for element, name, _ in shapes:
+        try:
+            rings = _obstacle_rings(element, tol, name)
+        except InputError:
+            raise
+        except Exception as err:  # geometry of hostile numbers: GEOS, overflow, zero division
             raise InputError(
-                _WHERE, f"{_label(element)}: images are not obstacles; draw shapes instead"
+                name, f"cannot be converted to a polygon: {type(err).__name__}: {err}"
+            ) from err
+        for where, ring in rings:
+            obstacles.append(ring)
+            names.append(where)
+            points += len(ring)
+        if points > MAX_SVG_POINTS:
+            raise InputError(
+                name, f"the map flattens to more than {MAX_SVG_POINTS} points; simplify it"
             )
-        if not isinstance(element, Shape):
-            continue
-        if isinstance(element, SimpleLine):
-            raise InputError(_WHERE, f"{_label(element)} is a line, not a closed shape")
-        rings = _rings(element, tol)
-        for k, (ring, curved) in enumerate(rings):
-            name = f"{_WHERE} {_label(element)}" + (f" subpath {k}" if len(rings) > 1 else "")
-            if len(ring) > 1 and np.array_equal(ring[0], ring[-1]):
-                ring = ring[:-1]
-            if len(np.unique(ring, axis=0)) < 3:
-                raise InputError(name, "is degenerate: fewer than 3 distinct points")
-            if curved:
-                grown = Polygon(ring).buffer(tol, join_style="mitre")
-                if grown.geom_type != "Polygon" or grown.is_empty:
-                    raise InputError(name, "is degenerate after flattening its curves")
-                ring = np.asarray(shapely.get_exterior_ring(grown).coords)[:-1]
-            obstacles.append(ring.tolist())
-            names.append(name)
+        _check_size(len(obstacles), points, max_obstacles, max_vertices)
     if not obstacles:
         raise InputError(
             _WHERE,
@@ -247,3 +459,13 @@ def load_svg_map(
             "closed polyline or closed path)",
         )
     return obstacles, names, None
+
+
+def _check_size(
+    obstacles: int, vertices: int, max_obstacles: int | None, max_vertices: int | None
+) -> None:
+    """Stop reading a map as soon as it is over the caller's size limits."""
+    if max_obstacles is not None and obstacles > max_obstacles:
+        raise InputError("map", f"has more than {max_obstacles} obstacles, the limit")
+    if max_vertices is not None and vertices > max_vertices:
+        raise InputError("map", f"has more than {max_vertices} vertices, the limit")
