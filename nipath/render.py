@@ -1,18 +1,34 @@
-"""Pictures of plans: an SVG document of the map, the paths and the discarded robots."""
+"""Pictures of plans: an SVG document of the map, the paths and the discarded robots.
+
+The picture is drawn in pixel coordinates (the map is transformed point by point), so
+that text, axes and the legend are never mirrored whichever way the map's y axis points:
+
+* maps given as obstacles or GeoJSON are drawn **y up** (a point with a larger y is
+  drawn higher), as a floor plan in metres usually is;
+* SVG maps are drawn **as drawn**, y down, so the picture looks like the drawing.
+
+Every string that comes from the request (robot ids, reasons) is escaped for the
+attribute or text it lands in, and characters XML 1.0 forbids are replaced, so the
+document is well-formed whatever the ids contain.
+"""
 
 from __future__ import annotations
 
+import math
+import re
+from collections.abc import Iterable, Sequence
 from typing import Any
-from xml.sax.saxutils import escape
 
 import numpy as np
 
-from nipath.io import load_problem
+from nipath._types import FloatArray
+from nipath.io import load_problem, resolve_map
 from nipath.problem import Problem
 
-__all__ = ["render_svg"]
+__all__ = ["PALETTE", "REASON_TEXT", "map_outline", "reason_text", "render_svg"]
 
-#: Colours of the paths, in robot order (a colour-blind-safe palette, then repeated).
+#: Colours of the paths, by wave (or by robot when the response has no waves): a
+#: colour-blind-safe palette, then repeated.
 PALETTE = (
     "#0072b2",
     "#e69f00",
@@ -20,17 +36,302 @@ PALETTE = (
     "#cc79a7",
     "#56b4e9",
     "#d55e00",
-    "#f0e442",
+    "#8c6d1f",
     "#000000",
 )
-_IMAGE_PX = 800
+
+#: Why a robot was discarded, in words (the response carries the codes).
+REASON_TEXT = {
+    "no_path": "no route left in the visibility graph",
+    "attempts_exhausted": "every attempt collided; its attempt budget is spent",
+    "turning_radius_unmet": "no attempt could meet the turning radius at its corners",
+    "not_certified": "the verifier rejected its path and it could not be re-planned",
+}
+
+_MAP_PX = 640  # the map's longer side, in pixels
+_LEFT, _TOP, _BOTTOM, _GAP, _PANEL = 64, 62, 46, 24, 300
+_FONT = 'font-family="DejaVu Sans, Arial, sans-serif"'
+_DISCARD = "#d00000"
+# Characters XML 1.0 does not allow anywhere in a document (section 2.2 of the standard).
+_NOT_XML = re.compile("[^\t\n\r\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def reason_text(reason: str | None) -> str:
+    """Say a discard reason in words.
+
+    Parameters
+    ----------
+    reason : str or None
+        A ``reason`` code of the response.
+
+    Returns
+    -------
+    str
+        The sentence of ``REASON_TEXT``, the code itself when it is unknown, or ``""``.
+
+    Examples
+    --------
+    >>> reason_text("no_path")
+    'no route left in the visibility graph'
+    >>> reason_text(None)
+    ''
+    """
+    if reason is None:
+        return ""
+    return REASON_TEXT.get(reason, reason)
+
+
+def _clean(value: object) -> str:
+    return _NOT_XML.sub("\ufffd", str(value))
+
+
+def _text(value: object) -> str:
+    """Escape for element content."""
+    return _clean(value).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def _attr(value: object) -> str:
+    """Escape for a double- or single-quoted attribute value."""
+    return (
+        _text(value)
+        .replace('"', "&quot;")
+        .replace("'", "&apos;")
+        # a literal newline or tab in an attribute is normalised to a space by parsers
+        .replace("\n", "&#10;")
+        .replace("\r", "&#13;")
+        .replace("\t", "&#9;")
+    )
 
 
 def _fmt(v: float) -> str:
-    return f"{v:.4f}".rstrip("0").rstrip(".")
+    text = f"{v:.2f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
 
 
-def render_svg(problem: Problem | dict[str, Any], response: dict[str, Any]) -> str:
+def _nice_step(span: float, target: int = 6) -> float:
+    """Return a 1-2-5 step giving about ``target`` ticks over ``span``."""
+    raw = span / target
+    mag = 10 ** math.floor(math.log10(raw))
+    for mult in (1, 2, 5, 10):
+        if mult * mag >= raw:
+            return float(mult * mag)
+    return float(10 * mag)  # pragma: no cover - the loop always returns
+
+
+def _tick_label(v: float, step: float) -> str:
+    decimals = max(0, -math.floor(math.log10(step))) if step < 1 else 0
+    text = f"{v:.{decimals}f}"
+    return "0" if float(text) == 0 else text
+
+
+def _text_box(x: float, y: float, text: str, size: float) -> tuple[float, float, float, float]:
+    """Return a generous box around a left-aligned text whose baseline starts at (x, y)."""
+    return (x, y - size, x + 0.62 * size * len(text), y + 0.25 * size)
+
+
+def _overlaps(a: Sequence[float], b: Sequence[float]) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _wrap(text: str, width: int) -> list[str]:
+    lines: list[str] = []
+    for word in text.split():
+        if lines and len(lines[-1]) + 1 + len(word) <= width:
+            lines[-1] += " " + word
+        else:
+            lines.append(word)
+    return lines or [""]
+
+
+def _short(text: str, width: int) -> str:
+    return text if len(text) <= width else text[: width - 1] + "\u2026"
+
+
+class _Frame:
+    """Map coordinates to pixels: the plot area and the y orientation."""
+
+    def __init__(self, lo: FloatArray, hi: FloatArray, *, y_up: bool) -> None:
+        span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))
+        pad = 0.04 * span
+        self.x0, self.y0 = float(lo[0] - pad), float(lo[1] - pad)
+        self.x1, self.y1 = float(hi[0] + pad), float(hi[1] + pad)
+        self.scale = _MAP_PX / max(self.x1 - self.x0, self.y1 - self.y0)
+        self.width = (self.x1 - self.x0) * self.scale
+        self.height = (self.y1 - self.y0) * self.scale
+        self.y_up = y_up
+
+    def px(self, x: float, y: float) -> tuple[float, float]:
+        u = _LEFT + (x - self.x0) * self.scale
+        v = (self.y1 - y) if self.y_up else (y - self.y0)
+        return u, _TOP + v * self.scale
+
+    def pts(self, points: Iterable[Sequence[float]]) -> str:
+        return " ".join("{},{}".format(*map(_fmt, self.px(p[0], p[1]))) for p in points)
+
+
+def _is_svg_map(request: Any) -> bool:
+    return (
+        isinstance(request, dict)
+        and isinstance(request.get("map"), dict)
+        and ("svg" in request["map"])
+    )
+
+
+def map_outline(map_: dict[str, Any]) -> dict[str, Any]:
+    """Read a map (any format) into the polygons and bounds a picture draws.
+
+    Parameters
+    ----------
+    map_ : dict
+        The ``map`` of a request: obstacles, a GeoJSON FeatureCollection or
+        ``{"svg": ...}``.
+
+    Returns
+    -------
+    dict
+        ``{"obstacles": [[[x, y], ...], ...], "bounds": [...] or None, "y_up": bool}``;
+        ``y_up`` is False for SVG maps (drawn as in the drawing, y down).
+
+    Raises
+    ------
+    InputError
+        If the map cannot be read.
+
+    Examples
+    --------
+    >>> out = map_outline({"svg": '<svg xmlns="http://www.w3.org/2000/svg">'
+    ...                    '<rect x="1" y="2" width="3" height="4"/></svg>'})
+    >>> out["y_up"], len(out["obstacles"])
+    (False, 1)
+    """
+    resolved, _ = resolve_map({"map": map_})
+    got = resolved["map"]
+    return {
+        "obstacles": [[[float(x), float(y)] for x, y, *_ in o] for o in got.get("obstacles", [])],
+        "bounds": got.get("bounds"),
+        "y_up": not _is_svg_map({"map": map_}),
+    }
+
+
+def _colours(features: list[dict[str, Any]]) -> tuple[list[str], list[int]]:
+    """Return the colour of each robot, and the waves present (empty when none)."""
+    waves = [(f.get("properties") or {}).get("wave") for f in features]
+    present = sorted({w for w in waves if isinstance(w, int)})
+    if present:
+        return [
+            PALETTE[(w - 1) % len(PALETTE)] if isinstance(w, int) else _DISCARD for w in waves
+        ], (present)
+    return [PALETTE[i % len(PALETTE)] for i in range(len(features))], []
+
+
+def _segments_d(frame: _Frame, segments: list[dict[str, Any]]) -> str:
+    # A Bezier curve maps to the Bezier curve of its mapped control points (the
+    # transform is affine), so the drawn arcs are the exact ones.
+    first = segments[0]["points"][0]
+    cmds = ["M {} {}".format(*map(_fmt, frame.px(*first)))]
+    for seg in segments:
+        p = [frame.px(*q) for q in seg["points"]]
+        if seg["type"] == "line":
+            cmds.append("L {} {}".format(*map(_fmt, p[1])))
+        elif seg["type"] == "quadratic":
+            cmds.append("Q {} {} {} {}".format(*map(_fmt, (*p[1], *p[2]))))
+        else:
+            cmds.append("C {} {} {} {} {} {}".format(*map(_fmt, (*p[1], *p[2], *p[3]))))
+    return " ".join(cmds)
+
+
+def _title_lines(summary: dict[str, Any], prob: Problem) -> tuple[str, str]:
+    verified = "verified" if summary.get("verified") else "NOT verified"
+    head = (
+        f"{summary.get('planned', 0)} / {summary.get('robots', len(prob.robots))} robots "
+        f"planned \u00b7 {verified}"
+    )
+    opts = prob.options
+    parts = []
+    if summary.get("strategy"):
+        parts.append(f"strategy {summary['strategy']}")
+    if summary.get("order"):
+        parts.append(f"order {summary['order']}")
+    if summary.get("waves") is not None:
+        n = summary["waves"]
+        parts.append(f"{n} wave{'s' if n != 1 else ''}")
+    parts.append(f"turning radius {_fmt(opts.turning_radius)}")
+    parts.append(f"robot radius {_fmt(opts.robot_radius)}")
+    if opts.clearance:
+        parts.append(f"clearance {_fmt(opts.clearance)}")
+    parts.append(f"smoothing {opts.smoothing.value}")
+    return head, " \u00b7 ".join(parts)
+
+
+def _tooltip(rid: str, props: dict[str, Any]) -> str:
+    parts = [rid, str(props.get("status", ""))]
+    if props.get("status") == "planned" and props.get("length") is not None:
+        parts.append(f"length {props['length']:.2f}")
+    if props.get("reason"):
+        parts.append(reason_text(props["reason"]))
+    if props.get("success_class"):
+        parts.append(f"class {props['success_class']}")
+    if props.get("attempts") is not None:
+        parts.append(f"attempts {props['attempts']}/{props.get('attempt_budget', '?')}")
+    if props.get("wave") is not None:
+        parts.append(f"wave {props['wave']}")
+    return " \u00b7 ".join(parts)
+
+
+def _axes(frame: _Frame) -> list[str]:
+    left, top = _LEFT, _TOP
+    bottom = _TOP + frame.height
+    out = [
+        f'<g id="axes" stroke="#444" stroke-width="1" fill="#333" font-size="11" {_FONT}>',
+        f'<rect x="{_fmt(left)}" y="{_fmt(top)}" width="{_fmt(frame.width)}" '
+        f'height="{_fmt(frame.height)}" fill="none"/>',
+    ]
+    for axis in ("x", "y"):
+        lo, hi = (frame.x0, frame.x1) if axis == "x" else (frame.y0, frame.y1)
+        step = _nice_step(hi - lo)
+        v = math.ceil(lo / step) * step
+        while v <= hi + 1e-9 * step:
+            label = _tick_label(v, step)
+            if axis == "x":
+                u = frame.px(v, frame.y0)[0]
+                out.append(
+                    f'<line x1="{_fmt(u)}" y1="{_fmt(bottom)}" x2="{_fmt(u)}" '
+                    f'y2="{_fmt(bottom + 5)}"/>'
+                )
+                out.append(
+                    f'<text class="tick-x" x="{_fmt(u)}" y="{_fmt(bottom + 17)}" '
+                    f'text-anchor="middle" stroke="none">{label}</text>'
+                )
+            else:
+                w = frame.px(frame.x0, v)[1]
+                out.append(
+                    f'<line x1="{_fmt(left - 5)}" y1="{_fmt(w)}" x2="{_fmt(left)}" y2="{_fmt(w)}"/>'
+                )
+                out.append(
+                    f'<text class="tick-y" x="{_fmt(left - 8)}" y="{_fmt(w + 4)}" '
+                    f'text-anchor="end" stroke="none">{label}</text>'
+                )
+            v += step
+    ydir = "y (up)" if frame.y_up else "y (down, as in the SVG drawing)"
+    out.append(
+        f'<text x="{_fmt(left + frame.width / 2)}" y="{_fmt(bottom + 36)}" '
+        f'text-anchor="middle" stroke="none">x (map units)</text>'
+    )
+    out.append(
+        f'<text x="14" y="{_fmt(top + frame.height / 2)}" text-anchor="middle" '
+        f'stroke="none" transform="rotate(-90 14 {_fmt(top + frame.height / 2)})">'
+        f"{ydir}</text>"
+    )
+    out.append("</g>")
+    return out
+
+
+def render_svg(
+    problem: Problem | dict[str, Any],
+    response: dict[str, Any],
+    *,
+    y_up: bool | None = None,
+) -> str:
     """Draw a plan as a standalone SVG document.
 
     Parameters
@@ -39,14 +340,19 @@ def render_svg(problem: Problem | dict[str, Any], response: dict[str, Any]) -> s
         The problem, or the request body it came from.
     response : dict
         The response body of :func:`nipath.plan_json`.
+    y_up : bool, optional
+        Draw larger y higher.  Default: True, except for a request whose map is an SVG
+        document (drawn as in the drawing, y down).
 
     Returns
     -------
     str
-        An SVG 1.1 document ``800`` pixels on its longer side, with the obstacles in
-        grey, each planned path in its own colour, the reference paths dashed, sources
-        (circles) and destinations (squares) labelled with the robot ids, and each
-        discarded robot's straight line crossed out with its reason.
+        An SVG 1.1 document: a title line (planned / total, verified, strategy, waves),
+        axes with ticks in map units, the obstacles in grey, each planned path in the
+        colour of its wave (or its own colour) over a faint band of its footprint, the
+        last attempt's reference paths dashed, sources (circles) and destinations
+        (squares), and a side panel with the legend and each discarded robot and why, in
+        words.  Each robot's group carries ``data-robot`` and a ``<title>`` tooltip.
 
     Examples
     --------
@@ -58,92 +364,223 @@ def render_svg(problem: Problem | dict[str, Any], response: dict[str, Any]) -> s
     True
     """
     prob = problem if isinstance(problem, Problem) else load_problem(problem)
-    pts = [np.asarray(o) for o in prob.obstacles]
-    pts += [np.array([r.source, r.destination]) for r in prob.robots]
+    if y_up is None:
+        y_up = not _is_svg_map(problem)
+    features: list[dict[str, Any]] = list(response.get("features", []))
+    summary: dict[str, Any] = response.get("summary") or {}
+
+    pts = [np.asarray(o, dtype=float)[:, :2] for o in prob.obstacles]
+    pts += [np.array([r.source, r.destination], dtype=float) for r in prob.robots]
+    for feat in features:
+        for seg in (feat.get("properties") or {}).get("segments") or []:
+            pts.append(np.asarray(seg["points"], dtype=float))
     if prob.bounds is not None:
-        pts.append(np.array([prob.bounds[:2], prob.bounds[2:]]))
+        pts.append(np.array([prob.bounds[:2], prob.bounds[2:]], dtype=float))
     allp = np.concatenate(pts)
-    lo, hi = allp.min(axis=0), allp.max(axis=0)
-    span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-9))
-    pad = 0.05 * span
-    x0, y0 = lo - pad
-    w, h = (hi - lo) + 2 * pad
-    scale = _IMAGE_PX / max(w, h)
-    unit = span / 200.0  # marker size in map units
-    out = [
-        '<?xml version="1.0" encoding="UTF-8"?>',
-        f'<svg xmlns="http://www.w3.org/2000/svg" width="{round(w * scale)}" '
-        f'height="{round(h * scale)}" viewBox="{_fmt(x0)} {_fmt(y0)} {_fmt(w)} {_fmt(h)}">',
-        f'<rect x="{_fmt(x0)}" y="{_fmt(y0)}" width="{_fmt(w)}" height="{_fmt(h)}" fill="white"/>',
-    ]
+    frame = _Frame(allp.min(axis=0), allp.max(axis=0), y_up=y_up)
+    colours, waves = _colours(features)
+    radius, clearance = prob.options.robot_radius, prob.options.clearance
+    half_sep = radius + clearance / 2
+
+    body: list[str] = []
+    head, sub = _title_lines(summary, prob)
+    body.append(
+        f'<text id="title" x="{_LEFT}" y="24" font-size="17" font-weight="bold" '
+        f"{_FONT}>{_text(head)}</text>"
+    )
+    body.append(
+        f'<text id="subtitle" x="{_LEFT}" y="44" font-size="12" fill="#444" '
+        f"{_FONT}>{_text(sub)}</text>"
+    )
+    body += _axes(frame)
     if prob.bounds is not None:
         bx0, by0, bx1, by1 = prob.bounds
-        out.append(
-            f'<rect x="{_fmt(bx0)}" y="{_fmt(by0)}" width="{_fmt(bx1 - bx0)}" '
-            f'height="{_fmt(by1 - by0)}" fill="none" stroke="#888" '
-            f'stroke-width="{_fmt(unit * 0.3)}"/>'
+        corners = [(bx0, by0), (bx1, by0), (bx1, by1), (bx0, by1)]
+        body.append(
+            f'<polygon id="bounds" points="{frame.pts(corners)}" fill="none" '
+            'stroke="#888" stroke-width="1.5" stroke-dasharray="6 3"/>'
         )
-    out.append(f'<g id="obstacles" fill="#bbbbbb" stroke="#666" stroke-width="{_fmt(unit * 0.2)}">')
-    for o in prob.obstacles:
-        coords = " ".join(f"{_fmt(x)},{_fmt(y)}" for x, y in o)
-        out.append(f'<polygon points="{coords}"/>')
-    out.append("</g>")
-    features = response.get("features", [])
+    body.append('<g id="obstacles" fill="#bdbdbd" stroke="#666" stroke-width="1">')
+    body += [f'<polygon points="{frame.pts(np.asarray(o)[:, :2])}"/>' for o in prob.obstacles]
+    body.append("</g>")
+
+    labels: list[tuple[float, float, float, float]] = []
+    plot_box = (_LEFT, _TOP, _LEFT + frame.width, _TOP + frame.height)
+    discarded: list[tuple[str, str]] = []
     for i, (robot, feat) in enumerate(zip(prob.robots, features, strict=False)):
-        colour = PALETTE[i % len(PALETTE)]
         props = feat.get("properties") or {}
-        rid = escape(robot.id)
-        out.append(f'<g id="robot-{rid}">')
+        colour = colours[i]
+        planned = props.get("status") == "planned" and bool(props.get("segments"))
+        body.append(
+            f'<g id="robot-{i}" class="robot {"planned" if planned else "discarded"}" '
+            f'data-robot="{_attr(robot.id)}">'
+        )
+        body.append(f"<title>{_text(_tooltip(robot.id, props))}</title>")
         ref = props.get("reference_path")
         if ref:
-            d = " ".join(f"{_fmt(x)},{_fmt(y)}" for x, y in ref)
-            out.append(
-                f'<polyline points="{d}" fill="none" stroke="{colour}" '
-                f'stroke-width="{_fmt(unit * 0.25)}" '
-                f'stroke-dasharray="{_fmt(unit * 1.5)} {_fmt(unit)}" opacity="0.6"/>'
+            body.append(
+                f'<polyline class="reference" points="{frame.pts(ref)}" fill="none" '
+                f'stroke="{colour}" stroke-width="1.2" stroke-dasharray="6 4" '
+                'opacity="0.6"/>'
             )
-        if props.get("status") == "planned" and props.get("segments"):
-            segs = props["segments"]
-            cmds = [f"M {_fmt(segs[0]['points'][0][0])} {_fmt(segs[0]['points'][0][1])}"]
-            for s in segs:
-                p = s["points"]
-                if s["type"] == "line":
-                    cmds.append(f"L {_fmt(p[1][0])} {_fmt(p[1][1])}")
-                else:
-                    cmds.append(
-                        f"Q {_fmt(p[1][0])} {_fmt(p[1][1])} {_fmt(p[2][0])} {_fmt(p[2][1])}"
-                    )
-            out.append(
-                f'<path d="{" ".join(cmds)}" fill="none" stroke="{colour}" '
-                f'stroke-width="{_fmt(unit * 0.6)}"/>'
+        if planned:
+            d = _segments_d(frame, props["segments"])
+            # Round caps and joins make the stroke the Minkowski sum with a disk: the
+            # band is exactly what the robot's footprint (or its corridor) sweeps.
+            if half_sep > 0:
+                body.append(
+                    f'<path class="corridor" d="{d}" fill="none" stroke="{colour}" '
+                    f'stroke-width="{_fmt(2 * half_sep * frame.scale)}" '
+                    'stroke-linecap="round" stroke-linejoin="round" opacity="0.12"/>'
+                )
+            if radius > 0:
+                body.append(
+                    f'<path class="footprint" d="{d}" fill="none" stroke="{colour}" '
+                    f'stroke-width="{_fmt(2 * radius * frame.scale)}" '
+                    'stroke-linecap="round" stroke-linejoin="round" opacity="0.25"/>'
+                )
+            body.append(
+                f'<path class="route" d="{d}" fill="none" stroke="{colour}" stroke-width="2.5"/>'
             )
         else:
-            (sx, sy), (dx, dy) = robot.source, robot.destination
-            out.append(
-                f'<line x1="{_fmt(sx)}" y1="{_fmt(sy)}" x2="{_fmt(dx)}" y2="{_fmt(dy)}" '
-                f'stroke="#d00" stroke-width="{_fmt(unit * 0.3)}" '
-                f'stroke-dasharray="{_fmt(unit * 0.5)} {_fmt(unit * 0.5)}"/>'
+            line = frame.pts([robot.source, robot.destination])
+            body.append(
+                f'<polyline class="straight" points="{line}" fill="none" '
+                f'stroke="{_DISCARD}" stroke-width="1.5" stroke-dasharray="2 3"/>'
             )
-            mx, my = (sx + dx) / 2, (sy + dy) / 2
-            reason = escape(str(props.get("reason")))
-            out.append(
-                f'<text x="{_fmt(mx)}" y="{_fmt(my)}" font-size="{_fmt(unit * 3)}" '
-                f'fill="#d00" font-family="sans-serif">{rid}: {reason}</text>'
-            )
-        sx, sy = robot.source
-        dx, dy = robot.destination
-        out.append(
-            f'<circle cx="{_fmt(sx)}" cy="{_fmt(sy)}" r="{_fmt(unit * 1.2)}" fill="{colour}"/>'
+            discarded.append((robot.id, reason_text(props.get("reason")) or "not planned"))
+        sx, sy = frame.px(*robot.source)
+        dx, dy = frame.px(*robot.destination)
+        body.append(
+            f'<circle class="source" cx="{_fmt(sx)}" cy="{_fmt(sy)}" r="4.5" '
+            f'fill="{colour}" stroke="white" stroke-width="1"/>'
         )
-        out.append(
-            f'<rect x="{_fmt(dx - unit * 1.2)}" y="{_fmt(dy - unit * 1.2)}" '
-            f'width="{_fmt(unit * 2.4)}" height="{_fmt(unit * 2.4)}" fill="{colour}"/>'
+        body.append(
+            f'<rect class="destination" x="{_fmt(dx - 4)}" y="{_fmt(dy - 4)}" '
+            f'width="8" height="8" fill="{colour}" stroke="white" stroke-width="1"/>'
         )
-        for x, y in ((sx, sy), (dx, dy)):
-            out.append(
-                f'<text x="{_fmt(x + unit * 1.6)}" y="{_fmt(y - unit * 1.6)}" '
-                f'font-size="{_fmt(unit * 2.5)}" font-family="sans-serif">{rid}</text>'
-            )
-        out.append("</g>")
-    out.append("</svg>")
+        label = _short(robot.id, 24)
+        for ox, oy in ((7, -7), (7, 15), (-7, -7), (-7, 15)):
+            x = sx + ox if ox > 0 else sx + ox - 0.62 * 11 * len(label)
+            box = _text_box(x, sy + oy, label, 11)
+            inside = box[0] >= plot_box[0] and box[2] <= plot_box[2] and box[1] >= plot_box[1]
+            if inside and box[3] <= plot_box[3] and not any(_overlaps(box, b) for b in labels):
+                labels.append(box)
+                body.append(
+                    f'<text class="label" x="{_fmt(x)}" y="{_fmt(sy + oy)}" '
+                    f'font-size="11" {_FONT}>{_text(label)}</text>'
+                )
+                break
+        body.append("</g>")
+
+    panel, panel_height = _panel(frame, waves, radius, half_sep, clearance, discarded)
+    width = _LEFT + frame.width + _GAP + _PANEL
+    height = max(_TOP + frame.height + _BOTTOM, panel_height)
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{round(width)}" '
+        f'height="{round(height)}" viewBox="0 0 {round(width)} {round(height)}">',
+        f'<rect width="{round(width)}" height="{round(height)}" fill="white"/>',
+        *body,
+        *panel,
+        "</svg>",
+    ]
     return "\n".join(out) + "\n"
+
+
+def _panel(
+    frame: _Frame,
+    waves: list[int],
+    radius: float,
+    half_sep: float,
+    clearance: float,
+    discarded: list[tuple[str, str]],
+) -> tuple[list[str], float]:
+    """Draw the legend and the discarded robots; return the elements and their bottom."""
+    x = _LEFT + frame.width + _GAP
+    y = float(_TOP + 12)
+    out = [
+        f'<g id="legend" font-size="12" {_FONT}>',
+        f'<text x="{_fmt(x)}" y="{_fmt(y)}" font-weight="bold">Legend</text>',
+    ]
+    path_colour = PALETTE[0]
+
+    def item(symbol: str, text: str) -> None:
+        nonlocal y
+        y += 20
+        out.append(symbol.format(x=_fmt(x), y=_fmt(y - 4), x2=_fmt(x + 26), cx=_fmt(x + 13)))
+        out.append(f'<text x="{_fmt(x + 34)}" y="{_fmt(y)}">{_text(text)}</text>')
+
+    item('<circle cx="{cx}" cy="{y}" r="4.5" fill="#555"/>', "source (label: robot id)")
+    item(
+        '<rect x="{cx}" y="{y}" width="8" height="8" fill="#555" transform="translate(-4 -4)"/>',
+        "destination",
+    )
+    if waves:
+        for w in waves[:8]:
+            item(
+                f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="'
+                f'{PALETTE[(w - 1) % len(PALETTE)]}" stroke-width="2.5"/>',
+                f"planned path, wave {w}",
+            )
+        if len(waves) > 8:
+            item("", f"(colours repeat after wave {len(PALETTE)})")
+    else:
+        item(
+            f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="{path_colour}" '
+            'stroke-width="2.5"/>',
+            "planned path (one colour per robot)",
+        )
+    if radius > 0:
+        item(
+            f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="{path_colour}" '
+            'stroke-width="9" opacity="0.25"/>',
+            f"footprint: robot radius {_fmt(radius)}",
+        )
+    if half_sep > 0 and clearance > 0:
+        item(
+            f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="{path_colour}" '
+            'stroke-width="12" opacity="0.12"/>',
+            f"corridor: half the separation, {_fmt(half_sep)}",
+        )
+    item(
+        f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="{path_colour}" '
+        'stroke-width="1.2" stroke-dasharray="6 4" opacity="0.6"/>',
+        "last attempt (reference path)",
+    )
+    item(
+        f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="{_DISCARD}" '
+        'stroke-width="1.5" stroke-dasharray="2 3"/>',
+        "discarded (straight line)",
+    )
+    item(
+        '<rect x="{x}" y="{y}" width="26" height="10" fill="#bdbdbd" stroke="#666" '
+        'transform="translate(0 -5)"/>',
+        "obstacle",
+    )
+    out.append("</g>")
+
+    y += 34
+    out.append(f'<g id="discarded" font-size="12" {_FONT}>')
+    out.append(
+        f'<text x="{_fmt(x)}" y="{_fmt(y)}" font-weight="bold">Discarded ({len(discarded)})</text>'
+    )
+    if not discarded:
+        y += 18
+        out.append(
+            f'<text x="{_fmt(x)}" y="{_fmt(y)}" fill="#444">none: every robot planned</text>'
+        )
+    for rid, why in discarded:
+        y += 18
+        out.append(
+            f'<text class="discarded-id" x="{_fmt(x)}" y="{_fmt(y)}" '
+            f'fill="{_DISCARD}" font-weight="bold">{_text(_short(rid, 36))}</text>'
+        )
+        for line in _wrap(why, 40):
+            y += 15
+            out.append(
+                f'<text class="discarded-reason" x="{_fmt(x + 10)}" y="{_fmt(y)}" '
+                f'fill="#333">{_text(line)}</text>'
+            )
+    out.append("</g>")
+    return out, y + 20
