@@ -7,6 +7,7 @@ The public surface::
     load_problem(request) -> Problem    the same for any map format (SVG, GeoJSON)
     plan(problem) -> Plan               the planner, a pure function
     verify(problem, response) -> Verdict  the independent checker
+    to_vda5050(request, response)       VDA 5050 orders, one per planned robot
     InputError, NipathError             errors
     scenarios                           the thesis benchmark suite
 """
@@ -19,6 +20,7 @@ from nipath.planner import Plan, Reason, RobotPlan, plan
 from nipath.priority import SuccessClass
 from nipath.problem import Options, Problem, Robot, Smoothing, make_problem
 from nipath.render import render_svg
+from nipath.vda5050 import to_vda5050
 from nipath.verify import Verdict, Violation, verify
 
 __version__ = "0.1.0"
@@ -44,5 +46,6 @@ __all__ = [
     "plan_to_geojson",
     "render_svg",
     "scenarios",
+    "to_vda5050",
     "verify",
 ]

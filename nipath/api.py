@@ -13,9 +13,11 @@ from typing import Any
 import numpy as np
 
 from nipath.io import load_problem
+from nipath.motion import add_timing, parse_motion
 from nipath.pieces import sample_path
 from nipath.planner import Plan, RobotPlan, plan
 from nipath.problem import Problem
+from nipath.vda5050 import parse_vda5050
 from nipath.verify import verify
 
 __all__ = ["OUTPUT_CHORD_REL", "plan_json", "plan_to_geojson"]
@@ -121,9 +123,14 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     """
     t0 = time.perf_counter()
     problem = load_problem(request)
+    # Timing and order options are checked before planning, not after.
+    motion = parse_motion(request.get("motion"))
+    parse_vda5050(request.get("vda5050"), [r.id for r in problem.robots])
     t1 = time.perf_counter()
     result = plan(problem, clock=time.perf_counter)
     body = plan_to_geojson(problem, result)
+    if motion is not None:
+        add_timing(body, motion)
     t2 = time.perf_counter()
     verdict = verify(problem, body)
     t3 = time.perf_counter()

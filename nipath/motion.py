@@ -1,0 +1,580 @@
+"""Motion timing: when each robot is where along its exact path, and when it arrives.
+
+The request's optional ``motion`` object gives a robot's limits in SI units::
+
+    max_speed           m/s      top speed
+    max_accel           m/s^2    speeding up
+    max_decel           m/s^2    braking (default: max_accel)
+    max_lateral_accel   m/s^2    v^2 / radius on arcs (default: max_accel)
+    units_per_meter     -        map units per metre (default 1)
+
+:func:`speed_profile` computes the time-optimal speed along a path of ``line`` and
+``quadratic`` pieces: the robot starts and ends at rest, never exceeds ``max_speed``
+nor ``sqrt(max_lateral_accel * radius)`` anywhere on an arc, and speeds up and brakes
+within the limits (the classic forward / backward pass).
+
+How the arc limit is kept exactly.  The radius of a quadratic arc varies along it.
+Each arc is cut into cells of equal parameter step; the speed cap of a cell is taken at
+the *smallest* radius over the cell, found in closed form (``|B'|`` is the norm of an
+affine function of the parameter, so its minimum over an interval is at the clipped
+vertex).  The cap therefore holds at every point of the arc, not only at samples.  The
+number of cells is chosen so that a cell's cap is within ``CAP_LOSS`` (1 %) of the
+true limit anywhere in the cell: the profile is time-optimal for a limit at most 1 %
+below the true one.  Within a cell the profile is the exact optimum for that cell's
+cap and end speeds (accelerate, cruise, brake), so a straight line gets the exact
+trapezoid or triangle.
+
+:func:`timing` turns a response body into per-robot ``times`` (aligned with each
+feature's ``geometry`` coordinates, seconds from the robot's own start), durations and
+wave start times; :func:`add_timing` writes them into the body.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from nipath._types import FloatArray
+from nipath.errors import InputError
+from nipath.pieces import Piece, steps_for
+
+__all__ = [
+    "CAP_LOSS",
+    "Motion",
+    "RobotTiming",
+    "SpeedProfile",
+    "Timing",
+    "add_timing",
+    "arc_positions",
+    "parse_motion",
+    "pieces_from_segments",
+    "speed_profile",
+    "timing",
+]
+
+#: Largest relative shortfall of a cell's speed cap below the true arc limit.
+CAP_LOSS = 0.01
+#: Bounds on the number of cells per arc (a cusp-like arc would otherwise ask for more).
+_MIN_CELLS = 4
+_MAX_CELLS = 4096
+_MOTION_KEYS = {"max_speed", "max_accel", "max_decel", "max_lateral_accel", "units_per_meter"}
+
+
+@dataclass(frozen=True, slots=True)
+class Motion:
+    """A robot's motion limits (SI units) and the map's scale.
+
+    Attributes
+    ----------
+    max_speed : float
+        m/s.
+    max_accel, max_decel : float
+        m/s^2.
+    max_lateral_accel : float
+        m/s^2; on an arc of radius ``r`` metres the speed is at most ``sqrt(a * r)``.
+    units_per_meter : float
+        Map units per metre.
+    """
+
+    max_speed: float
+    max_accel: float
+    max_decel: float
+    max_lateral_accel: float
+    units_per_meter: float = 1.0
+
+
+def _positive(raw: Any, where: str) -> float:
+    if not isinstance(raw, int | float) or isinstance(raw, bool) or not math.isfinite(raw):
+        raise InputError(where, f"must be a finite number, got {raw!r}")
+    if raw <= 0:
+        raise InputError(where, f"must be > 0, got {raw!r}")
+    return float(raw)
+
+
+def parse_motion(value: Any, where: str = "motion") -> Motion | None:
+    """Validate the request's ``motion`` object.
+
+    Parameters
+    ----------
+    value : dict or None
+        The ``motion`` member of a request; ``None`` means no timing.
+    where : str, default "motion"
+        Location used in error messages.
+
+    Returns
+    -------
+    Motion or None
+
+    Raises
+    ------
+    InputError
+        If a field is missing, unknown, not a finite number or not positive; its
+        ``location`` is e.g. ``motion.max_speed``.
+
+    Examples
+    --------
+    >>> parse_motion({"max_speed": 2, "max_accel": 0.5})
+    Motion(max_speed=2.0, max_accel=0.5, max_decel=0.5, max_lateral_accel=0.5, units_per_meter=1.0)
+    >>> parse_motion({"max_speed": 0, "max_accel": 1})
+    Traceback (most recent call last):
+    ...
+    nipath.errors.InputError: motion.max_speed: must be > 0, got 0
+    """
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise InputError(where, "must be an object with max_speed and max_accel")
+    unknown = sorted(set(value) - _MOTION_KEYS)
+    if unknown:
+        raise InputError(
+            f"{where}.{unknown[0]}", f"unknown field; allowed: {', '.join(sorted(_MOTION_KEYS))}"
+        )
+    for key in ("max_speed", "max_accel"):
+        if key not in value:
+            raise InputError(f"{where}.{key}", "is required")
+    accel = _positive(value["max_accel"], f"{where}.max_accel")
+
+    def opt(key: str, default: float) -> float:
+        return default if value.get(key) is None else _positive(value[key], f"{where}.{key}")
+
+    return Motion(
+        max_speed=_positive(value["max_speed"], f"{where}.max_speed"),
+        max_accel=accel,
+        max_decel=opt("max_decel", accel),
+        max_lateral_accel=opt("max_lateral_accel", accel),
+        units_per_meter=opt("units_per_meter", 1.0),
+    )
+
+
+def pieces_from_segments(segments: Sequence[dict[str, Any]]) -> tuple[Piece, ...]:
+    """Return the pieces of a response feature's ``properties.segments``.
+
+    Parameters
+    ----------
+    segments : list of dict
+        ``{"type": "line" | "quadratic", "points": [[x, y], ...]}``.
+
+    Returns
+    -------
+    tuple of Piece
+
+    Examples
+    --------
+    >>> pieces_from_segments([{"type": "line", "points": [[0, 0], [3, 4]]}])[0].length()
+    5.0
+    """
+    return tuple(
+        Piece("line" if s["type"] == "line" else "quadratic", np.asarray(s["points"], dtype=float))
+        for s in segments
+    )
+
+
+def _quad_terms(points: FloatArray) -> tuple[FloatArray, FloatArray, float, float]:
+    """Return ``a = p1 - p0``, ``c = p2 - 2 p1 + p0``, ``c.c`` and ``|a x c|``."""
+    a = points[1] - points[0]
+    c = points[2] - 2.0 * points[1] + points[0]
+    return a, c, float(c @ c), abs(float(a[0] * c[1] - a[1] * c[0]))
+
+
+def _quad_arc_length(points: FloatArray, t: FloatArray) -> FloatArray:
+    """Return the arc length from parameter 0 to each ``t`` (closed form, map units).
+
+    ``|B'(t)| = 2 |a + t c| = 2 |c| sqrt(s^2 + h^2)`` with ``s = t + a.c / c.c`` and
+    ``h = |a x c| / c.c``; its primitive is ``|c| (s sqrt(s^2 + h^2) + h^2 asinh(s / h))``.
+    """
+    a, c, cc, axc = _quad_terms(points)
+    if cc == 0.0:
+        return 2.0 * float(np.hypot(a[0], a[1])) * t
+    h = axc / cc
+    s0 = float(a @ c) / cc
+
+    def prim(s: FloatArray) -> FloatArray:
+        r = np.hypot(s, h)
+        tail = h * h * np.arcsinh(s / h) if h > 0.0 else 0.0
+        return s * r + tail  # type: ignore[no-any-return]
+
+    out: FloatArray = math.sqrt(cc) * (prim(s0 + t) - prim(np.asarray([s0]))[0])
+    return out
+
+
+def _cells(points: FloatArray) -> FloatArray:
+    """Return the cell boundaries (parameters) of an arc, cap error within ``CAP_LOSS``.
+
+    Over a step ``dt`` ``|w|`` changes by at most ``|c| dt`` (``w = a + t c``), so the
+    cap ``~ |w|^1.5`` of a cell is within ``1.5 |c| dt / min|w|`` of its largest value.
+    """
+    a, c, cc, axc = _quad_terms(points)
+    if axc == 0.0:
+        return np.array([0.0, 1.0])
+    t_star = min(1.0, max(0.0, -float(a @ c) / cc))
+    w_min = float(np.hypot(*(a + t_star * c)))
+    want = _MAX_CELLS if w_min == 0.0 else math.ceil(1.5 * math.sqrt(cc) / (CAP_LOSS * w_min))
+    n = min(_MAX_CELLS, max(_MIN_CELLS, want))
+    return np.linspace(0.0, 1.0, n + 1)
+
+
+def _cell_min_radius(points: FloatArray, t: FloatArray) -> FloatArray:
+    """Return the smallest radius of curvature over each cell ``[t[i], t[i+1]]`` (map units).
+
+    ``rho(t) = 2 |w(t)|^3 / |a x c|`` with ``w = a + t c``; ``|w|`` is convex in ``t``,
+    smallest at the vertex ``-a.c / c.c`` clipped into the cell.
+    """
+    a, c, cc, axc = _quad_terms(points)
+    if axc == 0.0:
+        return np.full(len(t) - 1, np.inf)
+    t_star = -float(a @ c) / cc
+    tm = np.clip(t_star, t[:-1], t[1:])
+    w = a[None, :] + tm[:, None] * c[None, :]
+    return 2.0 * np.hypot(w[:, 0], w[:, 1]) ** 3 / axc  # type: ignore[no-any-return]
+
+
+@dataclass(frozen=True)
+class SpeedProfile:
+    """A time-optimal speed profile along a path, in metres and seconds.
+
+    The path is cut into cells ``[stations[i], stations[i+1]]``; in cell ``i`` the
+    speed is ``min(caps[i], sqrt(speeds[i]^2 + 2 a x), sqrt(speeds[i+1]^2 + 2 d (L - x)))``
+    at distance ``x`` into the cell of length ``L``.
+
+    Attributes
+    ----------
+    stations : (n + 1,) ndarray
+        Arc length of the cell boundaries from the start, metres.
+    speeds : (n + 1,) ndarray
+        Speed at the cell boundaries, m/s (0 at both ends).
+    caps : (n,) ndarray
+        Speed cap of each cell, m/s.
+    node_times : (n + 1,) ndarray
+        Time at the cell boundaries, s.
+    accel, decel : float
+        m/s^2.
+    """
+
+    stations: FloatArray
+    speeds: FloatArray
+    caps: FloatArray
+    node_times: FloatArray
+    accel: float
+    decel: float
+
+    @property
+    def length(self) -> float:
+        """Path length, metres."""
+        return float(self.stations[-1])
+
+    @property
+    def duration(self) -> float:
+        """Time from start to arrival, s."""
+        return float(self.node_times[-1])
+
+    def _locate(self, s: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Return, per query: cell index, offset in cell, time and speed at that offset."""
+        q = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        i = np.clip(np.searchsorted(self.stations, q, side="right") - 1, 0, len(self.caps) - 1)
+        x = q - self.stations[i]
+        t, v = _cell_motion(
+            self.speeds[i],
+            self.speeds[i + 1],
+            self.caps[i],
+            self.stations[i + 1] - self.stations[i],
+            self.accel,
+            self.decel,
+            x,
+        )
+        return i, x, t, v
+
+    def time_at(self, s: ArrayLike) -> FloatArray:
+        """Return the time (s from the start) at which arc length ``s`` (metres) is reached.
+
+        Parameters
+        ----------
+        s : array_like of float
+            Metres from the start of the path, clipped to ``[0, length]``.
+
+        Returns
+        -------
+        ndarray of float
+        """
+        i, _, t, _ = self._locate(s)
+        return self.node_times[i] + t  # type: ignore[no-any-return]
+
+    def speed_at(self, s: ArrayLike) -> FloatArray:
+        """Return the speed (m/s) at arc length ``s`` (metres).
+
+        Parameters
+        ----------
+        s : array_like of float
+
+        Returns
+        -------
+        ndarray of float
+        """
+        return self._locate(s)[3]
+
+
+def _cell_motion(
+    v0: FloatArray,
+    v1: FloatArray,
+    cap: FloatArray,
+    length: FloatArray,
+    a: float,
+    d: float,
+    x: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """Return time and speed at offset ``x`` into cells: accelerate, cruise, brake.
+
+    All arguments broadcast.  The peak is where the acceleration curve from ``v0``
+    meets the braking curve into ``v1``, or ``cap`` if that is lower.
+    """
+    xm = np.clip((v1 * v1 - v0 * v0 + 2.0 * d * length) / (2.0 * (a + d)), 0.0, length)
+    peak = np.minimum(cap, np.sqrt(v0 * v0 + 2.0 * a * xm))
+    x1 = np.clip((peak * peak - v0 * v0) / (2.0 * a), 0.0, length)
+    x2 = np.clip(length - (peak * peak - v1 * v1) / (2.0 * d), x1, length)
+    va = np.sqrt(v0 * v0 + 2.0 * a * np.minimum(x, x1))
+    t_acc = (va - v0) / a
+    vp = np.sqrt(v0 * v0 + 2.0 * a * x1)  # the peak as reached (equal to ``peak`` up to rounding)
+    # Cruise time; a zero-length cruise has no time even at zero speed.
+    cruise = np.clip(x, x1, x2) - x1
+    t_cru = np.divide(cruise, vp, out=np.zeros_like(cruise), where=cruise > 0.0)
+    v2 = np.sqrt(v1 * v1 + 2.0 * d * (length - x2))
+    vb = np.sqrt(np.maximum(0.0, v1 * v1 + 2.0 * d * (length - np.maximum(x, x2))))
+    t_dec = (v2 - vb) / d
+    speed = np.where(x <= x1, va, np.where(x <= x2, vp, vb))
+    return t_acc + t_cru + t_dec, speed
+
+
+def _piece_cells(piece: Piece) -> FloatArray:
+    return np.array([0.0, 1.0]) if piece.kind == "line" else _cells(piece.points)
+
+
+def arc_positions(pieces: Sequence[Piece], index: int, t: ArrayLike) -> FloatArray:
+    """Return the arc length (map units) from the path's start to parameters of one piece.
+
+    Parameters
+    ----------
+    pieces : sequence of Piece
+    index : int
+        Which piece.
+    t : array_like of float
+        Parameters in ``[0, 1]`` on that piece.
+
+    Returns
+    -------
+    ndarray of float
+
+    Examples
+    --------
+    >>> line = Piece("line", np.array([[0., 0.], [4., 0.]]))
+    >>> arc_positions((line, line), 1, [0.5]).tolist()
+    [6.0]
+    """
+    offset = math.fsum(p.length() for p in pieces[:index])
+    piece = pieces[index]
+    tt = np.asarray(t, dtype=float)
+    if piece.kind == "line":
+        return offset + piece.length() * tt
+    return offset + _quad_arc_length(piece.points, tt)
+
+
+def speed_profile(pieces: Sequence[Piece], motion: Motion) -> SpeedProfile:
+    """Return the time-optimal speed profile along a path, starting and ending at rest.
+
+    Parameters
+    ----------
+    pieces : sequence of Piece
+        The exact path, end to end, in map units.
+    motion : Motion
+
+    Returns
+    -------
+    SpeedProfile
+
+    Notes
+    -----
+    Forward pass: with node caps ``u`` (0 at both ends), the fastest speed reachable at
+    node ``i`` is ``min_j<=i (u_j^2 + 2 a (s_i - s_j))``, a running minimum; the backward
+    pass is the same with ``d`` from the end.  Both are vectorised.
+
+    Examples
+    --------
+    A 10 m line at 2 m/s with 1 m/s^2: 2 s to speed up, 3 s cruising, 2 s braking.
+
+    >>> line = Piece("line", np.array([[0., 0.], [10., 0.]]))
+    >>> speed_profile([line], Motion(2.0, 1.0, 1.0, 1.0)).duration
+    7.0
+    """
+    upm = motion.units_per_meter
+    stations: list[FloatArray] = [np.zeros(1)]
+    caps: list[FloatArray] = []
+    offset = 0.0
+    for piece in pieces:
+        cells = _piece_cells(piece)
+        if piece.kind == "line":
+            along = piece.length() * cells[1:]
+            cap = np.full(1, motion.max_speed)
+        else:
+            along = _quad_arc_length(piece.points, cells[1:])
+            radius = _cell_min_radius(piece.points, cells) / upm
+            cap = np.minimum(motion.max_speed, np.sqrt(motion.max_lateral_accel * radius))
+        stations.append((offset + along) / upm)
+        caps.append(cap)
+        offset += piece.length()
+    s = np.concatenate(stations)
+    c = np.concatenate(caps)
+    # Node caps: the smaller of the two cells they join; at rest at both ends.
+    u = np.concatenate([[0.0], np.minimum(c[:-1], c[1:]), [0.0]])
+    a, d = motion.max_accel, motion.max_decel
+    fwd = 2.0 * a * s + np.minimum.accumulate(u * u - 2.0 * a * s)
+    bwd = -2.0 * d * s + np.minimum.accumulate((u * u + 2.0 * d * s)[::-1])[::-1]
+    v = np.sqrt(np.maximum(0.0, np.minimum(fwd, bwd)))
+    v[0] = v[-1] = 0.0
+    lengths = np.diff(s)
+    dt, _ = _cell_motion(v[:-1], v[1:], c, lengths, a, d, lengths)
+    times = np.concatenate([[0.0], np.cumsum(dt)])
+    return SpeedProfile(s, v, c, times, a, d)
+
+
+@dataclass(frozen=True, slots=True)
+class RobotTiming:
+    """When one planned robot moves.
+
+    Attributes
+    ----------
+    robot_id : str
+    wave : int
+        1-based.
+    start_s : float
+        When its wave starts, s after the first wave's start.
+    duration_s : float
+        From leaving its source to arriving at rest, s.
+    times : tuple of float
+        One time per ``geometry`` coordinate, s from the robot's own start.
+    """
+
+    robot_id: str
+    wave: int
+    start_s: float
+    duration_s: float
+    times: tuple[float, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Timing:
+    """The timing of a whole plan.
+
+    Attributes
+    ----------
+    robots : dict of str to RobotTiming
+        Planned robots only, by id.
+    makespan_s : float
+        When the last robot arrives (0 if none is planned).
+    """
+
+    robots: dict[str, RobotTiming]
+    makespan_s: float
+
+
+def _geometry_positions(pieces: Sequence[Piece], chord_error: float) -> FloatArray:
+    """Arc lengths (map units) of the points :func:`nipath.pieces.sample_path` emits."""
+    out = [np.zeros(1)]
+    for k, piece in enumerate(pieces):
+        n = steps_for(piece, chord_error)
+        out.append(arc_positions(pieces, k, np.arange(1, n + 1) / n))
+    return np.concatenate(out)
+
+
+def _wave(props: dict[str, Any]) -> int:
+    wave = props.get("wave")
+    return 1 if wave is None else int(wave)
+
+
+def timing(body: dict[str, Any], motion: Motion) -> Timing:
+    """Return the speed-profile timing of every planned robot of a response body.
+
+    Parameters
+    ----------
+    body : dict
+        A response body of :func:`nipath.plan_json` (not modified).  Features without a
+        ``properties.wave`` count as wave 1.
+    motion : Motion
+
+    Returns
+    -------
+    Timing
+
+    Raises
+    ------
+    ValueError
+        If a feature's ``geometry`` does not sample its ``segments`` the way
+        :func:`nipath.pieces.sample_path` does (the times could not be aligned).
+
+    Notes
+    -----
+    Wave ``k`` starts when the last robot of the wave before it has arrived; the first
+    wave starts at 0.
+    """
+    chord = float(body["summary"]["chord_error"])
+    found: list[tuple[str, int, float, tuple[float, ...]]] = []
+    for feature in body["features"]:
+        props = feature["properties"]
+        if props.get("status") != "planned":
+            continue
+        pieces = pieces_from_segments(props["segments"])
+        profile = speed_profile(pieces, motion)
+        s = _geometry_positions(pieces, chord) / motion.units_per_meter
+        if len(s) != len(feature["geometry"]["coordinates"]):
+            raise ValueError(
+                f"robot {props['robot_id']!r}: its geometry has "
+                f"{len(feature['geometry']['coordinates'])} points, its segments sample to "
+                f"{len(s)}"
+            )
+        t = profile.time_at(s)
+        t[0], t[-1] = 0.0, profile.duration
+        found.append((str(props["robot_id"]), _wave(props), profile.duration, tuple(t.tolist())))
+    starts: dict[int, float] = {}
+    clock = 0.0
+    for wave in sorted({w for _, w, _, _ in found}):
+        starts[wave] = clock
+        clock += max(d for _, w, d, _ in found if w == wave)
+    robots = {
+        rid: RobotTiming(rid, wave, starts[wave], duration, times)
+        for rid, wave, duration, times in found
+    }
+    return Timing(robots, clock)
+
+
+def add_timing(body: dict[str, Any], motion: Motion) -> None:
+    """Write the timing into a response body, in place.
+
+    Every feature gets ``properties.start_s``, ``properties.duration_s`` and
+    ``properties.times`` (``null`` for discarded robots), and the summary gets
+    ``makespan_s``.
+
+    Parameters
+    ----------
+    body : dict
+        A response body of :func:`nipath.plan_json`; modified.
+    motion : Motion
+
+    Examples
+    --------
+    >>> body = {"summary": {"chord_error": 0.01}, "features": [{"geometry": {
+    ...     "coordinates": [[0, 0], [10, 0]]}, "properties": {"robot_id": "a",
+    ...     "status": "planned", "segments": [{"type": "line", "points": [[0, 0], [10, 0]]}]}}]}
+    >>> add_timing(body, Motion(2.0, 1.0, 1.0, 1.0))
+    >>> body["features"][0]["properties"]["times"], body["summary"]["makespan_s"]
+    ([0.0, 7.0], 7.0)
+    """
+    result = timing(body, motion)
+    for feature in body["features"]:
+        props = feature["properties"]
+        r = result.robots.get(str(props.get("robot_id")))
+        props["start_s"] = None if r is None else r.start_s
+        props["duration_s"] = None if r is None else r.duration_s
+        props["times"] = None if r is None else list(r.times)
+    body["summary"]["makespan_s"] = result.makespan_s

@@ -1,0 +1,475 @@
+"""VDA 5050 orders: one order per planned robot, its path as an exact degree-2 NURBS.
+
+VDA 5050 (version 2.1.0) is the protocol between a fleet's master control and its
+vehicles.  :func:`to_vda5050` turns a plan into one *order* per planned robot: two
+nodes (source and destination) and one edge between them whose ``trajectory`` is the
+robot's exact path.  A quadratic Bezier piece is a degree-2 B-spline segment, and a
+line is one after degree elevation (its middle control point at the midpoint), so the
+NURBS holds the path exactly: weights 1, a clamped knot vector in ``[0, 1]`` with a
+double knot at each piece boundary (placed at the fraction of the path's length).
+
+Units: VDA 5050 positions and lengths are metres, so map coordinates are divided by
+the request's ``motion.units_per_meter`` (default 1).  Angles are radians,
+counter-clockwise from the map's x axis (VDA 5050 maps are right-handed with z up; a
+map drawn y-down, as SVG is, mirrors them).
+
+The edge's optional ``corridor`` says how far the vehicle may leave its trajectory to
+either side (:func:`corridor_widths`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from typing import Any
+
+import numpy as np
+import shapely
+from scipy.spatial import cKDTree
+
+from nipath._types import Coords, FloatArray
+from nipath.errors import InputError
+from nipath.io import load_problem
+from nipath.motion import Motion, parse_motion, pieces_from_segments, timing
+from nipath.pieces import Piece
+from nipath.problem import Problem
+
+__all__ = [
+    "VDA5050_VERSION",
+    "OrderOptions",
+    "corridor_widths",
+    "nurbs",
+    "parse_vda5050",
+    "to_vda5050",
+]
+
+VDA5050_VERSION = "2.1.0"
+_KEYS = {"manufacturer", "serial_numbers", "map_id", "order_id_prefix", "timestamp"}
+#: Corridor sampling: at most this many samples per path, and per map extent.
+_CORRIDOR_SAMPLES = 200
+#: Sphere-tracing steps along each normal; every step is safe, so fewer only narrow it.
+_TRACE_STEPS = 24
+#: A ray stops once its step is below this fraction of the sample spacing.
+_TRACE_STOP = 1e-3
+
+
+@dataclass(frozen=True, slots=True)
+class OrderOptions:
+    """The order header fields, from the request's optional ``vda5050`` object.
+
+    Attributes
+    ----------
+    manufacturer : str
+        The vehicles' manufacturer (``manufacturer`` field of every order).
+    serial_numbers : mapping of str to str
+        Robot id to the vehicle's ``serialNumber``; a robot not listed uses its id.
+    map_id : str
+        ``mapId`` of the node positions.
+    order_id_prefix : str
+        ``orderId`` is this prefix followed by the robot id.
+    timestamp : str or None
+        ISO 8601 time of the orders; ``None`` means now (a timing field: it changes from
+        call to call).
+    """
+
+    manufacturer: str = "nipath"
+    serial_numbers: Mapping[str, str] = field(default_factory=dict)
+    map_id: str = "map"
+    order_id_prefix: str = "nipath-"
+    timestamp: str | None = None
+
+
+def _string(value: Any, where: str) -> str:
+    if not isinstance(value, str):
+        raise InputError(where, f"must be a string, got {value!r}")
+    return value
+
+
+def parse_vda5050(
+    value: Any, robot_ids: Sequence[str] = (), where: str = "vda5050"
+) -> OrderOptions:
+    """Validate the request's ``vda5050`` object.
+
+    Parameters
+    ----------
+    value : dict or None
+        ``manufacturer``, ``serial_numbers`` (robot id to serial number), ``map_id``,
+        ``order_id_prefix`` and ``timestamp``, all optional.
+    robot_ids : sequence of str
+        The request's robot ids: ``serial_numbers`` may only name these.
+    where : str, default "vda5050"
+        Location used in error messages.
+
+    Returns
+    -------
+    OrderOptions
+
+    Raises
+    ------
+    InputError
+        If a field is unknown or of the wrong type, ``serial_numbers`` names an unknown
+        robot, or ``timestamp`` is not an ISO 8601 time.
+
+    Examples
+    --------
+    >>> parse_vda5050({"manufacturer": "acme", "serial_numbers": {"r1": "AGV-7"}}, ["r1"])
+    OrderOptions(manufacturer='acme', serial_numbers={'r1': 'AGV-7'}, map_id='map', \
+order_id_prefix='nipath-', timestamp=None)
+    >>> parse_vda5050({"serial_numbers": {"r9": "x"}}, ["r1"])
+    Traceback (most recent call last):
+    ...
+    nipath.errors.InputError: vda5050.serial_numbers.r9: is not a robot id of this request
+    """
+    if value is None:
+        return OrderOptions()
+    if not isinstance(value, dict):
+        raise InputError(where, "must be an object")
+    unknown = sorted(set(value) - _KEYS)
+    if unknown:
+        raise InputError(
+            f"{where}.{unknown[0]}", f"unknown field; allowed: {', '.join(sorted(_KEYS))}"
+        )
+    serials = value.get("serial_numbers") or {}
+    if not isinstance(serials, dict):
+        raise InputError(f"{where}.serial_numbers", "must be an object: robot id -> serial number")
+    known = set(robot_ids)
+    for rid, serial in serials.items():
+        if rid not in known:
+            raise InputError(f"{where}.serial_numbers.{rid}", "is not a robot id of this request")
+        _string(serial, f"{where}.serial_numbers.{rid}")
+    stamp = value.get("timestamp")
+    if stamp is not None:
+        _string(stamp, f"{where}.timestamp")
+        try:
+            parsed = datetime.fromisoformat(stamp)
+        except ValueError:
+            parsed = None
+        if parsed is None or "T" not in stamp or parsed.tzinfo is None:
+            raise InputError(
+                f"{where}.timestamp",
+                f"must be an ISO 8601 date-time with a time zone, such as "
+                f"2026-03-11T11:40:03.12Z, got {stamp!r}",
+            )
+    defaults = OrderOptions()
+    return OrderOptions(
+        manufacturer=_string(
+            value.get("manufacturer", defaults.manufacturer), f"{where}.manufacturer"
+        ),
+        serial_numbers=dict(serials),
+        map_id=_string(value.get("map_id", defaults.map_id), f"{where}.map_id"),
+        order_id_prefix=_string(
+            value.get("order_id_prefix", defaults.order_id_prefix), f"{where}.order_id_prefix"
+        ),
+        timestamp=stamp,
+    )
+
+
+def _quadratic_points(piece: Piece) -> Coords:
+    if piece.kind == "quadratic":
+        return piece.points
+    p0, p1 = piece.points
+    # Degree elevation of a line: the middle control point at the midpoint.
+    return np.array([p0, 0.5 * (p0 + p1), p1])
+
+
+def nurbs(pieces: Sequence[Piece], units_per_meter: float = 1.0) -> dict[str, Any]:
+    """Return a path as a VDA 5050 ``trajectory``: an exact degree-2 NURBS in metres.
+
+    Parameters
+    ----------
+    pieces : sequence of Piece
+        The exact path (map units).
+    units_per_meter : float, default 1.0
+
+    Returns
+    -------
+    dict
+        ``degree`` 2, ``knotVector`` (``2 n + 4`` values for ``n`` pieces: a clamped
+        vector with a double knot at each piece boundary, at its fraction of the path's
+        length) and ``controlPoints`` (``2 n + 1`` points, ``weight`` 1).
+
+    Examples
+    --------
+    >>> line = Piece("line", np.array([[0., 0.], [2., 0.]]))
+    >>> arc = Piece("quadratic", np.array([[2., 0.], [3., 0.], [3., 1.]]))
+    >>> t = nurbs([line, arc])
+    >>> [round(k, 4) for k in t["knotVector"]]
+    [0.0, 0.0, 0.0, 0.552, 0.552, 1.0, 1.0, 1.0]
+    >>> [(p["x"], p["y"]) for p in t["controlPoints"]]
+    [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0), (3.0, 1.0)]
+    """
+    lengths = np.array([p.length() for p in pieces])
+    total = float(lengths.sum())
+    bounds = np.cumsum(lengths)[:-1] / total if total > 0 else np.zeros(0)
+    if len(bounds) and (bounds[0] <= 0.0 or np.any(np.diff(bounds) <= 0.0) or bounds[-1] >= 1.0):
+        # A piece of (numerically) zero length: fall back to equal spans.
+        bounds = np.arange(1, len(pieces)) / len(pieces)
+    knots = [0.0, 0.0, 0.0, *np.repeat(bounds, 2).tolist(), 1.0, 1.0, 1.0]
+    points = [pieces[0].start]
+    for piece in pieces:
+        points.extend(_quadratic_points(piece)[1:])
+    scale = 1.0 / units_per_meter
+    return {
+        "degree": 2,
+        "knotVector": knots,
+        "controlPoints": [
+            {"x": float(p[0]) * scale, "y": float(p[1]) * scale, "weight": 1.0} for p in points
+        ],
+    }
+
+
+def _samples(pieces: Sequence[Piece], spacing: float) -> tuple[Coords, FloatArray]:
+    """Points along a path about ``spacing`` apart (ends included) and their unit tangents."""
+    pts: list[Coords] = []
+    tangents: list[FloatArray] = []
+    for k, piece in enumerate(pieces):
+        n = max(1, math.ceil(piece.length() / spacing))
+        t = np.arange(0 if k == 0 else 1, n + 1) / n
+        if piece.kind == "line":
+            p0, p1 = piece.points
+            pts.append(p0 + t[:, None] * (p1 - p0))
+            tangents.append(np.repeat((p1 - p0)[None, :], len(t), axis=0))
+        else:
+            p0, p1, p2 = piece.points
+            s = 1.0 - t[:, None]
+            pts.append(s * s * p0 + 2.0 * s * t[:, None] * p1 + t[:, None] ** 2 * p2)
+            tangents.append(s * (p1 - p0) + t[:, None] * (p2 - p1))
+    tan = np.concatenate(tangents)
+    norm = np.hypot(tan[:, 0], tan[:, 1])
+    return np.concatenate(pts), tan / np.where(norm > 0.0, norm, 1.0)[:, None]
+
+
+def _bounds_distance(
+    points: Coords, bounds: tuple[float, float, float, float] | None
+) -> FloatArray:
+    if bounds is None:
+        return np.full(len(points), np.inf)
+    x0, y0, x1, y1 = bounds
+    x, y = points[:, 0], points[:, 1]
+    return np.minimum.reduce([x - x0, x1 - x, y - y0, y1 - y])  # type: ignore[no-any-return]
+
+
+def corridor_widths(
+    problem: Problem,
+    paths: Mapping[str, Sequence[Piece]],
+    waves: Mapping[str, int],
+) -> dict[str, tuple[float, float]]:
+    """Return the free room ``(left, right)`` along each path, in map units.
+
+    Parameters
+    ----------
+    problem : Problem
+        Its obstacles as given, bounds, ``robot_radius`` and ``clearance``.
+    paths : mapping of str to sequence of Piece
+        Robot id to its exact path.
+    waves : mapping of str to int
+        Robot id to its wave; only paths of the same wave narrow each other.
+
+    Returns
+    -------
+    dict of str to (float, float)
+        How far the robot's centre may leave its path to the left and to the right
+        (looking along the path) anywhere along it, and still keep ``robot_radius`` from
+        every obstacle and the bounds.  Towards another path of the same wave the room is
+        split: each robot may use half of the gap between their footprints, so both may
+        deviate at once.
+
+    Notes
+    -----
+    Sampled, and conservative.  The path is sampled about ``h`` apart (``h`` the larger
+    of 1/200 of the map's extent and 1/200 of the path's length).  From each sample
+    the room along the normal is found by sphere tracing: step by the clearance left
+    (distance to the nearest obstacle less the radius), so every point passed is free;
+    it stops where the clearance is used up or after 24 steps, which can only narrow
+    the corridor.  The radius is increased by ``h / 2``, so that the corridor between
+    two samples is covered too, and other paths, seen through samples ``h`` apart, are
+    taken ``h / 2`` nearer.  The edge's width is the smallest over its samples, capped
+    at the map's extent.
+    """
+    scale = problem.tolerance.scale
+    radius = problem.options.robot_radius
+    gap = 2.0 * radius + problem.options.clearance
+    tree = shapely.STRtree([shapely.Polygon(o) for o in problem.obstacles])
+    spacing = {
+        rid: max(scale, math.fsum(p.length() for p in pieces)) / _CORRIDOR_SAMPLES
+        for rid, pieces in paths.items()
+    }
+    sampled = {rid: _samples(pieces, spacing[rid]) for rid, pieces in paths.items()}
+    out: dict[str, tuple[float, float]] = {}
+    for rid, (pts, tan) in sampled.items():
+        h = spacing[rid]
+        others = [sampled[o][0] for o in paths if o != rid and waves.get(o) == waves.get(rid)]
+        near = cKDTree(np.concatenate(others)) if others else None
+        # Other paths are sampled at their own spacing: take them that much nearer.
+        slack = max((spacing[o] for o in paths if o != rid), default=0.0) / 2.0
+        widths = []
+        for side in (1.0, -1.0):
+            normal = side * np.stack([-tan[:, 1], tan[:, 0]], axis=1)
+            u = np.zeros(len(pts))
+            active = np.ones(len(pts), dtype=bool)
+            for _ in range(_TRACE_STEPS):
+                if not active.any():
+                    break
+                q = pts[active] + u[active, None] * normal[active]
+                if len(tree.geometries):
+                    _, d_obs = tree.query_nearest(
+                        shapely.points(q), return_distance=True, all_matches=False
+                    )
+                else:
+                    d_obs = np.full(len(q), np.inf)
+                free = np.minimum(d_obs, _bounds_distance(q, problem.bounds)) - radius - h / 2.0
+                if near is not None:
+                    d_path = near.query(q)[0] - slack - h / 2.0
+                    # Keep the gap left after moving u at least u: half the gap each.
+                    free = np.minimum(free, (d_path - gap - u[active]) / 2.0)
+                step = np.clip(free, 0.0, scale - u[active])
+                u[active] += step
+                idx = np.flatnonzero(active)
+                active[idx[step <= _TRACE_STOP * h]] = False
+            widths.append(float(u.min()))
+        out[rid] = (widths[0], widths[1])
+    return out
+
+
+def _heading(a: FloatArray, b: FloatArray) -> float:
+    return math.atan2(float(b[1] - a[1]), float(b[0] - a[0]))
+
+
+def _end_headings(pieces: Sequence[Piece]) -> tuple[float, float]:
+    first, last = pieces[0].points, pieces[-1].points
+    start = _heading(first[0], first[1] if np.any(first[1] != first[0]) else first[-1])
+    end = _heading(last[-2] if np.any(last[-2] != last[-1]) else last[0], last[-1])
+    return start, end
+
+
+def _now() -> str:
+    return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%S.%f")[:-4] + "Z"
+
+
+def _node(node_id: str, seq: int, xy: FloatArray, theta: float, upm: float, map_id: str) -> Any:
+    return {
+        "nodeId": node_id,
+        "sequenceId": seq,
+        "released": True,
+        "nodePosition": {
+            "x": float(xy[0]) / upm,
+            "y": float(xy[1]) / upm,
+            "theta": theta,
+            "mapId": map_id,
+        },
+        "actions": [],
+    }
+
+
+def to_vda5050(
+    request: dict[str, Any], response: dict[str, Any], *, problem: Problem | None = None
+) -> dict[str, Any]:
+    """Return VDA 5050 orders for a plan: one per planned robot.
+
+    Parameters
+    ----------
+    request : dict
+        The request that was planned (its map, ``robot_radius``, ``clearance`` and the
+        optional ``motion`` and ``vda5050`` objects are read).
+    response : dict
+        Its response body from :func:`nipath.plan_json` (or over HTTP).
+    problem : Problem, optional
+        ``load_problem(request)``, if the caller has it already.
+
+    Returns
+    -------
+    dict
+        ``orders``: one entry per planned robot in request order,
+        ``{"robot_id", "wave", "start_s", "duration_s", "order"}``, where ``order`` is
+        the VDA 5050 order message and ``start_s`` / ``duration_s`` are ``null`` without
+        ``motion``; ``discarded``: ``{"robot_id", "reason"}`` of the robots not planned.
+
+    Raises
+    ------
+    InputError
+        If the request (or its ``motion`` / ``vda5050`` object) is invalid.
+    ValueError
+        If the response says its plan was not verified: such orders are not built.
+
+    Examples
+    --------
+    >>> import nipath
+    >>> req = {"map": {"obstacles": []}, "turning_radius": 0,
+    ...        "robots": [{"id": "a", "source": [0, 0], "destination": [3, 4]}],
+    ...        "vda5050": {"timestamp": "2026-01-01T00:00:00Z"}}
+    >>> out = to_vda5050(req, nipath.plan_json(req))
+    >>> edge = out["orders"][0]["order"]["edges"][0]
+    >>> edge["length"], edge["trajectory"]["degree"], len(edge["trajectory"]["knotVector"])
+    (5.0, 2, 6)
+    """
+    problem = problem if problem is not None else load_problem(request)
+    motion: Motion | None = parse_motion(request.get("motion"))
+    opts = parse_vda5050(request.get("vda5050"), [r.id for r in problem.robots])
+    if response["summary"].get("verified") is False:
+        raise ValueError("the plan was not verified: no orders are built from it")
+    upm = 1.0 if motion is None else motion.units_per_meter
+    times = None if motion is None else timing(response, motion).robots
+    stamp = opts.timestamp or _now()
+    planned: dict[str, tuple[Piece, ...]] = {}
+    waves: dict[str, int] = {}
+    discarded = []
+    for feature in response["features"]:
+        props = feature["properties"]
+        rid = str(props["robot_id"])
+        if props.get("status") != "planned":
+            discarded.append({"robot_id": rid, "reason": props.get("reason")})
+            continue
+        planned[rid] = pieces_from_segments(props["segments"])
+        waves[rid] = 1 if props.get("wave") is None else int(props["wave"])
+    corridors = corridor_widths(problem, planned, waves)
+    orders = []
+    for rid, pieces in planned.items():
+        theta0, theta1 = _end_headings(pieces)
+        src, dst = f"{rid}:source", f"{rid}:destination"
+        edge: dict[str, Any] = {
+            "edgeId": f"{rid}:path",
+            "sequenceId": 1,
+            "released": True,
+            "startNodeId": src,
+            "endNodeId": dst,
+            "length": math.fsum(p.length() for p in pieces) / upm,
+            "trajectory": nurbs(pieces, upm),
+            "actions": [],
+        }
+        if motion is not None:
+            edge["maxSpeed"] = motion.max_speed
+        left, right = corridors[rid]
+        # VDA 5050 6.6.5: no corridor at all, rather than one of zero width.
+        if left > 0.0 or right > 0.0:
+            edge["corridor"] = {
+                "leftWidth": left / upm,
+                "rightWidth": right / upm,
+                "corridorRefPoint": "KINEMATICCENTER",
+            }
+        order = {
+            "headerId": 0,
+            "timestamp": stamp,
+            "version": VDA5050_VERSION,
+            "manufacturer": opts.manufacturer,
+            "serialNumber": opts.serial_numbers.get(rid, rid),
+            "orderId": f"{opts.order_id_prefix}{rid}",
+            "orderUpdateId": 0,
+            "nodes": [
+                _node(src, 0, pieces[0].start, theta0, upm, opts.map_id),
+                _node(dst, 2, pieces[-1].end, theta1, upm, opts.map_id),
+            ],
+            "edges": [edge],
+        }
+        t = None if times is None else times[rid]
+        orders.append(
+            {
+                "robot_id": rid,
+                "wave": waves[rid],
+                "start_s": None if t is None else t.start_s,
+                "duration_s": None if t is None else t.duration_s,
+                "order": order,
+            }
+        )
+    return {"orders": orders, "discarded": discarded}
