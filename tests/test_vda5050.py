@@ -1,0 +1,323 @@
+"""VDA 5050 orders: schema, exact NURBS (checked with scipy), lengths, corridors, options."""
+
+import copy
+import itertools
+import json
+import math
+import re
+from datetime import UTC, datetime
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pytest
+import shapely
+from hypothesis import assume, given, settings
+from scipy.interpolate import BSpline
+
+import nipath
+from nipath.cli import demo_request
+from nipath.motion import pieces_from_segments
+from nipath.vda5050 import parse_vda5050, to_vda5050
+from tests.scenes import convex_scenes, request
+
+SCHEMA_PATH = Path(__file__).resolve().parents[2] / "shared" / "vda5050" / "order.schema.json"
+if not SCHEMA_PATH.exists():  # a checkout next to ../shared, or the shared tree itself
+    SCHEMA_PATH = Path("/work/shared/vda5050/order.schema.json")
+SCHEMA = json.loads(SCHEMA_PATH.read_text())
+VALIDATOR = jsonschema.Draft202012Validator(SCHEMA, format_checker=jsonschema.FormatChecker())
+ISO = re.compile(r"^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d(\.\d+)?Z$")
+
+
+def demo(**extra):
+    req = demo_request()
+    req["motion"] = {"max_speed": 1.5, "max_accel": 0.5, "units_per_meter": 2.0}
+    req.update(extra)
+    return req
+
+
+@pytest.fixture(scope="module")
+def demo_orders():
+    req = demo(
+        vda5050={
+            "manufacturer": "acme",
+            "serial_numbers": {"tug-1": "AGV-0001"},
+            "map_id": "hall-3",
+            "order_id_prefix": "job-17-",
+        }
+    )
+    out = nipath.plan_json(req)
+    return req, out, to_vda5050(req, out)
+
+
+def evaluate_nurbs(trajectory):
+    knots = np.array(trajectory["knotVector"])
+    cps = np.array([[p["x"], p["y"]] for p in trajectory["controlPoints"]])
+    assert all(p["weight"] == 1.0 for p in trajectory["controlPoints"])
+    return knots, BSpline(knots, cps, trajectory["degree"], extrapolate=False)
+
+
+def assert_nurbs_matches(trajectory, segments, upm, scale):
+    knots, spline = evaluate_nurbs(trajectory)
+    # The piece boundaries are the distinct interior knots (each doubled).
+    bounds = np.unique(knots)
+    assert len(bounds) == len(segments) + 1
+    for k, seg in enumerate(segments):
+        p = np.array(seg["points"], dtype=float)
+        if seg["type"] == "line":
+            p = np.array([p[0], (p[0] + p[1]) / 2, p[1]])
+        tau = np.linspace(0.0, 1.0, 200)
+        u = bounds[k] + tau * (bounds[k + 1] - bounds[k])
+        u[-1] = np.nextafter(bounds[k + 1], bounds[k])  # stay inside the piece's span
+        tau = (u - bounds[k]) / (bounds[k + 1] - bounds[k])
+        s = 1 - tau[:, None]
+        bezier = s * s * p[0] + 2 * s * tau[:, None] * p[1] + tau[:, None] ** 2 * p[2]
+        got = spline(u) * upm
+        assert np.max(np.hypot(*(got - bezier).T)) <= 1e-9 * scale
+
+
+def test_every_order_validates_against_the_vda5050_schema(demo_orders):
+    _, _, out = demo_orders
+    assert out["orders"]
+    for entry in out["orders"]:
+        VALIDATOR.validate(entry["order"])
+        assert ISO.match(entry["order"]["timestamp"])
+
+
+def test_the_nurbs_is_the_exact_path(demo_orders):
+    _, body, out = demo_orders
+    by_id = {f["id"]: f for f in body["features"]}
+    scale = 100.0  # the demo map's extent
+    for entry in out["orders"]:
+        edge = entry["order"]["edges"][0]
+        segs = by_id[entry["robot_id"]]["properties"]["segments"]
+        assert_nurbs_matches(edge["trajectory"], segs, 2.0, scale)
+
+
+def test_the_knot_vector_has_the_size_the_schema_says(demo_orders):
+    _, body, out = demo_orders
+    by_id = {f["id"]: f for f in body["features"]}
+    for entry in out["orders"]:
+        traj = entry["order"]["edges"][0]["trajectory"]
+        n = len(by_id[entry["robot_id"]]["properties"]["segments"])
+        assert len(traj["controlPoints"]) == 2 * n + 1
+        assert len(traj["knotVector"]) == len(traj["controlPoints"]) + traj["degree"] + 1
+        knots = traj["knotVector"]
+        assert knots[:3] == [0.0, 0.0, 0.0] and knots[-3:] == [1.0, 1.0, 1.0]
+        assert all(a <= b for a, b in itertools.pairwise(knots))
+
+
+def test_edge_length_and_nodes_are_in_metres(demo_orders):
+    _, body, out = demo_orders
+    by_id = {f["id"]: f for f in body["features"]}
+    for entry in out["orders"]:
+        feat = by_id[entry["robot_id"]]
+        order = entry["order"]
+        edge = order["edges"][0]
+        assert edge["length"] == pytest.approx(feat["properties"]["length"] / 2.0, rel=1e-12)
+        assert edge["maxSpeed"] == 1.5
+        src, dst = order["nodes"]
+        segs = feat["properties"]["segments"]
+        first, last = np.array(segs[0]["points"]), np.array(segs[-1]["points"])
+        assert [src["nodePosition"]["x"], src["nodePosition"]["y"]] == pytest.approx(
+            list(first[0] / 2.0)
+        )
+        assert [dst["nodePosition"]["x"], dst["nodePosition"]["y"]] == pytest.approx(
+            list(last[-1] / 2.0)
+        )
+        head0 = math.atan2(*(first[1] - first[0])[::-1])
+        head1 = math.atan2(*(last[-1] - last[-2])[::-1])
+        assert src["nodePosition"]["theta"] == pytest.approx(head0)
+        assert dst["nodePosition"]["theta"] == pytest.approx(head1)
+        assert edge["startNodeId"] == src["nodeId"] and edge["endNodeId"] == dst["nodeId"]
+        assert [src["sequenceId"], edge["sequenceId"], dst["sequenceId"]] == [0, 1, 2]
+
+
+def test_discarded_robots_get_no_order(demo_orders):
+    _, body, out = demo_orders
+    status = {f["id"]: f["properties"]["status"] for f in body["features"]}
+    assert "discarded" in status.values(), "the demo should discard a robot"
+    assert [e["robot_id"] for e in out["orders"]] == [
+        k for k, v in status.items() if v == "planned"
+    ]
+    assert [d["robot_id"] for d in out["discarded"]] == [
+        k for k, v in status.items() if v == "discarded"
+    ]
+    assert all(d["reason"] for d in out["discarded"])
+
+
+def test_order_fields_come_from_the_request(demo_orders):
+    _, body, out = demo_orders
+    timing = {f["id"]: f["properties"] for f in body["features"]}
+    for entry in out["orders"]:
+        order, rid = entry["order"], entry["robot_id"]
+        assert order["manufacturer"] == "acme"
+        assert order["serialNumber"] == ("AGV-0001" if rid == "tug-1" else rid)
+        assert order["orderId"] == f"job-17-{rid}"
+        assert order["version"] == "2.1.0"
+        assert {n["nodePosition"]["mapId"] for n in order["nodes"]} == {"hall-3"}
+        assert entry["wave"] == (timing[rid].get("wave") or 1)
+        assert entry["start_s"] == timing[rid]["start_s"]
+        assert entry["duration_s"] == timing[rid]["duration_s"]
+
+
+def test_same_plan_same_orders_outside_the_timestamp():
+    req = demo()
+    body = nipath.plan_json(req)
+    a, b = to_vda5050(req, body), to_vda5050(copy.deepcopy(req), copy.deepcopy(body))
+    for out in (a, b):
+        for entry in out["orders"]:
+            stamp = entry["order"].pop("timestamp")
+            age = datetime.now(UTC) - datetime.fromisoformat(stamp)
+            assert 0 <= age.total_seconds() < 60
+    assert a == b
+    fixed = to_vda5050({**req, "vda5050": {"timestamp": "2026-03-11T11:40:03.12Z"}}, body)
+    assert {e["order"]["timestamp"] for e in fixed["orders"]} == {"2026-03-11T11:40:03.12Z"}
+
+
+def test_without_motion_there_is_no_max_speed_and_no_timing():
+    req = demo()
+    del req["motion"]
+    out = to_vda5050(req, nipath.plan_json(req))
+    for entry in out["orders"]:
+        VALIDATOR.validate(entry["order"])
+        assert "maxSpeed" not in entry["order"]["edges"][0]
+        assert entry["start_s"] is None and entry["duration_s"] is None
+
+
+def walls(robots, **opts):
+    """A corridor: bounds, walls below y=-5 and above y=5."""
+    obstacles = [
+        [[-10, -10], [40, -10], [40, -5], [-10, -5]],
+        [[-10, 5], [40, 5], [40, 10], [-10, 10]],
+    ]
+    req = request(obstacles, robots, **opts)
+    req["map"]["bounds"] = [-10, -10, 40, 10]
+    return req
+
+
+def corridor(out, rid):
+    entry = next(e for e in out["orders"] if e["robot_id"] == rid)
+    return entry["order"]["edges"][0].get("corridor")
+
+
+def test_corridor_of_a_straight_robot_between_walls():
+    req = walls([((0, 1), (30, 1))], robot_radius=0.5)
+    out = to_vda5050(req, nipath.plan_json(req))
+    c = corridor(out, "r0")
+    # Left (towards +y): 4 to the wall, less the radius; right: 6 less the radius.
+    h = 50 / 200  # the sample spacing: the map's extent / 200
+    assert 3.5 - h <= c["leftWidth"] <= 3.5
+    assert 5.5 - h <= c["rightWidth"] <= 5.5
+    assert c["corridorRefPoint"] == "KINEMATICCENTER"
+
+
+def test_corridor_splits_the_gap_to_another_robot_of_the_same_wave():
+    req = walls([((0, 2), (30, 2)), ((0, -2), (30, -2))], robot_radius=0.5, clearance=0.2)
+    body = nipath.plan_json(req)
+    assert body["summary"]["planned"] == 2
+    h = 50 / 200
+    out = to_vda5050(req, body)
+    # 4 apart, footprints 2 * 0.5 + 0.2: each may take half of the remaining 2.8.
+    for rid, side in (("r0", "rightWidth"), ("r1", "leftWidth")):
+        assert 1.4 - 1.5 * h <= corridor(out, rid)[side] <= 1.4
+    # In different waves they do not narrow each other: the walls do.
+    body["features"][1]["properties"]["wave"] = 2
+    out = to_vda5050(req, body)
+    assert 6.5 - h <= corridor(out, "r0")["rightWidth"] <= 6.5
+
+
+def test_no_corridor_rather_than_one_of_zero_width():
+    # A robot in a slot a hair wider than itself: no room to speak of on either side.
+    # (The map is 300 wide: samples are 1.5 apart and take 0.75 of room each side.)
+    lo, hi = -1.5, 1.5
+    obstacles = [
+        [[-50, -50], [250, -50], [250, lo], [-50, lo]],
+        [[-50, hi], [250, hi], [250, 50], [-50, 50]],
+    ]
+    req = request(obstacles, [((0, 0), (200, 0))], robot_radius=1.0)
+    req["map"]["bounds"] = [-50, -50, 250, 50]
+    out = to_vda5050(req, nipath.plan_json(req))
+    assert corridor(out, "r0") is None
+    VALIDATOR.validate(out["orders"][0]["order"])
+
+
+@settings(max_examples=15, deadline=None)
+@given(convex_scenes(radii=(0.5, 2.0), footprints=True))
+def test_random_plans_give_valid_exact_orders_and_safe_corridors(body):
+    body["motion"] = {"max_speed": 1.0, "max_accel": 0.5, "units_per_meter": 10.0}
+    out = nipath.plan_json(body)
+    assume(out["summary"]["planned"])
+    orders = to_vda5050(body, out)
+    problem = nipath.load_problem(body)
+    obstacles = shapely.union_all([shapely.Polygon(o) for o in problem.obstacles])
+    r = problem.options.robot_radius
+    by_id = {f["id"]: f for f in out["features"]}
+    assert len(orders["orders"]) == out["summary"]["planned"]
+    for entry in orders["orders"]:
+        VALIDATOR.validate(entry["order"])
+        feat = by_id[entry["robot_id"]]
+        edge = entry["order"]["edges"][0]
+        assert_nurbs_matches(edge["trajectory"], feat["properties"]["segments"], 10.0, 100.0)
+        assert edge["length"] * 10.0 == pytest.approx(feat["properties"]["length"], rel=1e-12)
+        if "corridor" not in edge:
+            continue
+        # The corridor's edges (offsets of the path by its widths) keep the radius from
+        # every obstacle (checked with GEOS, to within the verifier's tolerance).
+        path = shapely.LineString(feat["geometry"]["coordinates"])
+        for side, width in (
+            (1, edge["corridor"]["leftWidth"]),
+            (-1, edge["corridor"]["rightWidth"]),
+        ):
+            if width <= 0:
+                continue
+            band = shapely.buffer(path, side * width * 10.0, single_sided=True)
+            if not obstacles.is_empty:
+                assert shapely.distance(band, obstacles) >= r - 1e-6 * 100.0
+
+
+def test_an_unverified_plan_gives_no_orders():
+    req = demo()
+    body = nipath.plan_json(req)
+    body["summary"]["verified"] = False
+    with pytest.raises(ValueError, match="not verified"):
+        to_vda5050(req, body)
+
+
+@pytest.mark.parametrize(
+    ("options", "location"),
+    [
+        ({"serial_numbers": {"nobody": "x"}}, "vda5050.serial_numbers.nobody"),
+        ({"serial_numbers": {"tug-1": 7}}, "vda5050.serial_numbers.tug-1"),
+        ({"serial_numbers": ["tug-1"]}, "vda5050.serial_numbers"),
+        ({"manufacturer": 3}, "vda5050.manufacturer"),
+        ({"map_id": None}, "vda5050.map_id"),
+        ({"timestamp": "yesterday"}, "vda5050.timestamp"),
+        ({"timestamp": "2026-03-11T11:40:03"}, "vda5050.timestamp"),
+        ({"headerId": 3}, "vda5050.headerId"),
+        ("acme", "vda5050"),
+    ],
+)
+def test_invalid_vda5050_options_are_refused_before_planning(monkeypatch, options, location):
+    def no_planning(*args, **kwargs):
+        raise AssertionError("planned an invalid request")
+
+    monkeypatch.setattr("nipath.api.plan", no_planning)
+    with pytest.raises(nipath.InputError) as err:
+        nipath.plan_json(demo(vda5050=options))
+    assert err.value.location == location
+
+
+def test_parse_defaults():
+    opts = parse_vda5050(None)
+    assert (opts.manufacturer, opts.map_id, opts.order_id_prefix) == ("nipath", "map", "nipath-")
+    assert opts.timestamp is None and dict(opts.serial_numbers) == {}
+
+
+def test_pieces_from_segments_round_trip(demo_orders):
+    _, body, _ = demo_orders
+    for f in body["features"]:
+        if f["properties"]["status"] == "planned":
+            pieces = pieces_from_segments(f["properties"]["segments"])
+            total = math.fsum(p.length() for p in pieces)
+            assert total == pytest.approx(f["properties"]["length"], rel=1e-12)
