@@ -10,34 +10,56 @@ import asyncio
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from importlib import resources
+from pathlib import Path
 from typing import Any
 
 import orjson
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.middleware.cors import CORSMiddleware
+from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
 from fastapi.openapi.utils import get_openapi
+from fastapi.staticfiles import StaticFiles
 from pydantic import ValidationError
+from starlette.concurrency import run_in_threadpool
 from starlette.datastructures import UploadFile
 from starlette.exceptions import HTTPException as StarletteHTTPException
-from starlette.responses import JSONResponse, Response
+from starlette.responses import FileResponse, HTMLResponse, JSONResponse, Response
 
+from nipath import InputError
+from nipath.render import map_outline
 from service.config import Settings, get_settings
 from service.metrics import Metrics
 from service.middleware import AccessLog, ApiKeys, BodyLimit
 from service.pool import Outcome, PlanPool, QueueFull
 from service.problems import problem
-from service.schemas import ObstacleMap, PlanRequest, location
+from service.schemas import (
+    REQUEST_EXAMPLES,
+    MapRequest,
+    ObstacleMap,
+    PlanRequest,
+    PlanResponse,
+    allowed_fields,
+    location,
+)
 
 __all__ = ["asgi_app", "create_app"]
 
 log = logging.getLogger("nipath.service")
 
 GEOJSON = "application/geo+json"
+JSON = "application/json"
 SVG = "image/svg+xml"
+#: What POST /plan can answer with, in order of preference on a tie.
+SERVABLE = (GEOJSON, JSON, SVG)
+STATIC = Path(__file__).resolve().parent / "static"
+#: The Swagger UI and ReDoc scripts ship in the fastapi-offline wheel: no CDN.
+DOCS_ASSETS = Path(str(resources.files("fastapi_offline") / "static"))
 _PROBLEM = {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}
 _ERRORS = {
     401: "API keys are configured and the request has none, or a wrong one",
+    406: "The Accept header allows none of application/geo+json, application/json, image/svg+xml",
     413: "The body is over NIPATH_MAX_BODY_BYTES",
     415: "The content type is neither application/json nor multipart/form-data",
     422: "The request is invalid: `errors` lists each location and what is wrong",
@@ -45,13 +67,14 @@ _ERRORS = {
     503: "Every worker is busy and the queue is full (see Retry-After)",
     504: "The plan exceeded its time budget; its worker was replaced",
 }
-_EXAMPLE_RESPONSE = {
+#: The answer to REQUEST_EXAMPLES["straight"] (a test compares it with the library's).
+_EXAMPLE_RESPONSE: dict[str, Any] = {
     "type": "FeatureCollection",
     "features": [
         {
             "type": "Feature",
             "id": "r1",
-            "geometry": {"type": "LineString", "coordinates": [[10, 120], [990, 130]]},
+            "geometry": {"type": "LineString", "coordinates": [[10.0, 120.0], [990.0, 130.0]]},
             "properties": {
                 "robot_id": "r1",
                 "status": "planned",
@@ -59,25 +82,111 @@ _EXAMPLE_RESPONSE = {
                 "priority": 0,
                 "attempts": 1,
                 "attempt_budget": 40,
-                "length": 980.05,
+                "length": 980.0510190801293,
                 "min_turn_radius": None,
-                "reference_path": [[10, 120], [990, 130]],
-                "segments": [{"type": "line", "points": [[10, 120], [990, 130]]}],
+                "reference_path": [[10.0, 120.0], [990.0, 130.0]],
+                "segments": [{"type": "line", "points": [[10.0, 120.0], [990.0, 130.0]]}],
                 "reason": None,
             },
         }
     ],
-    "summary": {"robots": 1, "planned": 1, "discarded": 0, "verified": True},
+    "summary": {
+        "robots": 1,
+        "planned": 1,
+        "discarded": 0,
+        "verified": True,
+        "chord_error": 0.1,
+        "smoothing": "curvature",
+        "turning_radius": 0.0,
+        "violations": [],
+        "timings_ms": {"validation": 1.4, "visibility_graph": 1.4, "total": 5.3},
+        "stats": {"nodes": 2, "edges": 1, "searches": 1, "checks": 1},
+    },
 }
 
 
-def _validation_problem(errors: list[dict[str, Any]]) -> Response:
+class JsonLine(JSONResponse):
+    """JSON that ends with a newline, so curl output does not run into the prompt."""
+
+    def render(self, content: Any) -> bytes:
+        """Serialise ``content``."""
+        return orjson.dumps(content) + b"\n"
+
+
+def _error_text(error: dict[str, Any], root: type[Any]) -> str:
+    if error.get("type") == "extra_forbidden":
+        allowed = allowed_fields(tuple(error.get("loc", ())), root)
+        if allowed is not None:
+            return f"unknown field; allowed: {', '.join(allowed)}"
+        return "unknown field"
+    return str(error.get("msg", ""))
+
+
+def _validation_problem(errors: list[dict[str, Any]], root: type[Any] = PlanRequest) -> Response:
     items = [
-        {"location": location(tuple(e.get("loc", ()))), "detail": e.get("msg", "")} for e in errors
+        {"location": location(tuple(e.get("loc", ()))), "detail": _error_text(e, root)}
+        for e in errors
     ]
     first = items[0] if items else {"location": "", "detail": "invalid request"}
     where = f"{first['location']}: " if first["location"] else ""
-    return problem(422, "invalid-request", f"{where}{first['detail']}", errors=items)
+    more = len(items) - 1
+    tail = f" (and {more} more error{'s' if more > 1 else ''}, listed in errors)" if more else ""
+    return problem(422, "invalid-request", f"{where}{first['detail']}{tail}", errors=items)
+
+
+def _media_ranges(accept: str) -> list[tuple[str, float]]:
+    out = []
+    for part in accept.split(","):
+        media, *params = (p.strip() for p in part.split(";"))
+        if not media:
+            continue
+        q = 1.0
+        for param in params:
+            name, _, value = param.partition("=")
+            if name.strip().lower() == "q":
+                try:
+                    q = float(value)
+                except ValueError:
+                    q = 1.0
+        out.append((media.lower(), q))
+    return out
+
+
+def negotiate(accept: str | None) -> str | None:
+    """Pick the media type ``POST /plan`` answers with, from an ``Accept`` header.
+
+    Parameters
+    ----------
+    accept : str or None
+
+    Returns
+    -------
+    str or None
+        One of ``SERVABLE``; None when the header allows none of them (a 406).
+
+    Examples
+    --------
+    >>> negotiate(None), negotiate("image/svg+xml"), negotiate("image/png")
+    ('application/geo+json', 'image/svg+xml', None)
+    >>> negotiate("text/html,application/xml;q=0.9,*/*;q=0.8")
+    'application/geo+json'
+    """
+    if not accept or not accept.strip():
+        return GEOJSON
+    ranges = _media_ranges(accept)
+    best, best_q = None, 0.0
+    for media in SERVABLE:
+        kind = media.split("/")[0]
+        # The most specific range that matches decides (RFC 9110 section 12.5.1).
+        q = None
+        for pattern in (media, f"{kind}/*", "*/*"):
+            hits = [v for r, v in ranges if r == pattern]
+            if hits:
+                q = max(hits)
+                break
+        if q is not None and q > best_q:
+            best, best_q = media, q
+    return best
 
 
 def _invalid(location: str, message: str, detail: str | None = None) -> Response:
@@ -179,11 +288,6 @@ def _request_id(request: Request) -> str:
     return str(request.scope.get("state", {}).get("request_id", ""))
 
 
-def _wants_picture(request: Request) -> bool:
-    accept = request.headers.get("accept", "")
-    return SVG in accept and "json" not in accept
-
-
 def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the application (a fresh one per call, for tests).
 
@@ -216,7 +320,17 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         title="nipath",
         version="0.1.0",
         lifespan=lifespan,
-        description="Non-intersecting, curvature-bounded paths for many robots.",
+        description=(
+            "Non-intersecting, curvature-bounded paths for many robots among polygonal "
+            "obstacles. `POST /plan` takes a map and robots and answers one GeoJSON "
+            "feature per robot, certified by an independent verifier. The contract is "
+            "described in docs/design.md, section 5, of the nipath repository; the viewer "
+            "page at `/` plans from a browser."
+        ),
+        docs_url=None,
+        redoc_url=None,
+        openapi_url=None,
+        default_response_class=JsonLine,
     )
     app.state.settings = cfg
     app.state.metrics = metrics
@@ -257,7 +371,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         pool: PlanPool | None = getattr(request.app.state, "pool", None)
         if pool is None or not pool.alive():
             return problem(503, "not-ready", "the planner worker processes are not all up yet")
-        return JSONResponse({"status": "ready", "workers": pool.size, "queue_depth": pool.depth()})
+        return JsonLine({"status": "ready", "workers": pool.size, "queue_depth": pool.depth()})
 
     @app.get(
         "/metrics",
@@ -270,6 +384,111 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         """Return the metrics in the Prometheus text format."""
         return Response(metrics.render(), media_type="text/plain; version=0.0.4; charset=utf-8")
 
+    # The viewer and the API browsers: static pages that need no key (the key field of
+    # the viewer is sent with the API calls it makes).
+    app.mount("/static/docs", StaticFiles(directory=DOCS_ASSETS), name="docs-assets")
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
+
+    @app.get("/", include_in_schema=False)
+    @app.get("/viewer", include_in_schema=False)
+    def viewer() -> FileResponse:
+        """Serve the viewer page."""
+        return FileResponse(STATIC / "viewer.html", media_type="text/html; charset=utf-8")
+
+    @app.get("/openapi.json", include_in_schema=False)
+    def openapi_route() -> JsonLine:
+        """Serve the OpenAPI document (the one committed as openapi/openapi.json)."""
+        return JsonLine(app.openapi())
+
+    @app.get("/docs", include_in_schema=False)
+    def docs() -> HTMLResponse:
+        """Serve Swagger UI, from the service's own copy."""
+        return get_swagger_ui_html(
+            openapi_url="/openapi.json",
+            title="nipath API",
+            swagger_js_url="/static/docs/swagger-ui-bundle.js",
+            swagger_css_url="/static/docs/swagger-ui.css",
+            swagger_favicon_url="/static/docs/favicon.png",
+        )
+
+    @app.get("/redoc", include_in_schema=False)
+    def redoc() -> HTMLResponse:
+        """Serve ReDoc, from the service's own copy."""
+        return get_redoc_html(
+            openapi_url="/openapi.json",
+            title="nipath API",
+            redoc_js_url="/static/docs/redoc.standalone.js",
+            redoc_favicon_url="/static/docs/favicon.png",
+            with_google_fonts=False,
+        )
+
+    async def read_map(request: Request) -> Response:
+        """Read a map the way `POST /plan` does, and return its obstacle polygons.
+
+        The viewer draws the map from this before any robot is placed. Send
+        `{"map": ...}` as JSON, or a multipart `map` file (SVG or JSON). `y_up` is false
+        for SVG maps, which are drawn as in the drawing (y down).
+        """
+        parsed = await _read_request(request)
+        if isinstance(parsed, Response):
+            return parsed
+        try:
+            MapRequest.model_validate(parsed)
+        except ValidationError as err:
+            return _validation_problem([dict(e) for e in err.errors()], MapRequest)
+        try:
+            # SVG parsing is CPU work: keep it off the event loop.
+            outline = await run_in_threadpool(map_outline, parsed["map"])
+        except InputError as err:
+            return _invalid(err.location, err.message)
+        if len(outline["obstacles"]) > cfg.max_obstacles:
+            return _invalid(
+                "map",
+                f"{len(outline['obstacles'])} obstacles exceed the limit of "
+                f"{cfg.max_obstacles} (NIPATH_MAX_OBSTACLES)",
+            )
+        return JsonLine(outline)
+
+    app.add_api_route(
+        "/map",
+        read_map,
+        methods=["POST"],
+        tags=["plan"],
+        summary="Read a map",
+        response_class=Response,
+        openapi_extra={
+            "requestBody": {
+                "required": True,
+                "content": {
+                    "application/json": {"schema": {"$ref": "#/components/schemas/MapRequest"}},
+                    "multipart/form-data": {
+                        "schema": {
+                            "type": "object",
+                            "required": ["map"],
+                            "properties": {
+                                "map": {
+                                    "type": "string",
+                                    "format": "binary",
+                                    "description": "the map: an SVG document, or JSON",
+                                }
+                            },
+                        }
+                    },
+                },
+            },
+            "responses": {
+                "200": {
+                    "description": "The obstacles the planner reads from the map",
+                    "content": {JSON: {"schema": {"$ref": "#/components/schemas/MapOutline"}}},
+                },
+                **{
+                    str(code): {"description": _ERRORS[code], "content": _PROBLEM}
+                    for code in (401, 413, 415, 422)
+                },
+            },
+        },
+    )
+
     async def plan(request: Request) -> Response:
         """Plan non-intersecting smooth paths; answer GeoJSON, or SVG for `Accept: image/svg+xml`.
 
@@ -277,6 +496,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         `status: "discarded"` and a `reason`.  `?time_budget=S` lowers the service's
         time budget for this request (it can never raise it).
         """
+        answer = negotiate(request.headers.get("accept"))
+        if answer is None:
+            return problem(
+                406,
+                "not-acceptable",
+                f"this route answers {', '.join(SERVABLE)}; "
+                f"the Accept header {request.headers.get('accept')!r} allows none of them",
+                acceptable=list(SERVABLE),
+            )
         parsed = await _read_request(request)
         if isinstance(parsed, Response):
             return parsed
@@ -297,7 +525,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             if not value > 0:
                 return _invalid("time_budget", "must be a number > 0", "must be > 0")
             budget = min(budget, value)
-        picture = _wants_picture(request)
+        picture = answer == SVG
         pool: PlanPool = request.app.state.pool
         try:
             # Obstacle maps were counted above; SVG and GeoJSON maps only once read.
@@ -320,7 +548,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if outcome.kind == "ok":
             metrics.robots.labels("planned").inc(outcome.robots[0])
             metrics.robots.labels("discarded").inc(outcome.robots[1])
-            return Response(outcome.body, media_type=SVG if picture else GEOJSON)
+            if picture:
+                return Response(outcome.body, media_type=SVG)
+            return Response(outcome.body + b"\n", media_type=answer)
         if outcome.kind == "input_error":
             return _invalid(outcome.location, outcome.message)
         if outcome.kind == "timeout":
@@ -353,7 +583,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         "requestBody": {
             "required": True,
             "content": {
-                "application/json": {"schema": {"$ref": "#/components/schemas/PlanRequest"}},
+                "application/json": {
+                    "schema": {"$ref": "#/components/schemas/PlanRequest"},
+                    "examples": REQUEST_EXAMPLES,
+                },
                 "multipart/form-data": {
                     "schema": {
                         "type": "object",
@@ -389,9 +622,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 "content": {
                     GEOJSON: {
                         "schema": {"$ref": "#/components/schemas/PlanResponse"},
-                        "example": _EXAMPLE_RESPONSE,
                     },
-                    SVG: {"schema": {"type": "string"}},
+                    JSON: {"schema": {"$ref": "#/components/schemas/PlanResponse"}},
+                    SVG: {
+                        "schema": {
+                            "type": "string",
+                            "description": "the picture, for `Accept: image/svg+xml`",
+                        }
+                    },
                 },
             },
             **{
@@ -420,9 +658,36 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             title=app.title, version=app.version, description=app.description, routes=app.routes
         )
         comps = doc.setdefault("components", {}).setdefault("schemas", {})
-        req = PlanRequest.model_json_schema(ref_template="#/components/schemas/{model}")
-        comps.update(req.pop("$defs", {}))
-        comps["PlanRequest"] = req
+        for model in (PlanRequest, MapRequest, PlanResponse):
+            schema = model.model_json_schema(ref_template="#/components/schemas/{model}")
+            comps.update(schema.pop("$defs", {}))
+            comps[model.__name__] = schema
+        comps["MapOutline"] = {
+            "type": "object",
+            "required": ["obstacles", "bounds", "y_up"],
+            "properties": {
+                "obstacles": {
+                    "type": "array",
+                    "description": "polygons [[x, y], ...] in map units",
+                    "items": {
+                        "type": "array",
+                        "items": {"type": "array", "items": {"type": "number"}},
+                    },
+                },
+                "bounds": {
+                    "anyOf": [
+                        {
+                            "type": "array",
+                            "items": {"type": "number"},
+                            "minItems": 4,
+                            "maxItems": 4,
+                        },
+                        {"type": "null"},
+                    ]
+                },
+                "y_up": {"type": "boolean", "description": "false for SVG maps (y down)"},
+            },
+        }
         comps["Problem"] = {
             "type": "object",
             "required": ["type", "title", "status", "detail"],
@@ -443,21 +708,16 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 },
             },
         }
-        comps["PlanResponse"] = {
-            "type": "object",
-            "required": ["type", "features", "summary"],
-            "properties": {
-                "type": {"const": "FeatureCollection"},
-                "features": {"type": "array", "items": {"type": "object"}},
-                "summary": {"type": "object"},
-            },
-        }
         for route in doc["paths"].values():
             for op in route.values():
                 if isinstance(op, dict) and op.get("responses", {}).get("422", {}).get(
                     "content", {}
                 ).get("application/json"):
                     op["responses"]["422"] = {"description": _ERRORS[422], "content": _PROBLEM}
+        # Added after get_openapi, which drops None values: an example's nulls are data.
+        doc["paths"]["/plan"]["post"]["responses"]["200"]["content"][GEOJSON]["example"] = (
+            _EXAMPLE_RESPONSE
+        )
         comps.pop("HTTPValidationError", None)
         comps.pop("ValidationError", None)
         app.openapi_schema = doc

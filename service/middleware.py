@@ -22,8 +22,23 @@ from service.problems import problem
 __all__ = ["AccessLog", "ApiKeys", "BodyLimit"]
 
 log = logging.getLogger("nipath.access")
-_OPEN = ("/healthz", "/readyz")
-_ROUTES = {"/plan", "/v1/plan", "/healthz", "/readyz", "/metrics", "/openapi.json", "/docs"}
+# Health checks, and the pages and assets a browser loads before it can send a key (the
+# viewer sends its key field with the API calls; the OpenAPI document is the contract).
+_OPEN = ("/healthz", "/readyz", "/", "/viewer", "/docs", "/redoc", "/openapi.json")
+_OPEN_PREFIX = "/static/"
+_ROUTES = {
+    "/plan",
+    "/v1/plan",
+    "/map",
+    "/healthz",
+    "/readyz",
+    "/metrics",
+    "/openapi.json",
+    "/docs",
+    "/redoc",
+    "/",
+    "/viewer",
+}
 
 
 class AccessLog:
@@ -88,7 +103,11 @@ class ApiKeys:
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         """Handle one ASGI event."""
-        if scope["type"] != "http" or not self.keys or scope.get("path") in _OPEN:
+        path = scope.get("path", "")
+        if scope["type"] != "http" or not self.keys or path in _OPEN:
+            await self.app(scope, receive, send)
+            return
+        if path.startswith(_OPEN_PREFIX) and scope.get("method") in ("GET", "HEAD"):
             await self.app(scope, receive, send)
             return
         auth = dict(scope.get("headers") or []).get(b"authorization", b"")

@@ -23,6 +23,7 @@ PROBLEM_TYPES = {
     "worker-crashed": "The worker planning this request died",
     "internal": "Internal error",
     "not-ready": "The planner workers are not all up",
+    "not-acceptable": "No acceptable representation",
 }
 
 
@@ -50,7 +51,8 @@ def problem(
         **extra,
     }
     return Response(
-        orjson.dumps(body),
+        # A final newline, so that curl output does not run into the shell prompt.
+        orjson.dumps(body) + b"\n",
         status_code=status,
         headers=headers,
         media_type="application/problem+json",

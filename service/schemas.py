@@ -1,18 +1,35 @@
-"""Request models: constraints and examples for validation and the OpenAPI document."""
+"""Request and response models: validation, and the schemas of the OpenAPI document.
+
+The request models validate ``POST /plan`` bodies (``extra="forbid"``: a misspelt
+field is an error).  The response models only document what :func:`nipath.plan_json`
+returns (docs/design.md section 5); the service never builds responses through them.
+"""
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+import types
+import typing
+from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
-__all__ = ["PlanRequest", "location"]
+__all__ = [
+    "REQUEST_EXAMPLES",
+    "MapRequest",
+    "PlanRequest",
+    "PlanResponse",
+    "allowed_fields",
+    "location",
+]
 
 Coordinate = Annotated[float, Field(allow_inf_nan=False)]
-Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2, examples=[[10, 120]])]
-Bounds = Annotated[
-    list[Coordinate], Field(min_length=4, max_length=4, description="[xmin, ymin, xmax, ymax]")
-]
+Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
+Bounds = Annotated[list[Coordinate], Field(min_length=4, max_length=4)]
+_BOUNDS = (
+    "Workspace bounds `[xmin, ymin, xmax, ymax]` in map units. Paths stay inside (a path "
+    "may run along the boundary); with `robot_radius` > 0 the robots' centres keep that "
+    "far inside. Default: none (unbounded)."
+)
 
 
 class _Strict(BaseModel):
@@ -20,30 +37,63 @@ class _Strict(BaseModel):
 
 
 class ObstacleMap(_Strict):
-    """Obstacles as polygons (lists of [x, y] vertices)."""
+    """Obstacles as polygons (lists of [x, y] vertices, map units)."""
 
     obstacles: list[Annotated[list[Point], Field(min_length=3)]] = Field(
-        default_factory=list, examples=[[[[100, 100], [200, 100], [150, 180]]]]
+        default_factory=list,
+        description=(
+            "Simple polygons `[[x, y], ...]` in map units: 3 or more distinct vertices, "
+            "any orientation, convex or concave, closing point optional. Overlapping or "
+            "touching obstacles are merged into one. Default: `[]`."
+        ),
+        examples=[[[[100, 100], [200, 100], [150, 180]]]],
     )
-    bounds: Bounds | None = None
+    bounds: Bounds | None = Field(None, description=_BOUNDS, examples=[[0, 0, 1000, 1000]])
 
 
 class SvgMap(_Strict):
-    """An SVG document (as a string) whose shapes are the obstacles."""
+    """An SVG document (as a string) whose closed shapes are the obstacles."""
 
-    svg: str = Field(min_length=1)
-    bounds: Bounds | None = None
-    units: Literal["user", "px", "mm"] = "user"
-    tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
+    svg: str = Field(
+        min_length=1,
+        description=(
+            "An SVG document, at most 8 MiB. Obstacles are its `<polygon>`, closed "
+            "`<polyline>`, `<rect>`, `<circle>`, `<ellipse>` and the closed subpaths of "
+            "`<path>`, with every transform applied; hidden layers, `<defs>` and text "
+            "are skipped. DTDs and entities are refused."
+        ),
+    )
+    bounds: Bounds | None = Field(None, description=_BOUNDS, examples=[[0, 0, 1000, 1000]])
+    units: Literal["user", "px", "mm"] = Field(
+        "user",
+        description=(
+            "How the drawing's coordinates become map units: `user` (default) = SVG "
+            "user units as drawn (the root viewBox is ignored); `px` = CSS pixels, "
+            "96 per inch, through the root viewport; `mm` = millimetres."
+        ),
+    )
+    tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = Field(
+        None,
+        description=(
+            "Largest distance, in map units (> 0), between a curve (arc, circle, "
+            "Bezier) and the polygon it is flattened to; the polygon is grown by it so "
+            "it contains the curve. Default: 1/1000 of the drawing's extent."
+        ),
+    )
 
 
 class GeoJsonMap(BaseModel):
-    """A GeoJSON FeatureCollection of Polygon / MultiPolygon features."""
+    """A GeoJSON FeatureCollection of Polygon / MultiPolygon features (map units)."""
 
     model_config = ConfigDict(extra="allow")
-    type: Literal["FeatureCollection"]
-    features: list[dict[str, Any]]
-    bounds: Bounds | None = None
+    type: Literal["FeatureCollection"] = Field(description="Always `FeatureCollection`.")
+    features: list[dict[str, Any]] = Field(
+        description=(
+            "`Polygon` / `MultiPolygon` features; coordinates `[x, y]` in map units (no "
+            "reprojection; a third value is ignored). Polygons with holes are rejected."
+        )
+    )
+    bounds: Bounds | None = Field(None, description=_BOUNDS, examples=[[0, 0, 1000, 1000]])
 
 
 def _map_kind(value: Any) -> str:
@@ -57,51 +107,363 @@ def _map_kind(value: Any) -> str:
 
 MAP_TAGS = ("svg-map", "geojson-map", "obstacle-map")
 
+AnyMap = Annotated[
+    Annotated[ObstacleMap, Tag("obstacle-map")]
+    | Annotated[SvgMap, Tag("svg-map")]
+    | Annotated[GeoJsonMap, Tag("geojson-map")],
+    Discriminator(_map_kind),
+    Field(
+        description=(
+            "The floor: obstacle polygons, a GeoJSON FeatureCollection, or "
+            '`{"svg": "<svg ...>"}`. All coordinates are in map units.'
+        )
+    ),
+]
+
 
 class Robot(_Strict):
     """One robot: a unique id, where it starts, where it must go."""
 
-    id: str = Field(min_length=1, examples=["r1"])
-    source: Point
-    destination: Point
-
-
-class PlanRequest(_Strict):
-    """The body of ``POST /plan`` (SPEC section 5)."""
-
     model_config = ConfigDict(
         extra="forbid",
         json_schema_extra={
-            "examples": [
-                {
-                    "map": {
-                        "obstacles": [[[100, 100], [200, 100], [150, 180]]],
-                        "bounds": [0, 0, 1000, 1000],
-                    },
-                    "robots": [{"id": "r1", "source": [10, 120], "destination": [990, 130]}],
-                    "turning_radius": 10,
-                    "max_attempts": 40,
-                    "smoothing": "curvature",
-                }
-            ]
+            "examples": [{"id": "r1", "source": [10, 120], "destination": [990, 130]}]
         },
     )
 
-    map: Annotated[
-        Annotated[ObstacleMap, Tag("obstacle-map")]
-        | Annotated[SvgMap, Tag("svg-map")]
-        | Annotated[GeoJsonMap, Tag("geojson-map")],
-        Discriminator(_map_kind),
-    ]
-    robots: list[Robot] = Field(min_length=1)
-    turning_radius: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
-    max_attempts: Annotated[int, Field(ge=1, le=10_000)] = 40
-    smoothing: Literal["curvature", "thesis"] = "curvature"
-    robot_radius: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
-    clearance: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
-    strategy: Literal["lanes", "thesis"] = "lanes"
+    id: str = Field(min_length=1, description="Unique among the request's robots.")
+    source: Point = Field(
+        description=(
+            "Start `[x, y]` in map units, in free space (on an obstacle's boundary is "
+            "allowed when `robot_radius` is 0), inside the bounds, and at least "
+            "`2 * robot_radius + clearance` from every other robot's endpoints."
+        ),
+    )
+    destination: Point = Field(
+        description="Goal `[x, y]` in map units; the same rules as `source`, and not equal to it."
+    )
+
+
+class PlanRequest(_Strict):
+    """The body of ``POST /plan`` (docs/design.md section 5)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    map: AnyMap
+    robots: list[Robot] = Field(
+        min_length=1,
+        description="The robots to plan, one or more; the response lists them in this order.",
+    )
+    turning_radius: Annotated[float, Field(ge=0, allow_inf_nan=False)] = Field(
+        0.0,
+        description=(
+            "Smallest radius of curvature `R` of every arc, in map units, >= 0. "
+            "Default 0: paths are polylines."
+        ),
+    )
+    max_attempts: Annotated[int, Field(ge=1, le=10_000)] = Field(
+        40,
+        description=(
+            "Attempts (searches) a HIGH-class robot may spend, 1 to 10000; MEDIUM gets "
+            "half, LOW a quarter, at least 1. Default 40."
+        ),
+    )
+    smoothing: Literal["curvature", "thesis"] = Field(
+        "curvature",
+        description=(
+            "`curvature` (default): every arc has radius >= `turning_radius`, a corner "
+            "that cannot meet it is a failed attempt. `thesis`: the thesis's legs "
+            "`R tan(phi/2)`, whose arcs turn tighter than R (the real radius is reported)."
+        ),
+    )
+    robot_radius: Annotated[float, Field(ge=0, allow_inf_nan=False)] = Field(
+        0.0,
+        description=(
+            "Robots are disks of this radius, in map units, >= 0: obstacles grow by it and "
+            "the bounds shrink by it. Default 0 (point robots)."
+        ),
+    )
+    clearance: Annotated[float, Field(ge=0, allow_inf_nan=False)] = Field(
+        0.0,
+        description=(
+            "Extra gap between two robots' disks, in map units, >= 0: paths keep "
+            "`2 * robot_radius + clearance` apart. Default 0."
+        ),
+    )
+    strategy: Literal["lanes", "thesis"] = Field(
+        "lanes",
+        description=(
+            "`lanes` (default): each accepted path's corridor becomes an obstacle for the "
+            "robots planned after it. `thesis`: the thesis's Stage I, which deletes the "
+            "graph edges that touch an accepted path."
+        ),
+    )
+    order: Literal["shortest_first", "fewest_crossings"] | None = Field(
+        None,
+        description=(
+            "The order robots are planned in. `shortest_first`: by straight-line length "
+            "(the thesis). `fewest_crossings`: robots whose straight or shortest paths "
+            "cross the fewest others first. Default: `fewest_crossings` under `lanes`, "
+            "`shortest_first` under `thesis`."
+        ),
+    )
+    waves: bool = Field(
+        False,
+        description=(
+            "When true, robots not planned in wave 1 are planned again in wave 2, 3, ... "
+            "(wave k starts when every robot of wave k-1 has arrived). Default false."
+        ),
+    )
+
+
+class MapRequest(_Strict):
+    """The body of ``POST /map``: just a map, to see what the planner will read from it."""
+
+    map: AnyMap
+
+
+# ----- responses (documentation only) -------------------------------------------------
+
+
+class _Open(BaseModel):
+    # Responses may grow fields: clients must ignore the ones they do not know.
+    model_config = ConfigDict(extra="allow")
+
+
+class Segment(_Open):
+    """One exact piece of a path."""
+
+    type: Literal["line", "quadratic", "cubic"] = Field(
+        description="`line` (2 points), `quadratic` Bezier (3 control points) or `cubic` (4)."
+    )
+    points: list[Point] = Field(min_length=2, max_length=4, description="Map units.")
+
+
+class LineString(_Open):
+    """The path sampled within ``summary.chord_error`` of the exact pieces."""
+
+    type: Literal["LineString"]
+    coordinates: list[Point] = Field(min_length=2)
+
+
+class FeatureProperties(_Open):
+    """What happened to one robot."""
+
+    robot_id: str
+    status: Literal["planned", "discarded"] = Field(
+        description="`discarded` robots have `geometry: null` and a `reason`."
+    )
+    reason: Literal["no_path", "attempts_exhausted", "turning_radius_unmet", "not_certified"] | (
+        None
+    ) = Field(
+        description=(
+            "Why a robot was discarded (null when planned): `no_path` = no route left in "
+            "the graph; `attempts_exhausted` = every attempt collided and the budget is "
+            "spent; `turning_radius_unmet` = every attempt failed because an arc of radius "
+            "`turning_radius` did not fit; `not_certified` = the verifier rejected its path "
+            "and it could not be re-planned."
+        )
+    )
+    success_class: Literal["HIGH", "MEDIUM", "LOW"] = Field(
+        description="The thesis's success class, from earlier robots' straight lines."
+    )
+    priority: int = Field(ge=0, description="Position in the planning order, from 0.")
+    attempts: int = Field(ge=0, description="Attempts used.")
+    attempt_budget: int = Field(ge=1, description="Attempts allowed (from the class).")
+    length: float | None = Field(description="Exact length in map units; null if discarded.")
+    min_turn_radius: float | None = Field(
+        description="Smallest radius of curvature along the path; null for a polyline."
+    )
+    reference_path: list[Point] | None = Field(
+        description="The discrete shortest path of the last attempt (map units)."
+    )
+    segments: list[Segment] | None = Field(
+        description="The exact path, end to end, G1-continuous; null if discarded."
+    )
+    wave: int | None = Field(
+        None, ge=1, description="The wave (from 1) the robot drives in; null when discarded."
+    )
+
+
+class Feature(_Open):
+    """One robot of the response (request order)."""
+
+    type: Literal["Feature"]
+    id: str = Field(description="The robot id.")
+    geometry: LineString | None
+    properties: FeatureProperties
+
+
+class Violation(_Open):
+    """Something the verifier found wrong."""
+
+    robot_id: str | None
+    kind: str
+    detail: str
+
+
+class Summary(_Open):
+    """Counts, the verifier's verdict, and where the time went."""
+
+    robots: int = Field(ge=1)
+    planned: int = Field(ge=0)
+    discarded: int = Field(ge=0)
+    verified: bool = Field(description="The independent verifier's verdict on exactly this body.")
+    violations: list[Violation] = Field(description="Empty when verified.")
+    chord_error: float = Field(
+        description="Largest distance between `geometry` and the exact path (map units)."
+    )
+    smoothing: Literal["curvature", "thesis"]
+    turning_radius: float
+    timings_ms: dict[str, float] = Field(
+        description="Milliseconds per phase: validation, visibility_graph, search, ... total."
+    )
+    stats: dict[str, int] = Field(description="Graph size, searches, collision checks.")
+    strategy: Literal["lanes", "thesis"] | None = None
     order: Literal["shortest_first", "fewest_crossings"] | None = None
-    waves: bool = False
+    waves: int | None = Field(None, ge=0, description="How many waves were planned.")
+
+
+class PlanResponse(_Open):
+    """A GeoJSON FeatureCollection: one feature per robot, and a summary."""
+
+    type: Literal["FeatureCollection"]
+    features: list[Feature]
+    summary: Summary
+
+
+#: Request examples for the OpenAPI document; a test plans each one.
+REQUEST_EXAMPLES: dict[str, dict[str, Any]] = {
+    "straight": {
+        "summary": "Nothing in the way: one straight path",
+        "value": {
+            "map": {"obstacles": [], "bounds": [0, 0, 1000, 1000]},
+            "robots": [{"id": "r1", "source": [10, 120], "destination": [990, 130]}],
+        },
+    },
+    "obstacles": {
+        "summary": "Obstacle polygons, one robot round a triangle",
+        "value": {
+            "map": {
+                "obstacles": [[[100, 100], [200, 100], [150, 180]]],
+                "bounds": [0, 0, 1000, 1000],
+            },
+            "robots": [{"id": "r1", "source": [10, 120], "destination": [990, 130]}],
+            "turning_radius": 10,
+            "max_attempts": 40,
+            "smoothing": "curvature",
+        },
+    },
+    "svg": {
+        "summary": "An SVG drawing as the map, two robots with a footprint",
+        "value": {
+            "map": {
+                "svg": (
+                    '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 60">'
+                    '<rect id="shelf-1" x="30" y="10" width="40" height="15"/>'
+                    '<rect id="shelf-2" x="30" y="35" width="40" height="15"/></svg>'
+                ),
+                "bounds": [0, 0, 100, 60],
+            },
+            "robots": [
+                {"id": "amr-1", "source": [5, 30], "destination": [95, 30]},
+                {"id": "amr-2", "source": [5, 5], "destination": [95, 5]},
+            ],
+            "turning_radius": 3,
+            "robot_radius": 1,
+            "clearance": 0.5,
+        },
+    },
+    "geojson": {
+        "summary": "A GeoJSON floor, planned in waves",
+        "value": {
+            "map": {
+                "type": "FeatureCollection",
+                "bounds": [0, 0, 50, 30],
+                "features": [
+                    {
+                        "type": "Feature",
+                        "id": "rack-1",
+                        "properties": {},
+                        "geometry": {
+                            "type": "Polygon",
+                            "coordinates": [[[20, 10], [30, 10], [30, 20], [20, 20], [20, 10]]],
+                        },
+                    }
+                ],
+            },
+            "robots": [
+                {"id": "a", "source": [2, 15], "destination": [48, 15]},
+                {"id": "b", "source": [25, 2], "destination": [25, 28]},
+            ],
+            "turning_radius": 2,
+            "strategy": "lanes",
+            "waves": True,
+        },
+    },
+}
+
+
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    """Return the models an annotation can hold (through lists, unions, Annotated)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    origin = typing.get_origin(annotation)
+    if origin is Annotated:
+        return _models_in(typing.get_args(annotation)[0])
+    if origin in (Union, types.UnionType, list):
+        found: list[type[BaseModel]] = []
+        for arg in typing.get_args(annotation):
+            found += _models_in(arg)
+        return found
+    return []
+
+
+def allowed_fields(
+    loc: tuple[int | str, ...], root: type[BaseModel] = PlanRequest
+) -> list[str] | None:
+    """Return the fields allowed next to an unknown field at ``loc``.
+
+    Parameters
+    ----------
+    loc : tuple
+        A pydantic error location ending with the unknown field's name.
+    root : type of BaseModel, default PlanRequest
+
+    Returns
+    -------
+    list of str or None
+        The sorted field names of the model that holds ``loc``, or None when that model
+        cannot be told from the location.
+
+    Examples
+    --------
+    >>> allowed_fields(("robots", 0, "sourc"))
+    ['destination', 'id', 'source']
+    >>> allowed_fields(("map", "svg-map", "unit"))
+    ['bounds', 'svg', 'tolerance', 'units']
+    """
+    tags: dict[str, type[BaseModel]] = {
+        "obstacle-map": ObstacleMap,
+        "svg-map": SvgMap,
+        "geojson-map": GeoJsonMap,
+    }
+    models: list[type[BaseModel]] = [root]
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        if part in tags:
+            models = [tags[part]]
+            continue
+        nxt: list[type[BaseModel]] = []
+        for m in models:
+            field = m.model_fields.get(part)
+            if field is not None:
+                nxt += _models_in(field.annotation)
+        models = nxt
+    if len(models) != 1:
+        return None
+    return sorted(models[0].model_fields)
 
 
 def location(loc: tuple[int | str, ...]) -> str:

@@ -83,7 +83,9 @@ def test_svg_picture(client):
     assert r.status_code == 200
     assert r.headers["content-type"].startswith("image/svg+xml")
     root = ET.fromstring(r.content)
-    assert root.tag.endswith("svg") and root.get("width") == "800"
+    assert root.tag.endswith("svg") and int(root.get("width")) > 640
+    title = root.find("{http://www.w3.org/2000/svg}text[@id='title']").text
+    assert f"/ {len(DEMO['robots'])} robots planned" in title
 
 
 def test_discarded_robot_is_not_an_error(client):
@@ -193,7 +195,7 @@ def test_openapi_document_matches_the_committed_file(client):
     assert client.get("/docs").status_code == 200
     plan = committed["paths"]["/plan"]["post"]
     assert {"200", "401", "413", "415", "422", "500", "503", "504"} <= set(plan["responses"])
-    assert "examples" in committed["components"]["schemas"]["PlanRequest"]
+    assert plan["requestBody"]["content"]["application/json"]["examples"]
 
 
 def test_limits_apply_to_svg_maps_once_read():

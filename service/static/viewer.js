@@ -1,0 +1,556 @@
+// The nipath viewer: load a map, place robots, plan through the service, look at the answer.
+// Everything it needs is served by the service itself (no CDN); robot ids and every other
+// string from a file or a response are put into the page as text, never as markup.
+"use strict";
+
+const NS = "http://www.w3.org/2000/svg";
+// A colour-blind-safe palette; paths take the colour of their wave.
+const PALETTE = ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#8c6d1f", "#000000"];
+const DISCARD = "#d00000";
+// The reasons of the response in words (the same sentences as nipath.render.REASON_TEXT).
+const REASON_TEXT = {
+  no_path: "no route left in the visibility graph",
+  attempts_exhausted: "every attempt collided; its attempt budget is spent",
+  turning_radius_unmet: "no attempt could meet the turning radius at its corners",
+  not_certified: "the verifier rejected its path and it could not be re-planned",
+};
+const MAP_PX = 800;
+const MARGIN = { left: 56, top: 16, right: 16, bottom: 44 };
+
+const state = {
+  map: null,        // the request's map, as sent to the service
+  outline: null,    // {obstacles, bounds, y_up} from POST /map
+  mapName: "",
+  robots: [],       // {id, source, destination}
+  pending: null,    // a source waiting for its destination
+  response: null,
+  requestBody: null,
+  vda5050: false,
+};
+
+const $ = (id) => document.getElementById(id);
+
+function el(name, attrs, parent) {
+  const node = document.createElementNS(NS, name);
+  for (const [k, v] of Object.entries(attrs || {})) node.setAttribute(k, String(v));
+  if (parent) parent.appendChild(node);
+  return node;
+}
+
+function reasonText(code) {
+  if (code === null || code === undefined) return "";
+  return REASON_TEXT[code] || String(code);
+}
+
+function headers(extra) {
+  const h = Object.assign({}, extra || {});
+  const key = $("api-key").value.trim();
+  if (key) h.Authorization = "Bearer " + key;
+  return h;
+}
+
+async function problemText(resp) {
+  // Errors are application/problem+json: say the detail and every listed error.
+  try {
+    const body = await resp.json();
+    const lines = [`${resp.status}: ${body.detail || body.title || "error"}`];
+    for (const e of body.errors || []) {
+      if (e.location || e.detail) lines.push(`  ${e.location || "(body)"}: ${e.detail}`);
+    }
+    return lines.join("\n");
+  } catch (err) {
+    return `${resp.status}: ${resp.statusText}`;
+  }
+}
+
+function showError(text) {
+  $("error").textContent = text || "";
+}
+
+// ----- the frame: map units <-> pixels -------------------------------------------------
+
+function extent() {
+  const pts = [];
+  const o = state.outline;
+  if (o) {
+    for (const poly of o.obstacles) for (const p of poly) pts.push(p);
+    if (o.bounds) pts.push([o.bounds[0], o.bounds[1]], [o.bounds[2], o.bounds[3]]);
+  }
+  for (const r of state.robots) pts.push(r.source, r.destination);
+  if (state.pending) pts.push(state.pending);
+  if (!pts.length) return { x0: 0, y0: 0, x1: 100, y1: 100 };
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (const [x, y] of pts) {
+    x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y);
+  }
+  // With bounds, the frame is the bounds (a little padded): clicks off the map are off.
+  if (o && o.bounds) [x0, y0, x1, y1] = o.bounds;
+  const span = Math.max(x1 - x0, y1 - y0, 1e-9);
+  const pad = 0.03 * span;
+  return { x0: x0 - pad, y0: y0 - pad, x1: x1 + pad, y1: y1 + pad };
+}
+
+function makeFrame() {
+  const e = extent();
+  const scale = MAP_PX / Math.max(e.x1 - e.x0, e.y1 - e.y0);
+  const yUp = state.outline ? state.outline.y_up : true;
+  return {
+    e, scale, yUp,
+    width: (e.x1 - e.x0) * scale,
+    height: (e.y1 - e.y0) * scale,
+    px(x, y) {
+      const v = yUp ? e.y1 - y : y - e.y0;
+      return [MARGIN.left + (x - e.x0) * scale, MARGIN.top + v * scale];
+    },
+    map(u, v) {
+      const x = e.x0 + (u - MARGIN.left) / scale;
+      const dy = (v - MARGIN.top) / scale;
+      return [x, yUp ? e.y1 - dy : e.y0 + dy];
+    },
+  };
+}
+
+function niceStep(span) {
+  const raw = span / 6;
+  const mag = Math.pow(10, Math.floor(Math.log10(raw)));
+  for (const m of [1, 2, 5, 10]) if (m * mag >= raw) return m * mag;
+  return 10 * mag;
+}
+
+function round(v) {
+  return Math.round(v * 1000) / 1000;
+}
+
+// ----- drawing ---------------------------------------------------------------------------
+
+function drawAxes(svg, f) {
+  const g = el("g", { id: "axes", stroke: "#444", fill: "#333", "font-size": 11 }, svg);
+  el("rect", { x: MARGIN.left, y: MARGIN.top, width: f.width, height: f.height, fill: "none" }, g);
+  for (const axis of ["x", "y"]) {
+    const lo = axis === "x" ? f.e.x0 : f.e.y0;
+    const hi = axis === "x" ? f.e.x1 : f.e.y1;
+    const step = niceStep(hi - lo);
+    for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) {
+      const label = String(round(v));
+      if (axis === "x") {
+        const [u] = f.px(v, f.e.y0);
+        const b = MARGIN.top + f.height;
+        el("line", { x1: u, y1: b, x2: u, y2: b + 5 }, g);
+        el("text", { x: u, y: b + 17, "text-anchor": "middle", stroke: "none" }, g).textContent = label;
+      } else {
+        const [, w] = f.px(f.e.x0, v);
+        el("line", { x1: MARGIN.left - 5, y1: w, x2: MARGIN.left, y2: w }, g);
+        el("text", { x: MARGIN.left - 8, y: w + 4, "text-anchor": "end", stroke: "none" }, g).textContent = label;
+      }
+    }
+  }
+  el("text", { x: MARGIN.left + f.width / 2, y: MARGIN.top + f.height + 36, "text-anchor": "middle", stroke: "none" }, g)
+    .textContent = "x (map units)";
+  const mid = MARGIN.top + f.height / 2;
+  el("text", { x: 12, y: mid, "text-anchor": "middle", stroke: "none", transform: `rotate(-90 12 ${mid})` }, g)
+    .textContent = f.yUp ? "y (up)" : "y (down, as in the SVG)";
+}
+
+function pathD(f, segments) {
+  const p0 = f.px(...segments[0].points[0]);
+  const cmds = [`M ${p0[0]} ${p0[1]}`];
+  for (const s of segments) {
+    const p = s.points.map((q) => f.px(q[0], q[1]));
+    if (s.type === "line") cmds.push(`L ${p[1][0]} ${p[1][1]}`);
+    else if (s.type === "quadratic") cmds.push(`Q ${p[1][0]} ${p[1][1]} ${p[2][0]} ${p[2][1]}`);
+    else cmds.push(`C ${p[1][0]} ${p[1][1]} ${p[2][0]} ${p[2][1]} ${p[3][0]} ${p[3][1]}`);
+  }
+  return cmds.join(" ");
+}
+
+function robotInfo(robot, props) {
+  if (!props) return `${robot.id}: not planned yet`;
+  const parts = [robot.id, props.status];
+  if (props.status === "planned" && props.length !== null && props.length !== undefined) {
+    parts.push(`length ${props.length.toFixed(2)}`);
+  }
+  if (props.reason) parts.push(reasonText(props.reason));
+  if (props.success_class) parts.push(`class ${props.success_class}`);
+  if (props.attempts !== undefined) parts.push(`attempts ${props.attempts} of ${props.attempt_budget}`);
+  if (props.wave !== null && props.wave !== undefined) parts.push(`wave ${props.wave}`);
+  if (props.min_turn_radius !== null && props.min_turn_radius !== undefined) {
+    parts.push(`tightest turn radius ${props.min_turn_radius.toFixed(2)}`);
+  }
+  return parts.join(" · ");
+}
+
+function draw() {
+  const svg = $("canvas");
+  while (svg.firstChild) svg.removeChild(svg.firstChild);
+  const f = makeFrame();
+  const w = MARGIN.left + f.width + MARGIN.right;
+  const h = MARGIN.top + f.height + MARGIN.bottom;
+  svg.setAttribute("viewBox", `0 0 ${w} ${h}`);
+  svg.setAttribute("width", w);
+  svg.setAttribute("height", h);
+  el("rect", { x: 0, y: 0, width: w, height: h, fill: "white" }, svg);
+  drawAxes(svg, f);
+  const o = state.outline;
+  if (o && o.bounds) {
+    const [bx0, by0, bx1, by1] = o.bounds;
+    const pts = [[bx0, by0], [bx1, by0], [bx1, by1], [bx0, by1]].map((p) => f.px(...p).join(",")).join(" ");
+    el("polygon", { id: "bounds", points: pts, fill: "none", stroke: "#888", "stroke-dasharray": "6 3" }, svg);
+  }
+  const og = el("g", { id: "obstacles", fill: "#bdbdbd", stroke: "#666" }, svg);
+  if (o) {
+    for (const poly of o.obstacles) {
+      el("polygon", { points: poly.map((p) => f.px(p[0], p[1]).join(",")).join(" ") }, og);
+    }
+  }
+  const features = state.response ? state.response.features : [];
+  const byId = new Map(features.map((ft) => [ft.id, ft.properties]));
+  const waves = features.some((ft) => ft.properties && Number.isInteger(ft.properties.wave));
+  const req = state.requestBody || {};
+  const radius = Number(req.robot_radius || 0);
+  const halfSep = radius + Number(req.clearance || 0) / 2;
+  const rg = el("g", { id: "robots-layer" }, svg);
+  state.robots.forEach((robot, i) => {
+    const props = byId.get(robot.id);
+    let colour = PALETTE[i % PALETTE.length];
+    if (waves) colour = props && Number.isInteger(props.wave) ? PALETTE[(props.wave - 1) % PALETTE.length] : DISCARD;
+    const planned = props && props.status === "planned" && props.segments;
+    const g = el("g", { class: "robot " + (props ? props.status : "pending") }, rg);
+    g.dataset.robot = robot.id;
+    el("title", {}, g).textContent = robotInfo(robot, props);
+    if (props && props.reference_path) {
+      el("polyline", {
+        class: "reference", points: props.reference_path.map((p) => f.px(p[0], p[1]).join(",")).join(" "),
+        fill: "none", stroke: colour, "stroke-width": 1.2, "stroke-dasharray": "6 4", opacity: 0.6,
+      }, g);
+    }
+    if (planned) {
+      const d = pathD(f, props.segments);
+      // Round caps and joins: the band is the disk swept along the path.
+      if (halfSep > 0) {
+        el("path", { class: "corridor", d, fill: "none", stroke: colour, "stroke-width": 2 * halfSep * f.scale,
+          "stroke-linecap": "round", "stroke-linejoin": "round", opacity: 0.12 }, g);
+      }
+      if (radius > 0) {
+        el("path", { class: "footprint", d, fill: "none", stroke: colour, "stroke-width": 2 * radius * f.scale,
+          "stroke-linecap": "round", "stroke-linejoin": "round", opacity: 0.25 }, g);
+      }
+      el("path", { class: "route", d, fill: "none", stroke: colour, "stroke-width": 2.5 }, g);
+    } else if (props) {
+      const a = f.px(...robot.source), b = f.px(...robot.destination);
+      el("line", { class: "straight", x1: a[0], y1: a[1], x2: b[0], y2: b[1], stroke: DISCARD,
+        "stroke-width": 1.5, "stroke-dasharray": "2 3" }, g);
+    } else {
+      const a = f.px(...robot.source), b = f.px(...robot.destination);
+      el("line", { class: "pending", x1: a[0], y1: a[1], x2: b[0], y2: b[1], stroke: colour,
+        "stroke-width": 1, "stroke-dasharray": "1 4" }, g);
+    }
+    const [sx, sy] = f.px(...robot.source);
+    const [dx, dy] = f.px(...robot.destination);
+    el("circle", { class: "source", cx: sx, cy: sy, r: 5, fill: colour, stroke: "white" }, g);
+    el("rect", { class: "destination", x: dx - 4.5, y: dy - 4.5, width: 9, height: 9, fill: colour, stroke: "white" }, g);
+    el("text", { x: sx + 7, y: sy - 7, "font-size": 11 }, g).textContent = robot.id;
+    g.addEventListener("mouseenter", () => highlight(robot, props, g));
+    g.addEventListener("mouseleave", () => highlight(null));
+  });
+  if (state.pending) {
+    const [px, py] = f.px(...state.pending);
+    el("circle", { id: "pending-source", cx: px, cy: py, r: 5, fill: "none", stroke: "#333", "stroke-width": 2 }, svg);
+  }
+  svg.__frame = f;
+}
+
+function highlight(robot, props, group) {
+  for (const g of document.querySelectorAll("#robots-layer .robot")) {
+    g.classList.toggle("highlight", g === group);
+    g.classList.toggle("dim", Boolean(group) && g !== group);
+  }
+  $("info").textContent = robot ? robotInfo(robot, props) : "Hover a robot to see its length, class and attempts.";
+}
+
+// ----- the lists ---------------------------------------------------------------------------
+
+function renderRobots() {
+  const list = $("robots");
+  while (list.firstChild) list.removeChild(list.firstChild);
+  state.robots.forEach((r, i) => {
+    const li = document.createElement("li");
+    li.textContent = `${r.id}: (${round(r.source[0])}, ${round(r.source[1])}) → (${round(r.destination[0])}, ${round(r.destination[1])})`;
+    const del = document.createElement("button");
+    del.type = "button";
+    del.textContent = "×";
+    del.title = "remove this robot";
+    del.addEventListener("click", () => {
+      state.robots.splice(i, 1);
+      state.response = null;
+      refresh();
+    });
+    li.appendChild(del);
+    list.appendChild(li);
+  });
+  $("placing").textContent = state.pending
+    ? "Source placed: now click its destination."
+    : `${state.robots.length} robot${state.robots.length === 1 ? "" : "s"}. Click to place a source.`;
+}
+
+function renderSummary() {
+  const r = state.response;
+  const summary = $("summary");
+  const list = $("discarded");
+  while (list.firstChild) list.removeChild(list.firstChild);
+  if (!r) {
+    summary.textContent = state.outline ? `Map: ${state.mapName}. Place robots, then plan.` : "Load a map to start.";
+    const li = document.createElement("li");
+    li.className = "none";
+    li.textContent = "none yet";
+    list.appendChild(li);
+    return;
+  }
+  const s = r.summary;
+  const parts = [`${s.planned} / ${s.robots} planned`, s.verified ? "verified" : "NOT verified"];
+  if (s.strategy) parts.push(`strategy ${s.strategy}`);
+  if (s.order) parts.push(`order ${s.order}`);
+  if (s.waves !== undefined && s.waves !== null) parts.push(`${s.waves} wave${s.waves === 1 ? "" : "s"}`);
+  summary.textContent = parts.join(" · ");
+  summary.dataset.planned = s.planned;
+  const gone = r.features.filter((ft) => ft.properties.status === "discarded");
+  if (!gone.length) {
+    const li = document.createElement("li");
+    li.className = "none";
+    li.textContent = "none: every robot was planned";
+    list.appendChild(li);
+  }
+  for (const ft of gone) {
+    const li = document.createElement("li");
+    const id = document.createElement("span");
+    id.className = "rid";
+    id.textContent = ft.id;
+    const why = document.createElement("span");
+    why.className = "why";
+    why.textContent = ": " + reasonText(ft.properties.reason);
+    li.append(id, why);
+    list.appendChild(li);
+  }
+}
+
+function refresh() {
+  renderRobots();
+  renderSummary();
+  draw();
+  const have = Boolean(state.response);
+  $("download-response").disabled = !have;
+  $("download-svg").disabled = !have;
+  $("download-vda").disabled = !have;
+}
+
+// ----- loading ------------------------------------------------------------------------------
+
+function mapFromText(text, name) {
+  const trimmed = text.trim();
+  if (!trimmed.startsWith("{")) return { map: { svg: text } };
+  const data = JSON.parse(trimmed);
+  if (data.map && data.robots) return { map: data.map, request: data };
+  if (data.map) return { map: data.map };
+  return { map: data };
+}
+
+async function loadMap(map, name) {
+  showError("");
+  const resp = await fetch("/map", {
+    method: "POST",
+    headers: headers({ "Content-Type": "application/json" }),
+    body: JSON.stringify({ map }),
+  });
+  if (!resp.ok) {
+    showError(`The map ${name} could not be read.\n` + (await problemText(resp)));
+    return false;
+  }
+  state.outline = await resp.json();
+  state.map = map;
+  state.mapName = name;
+  state.response = null;
+  const n = state.outline.obstacles.length;
+  $("map-status").textContent = `${name}: ${n} obstacle${n === 1 ? "" : "s"}, drawn ${state.outline.y_up ? "y up" : "y down (as in the SVG)"}.`;
+  refresh();
+  return true;
+}
+
+function applyRequest(req) {
+  state.robots = (req.robots || []).map((r) => ({ id: String(r.id), source: r.source, destination: r.destination }));
+  state.pending = null;
+  for (const k of ["turning_radius", "robot_radius", "clearance", "max_attempts"]) {
+    if (req[k] !== undefined) $(k).value = req[k];
+  }
+  for (const k of ["smoothing", "strategy"]) if (req[k]) $(k).value = req[k];
+  $("order").value = req.order || "";
+  $("waves").checked = Boolean(req.waves);
+}
+
+async function readFile(file) {
+  return await file.text();
+}
+
+async function onMapFile(file) {
+  try {
+    const parsed = mapFromText(await readFile(file), file.name);
+    if (await loadMap(parsed.map, file.name) && parsed.request) {
+      applyRequest(parsed.request);
+      refresh();
+    }
+  } catch (err) {
+    showError(`${file.name}: ${err.message}`);
+  }
+}
+
+async function onRequestFile(file) {
+  try {
+    const req = JSON.parse(await readFile(file));
+    if (req.map && !(await loadMap(req.map, file.name))) return;
+    applyRequest(req);
+    state.response = null;
+    refresh();
+  } catch (err) {
+    showError(`${file.name}: ${err.message}`);
+  }
+}
+
+function nextId() {
+  const used = new Set(state.robots.map((r) => r.id));
+  let i = state.robots.length + 1;
+  while (used.has(`r${i}`)) i += 1;
+  return `r${i}`;
+}
+
+function onCanvasClick(event) {
+  if (!state.outline) {
+    showError("Load a map first.");
+    return;
+  }
+  const svg = $("canvas");
+  const pt = svg.createSVGPoint();
+  pt.x = event.clientX;
+  pt.y = event.clientY;
+  const local = pt.matrixTransform(svg.getScreenCTM().inverse());
+  const p = svg.__frame.map(local.x, local.y).map((v) => round(v));
+  if (!state.pending) {
+    state.pending = p;
+  } else {
+    state.robots.push({ id: nextId(), source: state.pending, destination: p });
+    state.pending = null;
+  }
+  state.response = null;
+  showError("");
+  refresh();
+}
+
+// ----- planning -----------------------------------------------------------------------------
+
+function numberField(id) {
+  const v = Number($(id).value);
+  return Number.isFinite(v) ? v : 0;
+}
+
+function buildRequest() {
+  const req = {
+    map: state.map,
+    robots: state.robots.map((r) => ({ id: r.id, source: r.source, destination: r.destination })),
+    turning_radius: numberField("turning_radius"),
+    robot_radius: numberField("robot_radius"),
+    clearance: numberField("clearance"),
+    max_attempts: Math.max(1, Math.round(numberField("max_attempts"))),
+    smoothing: $("smoothing").value,
+    strategy: $("strategy").value,
+    waves: $("waves").checked,
+  };
+  if ($("order").value) req.order = $("order").value;
+  return req;
+}
+
+async function plan() {
+  showError("");
+  if (!state.map) return showError("Load a map first.");
+  if (!state.robots.length) return showError("Place at least one robot (click a source, then its destination).");
+  const body = buildRequest();
+  $("plan").disabled = true;
+  $("summary").textContent = "Planning…";
+  try {
+    const resp = await fetch("/plan", {
+      method: "POST",
+      headers: headers({ "Content-Type": "application/json", Accept: "application/geo+json" }),
+      body: JSON.stringify(body),
+    });
+    if (!resp.ok) {
+      state.response = null;
+      showError(await problemText(resp));
+    } else {
+      state.response = await resp.json();
+      state.requestBody = body;
+    }
+  } catch (err) {
+    showError(`The service did not answer: ${err.message}`);
+  } finally {
+    $("plan").disabled = false;
+    refresh();
+  }
+}
+
+function save(name, blob) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  document.body.appendChild(a);
+  a.click();
+  setTimeout(() => { URL.revokeObjectURL(a.href); a.remove(); }, 1000);
+}
+
+async function downloadFrom(path, accept, name) {
+  showError("");
+  const resp = await fetch(path, {
+    method: "POST",
+    headers: headers({ "Content-Type": "application/json", Accept: accept }),
+    body: JSON.stringify(state.requestBody),
+  });
+  if (!resp.ok) return showError(await problemText(resp));
+  save(name, await resp.blob());
+}
+
+async function probeVda5050() {
+  // The VDA 5050 button shows only when this service has that route.
+  try {
+    const resp = await fetch("/openapi.json", { headers: headers() });
+    if (!resp.ok) return;
+    const doc = await resp.json();
+    state.vda5050 = Boolean(doc.paths && doc.paths["/plan/vda5050"]);
+    $("download-vda").hidden = !state.vda5050;
+  } catch (err) {
+    // no document: no button
+  }
+}
+
+function setup() {
+  $("map-file").addEventListener("change", (e) => e.target.files[0] && onMapFile(e.target.files[0]));
+  $("request-file").addEventListener("change", (e) => e.target.files[0] && onRequestFile(e.target.files[0]));
+  const drop = $("drop");
+  drop.addEventListener("dragover", (e) => { e.preventDefault(); drop.classList.add("over"); });
+  drop.addEventListener("dragleave", () => drop.classList.remove("over"));
+  drop.addEventListener("drop", (e) => {
+    e.preventDefault();
+    drop.classList.remove("over");
+    if (e.dataTransfer.files[0]) onMapFile(e.dataTransfer.files[0]);
+  });
+  $("canvas").addEventListener("click", onCanvasClick);
+  $("clear-robots").addEventListener("click", () => {
+    state.robots = [];
+    state.pending = null;
+    state.response = null;
+    refresh();
+  });
+  $("plan").addEventListener("click", plan);
+  $("download-response").addEventListener("click", () =>
+    save("plan.geojson", new Blob([JSON.stringify(state.response, null, 2) + "\n"], { type: "application/geo+json" })));
+  $("download-svg").addEventListener("click", () => downloadFrom("/plan", "image/svg+xml", "plan.svg"));
+  $("download-vda").addEventListener("click", () => downloadFrom("/plan/vda5050", "application/json", "vda5050-orders.json"));
+  probeVda5050();
+  refresh();
+}
+
+document.addEventListener("DOMContentLoaded", setup);
