@@ -46,6 +46,7 @@ class _Job:
     budget: float
     limits: dict[str, int] = field(default_factory=dict)
     future: Future[Outcome] = field(default_factory=Future)
+    vda5050: bool = False
 
 
 def _over_limits(request: dict[str, Any], limits: dict[str, int]) -> tuple[str, str] | None:
@@ -75,7 +76,7 @@ def _worker_main(conn: Connection) -> None:
     conn.send(("ready",))
     while True:
         try:
-            request, picture, limits = conn.recv()
+            request, picture, limits, vda5050 = conn.recv()
         except (EOFError, OSError):
             return
         try:
@@ -86,7 +87,12 @@ def _worker_main(conn: Connection) -> None:
                     continue
             body = nipath.plan_json(request)
             s = body["summary"]
-            data = nipath.render_svg(request, body).encode() if picture else orjson.dumps(body)
+            if vda5050:
+                data = orjson.dumps(nipath.to_vda5050(request, body))
+            elif picture:
+                data = nipath.render_svg(request, body).encode()
+            else:
+                data = orjson.dumps(body)
             conn.send(("ok", data, s["planned"], s["discarded"]))
         except nipath.InputError as err:
             conn.send(("input_error", err.location, err.message))
@@ -184,13 +190,15 @@ class PlanPool:
         picture: bool,
         budget: float,
         limits: dict[str, int] | None = None,
+        vda5050: bool = False,
     ) -> Future[Outcome]:
         """Queue a plan; raise :class:`QueueFull` at once if there is no room.
 
         ``limits`` (``max_obstacles``, ``max_vertices``) are checked in the worker once
         the map is read, for maps whose size is unknown before (SVG, GeoJSON).
+        ``vda5050`` answers the VDA 5050 orders (:func:`nipath.to_vda5050`) instead.
         """
-        job = _Job(request, picture, budget, limits or {})
+        job = _Job(request, picture, budget, limits or {}, vda5050=vda5050)
         try:
             self._queue.put_nowait(job)
         except queue.Full:
@@ -225,7 +233,7 @@ class PlanPool:
         if conn is None or not worker.ready:
             return Outcome("crashed", message="the worker could not start")
         try:
-            conn.send((job.request, job.picture, job.limits))
+            conn.send((job.request, job.picture, job.limits, job.vda5050))
             ready = conn.poll(job.budget)
         except (OSError, EOFError):
             ready = True

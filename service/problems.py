@@ -22,6 +22,9 @@ PROBLEM_TYPES = {
     "timeout": "The plan exceeded its time budget",
     "worker-crashed": "The worker planning this request died",
     "internal": "Internal error",
+    "bad-request": "The request could not be parsed",
+    "read-timeout": "The request body did not arrive in time",
+    "uploads-full": "Too many request bodies are being received",
     "not-ready": "The planner workers are not all up",
     "not-acceptable": "No acceptable representation",
 }
