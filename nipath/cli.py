@@ -167,6 +167,7 @@ def _parser() -> argparse.ArgumentParser:
     de = sub.add_parser("demo", help="plan the bundled demo request")
     de.add_argument("-o", "--output", help="write the response here instead of stdout")
     de.add_argument("--svg", help="also draw the plan into this SVG file")
+    de.add_argument("--vda5050", help="also write one VDA 5050 order per planned robot here")
     de.set_defaults(func=_cmd_demo)
     se = sub.add_parser(
         "serve", help="run the REST service (options: --host --port --workers)", add_help=False

@@ -2,12 +2,18 @@
 
 The smoothed path is sampled with a known chord error ``e`` per sample segment (0 on
 lines), so every check is a distance test with that error added: conservative, never
-optimistic.  Obstacles are tested after shrinking them by half the verifier's
-separation, so that running along an obstacle side is allowed but entering it is not.
+optimistic.  A sample segment too close to call is not taken as a collision at once:
+its sub-arc is split, with the error bound shrinking fourfold per split, until it is
+cleared or its error is below the verifier's tolerance.  So an arc that clears a
+corner by a margin far smaller than the sampling error is accepted, as the smoothing
+intends, and the planner and the verifier agree.  Obstacles are tested after
+shrinking them by half the verifier's separation, so that running along an obstacle
+side is allowed but entering it is not.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,6 +35,9 @@ from nipath.smoothing import Smoothed
 
 __all__ = ["CollisionChecker", "Samples", "sample_smoothed"]
 
+#: Which sample segments ``(a, b, err)`` come too close to something.
+_Near = Callable[[Coords, Coords, FloatArray], IntArray]
+
 
 @dataclass(frozen=True)
 class Samples:
@@ -44,6 +53,31 @@ class Samples:
     #: (the arc lies in the hull of its control points: the exact bounds test).
     ctrl: Coords
     ctrl_sample: IntArray
+    #: ``(n, 3, 2)``: control points of the sub-arc each sample segment stands for (a
+    #: line's middle control point is its midpoint), so a doubtful one can be split.
+    sub: FloatArray
+
+
+def _blossom(c: FloatArray, u: FloatArray, v: FloatArray) -> FloatArray:
+    """Evaluate the polar form of quadratics ``c`` (k, 3, 2) at parameter pairs ``(u, v)``."""
+    u, v = u[:, None], v[:, None]
+    return (  # type: ignore[no-any-return]
+        (1 - u) * (1 - v) * c[:, 0] + ((1 - u) * v + u * (1 - v)) * c[:, 1] + u * v * c[:, 2]
+    )
+
+
+def _split(sub: FloatArray, parts: int) -> FloatArray:
+    """Split every sub-arc of ``sub`` (k, 3, 2) into ``parts`` equal-parameter pieces."""
+    k = len(sub)
+    c = np.repeat(sub, parts, axis=0)
+    j = np.tile(np.arange(parts, dtype=float), k)
+    u0, u1 = j / parts, (j + 1) / parts
+    return np.stack([_blossom(c, u0, u0), _blossom(c, u0, u1), _blossom(c, u1, u1)], axis=1)
+
+
+def _err(sub: FloatArray) -> FloatArray:
+    d = sub[:, 0] - 2.0 * sub[:, 1] + sub[:, 2]
+    return np.hypot(d[:, 0], d[:, 1]) / 4.0  # type: ignore[no-any-return]
 
 
 def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
@@ -58,7 +92,7 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     -------
     Samples
     """
-    pts, errs, edges = [], [], []
+    pts, errs, edges, subs = [], [], [], []
     ctrl, ctrl_sample = [], []
     count = 0
     for piece, (first, second) in zip(smoothed.pieces, smoothed.edges, strict=True):
@@ -70,12 +104,18 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
             pts.append(piece.points)
             errs.append(np.zeros(1))
             edges.append(np.array([first]))
+            a0, b0 = piece.points
+            subs.append(np.array([[a0, (a0 + b0) / 2.0, b0]]))
             continue
         c = piece.points
         p = quad_points(c[0], c[1], c[2], np.linspace(0.0, 1.0, n + 1))
         pts.append(p)
         errs.append(np.full(n, quad_chord_error(c[0], c[1], c[2], n)))
         edges.append(np.where(np.arange(n) < n // 2, first, second))
+        sub = _split(c[None], n)
+        # The split's end points must be the sample points exactly (they are the chords).
+        sub[:, 0], sub[:, 2] = p[:-1], p[1:]
+        subs.append(sub)
     a = np.concatenate([p[:-1] for p in pts])
     b = np.concatenate([p[1:] for p in pts])
     return Samples(
@@ -85,7 +125,13 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
         np.concatenate(edges).astype(np.int64),
         np.concatenate(ctrl),
         np.concatenate(ctrl_sample).astype(np.int64),
+        np.concatenate(subs),
     )
+
+
+#: Pieces per split of a doubtful sample segment, and how often it may be split.
+_SPLIT_PARTS = 4
+_SPLIT_ROUNDS = 12
 
 
 class CollisionChecker:
@@ -131,28 +177,11 @@ class CollisionChecker:
         -------
         int or None
         """
-        a, b, err = samples.a, samples.b, samples.err
         hits: list[int] = []
-        emax = float(err.max(initial=0.0))
-        q, t = self._obstacles.within(a, b, emax)
-        if len(q):
-            d = segment_distance(a[q], b[q], self._oa[t], self._ob[t])
-            bad = q[d <= err[q]]
-            if len(bad):
-                hits.append(int(bad.min()))
-        reach = self._sep + emax + float(self._ae.max(initial=0.0)) + self._slack
-        q, t = self._accepted.within(a, b, reach)
-        if len(q):
-            d = segment_distance(a[q], b[q], self._aa[t], self._ab[t])
-            bad = q[d <= self._sep + err[q] + self._ae[t] + self._slack]
-            if len(bad):
-                hits.append(int(bad.min()))
-        others = self._endpoints[self._owner != robot]
-        if len(others):
-            d = point_segment_distance(others[None, :, :], a[:, None, :], b[:, None, :])
-            bad = np.flatnonzero((d <= (self._sep + err + self._slack)[:, None]).any(axis=1))
-            if len(bad):
-                hits.append(int(bad[0]))
+        for near in (self._near_obstacles, self._near_paths, self._near_endpoints(robot)):
+            hit = self._confirm(samples, near)
+            if hit is not None:
+                hits.append(hit)
         if self._bounds is not None:
             x0, y0, x1, y1 = self._bounds
             c = samples.ctrl
@@ -161,6 +190,50 @@ class CollisionChecker:
             if len(bad):
                 hits.append(int(samples.ctrl_sample[bad[0]]))
         return min(hits) if hits else None
+
+    def _confirm(self, samples: Samples, near: _Near) -> int | None:
+        """Return the first sample segment that ``near`` flags and splitting does not clear."""
+        a, b, err, sub = samples.a, samples.b, samples.err, samples.sub
+        parent = np.arange(len(a))
+        for _ in range(_SPLIT_ROUNDS):
+            flagged = near(a, b, err)
+            if not len(flagged):
+                return None
+            # A chord with (almost) no error that is still too close is a collision;
+            # the others are split and looked at again.
+            sure = flagged[err[flagged] <= self._slack / 8.0]
+            if len(sure):
+                return int(parent[sure].min())
+            sub = _split(sub[flagged], _SPLIT_PARTS)
+            parent = np.repeat(parent[flagged], _SPLIT_PARTS)
+            a, b, err = sub[:, 0], sub[:, 2], _err(sub)
+        return int(parent.min())
+
+    def _near_obstacles(self, a: Coords, b: Coords, err: FloatArray) -> IntArray:
+        q, t = self._obstacles.within(a, b, float(err.max(initial=0.0)))
+        if not len(q):
+            return q
+        d = segment_distance(a[q], b[q], self._oa[t], self._ob[t])
+        return np.unique(q[d <= err[q]])  # type: ignore[no-any-return]
+
+    def _near_paths(self, a: Coords, b: Coords, err: FloatArray) -> IntArray:
+        reach = self._sep + float(err.max(initial=0.0)) + float(self._ae.max(initial=0.0))
+        q, t = self._accepted.within(a, b, reach + self._slack)
+        if not len(q):
+            return q
+        d = segment_distance(a[q], b[q], self._aa[t], self._ab[t])
+        return np.unique(q[d <= self._sep + err[q] + self._ae[t] + self._slack])  # type: ignore[no-any-return]
+
+    def _near_endpoints(self, robot: int) -> _Near:
+        others = self._endpoints[self._owner != robot]
+
+        def near(a: Coords, b: Coords, err: FloatArray) -> IntArray:
+            if not len(others):
+                return np.zeros(0, dtype=np.int64)
+            d = point_segment_distance(others[None, :, :], a[:, None, :], b[:, None, :])
+            return np.flatnonzero((d <= (self._sep + err + self._slack)[:, None]).any(axis=1))
+
+        return near
 
     def accept(self, samples: Samples) -> None:
         """Add an accepted path: later paths must keep clear of it.

@@ -14,7 +14,7 @@ import numpy as np
 
 from nipath._types import BoolArray, Coords
 from nipath.collision import CollisionChecker, sample_smoothed
-from nipath.geometry import SegmentIndex
+from nipath.geometry import SegmentIndex, Tolerance
 from nipath.pieces import Piece, path_length
 from nipath.priority import (
     SuccessClass,
@@ -23,9 +23,10 @@ from nipath.priority import (
     priority_order,
     success_classes,
 )
-from nipath.problem import Problem, Robot
+from nipath.problem import Options, Problem, Robot, Smoothing
+from nipath.rounding import round_corners
 from nipath.search import shortest_path
-from nipath.smoothing import Misfit, shift_path, smooth_path
+from nipath.smoothing import Misfit, Smoothed, shift_path, smooth_path
 from nipath.visibility import VisibilityGraph, build_visibility_graph
 
 __all__ = ["Plan", "Reason", "RobotPlan", "plan"]
@@ -150,6 +151,26 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     return Plan(tuple(results[i] for i in range(len(robots))), dict(timer.totals), stats)
 
 
+def smooth_reference(reference: Coords, opts: Options, tol: Tolerance) -> Smoothed | Misfit:
+    """Smooth a reference path the way ``opts`` asks.
+
+    Parameters
+    ----------
+    reference : (m + 1, 2) ndarray of float
+    opts : Options
+    tol : Tolerance
+
+    Returns
+    -------
+    Smoothed or Misfit
+    """
+    r = opts.turning_radius
+    if r > 0 and opts.smoothing is Smoothing.CURVATURE:
+        return round_corners(reference, turning_radius=r, tolerance=tol)
+    shifted = shift_path(reference, turning_radius=r, mode=opts.smoothing, tolerance=tol)
+    return smooth_path(shifted, turning_radius=r, mode=opts.smoothing, tolerance=tol)
+
+
 def _plan_one(
     problem: Problem,
     graph: VisibilityGraph,
@@ -187,12 +208,7 @@ def _plan_one(
             for a, b in zip(nodes[:-1].tolist(), nodes[1:].tolist(), strict=True)
         ]
         timer.start("smoothing")
-        shifted = shift_path(
-            reference, turning_radius=opts.turning_radius, mode=opts.smoothing, tolerance=tol
-        )
-        smoothed = smooth_path(
-            shifted, turning_radius=opts.turning_radius, mode=opts.smoothing, tolerance=tol
-        )
+        smoothed = smooth_reference(reference, opts, tol)
         if isinstance(smoothed, Misfit):
             usable[path_edges[smoothed.edge]] = False
             continue

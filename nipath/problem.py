@@ -28,10 +28,17 @@ from shapely.geometry import LinearRing, Point, Polygon
 from nipath._types import XY, Coords
 from nipath.errors import InputError
 from nipath.geometry import MergedObstacle, Region, Tolerance, grow_obstacles, merge_obstacles
+from nipath.geometry.tolerance import MAX_OFFSET_RATIO
 
 __all__ = ["Options", "Problem", "Robot", "Smoothing", "make_problem"]
 
 DEFAULT_MAX_ATTEMPTS = 40
+#: Largest accepted coordinate: squares of differences must stay far from overflow.
+MAX_COORDINATE = 1e100
+#: Smallest accepted extent of a map: tolerances below this would be subnormal.
+MIN_EXTENT = 1e-100
+#: A positive turning radius below this fraction of the map's extent is refused.
+MIN_TURNING_REL = 1e-6
 _TOP_LEVEL_KEYS = {
     "map",
     "robots",
@@ -113,11 +120,17 @@ class Problem:
     @property
     def inner_bounds(self) -> tuple[float, float, float, float] | None:
         """The bounds shrunk by the robot radius: where a robot's centre may go."""
-        if self.bounds is None:
-            return None
-        r = self.options.robot_radius
-        x0, y0, x1, y1 = self.bounds
-        return (x0 + r, y0 + r, x1 - r, y1 - r)
+        return _shrunk(self.bounds, self.options)
+
+
+def _shrunk(
+    bounds: tuple[float, float, float, float] | None, options: Options
+) -> tuple[float, float, float, float] | None:
+    if bounds is None:
+        return None
+    r = options.robot_radius
+    x0, y0, x1, y1 = bounds
+    return (x0 + r, y0 + r, x1 - r, y1 - r)
 
 
 def _is_number(value: Any) -> bool:
@@ -130,9 +143,28 @@ def _point(value: Any, where: str) -> XY:
     x, y = value
     if not (_is_number(x) and _is_number(y)):
         raise InputError(where, f"coordinates must be numbers, got {_show(value)}")
-    if not (math.isfinite(x) and math.isfinite(y)):
+    try:
+        fx, fy = float(x), float(y)
+    except OverflowError:
+        raise InputError(where, f"coordinates must be finite, got {_show(value)}") from None
+    if not (math.isfinite(fx) and math.isfinite(fy)):
         raise InputError(where, f"coordinates must be finite, got {_show(value)}")
-    return (float(x), float(y))
+    if max(abs(fx), abs(fy)) > MAX_COORDINATE:
+        raise InputError(
+            where, f"coordinates above {MAX_COORDINATE:g} are too large for float geometry"
+        )
+    return (fx, fy)
+
+
+def _finite(value: Any) -> float | None:
+    """``value`` as a finite float, or None (also for ints too large for a float)."""
+    if not _is_number(value):
+        return None
+    try:
+        f = float(value)
+    except OverflowError:
+        return None
+    return f if math.isfinite(f) else None
 
 
 def _show(value: Any) -> str:
@@ -164,9 +196,10 @@ def _bounds(value: Any) -> tuple[float, float, float, float]:
     where = "map.bounds"
     if not isinstance(value, list | tuple) or len(value) != 4:
         raise InputError(where, "must be [xmin, ymin, xmax, ymax]")
-    if not all(_is_number(v) and math.isfinite(v) for v in value):
+    nums = [_finite(v) for v in value]
+    if any(v is None or abs(v) > MAX_COORDINATE for v in nums):
         raise InputError(where, f"must be four finite numbers, got {_show(value)}")
-    x0, y0, x1, y1 = (float(v) for v in value)
+    x0, y0, x1, y1 = (float(v) for v in nums)  # type: ignore[arg-type]
     if not (x0 < x1 and y0 < y1):
         raise InputError(where, "needs xmin < xmax and ymin < ymax")
     return (x0, y0, x1, y1)
@@ -230,29 +263,53 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
     coords = list(obstacles) + [np.array([r.source, r.destination]) for r in robots]
     if bounds is not None:
         coords.append(np.array([bounds[:2], bounds[2:]]))
-    allc = np.concatenate(coords)
-    scale = max(1.0, float(np.max(np.ptp(allc, axis=0))), float(np.max(np.abs(allc))))
-    tol = Tolerance(scale)
+    tol = _tolerance(np.concatenate(coords), options)
 
     polys = [Polygon(o) for o in obstacles]
     for arr in obstacles:
         arr.setflags(write=False)
     _check_robots(robots, polys, bounds, tol, names)
-    merged = merge_obstacles(list(obstacles), tolerance=tol.linear)
+    merged = merge_obstacles(list(obstacles), tolerance=tol.linear, bounds=bounds)
     _check_merged(robots, merged, tol, names)
     if options.robot_radius > 0 or options.clearance > 0:
         _check_footprints(robots, bounds, options, tol)
     if options.robot_radius > 0:
         grown = grow_obstacles(list(obstacles), options.robot_radius)
-        merged = merge_obstacles(grown, tolerance=tol.linear)
+        merged = merge_obstacles(grown, tolerance=tol.linear, bounds=_shrunk(bounds, options))
         _check_grown(robots, merged, tol, names, options.robot_radius)
     return Problem(obstacles, merged, bounds, robots, options, tol)
 
 
+def _tolerance(coords: Coords, options: Options) -> Tolerance:
+    """Tolerances from the extent of everything the problem mentions (not its magnitude)."""
+    extent = float(np.max(np.ptp(coords, axis=0)))
+    extent = max(extent, options.robot_radius, options.clearance, options.turning_radius)
+    magnitude = float(np.max(np.abs(coords)))
+    if extent < MIN_EXTENT:
+        raise InputError("map", f"the map's extent {extent:g} is too small for float geometry")
+    if magnitude > MAX_OFFSET_RATIO * extent:
+        raise InputError(
+            "map",
+            f"coordinates reach {magnitude:.3g}, over {MAX_OFFSET_RATIO:g} times the map's "
+            f"extent {extent:.3g}: too far from the origin for float geometry; move the "
+            "origin nearer the map",
+        )
+    tol = Tolerance(extent, magnitude)
+    r = options.turning_radius
+    if 0 < r < MIN_TURNING_REL * extent:
+        raise InputError(
+            "turning_radius",
+            f"{r:g} is below {MIN_TURNING_REL:g} of the map's extent ({extent:.6g}), too small "
+            "to matter at the planner's tolerances: use 0 for polylines",
+        )
+    return tol
+
+
 def _options(request: dict[str, Any]) -> Options:
-    radius = request.get("turning_radius", 0.0)
-    if not _is_number(radius) or not math.isfinite(radius):
-        raise InputError("turning_radius", f"must be a finite number, got {_show(radius)}")
+    raw = request.get("turning_radius", 0.0)
+    radius = _finite(raw)
+    if radius is None:
+        raise InputError("turning_radius", f"must be a finite number, got {_show(raw)}")
     if radius < 0:
         raise InputError("turning_radius", f"must be >= 0, got {radius}")
     attempts = request.get("max_attempts", DEFAULT_MAX_ATTEMPTS)
@@ -276,9 +333,10 @@ def _options(request: dict[str, Any]) -> Options:
 
 
 def _non_negative(request: dict[str, Any], key: str) -> float:
-    value = request.get(key, 0.0)
-    if not _is_number(value) or not math.isfinite(value):
-        raise InputError(key, f"must be a finite number, got {_show(value)}")
+    raw = request.get(key, 0.0)
+    value = _finite(raw)
+    if value is None:
+        raise InputError(key, f"must be a finite number, got {_show(raw)}")
     if value < 0:
         raise InputError(key, f"must be >= 0, got {value}")
     return float(value)
@@ -332,7 +390,7 @@ def _check_grown(
     hit = _endpoint_inside(robots, merged, tol)
     if hit is not None:
         where, xy, ob = hit
-        parts = ", ".join(names[k] for k in ob.sources)
+        parts = ", ".join([names[k] for k in ob.sources] + ["map.bounds"] * ob.walls)
         raise InputError(where, f"{list(xy)} is closer than robot_radius {radius:g} to {parts}")
 
 
@@ -388,10 +446,10 @@ def _check_merged(
     names: list[str],
 ) -> None:
     """Reject endpoints that only merged obstacles enclose (e.g. on a shared edge)."""
-    hit = _endpoint_inside(robots, (ob for ob in merged if len(ob.sources) > 1), tol)
+    hit = _endpoint_inside(robots, (ob for ob in merged if len(ob.sources) + ob.walls > 1), tol)
     if hit is not None:
         where, xy, ob = hit
-        parts = ", ".join(names[k] for k in ob.sources)
+        parts = ", ".join([names[k] for k in ob.sources] + ["map.bounds"] * ob.walls)
         raise InputError(
             where,
             f"{list(xy)} lies inside the obstacle formed by {parts}, "

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nipath._types import Coords, FloatArray
-from nipath.geometry import Tolerance, quad_min_radius
+from nipath.geometry import Tolerance, quad_depth, quad_min_radius
 from nipath.pieces import Piece
 from nipath.problem import Smoothing
 
@@ -94,9 +94,8 @@ def _corner_depth(
 
     The wedge at a corner is the region left of both the incoming and the outgoing
     reference line (right of both, for a right turn): where the obstacle the path turns
-    around must lie.  The depth of a point is its distance past the nearer of the two
-    lines; the arc is sampled densely enough for a heuristic (the collision check
-    decides).
+    around must lie.  The depth is exact (:func:`~nipath.geometry.quad_depth`), so the
+    shift and the collision check agree on what clears the corner.
     """
     phi = deflections(shifted)
     legs = leg_lengths(phi, turning_radius, mode)
@@ -106,13 +105,15 @@ def _corner_depth(
     ahead = shifted[2:] - t
     p0 = t + legs * back / np.hypot(*back.T)[:, None]
     p2 = t + legs * ahead / np.hypot(*ahead.T)[:, None]
-    tau = np.linspace(0.0, 1.0, 33)[None, :, None]
-    arc = (1 - tau) ** 2 * p0[:, None] + 2 * tau * (1 - tau) * t[:, None] + tau**2 * p2[:, None]
-    rel = arc - corners[:, None]
     side = np.sign(u_in[:, 0] * u_out[:, 1] - u_in[:, 1] * u_out[:, 0])[:, None]
-    c_in = side * (u_in[:, None, 0] * rel[..., 1] - u_in[:, None, 1] * rel[..., 0])
-    c_out = side * (u_out[:, None, 0] * rel[..., 1] - u_out[:, None, 1] * rel[..., 0])
-    return np.max(np.minimum(c_in, c_out), axis=1)  # type: ignore[no-any-return]
+    # Inward normals of the two reference lines (left of travel for a left turn).
+    normals = side[:, :, None] * np.stack([_left(u_in), _left(u_out)], axis=1)
+    offsets = np.einsum("khd,kd->kh", normals, corners)
+    return quad_depth(np.stack([p0, t, p2], axis=1), normals, offsets)
+
+
+def _left(u: FloatArray) -> FloatArray:
+    return np.stack([-u[:, 1], u[:, 0]], axis=1)
 
 
 def shift_path(

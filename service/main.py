@@ -496,7 +496,20 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         `status: "discarded"` and a `reason`.  `?time_budget=S` lowers the service's
         time budget for this request (it can never raise it).
         """
-        answer = negotiate(request.headers.get("accept"))
+        return await _plan(request, vda5050=False)
+
+    async def plan_vda5050(request: Request) -> Response:
+        """Plan, and answer one VDA 5050 order per planned robot (`nipath.to_vda5050`).
+
+        The same request as `POST /plan` (its `vda5050` object sets the order headers,
+        its `motion` object the timing and `maxSpeed`).  `orders[i].order` is the VDA
+        5050 2.1.0 order message to send to that vehicle, `orders[i].wave` the wave it
+        belongs to; `discarded` lists the robots that got no order.
+        """
+        return await _plan(request, vda5050=True)
+
+    async def _plan(request: Request, *, vda5050: bool) -> Response:
+        answer = JSON if vda5050 else negotiate(request.headers.get("accept"))
         if answer is None:
             return problem(
                 406,
@@ -534,7 +547,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 if isinstance(model.map, ObstacleMap)
                 else {"max_obstacles": cfg.max_obstacles, "max_vertices": cfg.max_vertices}
             )
-            future = pool.submit(parsed, picture=picture, budget=budget, limits=limits)
+            future = pool.submit(
+                parsed, picture=picture, budget=budget, limits=limits, vda5050=vda5050
+            )
         except QueueFull:
             return problem(
                 503,
@@ -650,6 +665,71 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             include_in_schema=path == "/plan",
             operation_id=f"plan{path}",
         )
+    orders_schema = {
+        "type": "object",
+        "required": ["orders", "discarded"],
+        "properties": {
+            "orders": {
+                "type": "array",
+                "description": "One per planned robot, in request order",
+                "items": {
+                    "type": "object",
+                    "required": ["robot_id", "wave", "start_s", "duration_s", "order"],
+                    "properties": {
+                        "robot_id": {"type": "string"},
+                        "wave": {
+                            "type": "integer",
+                            "minimum": 1,
+                            "description": "release the order when wave - 1 has arrived",
+                        },
+                        "start_s": {
+                            "type": ["number", "null"],
+                            "description": "s after wave 1 starts (null without motion)",
+                        },
+                        "duration_s": {
+                            "type": ["number", "null"],
+                            "description": "s from start to arrival (null without motion)",
+                        },
+                        "order": {
+                            "type": "object",
+                            "description": "the VDA 5050 2.1.0 order message (metres, radians)",
+                        },
+                    },
+                },
+            },
+            "discarded": {
+                "type": "array",
+                "items": {
+                    "type": "object",
+                    "required": ["robot_id", "reason"],
+                    "properties": {"robot_id": {"type": "string"}, "reason": {"type": "string"}},
+                },
+            },
+        },
+    }
+    app.add_api_route(
+        "/plan/vda5050",
+        plan_vda5050,
+        methods=["POST"],
+        tags=["plan"],
+        summary="Plan paths, answer VDA 5050 orders",
+        response_class=Response,
+        openapi_extra={
+            **plan_openapi,
+            "responses": {
+                "200": {
+                    "description": "One VDA 5050 order per planned robot, and the discarded",
+                    "content": {JSON: {"schema": orders_schema}},
+                },
+                **{
+                    str(code): {"description": text, "content": _PROBLEM}
+                    for code, text in _ERRORS.items()
+                    if code != 406
+                },
+            },
+        },
+        operation_id="plan_vda5050",
+    )
 
     def openapi() -> dict[str, Any]:
         if app.openapi_schema:

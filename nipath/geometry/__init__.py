@@ -2,6 +2,7 @@
 
 from nipath.geometry.bezier import (
     quad_chord_error,
+    quad_depth,
     quad_length,
     quad_min_radius,
     quad_points,
@@ -36,6 +37,7 @@ __all__ = [
     "merge_obstacles",
     "point_segment_distance",
     "quad_chord_error",
+    "quad_depth",
     "quad_length",
     "quad_min_radius",
     "quad_points",

@@ -15,6 +15,7 @@ from nipath._types import FloatArray
 
 __all__ = [
     "quad_chord_error",
+    "quad_depth",
     "quad_length",
     "quad_min_radius",
     "quad_points",
@@ -146,3 +147,56 @@ def quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
         return s * r + (h * h * math.asinh(s / h) if h > 0 else 0.0)
 
     return math.sqrt(cc) * (prim(s1) - prim(s0))
+
+
+def quad_depth(ctrl: FloatArray, normals: FloatArray, offsets: FloatArray) -> FloatArray:
+    """Return exactly how deep each arc reaches into a convex region of half-planes.
+
+    Parameters
+    ----------
+    ctrl : (k, 3, 2) ndarray of float
+        Control points of ``k`` quadratic arcs.
+    normals : (k, h, 2) ndarray of float
+        Unit normals of ``h`` half-planes per arc, pointing into the region.
+    offsets : (k, h) ndarray of float
+        The region of arc ``i`` is ``{x : normals[i, j] . x >= offsets[i, j] for all j}``.
+
+    Returns
+    -------
+    (k,) ndarray of float
+        ``max_t min_j (normals[i, j] . B_i(t) - offsets[i, j])``: positive when the arc
+        enters the region, and then a lower bound of how far; when negative, the arc
+        keeps at least that distance from the region.
+
+    Notes
+    -----
+    Each signed distance is a quadratic in ``t``, so the maximum of their minimum lies
+    at ``t = 0`` or ``1``, at a stationary point of one of them, or where two cross:
+    all those candidates are evaluated, and nothing is sampled.
+
+    Examples
+    --------
+    >>> arc = np.array([[[-1., 0.], [0., 1.], [1., 0.]]])      # apex (0, 0.5)
+    >>> up = np.array([[[0., 1.]]])                             # the region y >= 0.25
+    >>> quad_depth(arc, up, np.array([[0.25]])).tolist()
+    [0.25]
+    """
+    p0, p1, p2 = ctrl[:, 0, None, :], ctrl[:, 1, None, :], ctrl[:, 2, None, :]
+    c0 = np.einsum("khd,kxd->kh", normals, p0) - offsets
+    c1 = 2.0 * np.einsum("khd,kxd->kh", normals, p1 - p0)
+    c2 = np.einsum("khd,kxd->kh", normals, p0 - 2.0 * p1 + p2)
+    cands = [np.zeros_like(c0[:, :1]), np.ones_like(c0[:, :1])]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cands.append(-c1 / (2.0 * c2))
+        h = c0.shape[1]
+        for i in range(h):
+            for j in range(i + 1, h):
+                a, b, c = c2[:, i] - c2[:, j], c1[:, i] - c1[:, j], c0[:, i] - c0[:, j]
+                disc = np.sqrt(np.maximum(b * b - 4.0 * a * c, 0.0))
+                # The stable pair of roots: q / a and c / q, the latter finite when a -> 0.
+                q = -0.5 * (b + np.where(b >= 0, disc, -disc))
+                cands += [(q / a)[:, None], (c / q)[:, None]]
+    t = np.clip(np.nan_to_num(np.concatenate(cands, axis=1), nan=0.0), 0.0, 1.0)
+    # values[k, candidate, half-plane]
+    values = c0[:, None, :] + t[:, :, None] * (c1[:, None, :] + t[:, :, None] * c2[:, None, :])
+    return values.min(axis=2).max(axis=1)  # type: ignore[no-any-return]

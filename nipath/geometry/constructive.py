@@ -32,7 +32,7 @@ __all__ = [
 
 @dataclass(frozen=True, slots=True)
 class MergedObstacle:
-    """One connected obstacle after overlapping inputs were merged.
+    """One connected piece of material after touching or overlapping inputs were merged.
 
     Attributes
     ----------
@@ -42,10 +42,14 @@ class MergedObstacle:
         every directed edge.
     sources : tuple of int
         Indices of the input obstacles that make up this one.
+    walls : bool
+        Whether this piece is (or has merged with) the outside of the bounds; its
+        first hole is then the boundary of the free region.
     """
 
     rings: tuple[Coords, ...]
     sources: tuple[int, ...]
+    walls: bool = False
 
 
 def _clean_ring(coords: FloatArray, *, tolerance: float) -> Coords:
@@ -74,22 +78,32 @@ def _signed_area(ring: FloatArray) -> float:
 
 
 def merge_obstacles(
-    obstacles: list[Coords] | tuple[Coords, ...], *, tolerance: float
+    obstacles: list[Coords] | tuple[Coords, ...],
+    *,
+    tolerance: float,
+    bounds: tuple[float, float, float, float] | None = None,
 ) -> tuple[MergedObstacle, ...]:
-    """Merge overlapping or touching obstacles into connected, oriented polygons.
+    """Merge obstacles that overlap, touch or nearly touch into connected polygons.
 
     Parameters
     ----------
     obstacles : sequence of (k, 2) ndarray
         Simple polygons, any orientation, without closing points.
     tolerance : float
-        Collinear vertices within this distance of the line through their neighbours
-        are dropped.
+        Pieces closer than this count as touching (a corner on a corner, a vertex on an
+        edge, a gap narrower than the tolerance): they are joined by a bridge no wider
+        than the tolerance, so no path can pass between them.  Collinear vertices
+        within this distance of the line through their neighbours are dropped.
+    bounds : tuple of four float, optional
+        ``(xmin, ymin, xmax, ymax)``: the outside of the bounds is material too (a
+        frame with a rectangular hole), and obstacles touching or crossing the bounds
+        merge into it.
 
     Returns
     -------
     tuple of MergedObstacle
-        Sorted by the smallest input index they contain, so the order is deterministic.
+        Sorted by the smallest input index they contain (the walls first), so the
+        order is deterministic.
 
     Examples
     --------
@@ -97,28 +111,73 @@ def merge_obstacles(
     >>> merged = merge_obstacles([a, a + 1.0], tolerance=1e-9)
     >>> len(merged), len(merged[0].rings[0]), merged[0].sources
     (1, 8, (0, 1))
+    >>> corner = merge_obstacles([a, a + 2.0], tolerance=1e-9)   # one shared corner
+    >>> len(corner), corner[0].sources
+    (1, (0, 1))
+    >>> walls = merge_obstacles([a], tolerance=1e-9, bounds=(0.0, 0.0, 10.0, 10.0))
+    >>> len(walls), walls[0].walls, walls[0].sources, len(walls[0].rings)
+    (1, True, (0,), 2)
     """
     polys = [Polygon(o) for o in obstacles]
-    if not polys:
+    frame = None
+    if bounds is not None:
+        x0, y0, x1, y1 = bounds
+        pad = max(x1 - x0, y1 - y0)
+        frame = shapely.box(x0 - pad, y0 - pad, x1 + pad, y1 + pad).difference(
+            shapely.box(x0, y0, x1, y1)
+        )
+    material = polys + ([frame] if frame is not None else [])
+    if not material:
         return ()
-    union = shapely.unary_union(polys)
+    union = _join_contacts(shapely.unary_union(material), tolerance)
     parts = list(getattr(union, "geoms", [union]))
-    tree = shapely.STRtree(polys)
+    tree = shapely.STRtree(polys) if polys else None
     result: list[MergedObstacle] = []
     for part in parts:
         part = shapely.geometry.polygon.orient(part, sign=1.0)
-        members = sorted(int(i) for i in tree.query(part, predicate="intersects"))
+        members = sorted(int(i) for i in tree.query(part, predicate="intersects")) if tree else []
+        walls = frame is not None and bool(part.intersects(frame))
         rings = [_clean_ring(np.asarray(part.exterior.coords), tolerance=tolerance)]
-        rings += [_clean_ring(np.asarray(h.coords), tolerance=tolerance) for h in part.interiors]
+        holes = [_clean_ring(np.asarray(h.coords), tolerance=tolerance) for h in part.interiors]
+        if walls:
+            # The free region's boundary first: it is the hole with the largest area.
+            holes.sort(key=lambda h: -abs(_signed_area(h)))
+        rings += holes
         # shapely's orient() guarantees the orientation; re-check after cleaning anyway.
         fixed = []
         for k, ring in enumerate(rings):
             area = _signed_area(ring)
             want_positive = k == 0
             fixed.append(ring if (area > 0) == want_positive else ring[::-1].copy())
-        result.append(MergedObstacle(tuple(fixed), tuple(members)))
-    result.sort(key=lambda m: m.sources[0])
+        result.append(MergedObstacle(tuple(fixed), tuple(members), walls))
+    result.sort(key=lambda m: (not m.walls, m.sources[0] if m.sources else -1))
     return tuple(result)
+
+
+def _join_contacts(union: BaseGeometry, tolerance: float) -> BaseGeometry:
+    """Bridge the pieces of ``union`` that touch or come within ``tolerance``.
+
+    ``unary_union`` leaves two squares that share only a corner as two polygons, and a
+    path through that corner would pass where two pieces of material meet.  Each close
+    pair gets the overlap of the two pieces grown by the tolerance (a speck at a point
+    contact, a sliver along a near-touching edge), which joins them.
+    """
+    parts = list(getattr(union, "geoms", [union]))
+    if len(parts) < 2 or tolerance <= 0:
+        return union
+    tree = shapely.STRtree(parts)
+    qi, ti = tree.query(parts, predicate="dwithin", distance=tolerance)
+    bridges = []
+    grown: dict[int, BaseGeometry] = {}
+    for i, j in zip(qi.tolist(), ti.tolist(), strict=True):
+        if i < j:
+            for k in (i, j):
+                if k not in grown:
+                    grown[k] = shapely.buffer(parts[k], tolerance, quad_segs=1, join_style="mitre")
+            bridges.append(shapely.intersection(grown[i], grown[j]))
+    if not bridges:
+        return union
+    return shapely.unary_union([*parts, *bridges])
 
 
 #: Segments per quarter circle when a disk is polygonised.

@@ -1,8 +1,12 @@
 """Tolerances: the only place where nipath's epsilons live.
 
 Every tolerance is relative to the *scale* of a problem (the largest extent of its
-coordinates), so that a map drawn in millimetres behaves exactly like the same map
-drawn in metres.  No literal epsilon appears anywhere else in the package.
+coordinates, not their magnitude), so that a map drawn in millimetres behaves exactly
+like the same map drawn in metres, and a map far from the origin like the same map
+near it.  Far from the origin a float coordinate carries an absolute rounding error of
+about ``2**-52 * |x|``; the tolerances never go below a few hundred of those units, so
+that rounding cannot decide what touches what.  No literal epsilon appears anywhere
+else in the package.
 """
 
 from __future__ import annotations
@@ -29,6 +33,12 @@ SNAP_REL = 1e-12
 ROUNDING_REL = 1e-15
 #: Angles (radians) below this count as "straight on".
 ANGLE_ABS = 1e-9
+#: Units in the last place of the largest coordinate below which no linear tolerance goes.
+NOISE_ULPS = 256.0
+#: Coordinates farther than this many extents from the origin are refused: the
+#: rounding noise would then reach a thousandth of the sampling tolerance.
+MAX_OFFSET_RATIO = 1e8
+_EPS = 2.0**-52
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,41 +48,52 @@ class Tolerance:
     Parameters
     ----------
     scale : float
-        Characteristic size of the problem in map units (at least 1).
+        Characteristic size of the problem in map units (its largest extent, > 0).
+    magnitude : float, optional
+        Largest absolute coordinate; sets the floor of rounding noise (default 0).
 
     Examples
     --------
     >>> tol = Tolerance(1000.0)
     >>> round(tol.linear, 12)
     1e-06
+    >>> far = Tolerance(1000.0, magnitude=1e8)
+    >>> far.linear > tol.linear, far.sample == tol.sample
+    (True, True)
     """
 
     scale: float
+    magnitude: float = 0.0
+
+    @property
+    def noise(self) -> float:
+        """Absolute rounding noise of a coordinate of this problem, times a safety factor."""
+        return NOISE_ULPS * _EPS * self.magnitude
 
     @property
     def linear(self) -> float:
         """Distance below which a point lies on a line or boundary."""
-        return LINEAR_REL * self.scale
+        return max(LINEAR_REL * self.scale, self.noise)
 
     @property
     def separation(self) -> float:
         """Smallest gap the verifier accepts between two paths (and obstacle depth)."""
-        return SEPARATION_REL * self.scale
+        return max(SEPARATION_REL * self.scale, self.noise)
 
     @property
     def snap(self) -> float:
         """Distance below which two points are the same point."""
-        return SNAP_REL * self.scale
+        return max(SNAP_REL * self.scale, self.noise / 64.0)
 
     @property
     def sample(self) -> float:
         """Chord error of the planner's arc sampling."""
-        return SAMPLE_REL * self.scale
+        return max(SAMPLE_REL * self.scale, 100.0 * self.linear)
 
     @property
     def margin(self) -> float:
         """Extra outward shift of each turning point."""
-        return MARGIN_REL * self.scale
+        return max(MARGIN_REL * self.scale, 100.0 * self.linear)
 
     @property
     def curvature(self) -> float:
@@ -82,7 +103,7 @@ class Tolerance:
     @property
     def rounding(self) -> float:
         """Absolute rounding error of a stored coordinate."""
-        return ROUNDING_REL * self.scale
+        return max(ROUNDING_REL * self.scale, 2.0 * _EPS * self.magnitude)
 
     @property
     def angle(self) -> float:

@@ -97,7 +97,9 @@ def test_overlapping_obstacles_are_merged_and_shared_edge_point_is_inside():
     body = copy.deepcopy(BASE)
     body["map"]["obstacles"].append([[20, 10], [30, 10], [30, 20], [20, 20]])
     p = make_problem(body)
-    assert len(p.merged) == 2 and p.merged[0].sources == (0, 2)
+    pieces = [m for m in p.merged if not m.walls]
+    assert len(pieces) == 2 and pieces[0].sources == (0, 2)
+    assert [m.walls for m in p.merged] == [True, False, False]
     body["robots"][1]["source"] = [20, 15]  # on the shared edge: inside the merged one
     with pytest.raises(InputError, match="merged"):
         make_problem(body)

@@ -1,0 +1,276 @@
+"""Round the corners of a reference path with turning circles (``curvature`` smoothing).
+
+Why this construction, rather than shifting each corner along its bisector and laying
+one Bezier arc over it (which ``thesis`` smoothing does):
+
+* Each turning point ``v`` gets a circle of radius ``rho >= R`` that contains ``v``
+  with a margin ``delta`` to spare, its centre on the inward bisector.  The path is the
+  chain of common tangents between consecutive circles (and the two endpoints), with
+  the arcs of the circles between them.  Every arc is drawn as quadratic Bezier pieces
+  spanning at most :data:`MAX_PIECE_TURN` each, whose control points sit on the
+  circle's tangents; such a piece lies between the circle and its tangents, outside
+  the circle, so it keeps ``delta`` from ``v``, and its least radius of curvature is
+  ``rho cos(beta / 2) >= R``.  Clearance and curvature hold by construction; nothing
+  is found by iteration.
+* Turning points closer together than their arcs need (the rounded corner of an
+  obstacle grown by the robot's radius, a run of nearly collinear vertices) merge: a
+  corner that lies inside the previous circle with the margin to spare needs no circle
+  of its own, and where two circles' arcs would run backwards one larger circle
+  containing both corners replaces them.  So attempts are not burnt on corners that
+  one wider arc clears.
+* Sharp corners (a small interior angle) are no special case: the arc simply turns
+  further, in more pieces, around a circle that still contains the corner.
+
+The collision check of the smoothed path stays the judge: the construction only
+guarantees clearance from the corners it rounds.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nipath._types import Coords, FloatArray
+from nipath.geometry import Tolerance, quad_min_radius
+from nipath.pieces import Piece
+from nipath.smoothing import Misfit, Smoothed, deflections
+
+__all__ = ["MAX_PIECE_TURN", "round_corners"]
+
+#: Largest turn of one Bezier piece (radians).  The circle radius is
+#: ``R / cos(MAX_PIECE_TURN / 2)``, 8 % over ``R`` at 45 degrees.
+MAX_PIECE_TURN = math.pi / 4
+#: An arc turning further than this is taken to run backwards (a misfit), not to loop.
+_MAX_ARC = 1.5 * math.pi
+#: Radius slack so that rounding of the control points never puts a piece below R.
+_RADIUS_SLACK = 1e-7
+#: How often two circles may be merged into one while rounding one path.
+_MAX_MERGES = 64
+
+
+@dataclass
+class _Circle:
+    """A turning circle: centre, radius, turn direction (+1 left) and corners covered."""
+
+    centre: FloatArray
+    radius: float
+    turn: float
+    covers: list[int] = field(default_factory=list)
+
+
+def _unit(v: FloatArray) -> FloatArray:
+    return v / float(np.hypot(v[0], v[1]))
+
+
+def _left(u: FloatArray) -> FloatArray:
+    return np.array([-u[1], u[0]])
+
+
+def _tangent(a: _Circle, b: _Circle) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+    """Return the common tangent leaving ``a`` and reaching ``b`` in their turn senses.
+
+    A circle turning left has its centre on the left of the travel direction ``u``, so
+    the tangent points are ``c - turn * r * left(u)``; the segment between them must be
+    parallel to ``u``, which fixes ``u`` up to the one branch that travels forward.
+    Returns ``(start, end, direction)``, or None when no such tangent exists (one
+    circle inside the other, or an S-turn between overlapping circles).
+    """
+    d = b.centre - a.centre
+    dist = float(np.hypot(d[0], d[1]))
+    k = b.turn * b.radius - a.turn * a.radius
+    if dist <= abs(k) or dist == 0.0:
+        return None
+    psi = math.atan2(d[1], d[0])
+    theta = psi - math.asin(k / dist)
+    u = np.array([math.cos(theta), math.sin(theta)])
+    n = _left(u)
+    return a.centre - a.turn * a.radius * n, b.centre - b.turn * b.radius * n, u
+
+
+def _turn_angle(turn: float, u_in: FloatArray, u_out: FloatArray) -> float:
+    """Angle turned from heading ``u_in`` to ``u_out`` in the sense ``turn``, in [0, 2 pi)."""
+    a = math.atan2(u_out[1], u_out[0]) - math.atan2(u_in[1], u_in[0])
+    return (turn * a) % (2.0 * math.pi)
+
+
+def _arc_pieces(circle: _Circle, start: FloatArray, end: FloatArray, angle: float) -> list[Piece]:
+    """Quadratic pieces along ``circle`` from ``start`` turning ``angle`` to ``end``."""
+    k = max(1, math.ceil(angle / MAX_PIECE_TURN - 1e-12))
+    beta = angle / k
+    c, r = circle.centre, circle.radius
+    t0 = math.atan2(start[1] - c[1], start[0] - c[0])
+    pieces = []
+    prev = start
+    for j in range(k):
+        mid = t0 + circle.turn * beta * (j + 0.5)
+        ctrl = c + (r / math.cos(beta / 2.0)) * np.array([math.cos(mid), math.sin(mid)])
+        if j == k - 1:
+            nxt = end
+        else:
+            th = t0 + circle.turn * beta * (j + 1)
+            nxt = c + r * np.array([math.cos(th), math.sin(th)])
+        pieces.append(Piece("quadratic", np.array([prev, ctrl, nxt])))
+        prev = nxt
+    return pieces
+
+
+def _enclosing(a: _Circle, b: _Circle, points: Coords, rho: float, delta: float) -> _Circle:
+    """One circle (radius >= rho) that contains the corners of ``a`` and ``b`` with margin."""
+    covers = a.covers + b.covers
+    centre = (a.centre * len(a.covers) + b.centre * len(b.covers)) / len(covers)
+    reach = float(np.max(np.hypot(*(points[covers] - centre).T)))
+    return _Circle(centre, max(rho, reach + delta), a.turn, covers)
+
+
+def _covered(circle: _Circle, corners: Coords, delta: float) -> bool:
+    d = np.hypot(*(corners - circle.centre).T)
+    return bool(np.all(d <= circle.radius - delta))
+
+
+def round_corners(
+    points: Coords, *, turning_radius: float, tolerance: Tolerance
+) -> Smoothed | Misfit:
+    """Replace the corners of a reference path by turning arcs of radius >= ``turning_radius``.
+
+    Parameters
+    ----------
+    points : (m + 1, 2) ndarray of float
+        The reference path (source, turning points, destination).
+    turning_radius : float
+        ``R > 0``.
+    tolerance : Tolerance
+        ``tolerance.margin`` is the clearance kept from every turning point.
+
+    Returns
+    -------
+    Smoothed or Misfit
+        A :class:`Misfit` names the reference edge where no arc of radius ``R`` fits
+        (an endpoint inside the first or last circle, or an S-turn between circles
+        that overlap).
+
+    Examples
+    --------
+    >>> p = np.array([[0., 0.], [10., 0.], [10., 10.]])
+    >>> s = round_corners(p, turning_radius=2.0, tolerance=Tolerance(10.0))
+    >>> [piece.kind for piece in s.pieces], s.min_radius >= 2.0
+    (['line', 'quadratic', 'quadratic', 'quadratic', 'line'], True)
+    >>> round_corners(p, turning_radius=20.0, tolerance=Tolerance(10.0))
+    Misfit(edge=0)
+    """
+    m = len(points) - 1
+    rho = turning_radius / math.cos(MAX_PIECE_TURN / 2.0) * (1.0 + _RADIUS_SLACK)
+    delta = tolerance.margin
+    phi = deflections(points)
+    seg = points[1:] - points[:-1]
+    units = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
+    circles: list[_Circle] = [_Circle(points[0].copy(), 0.0, 1.0, [0])]
+    for k in range(1, m):
+        if phi[k - 1] <= tolerance.angle:
+            continue
+        u_in, u_out = units[k - 1], units[k]
+        turn = 1.0 if u_in[0] * u_out[1] - u_in[1] * u_out[0] > 0 else -1.0
+        inward = _unit(u_out - u_in)
+        circle = _Circle(points[k] + (rho - delta) * inward, rho, turn, [k])
+        last = circles[-1]
+        if len(circles) > 1 and last.turn == turn:
+            if _covered(last, points[[k]], delta):
+                last.covers.append(k)
+                continue
+            while (
+                len(circles) > 1
+                and circles[-1].turn == turn
+                and _covered(circle, points[circles[-1].covers], delta)
+            ):
+                circle.covers = circles.pop().covers + circle.covers
+        circles.append(circle)
+    circles.append(_Circle(points[m].copy(), 0.0, 1.0, [m]))
+
+    for _ in range(_MAX_MERGES):
+        bad = _first_bad(circles)
+        if bad is None:
+            return _assemble(circles, tolerance)
+        kind, i = bad
+        if kind == "link":
+            # No tangent from circle i to circle i + 1: only two turning circles of the
+            # same sense can be replaced by one that contains both corners.
+            j = i + 1 if _mergeable(circles, i, i + 1) else None
+            blame = circles[i].covers[-1]
+        else:
+            # The arc on circle i would run backwards: its corners sit too close to a
+            # neighbour's, so one circle must take both.
+            j = next((j for j in (i + 1, i - 1) if _mergeable(circles, i, j)), None)
+            blame = max(circles[i].covers[0] - 1, 0)
+        if j is None:
+            return Misfit(blame)
+        lo, hi = min(i, j), max(i, j)
+        circles[lo : hi + 1] = [_enclosing(circles[lo], circles[hi], points, rho, delta)]
+    return Misfit(0)
+
+
+def _links(circles: list[_Circle]) -> list[tuple[FloatArray, FloatArray, FloatArray] | None]:
+    return [_tangent(a, b) for a, b in itertools.pairwise(circles)]
+
+
+def _first_bad(circles: list[_Circle]) -> tuple[str, int] | None:
+    """Find the first link without a tangent, else the first backward-running arc."""
+    links = _links(circles)
+    for i, link in enumerate(links):
+        if link is None:
+            return ("link", i)
+    for i in range(1, len(circles) - 1):
+        before, after = links[i - 1], links[i]
+        assert before is not None and after is not None  # noqa: S101 - checked above
+        if _turn_angle(circles[i].turn, before[2], after[2]) > _MAX_ARC:
+            return ("arc", i)
+    return None
+
+
+def _mergeable(circles: list[_Circle], i: int, j: int) -> bool:
+    """Whether circles i and j are both turning circles (not endpoints) of one sense."""
+    inner = range(1, len(circles) - 1)
+    return i in inner and j in inner and circles[i].turn == circles[j].turn
+
+
+def _assemble(circles: list[_Circle], tolerance: Tolerance) -> Smoothed:
+    links = _links(circles)
+    pieces: list[Piece] = []
+    halves: list[tuple[int, int]] = []
+    cursor = circles[0].centre
+    for i, link in enumerate(links):
+        assert link is not None  # noqa: S101 - _first_bad found none missing
+        start, end, u = link
+        circle = circles[i]
+        if i > 0:
+            before = links[i - 1]
+            assert before is not None  # noqa: S101
+            angle = _turn_angle(circle.turn, before[2], u)
+            if angle > tolerance.angle:
+                arc = _arc_pieces(circle, cursor, start, angle)
+                # Blame the incoming reference edge for the first half of the turn and
+                # the outgoing one for the second.
+                first, second = circle.covers[0] - 1, circle.covers[-1]
+                for j, piece in enumerate(arc):
+                    pos = 2 * j + 1 - len(arc)
+                    halves.append(
+                        (first, first)
+                        if pos < 0
+                        else (second, second)
+                        if pos > 0
+                        else (first, second)
+                    )
+                    pieces.append(piece)
+                cursor = start
+        target = end if i + 1 < len(links) else circles[-1].centre
+        if math.dist(cursor, target) > tolerance.snap:
+            pieces.append(Piece("line", np.array([cursor, target])))
+            halves.append((circle.covers[-1], circle.covers[-1]))
+        cursor = target
+    if pieces and not np.array_equal(pieces[-1].points[-1], circles[-1].centre):
+        last = pieces[-1].points.copy()
+        last[-1] = circles[-1].centre
+        pieces[-1] = Piece(pieces[-1].kind, last)
+    radii = [quad_min_radius(*p.points) for p in pieces if p.kind == "quadratic"]
+    return Smoothed(tuple(pieces), tuple(halves), min(radii) if radii else None)
