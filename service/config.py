@@ -9,11 +9,30 @@ from typing import Annotated
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
-__all__ = ["Settings", "get_settings"]
+__all__ = ["Settings", "default_worker_memory", "get_settings"]
 
 
 def _cores() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
+
+
+def _memory_total() -> int:
+    """Physical memory in bytes (0 when the platform does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 0
+
+
+def default_worker_memory(workers: int | None = None) -> int:
+    """Half the machine's memory shared by the workers, within 1 to 4 GiB each.
+
+    Half, so that every worker at its cap still leaves the server, the uploads in
+    flight and the rest of the host room.
+    """
+    gib = 1024**3
+    share = _memory_total() // (2 * (workers or _cores()))
+    return int(min(4 * gib, max(gib, share)))
 
 
 class Settings(BaseSettings):
@@ -30,8 +49,19 @@ class Settings(BaseSettings):
     max_obstacles: int = Field(10_000, ge=1)
     max_vertices: int = Field(200_000, ge=3)
     max_robots: int = Field(1_000, ge=1)
+    worker_memory: int = Field(
+        0, ge=0, description="address-space cap of a worker in bytes (0: sized for the host)"
+    )
+    read_timeout: float = Field(
+        30.0, gt=0, description="seconds a client may take to send its whole body"
+    )
+    max_uploads: int = Field(16, ge=1, description="request bodies read at the same time")
     api_keys: Annotated[list[str], NoDecode] = Field(default_factory=list)
     cors_origins: Annotated[list[str], NoDecode] = Field(default_factory=list)
+
+    def worker_memory_bytes(self) -> int:
+        """Return the memory cap of each worker: the setting, or sized for the host."""
+        return self.worker_memory or default_worker_memory(self.workers)
 
     @field_validator("api_keys", "cors_origins", mode="before")
     @classmethod

@@ -1,12 +1,17 @@
-"""ASGI middleware: request ids and access logs, API keys, and the body-size limit.
+"""ASGI middleware: request ids and access logs, API keys, and the body reader.
 
 They are plain ASGI (not ``BaseHTTPMiddleware``) so that the body limit can refuse a
 request before its body is read, and so that every response, errors included, carries
 its ``X-Request-ID``.
+
+Metric labels come from fixed sets (:data:`METHODS`, the routes, ``other``), so no
+client can grow ``/metrics``.  A client that leaves before its answer is logged and
+counted with the status 499 (nginx's "client closed request"), never as a 500.
 """
 
 from __future__ import annotations
 
+import asyncio
 import hmac
 import json
 import logging
@@ -19,7 +24,15 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from service.metrics import Metrics
 from service.problems import problem
 
-__all__ = ["AccessLog", "ApiKeys", "BodyLimit"]
+__all__ = [
+    "CLIENT_GONE",
+    "METHODS",
+    "AccessLog",
+    "ApiKeys",
+    "BodyLimit",
+    "client_gone",
+    "request_id",
+]
 
 log = logging.getLogger("nipath.access")
 # Health checks, and the pages and assets a browser loads before it can send a key (the
@@ -39,6 +52,39 @@ _ROUTES = {
     "/",
     "/viewer",
 }
+#: The method labels of the metrics; any other method is counted as ``other``.
+METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"})
+#: The status logged and counted for a client that left before its answer.
+CLIENT_GONE = 499
+_MAX_ID = 128
+
+
+def request_id(raw: bytes) -> tuple[str, bool]:
+    """Return the id to use for a request's ``X-Request-ID`` value, and if it was kept.
+
+    Printable ASCII up to 128 characters is kept as sent; anything else (empty, too
+    long, control bytes, non-ASCII) is replaced by a generated id, so that logs and
+    echoed headers never carry bytes a client chose outside that set.
+
+    Examples
+    --------
+    >>> request_id(b"order-17")
+    ('order-17', True)
+    >>> rid, kept = request_id("caf\u00e9".encode())
+    >>> kept, len(rid)
+    (False, 32)
+    """
+    if 0 < len(raw) <= _MAX_ID and all(0x20 <= b <= 0x7E for b in raw):
+        return raw.decode("ascii"), True
+    return uuid.uuid4().hex, False
+
+
+async def client_gone(receive: Receive) -> None:
+    """Return once the client has disconnected (call only after the body was read)."""
+    while True:
+        message = await receive()
+        if message["type"] == "http.disconnect":
+            return
 
 
 class AccessLog:
@@ -57,11 +103,12 @@ class AccessLog:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        headers = dict(scope.get("headers") or [])
-        rid = headers.get(b"x-request-id", b"").decode("latin-1")[:128] or uuid.uuid4().hex
-        scope.setdefault("state", {})["request_id"] = rid
+        sent = dict(scope.get("headers") or []).get(b"x-request-id")
+        rid, kept = request_id(sent) if sent is not None else (uuid.uuid4().hex, True)
+        state = scope.setdefault("state", {})
+        state["request_id"] = rid
         t0 = time.perf_counter()
-        status = 500
+        status: int | None = None
 
         async def send_with_id(message: Message) -> None:
             nonlocal status
@@ -75,23 +122,27 @@ class AccessLog:
             await self.app(scope, receive, send_with_id)
         finally:
             seconds = time.perf_counter() - t0
+            if status is None:  # no answer: the client left, or the app failed
+                status = CLIENT_GONE if state.get("client_gone") else 500
             path = scope.get("path", "")
             route = path if path in _ROUTES else "other"
-            self.metrics.requests.labels(route, scope.get("method", ""), str(status)).inc()
+            method = scope.get("method", "")
+            label = method if method in METHODS else "other"
+            self.metrics.requests.labels(route, label, str(status)).inc()
             self.metrics.latency.labels(route).observe(seconds)
-            log.info(
-                json.dumps(
-                    {
-                        "event": "request",
-                        "request_id": rid,
-                        "method": scope.get("method"),
-                        "path": path,
-                        "status": status,
-                        "duration_ms": round(seconds * 1000, 3),
-                        "client": (scope.get("client") or [None])[0],
-                    }
-                )
-            )
+            line: dict[str, Any] = {
+                "event": "request",
+                "request_id": rid,
+                "method": method,
+                "path": path,
+                "status": status,
+                "duration_ms": round(seconds * 1000, 3),
+                "client": (scope.get("client") or [None])[0],
+            }
+            if not kept:
+                # json.dumps escapes every control byte: the log line stays one line.
+                line["request_id_replaced"] = sent[:_MAX_ID].decode("latin-1") if sent else ""
+            log.info(json.dumps(line))
 
 
 class ApiKeys:
@@ -130,15 +181,29 @@ class ApiKeys:
 
 
 class BodyLimit:
-    """Refuse a body over ``max_bytes`` with 413.
+    """Read each request body within its limits, then hand it on in one piece.
 
-    At once if its Content-Length says so, else as soon as that many bytes have arrived
-    (the rest is never read).
+    * Over ``max_bytes``: 413, at once if its Content-Length says so, else as soon as
+      that many bytes have arrived (the rest is never read).
+    * Not all there within ``read_timeout`` seconds: 408, and what arrived is dropped.
+    * More than ``max_uploads`` bodies being received at once: 503 with Retry-After,
+      so slow clients cannot hold the memory of many large uploads.
+    * The client leaves mid-upload: nothing is answered; the access log says 499.
     """
 
-    def __init__(self, app: ASGIApp, max_bytes: int) -> None:
+    def __init__(
+        self,
+        app: ASGIApp,
+        max_bytes: int,
+        *,
+        read_timeout: float = 30.0,
+        max_uploads: int = 16,
+    ) -> None:
         self.app = app
         self.max_bytes = max_bytes
+        self.read_timeout = read_timeout
+        self.max_uploads = max_uploads
+        self.uploads = 0
 
     def _too_large(self) -> Any:
         return problem(
@@ -157,21 +222,23 @@ class BodyLimit:
         if length is not None and length.isdigit() and int(length) > self.max_bytes:
             await self._too_large()(scope, receive, send)
             return
-        chunks: list[bytes] = []
-        size = 0
-        while True:
-            message = await receive()
-            if message["type"] == "http.disconnect":
-                return
-            chunk = message.get("body", b"")
-            size += len(chunk)
-            if size > self.max_bytes:
-                await self._too_large()(scope, receive, send)
-                return
-            chunks.append(chunk)
-            if not message.get("more_body", False):
-                break
-        body = b"".join(chunks)
+        if self.uploads >= self.max_uploads:
+            busy = problem(
+                503,
+                "uploads-full",
+                f"{self.uploads} request bodies are being received already "
+                "(NIPATH_MAX_UPLOADS); retry shortly",
+                headers={"Retry-After": "1"},
+            )
+            await busy(scope, receive, send)
+            return
+        self.uploads += 1
+        try:
+            body = await self._read(scope, receive, send)
+        finally:
+            self.uploads -= 1
+        if body is None:
+            return
         sent = False
 
         async def replay() -> Message:
@@ -182,3 +249,34 @@ class BodyLimit:
             return await receive()
 
         await self.app(scope, replay, send)
+
+    async def _read(self, scope: Scope, receive: Receive, send: Send) -> bytes | None:
+        """Return the whole body, or None once an answer was sent (or the client left)."""
+        chunks: list[bytes] = []
+        size = 0
+        deadline = time.monotonic() + self.read_timeout
+        while True:
+            try:
+                message = await asyncio.wait_for(receive(), deadline - time.monotonic())
+            except TimeoutError:
+                chunks.clear()  # free what arrived before the answer goes out
+                stalled = problem(
+                    408,
+                    "read-timeout",
+                    f"the body did not arrive within {self.read_timeout:g} s (NIPATH_READ_TIMEOUT)",
+                    headers={"Connection": "close"},
+                )
+                await stalled(scope, receive, send)
+                return None
+            if message["type"] == "http.disconnect":
+                scope.setdefault("state", {})["client_gone"] = True
+                return None
+            chunk = message.get("body", b"")
+            size += len(chunk)
+            if size > self.max_bytes:
+                chunks.clear()
+                await self._too_large()(scope, receive, send)
+                return None
+            chunks.append(chunk)
+            if not message.get("more_body", False):
+                return b"".join(chunks)

@@ -4,15 +4,25 @@ Why not ``concurrent.futures.ProcessPoolExecutor``: it cannot stop one task.  A 
 that runs past its budget must be stopped by killing its process, and a process that
 dies (killed, out of memory) must be replaced without taking the others down; here each
 worker is a process with its own pipe, driven by one thread, so either is local.
+
+Supervision: an idle driver thread wakes every :data:`_WATCH_SECONDS` to check that
+its process is alive and replaces it if not, so ``/readyz`` recovers without traffic;
+a busy one sees the death on its pipe at once.  Each worker caps its address space
+(``RLIMIT_AS``) so that one huge plan fails with a ``MemoryError`` in that worker, which
+then answers "too large" and is replaced, instead of the host running out of memory.
+A plan whose client has gone is dropped from the queue, or its worker is replaced.
 """
 
 from __future__ import annotations
 
+import asyncio
 import multiprocessing as mp
+import os
 import queue
+import resource
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Awaitable, Callable
 from concurrent.futures import Future
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
@@ -20,7 +30,16 @@ from typing import Any
 
 import orjson
 
-__all__ = ["Outcome", "PlanPool", "QueueFull"]
+__all__ = ["TOO_LARGE", "Outcome", "PlanPool", "QueueFull"]
+
+#: What a plan that ran out of its worker's memory is told (a 422, not a 500).
+TOO_LARGE = (
+    "the request is too large to plan within the memory limit of a worker "
+    "(NIPATH_WORKER_MEMORY); use fewer obstacles, vertices or robots"
+)
+# How often an idle driver checks its worker: a dead one is replaced within this
+# plus the start-up of a new process.
+_WATCH_SECONDS = 0.2
 
 
 class QueueFull(Exception):
@@ -31,7 +50,7 @@ class QueueFull(Exception):
 class Outcome:
     """What a worker made of one job."""
 
-    kind: str  # "ok", "input_error", "timeout", "crashed", "error"
+    kind: str  # "ok", "input_error", "timeout", "crashed", "cancelled", "error"
     body: bytes = b""
     location: str = ""
     message: str = ""
@@ -47,32 +66,39 @@ class _Job:
     limits: dict[str, int] = field(default_factory=dict)
     future: Future[Outcome] = field(default_factory=Future)
     vda5050: bool = False
+    abandoned: bool = False
 
 
-def _over_limits(request: dict[str, Any], limits: dict[str, int]) -> tuple[str, str] | None:
-    """Size limits for maps only known once read (SVG, GeoJSON), checked in the worker."""
+def _check_limits(request: dict[str, Any], limits: dict[str, int]) -> None:
+    """Size limits for maps only known once read (SVG, GeoJSON), checked in the worker.
+
+    The readers stop at the first obstacle or vertex over the limit, before any polygon
+    is merged or validated; the message then gets the setting's name.
+    """
     import nipath
 
-    problem = nipath.load_problem(request)
-    obstacles = len(problem.obstacles)
-    vertices = sum(len(o) for o in problem.obstacles)
-    if obstacles > limits.get("max_obstacles", obstacles):
-        return "map", (
-            f"{obstacles} obstacles exceed this service's limit of "
-            f"{limits['max_obstacles']} (NIPATH_MAX_OBSTACLES)"
+    try:
+        nipath.load_problem(
+            request,
+            max_obstacles=limits.get("max_obstacles"),
+            max_vertices=limits.get("max_vertices"),
         )
-    if vertices > limits.get("max_vertices", vertices):
-        return "map", (
-            f"{vertices} vertices exceed this service's limit of "
-            f"{limits['max_vertices']} (NIPATH_MAX_VERTICES)"
-        )
-    return None
+    except nipath.InputError as err:
+        if err.location == "map" and err.message.startswith("has more than"):
+            name = "OBSTACLES" if "obstacles" in err.message else "VERTICES"
+            raise nipath.InputError(
+                "map", f"{err.message} of this service (NIPATH_MAX_{name})"
+            ) from err
+        raise
 
 
-def _worker_main(conn: Connection) -> None:
+def _worker_main(conn: Connection, memory: int) -> None:
     """Serve jobs from the pipe until it closes (runs in the worker process)."""
     import nipath
 
+    if memory:
+        # After the imports, so that a small cap fails plans, not every start-up.
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
     conn.send(("ready",))
     while True:
         try:
@@ -81,10 +107,7 @@ def _worker_main(conn: Connection) -> None:
             return
         try:
             if limits:
-                over = _over_limits(request, limits)
-                if over is not None:
-                    conn.send(("input_error", *over))
-                    continue
+                _check_limits(request, limits)
             body = nipath.plan_json(request)
             s = body["summary"]
             if vda5050:
@@ -96,22 +119,39 @@ def _worker_main(conn: Connection) -> None:
             conn.send(("ok", data, s["planned"], s["discarded"]))
         except nipath.InputError as err:
             conn.send(("input_error", err.location, err.message))
+        except MemoryError:
+            _out_of_memory(conn)
         except Exception as err:  # any planner bug becomes a 500 for this request only
+            if "bad_alloc" in str(err):  # GEOS out of memory, as a GEOSException
+                _out_of_memory(conn)
             conn.send(("error", f"{type(err).__name__}: {err}"))
 
 
+def _out_of_memory(conn: Connection) -> None:
+    """Answer "too large", then exit: the pool replaces a worker whose heap hit the cap."""
+    try:
+        conn.send(("too_large",))
+    finally:
+        os._exit(3)
+
+
 class _Worker:
-    def __init__(self, ctx: Any) -> None:
+    def __init__(self, ctx: Any, memory: int) -> None:
         self._ctx = ctx
+        self._memory = memory
         self.process: Any = None
         self.conn: Connection | None = None
         self.ready = False
+        self.restarts = 0
+        self.job: _Job | None = None
         self.start()
 
     def start(self) -> None:
         self.ready = False
         parent, child = self._ctx.Pipe()
-        self.process = self._ctx.Process(target=_worker_main, args=(child,), daemon=True)
+        self.process = self._ctx.Process(
+            target=_worker_main, args=(child, self._memory), daemon=True
+        )
         self.process.start()
         child.close()
         self.conn = parent
@@ -126,6 +166,7 @@ class _Worker:
 
     def restart(self) -> None:
         self.kill()
+        self.restarts += 1
         self.start()
 
     def wait_ready(self, timeout: float = 120.0) -> None:
@@ -148,15 +189,22 @@ class PlanPool:
     queue_size : int
     on_queue : callable, optional
         Called with the queue depth whenever it changes (for metrics).
+    memory : int, default 0
+        Address-space cap of each worker process in bytes (0: none).
     """
 
     def __init__(
-        self, workers: int, queue_size: int, on_queue: Callable[[int], None] | None = None
+        self,
+        workers: int,
+        queue_size: int,
+        on_queue: Callable[[int], None] | None = None,
+        *,
+        memory: int = 0,
     ) -> None:
         self._ctx = mp.get_context("spawn")
         self._queue: queue.Queue[_Job | None] = queue.Queue(maxsize=queue_size)
         self._on_queue = on_queue or (lambda depth: None)
-        self._workers = [_Worker(self._ctx) for _ in range(workers)]
+        self._workers = [_Worker(self._ctx, memory) for _ in range(workers)]
         self._started = [threading.Event() for _ in range(workers)]
         self._threads = [
             threading.Thread(target=self._drive, args=(i,), daemon=True, name=f"nipath-worker-{i}")
@@ -178,6 +226,10 @@ class PlanPool:
     def alive(self) -> bool:
         """Whether every worker process is running."""
         return not self._closed and all(w.ready and w.process.is_alive() for w in self._workers)
+
+    def restarts(self) -> int:
+        """Return how many times a worker was replaced (timeouts, deaths, memory)."""
+        return sum(w.restarts for w in self._workers)
 
     def depth(self) -> int:
         """Return the number of plans waiting for a worker."""
@@ -204,7 +256,36 @@ class PlanPool:
         except queue.Full:
             raise QueueFull from None
         self._on_queue(self._queue.qsize())
+        job.future.job = job  # type: ignore[attr-defined]  # found again by abandon()
         return job.future
+
+    def abandon(self, future: Future[Outcome]) -> None:
+        """Drop a plan nobody waits for: from the queue, or by replacing its worker.
+
+        A queued plan is skipped when its turn comes; a running one has its process
+        killed, which its driver thread sees at once and replaces.
+        """
+        job: _Job | None = getattr(future, "job", None)
+        if job is None or future.done():
+            return
+        job.abandoned = True
+        for worker in self._workers:
+            if worker.job is job and worker.process.is_alive():
+                worker.process.kill()
+
+    async def outcome(self, future: Future[Outcome], gone: Awaitable[object]) -> Outcome | None:
+        """Wait for a plan, or for ``gone`` (the client leaving): then abandon it, None."""
+        plan: asyncio.Future[Any] = asyncio.wrap_future(future)
+        left: asyncio.Future[Any] = asyncio.ensure_future(gone)
+        try:
+            done, _ = await asyncio.wait({plan, left}, return_when=asyncio.FIRST_COMPLETED)
+        finally:
+            left.cancel()
+        if plan in done:
+            result: Outcome = plan.result()
+            return result
+        self.abandon(future)
+        return None
 
     def wait_ready(self, timeout: float = 120.0) -> bool:
         """Block until every worker has started (or ``timeout``); return whether all did."""
@@ -212,17 +293,31 @@ class PlanPool:
         return all(e.wait(max(0.0, deadline - time.monotonic())) for e in self._started)
 
     def _drive(self, i: int) -> None:
-        self._workers[i].wait_ready()
+        worker = self._workers[i]
+        worker.wait_ready()
         self._started[i].set()
         while True:
-            job = self._queue.get()
+            try:
+                job = self._queue.get(timeout=_WATCH_SECONDS)
+            except queue.Empty:
+                if not self._closed and not worker.process.is_alive():
+                    worker.restart()  # died while idle: replace it before any plan needs it
+                    worker.wait_ready()
+                continue
             self._on_queue(self._queue.qsize())
             if job is None:
                 return
+            if job.abandoned or not job.future.set_running_or_notify_cancel():
+                if not job.future.done():
+                    job.future.set_result(Outcome("cancelled"))
+                continue
+            worker.job = job
             try:
-                job.future.set_result(self._run(self._workers[i], job))
+                job.future.set_result(self._run(worker, job))
             except Exception as err:  # a driver thread must never die with its job
                 job.future.set_result(Outcome("error", message=repr(err)))
+            finally:
+                worker.job = None
 
     def _run(self, worker: _Worker, job: _Job) -> Outcome:
         t0 = time.perf_counter()
@@ -248,8 +343,13 @@ class PlanPool:
             code = worker.process.exitcode
             worker.restart()
             worker.wait_ready()
-            return Outcome("crashed", message=f"exit code {code}", seconds=time.perf_counter() - t0)
+            kind = "cancelled" if job.abandoned else "crashed"
+            return Outcome(kind, message=f"exit code {code}", seconds=time.perf_counter() - t0)
         elapsed = time.perf_counter() - t0
+        if msg[0] == "too_large":
+            worker.restart()
+            worker.wait_ready()
+            return Outcome("input_error", location="", message=TOO_LARGE, seconds=elapsed)
         if msg[0] == "ok":
             return Outcome("ok", body=msg[1], seconds=elapsed, robots=(msg[2], msg[3]))
         if msg[0] == "input_error":
