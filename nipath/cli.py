@@ -21,6 +21,7 @@ import orjson
 from nipath.api import plan_json
 from nipath.errors import InputError
 from nipath.render import render_svg
+from nipath.vda5050 import to_vda5050
 
 __all__ = ["main"]
 
@@ -76,6 +77,10 @@ def _plan(request: Any, args: argparse.Namespace) -> int:
     _emit(body, args.output)
     if getattr(args, "svg", None):
         Path(args.svg).write_text(render_svg(request, body), encoding="utf-8")
+    if getattr(args, "vda5050", None):
+        orders = to_vda5050(request, body)
+        Path(args.vda5050).write_bytes(orjson.dumps(orders, option=orjson.OPT_INDENT_2) + b"\n")
+        print(f"{args.vda5050}: {len(orders['orders'])} VDA 5050 orders", file=sys.stderr)
     return 0
 
 
@@ -163,6 +168,7 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("-o", "--output", help="write the response here instead of stdout")
     pl.add_argument("--map", help="take the map from this SVG or JSON / GeoJSON file")
     pl.add_argument("--svg", help="also draw the plan into this SVG file")
+    pl.add_argument("--vda5050", help="also write one VDA 5050 order per planned robot here")
     pl.set_defaults(func=_cmd_plan)
     de = sub.add_parser("demo", help="plan the bundled demo request")
     de.add_argument("-o", "--output", help="write the response here instead of stdout")

@@ -144,6 +144,53 @@ class Robot(_Strict):
     )
 
 
+Limit = Annotated[float, Field(gt=0, le=1e6, allow_inf_nan=False)]
+
+
+class Motion(_Strict):
+    """The robots' motion limits (SI units): timing of every path and VDA 5050 speeds."""
+
+    max_speed: Limit = Field(description="Top speed in m/s, > 0.", examples=[1.5])
+    max_accel: Limit = Field(description="Largest acceleration in m/s^2, > 0.", examples=[0.5])
+    max_decel: Limit | None = Field(
+        None, description="Largest braking deceleration in m/s^2, > 0. Default: `max_accel`."
+    )
+    max_lateral_accel: Limit | None = Field(
+        None,
+        description=(
+            "Largest lateral acceleration in m/s^2, > 0: on an arc of radius r metres the "
+            "speed is at most `sqrt(max_lateral_accel * r)`. Default: `max_accel`."
+        ),
+    )
+    units_per_meter: Annotated[float, Field(gt=1e-9, le=1e9, allow_inf_nan=False)] | None = Field(
+        None, description="Map units per metre, e.g. 1000 for a map in millimetres. Default 1."
+    )
+
+
+class Vda5050Options(_Strict):
+    """Header fields of the VDA 5050 orders built by ``POST /plan/vda5050``."""
+
+    manufacturer: str | None = Field(
+        None, description="`manufacturer` of every order. Default `nipath`."
+    )
+    serial_numbers: dict[str, str] | None = Field(
+        None,
+        description="Robot id to the vehicle's `serialNumber`; a robot not listed uses its id.",
+        examples=[{"r1": "AGV-0001"}],
+    )
+    map_id: str | None = Field(None, description="`mapId` of the node positions. Default `map`.")
+    order_id_prefix: str | None = Field(
+        None, description="`orderId` = this prefix + the robot id. Default `nipath-`."
+    )
+    timestamp: str | None = Field(
+        None,
+        description=(
+            "ISO 8601 date-time with a time zone, e.g. `2026-03-11T11:40:03.12Z`, written to "
+            "every order. Default: now (so it differs from call to call)."
+        ),
+    )
+
+
 class PlanRequest(_Strict):
     """The body of ``POST /plan`` (docs/design.md section 5)."""
 
@@ -213,6 +260,16 @@ class PlanRequest(_Strict):
             "When true, robots not planned in wave 1 are planned again in wave 2, 3, ... "
             "(wave k starts when every robot of wave k-1 has arrived). Default false."
         ),
+    )
+    motion: Motion | None = Field(
+        None,
+        description=(
+            "Motion limits: when given, every planned feature gets `start_s`, `duration_s` "
+            "and `times` (seconds, one per geometry point) and the summary `makespan_s`."
+        ),
+    )
+    vda5050: Vda5050Options | None = Field(
+        None, description="Order header fields for `POST /plan/vda5050` (ignored by `/plan`)."
     )
 
 

@@ -321,3 +321,38 @@ def test_pieces_from_segments_round_trip(demo_orders):
             pieces = pieces_from_segments(f["properties"]["segments"])
             total = math.fsum(p.length() for p in pieces)
             assert total == pytest.approx(f["properties"]["length"], rel=1e-12)
+
+
+def test_the_service_answers_orders(tmp_path):
+    from tests.service.conftest import make_client
+
+    req = demo(vda5050={"manufacturer": "acme", "timestamp": "2026-03-11T11:40:03.12Z"})
+    with make_client() as client:
+        res = client.post("/plan/vda5050", json=req)
+        assert res.status_code == 200, res.text
+        assert res.headers["content-type"].startswith("application/json")
+        out = res.json()
+        bad = client.post("/plan/vda5050", json=demo(vda5050={"serial_numbers": {"x": "1"}}))
+        slow = client.post("/plan", json={**req, "motion": {"max_speed": 0, "max_accel": 1}})
+    body = nipath.plan_json(req)
+    assert out == to_vda5050(req, body)
+    for entry in out["orders"]:
+        VALIDATOR.validate(entry["order"])
+    assert bad.status_code == 422
+    assert bad.json()["errors"][0]["location"] == "vda5050.serial_numbers.x"
+    assert slow.status_code == 422
+    assert slow.json()["errors"][0]["location"] == "motion.max_speed"
+
+
+def test_the_cli_writes_orders(tmp_path, capsys):
+    from nipath.cli import main
+
+    src = tmp_path / "req.json"
+    src.write_text(json.dumps(demo()))
+    out = tmp_path / "orders.json"
+    assert main(["plan", str(src), "-o", str(tmp_path / "plan.json"), "--vda5050", str(out)]) == 0
+    orders = json.loads(out.read_text())
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    assert len(orders["orders"]) == plan["summary"]["planned"]
+    for entry in orders["orders"]:
+        VALIDATOR.validate(entry["order"])
