@@ -45,6 +45,8 @@ from nipath.pieces import Piece, steps_for
 
 __all__ = [
     "CAP_LOSS",
+    "MAX_LIMIT",
+    "MAX_SCALE",
     "Motion",
     "RobotTiming",
     "SpeedProfile",
@@ -62,6 +64,10 @@ CAP_LOSS = 0.01
 #: Bounds on the number of cells per arc (a cusp-like arc would otherwise ask for more).
 _MIN_CELLS = 4
 _MAX_CELLS = 4096
+#: Largest speed (m/s) or acceleration (m/s^2) accepted: beyond it squares overflow.
+MAX_LIMIT = 1e6
+#: ``units_per_meter`` must lie in ``(1 / MAX_SCALE, MAX_SCALE]``.
+MAX_SCALE = 1e9
 _MOTION_KEYS = {"max_speed", "max_accel", "max_decel", "max_lateral_accel", "units_per_meter"}
 
 
@@ -88,11 +94,13 @@ class Motion:
     units_per_meter: float = 1.0
 
 
-def _positive(raw: Any, where: str) -> float:
+def _positive(raw: Any, where: str, low: float = 0.0, high: float = MAX_LIMIT) -> float:
     if not isinstance(raw, int | float) or isinstance(raw, bool) or not math.isfinite(raw):
         raise InputError(where, f"must be a finite number, got {raw!r}")
-    if raw <= 0:
-        raise InputError(where, f"must be > 0, got {raw!r}")
+    if raw <= low:
+        raise InputError(where, f"must be > {low:g}, got {raw!r}")
+    if raw > high:
+        raise InputError(where, f"must be <= {high:g}, got {raw!r}")
     return float(raw)
 
 
@@ -147,7 +155,13 @@ def parse_motion(value: Any, where: str = "motion") -> Motion | None:
         max_accel=accel,
         max_decel=opt("max_decel", accel),
         max_lateral_accel=opt("max_lateral_accel", accel),
-        units_per_meter=opt("units_per_meter", 1.0),
+        units_per_meter=(
+            1.0
+            if value.get("units_per_meter") is None
+            else _positive(
+                value["units_per_meter"], f"{where}.units_per_meter", 1.0 / MAX_SCALE, MAX_SCALE
+            )
+        ),
     )
 
 
