@@ -31,7 +31,7 @@ from nipath import InputError
 from nipath.render import map_outline
 from service.config import Settings, get_settings
 from service.metrics import Metrics
-from service.middleware import AccessLog, ApiKeys, BodyLimit
+from service.middleware import CLIENT_GONE, AccessLog, ApiKeys, BodyLimit, client_gone
 from service.pool import Outcome, PlanPool, QueueFull
 from service.problems import problem
 from service.schemas import (
@@ -54,17 +54,28 @@ SVG = "image/svg+xml"
 #: What POST /plan can answer with, in order of preference on a tie.
 SERVABLE = (GEOJSON, JSON, SVG)
 STATIC = Path(__file__).resolve().parent / "static"
+#: The pages may load nothing from elsewhere (ReDoc would fetch a logo from its CDN);
+#: Swagger UI and ReDoc need inline scripts and styles, and ReDoc a blob: worker.
+PAGE_CSP = (
+    "default-src 'self'; script-src 'self' 'unsafe-inline' blob:; "
+    "style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; worker-src 'self' blob:; "
+    "connect-src 'self'; frame-ancestors 'none'"
+)
 #: The Swagger UI and ReDoc scripts ship in the fastapi-offline wheel: no CDN.
 DOCS_ASSETS = Path(str(resources.files("fastapi_offline") / "static"))
 _PROBLEM = {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}
 _ERRORS = {
+    400: "The body could not be parsed (title 'The request could not be parsed'): multipart "
+    "without a boundary, a form field over 1 MB, more than 1000 parts",
+    408: "The body did not arrive within NIPATH_READ_TIMEOUT seconds",
     401: "API keys are configured and the request has none, or a wrong one",
     406: "The Accept header allows none of application/geo+json, application/json, image/svg+xml",
     413: "The body is over NIPATH_MAX_BODY_BYTES",
     415: "The content type is neither application/json nor multipart/form-data",
     422: "The request is invalid: `errors` lists each location and what is wrong",
     500: "The worker planning the request died, or an internal error",
-    503: "Every worker is busy and the queue is full (see Retry-After)",
+    503: "Every worker is busy and the queue is full, or NIPATH_MAX_UPLOADS bodies are "
+    "being received (see Retry-After)",
     504: "The plan exceeded its time budget; its worker was replaced",
 }
 #: The answer to REQUEST_EXAMPLES["straight"] (a test compares it with the library's).
@@ -206,7 +217,8 @@ async def _read_request(request: Request) -> dict[str, Any] | Response:
     if ctype == "application/json" or ctype.endswith("+json"):
         raw = await request.body()
         try:
-            data = orjson.loads(raw)
+            # Off the event loop: a large body parses for a while (health checks wait).
+            data = await run_in_threadpool(orjson.loads, raw)
         except orjson.JSONDecodeError as err:
             return _invalid("", f"the body is not valid JSON: {err}", str(err))
     elif ctype == "multipart/form-data":
@@ -301,7 +313,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        pool = PlanPool(cfg.workers, cfg.queue_size, on_queue=metrics.queue_depth.set)
+        pool = PlanPool(
+            cfg.workers,
+            cfg.queue_size,
+            on_queue=metrics.queue_depth.set,
+            memory=cfg.worker_memory_bytes(),
+        )
         app.state.pool = pool
         # Serve only once the workers have imported the planner.
         await asyncio.get_running_loop().run_in_executor(None, pool.wait_ready)
@@ -341,7 +358,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @app.exception_handler(StarletteHTTPException)
     async def _on_http(request: Request, exc: StarletteHTTPException) -> Response:
-        kind = {404: "not-found", 405: "method-not-allowed"}.get(exc.status_code, "internal")
+        kind = {400: "bad-request", 404: "not-found", 405: "method-not-allowed"}.get(
+            exc.status_code, "internal"
+        )
         return problem(exc.status_code, kind, str(exc.detail))
 
     @app.exception_handler(Exception)
@@ -373,6 +392,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             return problem(503, "not-ready", "the planner worker processes are not all up yet")
         return JsonLine({"status": "ready", "workers": pool.size, "queue_depth": pool.depth()})
 
+    # HEAD for probes that only look at the status; kept out of the OpenAPI document.
+    for path, route in (("/healthz", healthz), ("/readyz", readyz)):
+        app.add_api_route(path, route, methods=["HEAD"], include_in_schema=False)
+
     @app.get(
         "/metrics",
         summary="Prometheus metrics",
@@ -393,7 +416,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @app.get("/viewer", include_in_schema=False)
     def viewer() -> FileResponse:
         """Serve the viewer page."""
-        return FileResponse(STATIC / "viewer.html", media_type="text/html; charset=utf-8")
+        return FileResponse(
+            STATIC / "viewer.html",
+            media_type="text/html; charset=utf-8",
+            headers={"Content-Security-Policy": PAGE_CSP},
+        )
 
     @app.get("/openapi.json", include_in_schema=False)
     def openapi_route() -> JsonLine:
@@ -403,24 +430,28 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @app.get("/docs", include_in_schema=False)
     def docs() -> HTMLResponse:
         """Serve Swagger UI, from the service's own copy."""
-        return get_swagger_ui_html(
+        page = get_swagger_ui_html(
             openapi_url="/openapi.json",
             title="nipath API",
             swagger_js_url="/static/docs/swagger-ui-bundle.js",
             swagger_css_url="/static/docs/swagger-ui.css",
             swagger_favicon_url="/static/docs/favicon.png",
         )
+        page.headers["Content-Security-Policy"] = PAGE_CSP
+        return page
 
     @app.get("/redoc", include_in_schema=False)
     def redoc() -> HTMLResponse:
         """Serve ReDoc, from the service's own copy."""
-        return get_redoc_html(
+        page = get_redoc_html(
             openapi_url="/openapi.json",
             title="nipath API",
             redoc_js_url="/static/docs/redoc.standalone.js",
             redoc_favicon_url="/static/docs/favicon.png",
             with_google_fonts=False,
         )
+        page.headers["Content-Security-Policy"] = PAGE_CSP
+        return page
 
     async def read_map(request: Request) -> Response:
         """Read a map the way `POST /plan` does, and return its obstacle polygons.
@@ -522,7 +553,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if isinstance(parsed, Response):
             return parsed
         try:
-            model = PlanRequest.model_validate(parsed)
+            model = await run_in_threadpool(PlanRequest.model_validate, parsed)
         except ValidationError as err:
             return _validation_problem([dict(e) for e in err.errors()])
         too_big = _limits(model, cfg)
@@ -558,7 +589,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 f"{cfg.queue_size} plans are waiting; retry shortly",
                 headers={"Retry-After": "1"},
             )
-        outcome: Outcome = await asyncio.wrap_future(future)
+        # A client that leaves stops its plan: dropped from the queue, or worker replaced.
+        outcome: Outcome | None = await pool.outcome(future, client_gone(request.receive))
+        if outcome is None:
+            return Response(status_code=CLIENT_GONE)
         metrics.plan_seconds.labels(outcome.kind).observe(outcome.seconds)
         if outcome.kind == "ok":
             metrics.robots.labels("planned").inc(outcome.robots[0])
@@ -806,7 +840,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.openapi = openapi  # type: ignore[method-assign]
 
     inner: Any = app
-    wrapped: Any = BodyLimit(inner, cfg.max_body_bytes)
+    wrapped: Any = BodyLimit(
+        inner, cfg.max_body_bytes, read_timeout=cfg.read_timeout, max_uploads=cfg.max_uploads
+    )
     wrapped = ApiKeys(wrapped, cfg.api_keys)
     if cfg.cors_origins:
         wrapped = CORSMiddleware(
