@@ -69,25 +69,35 @@ function showError(text) {
 
 // ----- the frame: map units <-> pixels -------------------------------------------------
 
-function extent() {
-  const pts = [];
-  const o = state.outline;
-  if (o) {
-    for (const poly of o.obstacles) for (const p of poly) pts.push(p);
-    if (o.bounds) pts.push([o.bounds[0], o.bounds[1]], [o.bounds[2], o.bounds[3]]);
-  }
-  for (const r of state.robots) pts.push(r.source, r.destination);
-  if (state.pending) pts.push(state.pending);
-  if (!pts.length) return { x0: 0, y0: 0, x1: 100, y1: 100 };
+function bbox(pts) {
   let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
   for (const [x, y] of pts) {
     x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y);
   }
-  // With bounds, the frame is the bounds (a little padded): clicks off the map are off.
-  if (o && o.bounds) [x0, y0, x1, y1] = o.bounds;
-  const span = Math.max(x1 - x0, y1 - y0, 1e-9);
-  const pad = 0.03 * span;
-  return { x0: x0 - pad, y0: y0 - pad, x1: x1 + pad, y1: y1 + pad };
+  return { x0, y0, x1, y1 };
+}
+
+function padded(b, frac) {
+  const pad = frac * Math.max(b.x1 - b.x0, b.y1 - b.y0, 1e-9);
+  return { x0: b.x0 - pad, y0: b.y0 - pad, x1: b.x1 + pad, y1: b.y1 + pad };
+}
+
+function extent() {
+  // The frame is the map's bounds (or its obstacles, with room around them to place
+  // robots), grown only for robots outside it: it does not move while clicking.
+  const o = state.outline;
+  let base = null;
+  if (o && o.bounds) base = padded({ x0: o.bounds[0], y0: o.bounds[1], x1: o.bounds[2], y1: o.bounds[3] }, 0.03);
+  else if (o && o.obstacles.length) base = padded(bbox(o.obstacles.flat()), 0.08);
+  const pts = state.robots.flatMap((r) => [r.source, r.destination]);
+  if (state.pending) pts.push(state.pending);
+  if (!pts.length) return base || { x0: 0, y0: 0, x1: 100, y1: 100 };
+  const robots = padded(bbox(pts), 0.03);
+  if (!base) return robots;
+  return {
+    x0: Math.min(base.x0, robots.x0), y0: Math.min(base.y0, robots.y0),
+    x1: Math.max(base.x1, robots.x1), y1: Math.max(base.y1, robots.y1),
+  };
 }
 
 function makeFrame() {
@@ -430,7 +440,11 @@ function onCanvasClick(event) {
   pt.x = event.clientX;
   pt.y = event.clientY;
   const local = pt.matrixTransform(svg.getScreenCTM().inverse());
-  const p = svg.__frame.map(local.x, local.y).map((v) => round(v));
+  // A click is as precise as a pixel: keep the digits that mean something.
+  const f = svg.__frame;
+  const q = Math.pow(10, Math.floor(Math.log10(Math.max(f.e.x1 - f.e.x0, f.e.y1 - f.e.y0) / 1000)));
+  const digits = Math.max(0, -Math.round(Math.log10(q)));
+  const p = f.map(local.x, local.y).map((v) => Number((Math.round(v / q) * q).toFixed(digits)));
   if (!state.pending) {
     state.pending = p;
   } else {

@@ -1,0 +1,186 @@
+"""The viewer and the API browsers in a real, headless Chromium, against a real server.
+
+The browser is Debian's ``chromium`` package (``.ci/run`` installs it), driven by
+playwright over its ``executable_path``: no browser is downloaded.  Without chromium
+these tests fail under CI (``CI`` set) and are skipped elsewhere.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from playwright.sync_api import expect, sync_playwright
+
+from tests.e2e.server import Server
+
+pytestmark = pytest.mark.slow
+
+ROOT = Path(__file__).resolve().parents[2]
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+# Free points of examples/warehouse.svg (its shelves span x 30..151, y 20..98).
+CLICKS = [
+    ((22, 15), (158, 15)),
+    ((22, 40), (158, 40)),
+    ((22, 70), (158, 70)),
+    ((22, 103), (158, 104)),
+]
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if CHROMIUM is None:
+        message = "chromium is not installed: apt-get install -y chromium (.ci/run does)"
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+
+    with sync_playwright() as pw:
+        # --no-sandbox: CI runs as root, where Chromium's sandbox cannot start.
+        b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--no-sandbox"])
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = Server(workers=1, api_keys="viewer-key")
+    yield s
+    s.close()
+
+
+@pytest.fixture
+def page(browser):
+    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+    p = context.new_page()
+    errors: list[str] = []
+    p.on("pageerror", lambda exc: errors.append(str(exc)))
+    # Offline: any request that leaves the loopback server is refused and recorded.
+    outside: list[str] = []
+
+    def route(r):
+        if r.request.url.startswith("http://127.0.0.1:"):
+            r.continue_()
+        else:
+            outside.append(r.request.url)
+            r.abort()
+
+    p.route("**/*", route)
+    yield p
+    context.close()
+    assert not errors, errors
+    assert not outside, outside
+
+
+def non_blank(png: bytes) -> None:
+    from PIL import Image
+
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+    assert img.shape[0] > 100 and img.shape[1] > 100
+    colours = np.unique(img.reshape(-1, 3), axis=0)
+    assert len(colours) > 30, "the screenshot is (almost) one colour"
+    dark = (img.sum(axis=2) < 300).mean()
+    assert dark > 0.002, "no ink on the screenshot"
+
+
+def click_map(page, x, y):
+    # map units -> the page's pixels, through the viewer's own frame and the SVG's CTM
+    u, v = page.evaluate(
+        """([x, y]) => {
+            const svg = document.getElementById('canvas');
+            const [px, py] = svg.__frame.px(x, y);
+            const pt = svg.createSVGPoint(); pt.x = px; pt.y = py;
+            const s = pt.matrixTransform(svg.getScreenCTM());
+            return [s.x, s.y];
+        }""",
+        [x, y],
+    )
+    page.mouse.click(u, v)
+
+
+def test_viewer_plans_the_warehouse_from_clicks(page, server, tmp_path):
+    page.goto(server.url + "/")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#map-file", str(ROOT / "examples" / "warehouse.svg"))
+    expect(page.locator("#map-status")).to_contain_text("obstacles")
+    assert "y down" in page.text_content("#map-status")
+    assert page.locator("#obstacles polygon").count() == 8
+    for source, destination in CLICKS:
+        click_map(page, *source)
+        click_map(page, *destination)
+    assert page.locator("#robots li").count() == 4
+    # the clicks landed where they were aimed, in map units
+    first = page.text_content("#robots li")
+    numbers = [float(v) for v in re.findall(r"-?\d+(?:\.\d+)?", first.split(":", 1)[1])]
+    assert numbers == pytest.approx([22, 15, 158, 15], abs=0.5), first
+    page.fill("#turning_radius", "3")
+    page.click("#plan")
+    expect(page.locator("#summary")).to_have_attribute("data-planned", re.compile(r"^\d+$"))
+    summary = page.text_content("#summary")
+    planned = int(page.get_attribute("#summary", "data-planned"))
+    assert f"{planned} / 4 planned" in summary and "verified" in summary
+    assert planned >= 1
+    assert page.locator("#robots-layer path.route").count() == planned
+    discarded = page.locator("#discarded li:not(.none)").count()
+    assert discarded == 4 - planned
+    # hovering a robot shows its length, class and attempts
+    page.locator("#robots-layer .robot.planned path.route").first.hover(force=True)
+    info = page.text_content("#info")
+    assert "length" in info and "class" in info and "attempts" in info
+    shot = tmp_path / "viewer.png"
+    page.screenshot(path=str(shot), full_page=True)
+    non_blank(shot.read_bytes())
+    # the picture download asks the service for the SVG
+    with page.expect_download() as dl:
+        page.click("#download-svg")
+    svg = Path(dl.value.path()).read_text()
+    assert svg.startswith("<?xml") and "robots planned" in svg
+
+
+def test_viewer_loads_a_request_file_and_shows_reasons_in_words(page, server, tmp_path):
+    request = json.loads((ROOT / "examples" / "demo.json").read_text())
+    path = tmp_path / "demo-request.json"
+    path.write_text(json.dumps(request))
+    page.goto(server.url + "/viewer")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#request-file", str(path))
+    expect(page.locator("#robots li").first).to_be_visible()
+    assert page.locator("#robots li").count() == len(request["robots"])
+    assert "y up" in page.text_content("#map-status")
+    page.click("#plan")
+    expect(page.locator("#summary")).to_have_attribute("data-planned", re.compile(r"^\d+$"))
+    body = page.evaluate("fetch('/openapi.json').then(r => r.ok)")
+    assert body is True
+    items = page.locator("#discarded li:not(.none)")
+    for i in range(items.count()):
+        text = items.nth(i).text_content()
+        assert "_" not in text.split(":", 1)[1], text  # words, not a reason code
+
+
+def test_viewer_without_the_key_says_why(page, server):
+    page.goto(server.url + "/")
+    page.set_input_files("#map-file", str(ROOT / "examples" / "warehouse.svg"))
+    expect(page.locator("#error")).to_contain_text("401")
+    assert "Authorization" in page.text_content("#error")
+
+
+def test_docs_work_offline_and_list_post_plan(page, server, tmp_path):
+    page.goto(server.url + "/docs")
+    page.wait_for_selector(".opblock-summary-path", timeout=30_000)
+    paths = page.locator(".opblock-post .opblock-summary-path").all_text_contents()
+    assert any(p.strip().replace("\u200b", "") == "/plan" for p in paths), paths
+    shot = tmp_path / "docs.png"
+    page.screenshot(path=str(shot), full_page=False)
+    non_blank(shot.read_bytes())
+
+
+def test_redoc_works_offline(page, server):
+    page.goto(server.url + "/redoc")
+    expect(page.locator("h2", has_text="Plan paths").first).to_be_visible(timeout=30_000)
+    assert "turning_radius" in page.content()
