@@ -37,8 +37,9 @@ DEFAULT_MAX_ATTEMPTS = 40
 MAX_COORDINATE = 1e100
 #: Smallest accepted extent of a map: tolerances below this would be subnormal.
 MIN_EXTENT = 1e-100
-#: A positive turning radius below this fraction of the map's extent is refused.
-MIN_TURNING_REL = 1e-6
+#: A positive turning radius, robot radius or clearance below this fraction of the
+#: map's extent is refused: it would be lost in the tolerances.
+MIN_RADIUS_REL = 1e-6
 _TOP_LEVEL_KEYS = {
     "map",
     "robots",
@@ -295,13 +296,14 @@ def _tolerance(coords: Coords, options: Options) -> Tolerance:
             "origin nearer the map",
         )
     tol = Tolerance(extent, magnitude)
-    r = options.turning_radius
-    if 0 < r < MIN_TURNING_REL * extent:
-        raise InputError(
-            "turning_radius",
-            f"{r:g} is below {MIN_TURNING_REL:g} of the map's extent ({extent:.6g}), too small "
-            "to matter at the planner's tolerances: use 0 for polylines",
-        )
+    for key in ("turning_radius", "robot_radius", "clearance"):
+        value = getattr(options, key)
+        if 0 < value < MIN_RADIUS_REL * extent:
+            raise InputError(
+                key,
+                f"{value:g} is below {MIN_RADIUS_REL:g} of the map's extent ({extent:.6g}), "
+                "too small to matter at the planner's tolerances: use 0",
+            )
     return tol
 
 

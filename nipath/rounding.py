@@ -46,7 +46,10 @@ MAX_PIECE_TURN = math.pi / 4
 #: An arc turning further than this is taken to run backwards (a misfit), not to loop.
 _MAX_ARC = 1.5 * math.pi
 #: Radius slack so that rounding of the control points never puts a piece below R.
-_RADIUS_SLACK = 1e-7
+_RADIUS_SLACK = 1e-6
+#: Arcs turning less than this (radians) are left out: the kink is far below what G1
+#: checks can see, and a flatter arc's radius could not be certified from its points.
+_MIN_ARC = 1e-8
 #: How often two circles may be merged into one while rounding one path.
 _MAX_MERGES = 64
 
@@ -247,7 +250,7 @@ def _assemble(circles: list[_Circle], tolerance: Tolerance) -> Smoothed:
             before = links[i - 1]
             assert before is not None  # noqa: S101
             angle = _turn_angle(circle.turn, before[2], u)
-            if angle > tolerance.angle:
+            if angle > _MIN_ARC:
                 arc = _arc_pieces(circle, cursor, start, angle)
                 # Blame the incoming reference edge for the first half of the turn and
                 # the outgoing one for the second.

@@ -46,6 +46,8 @@ _MAX_SPLITS = 24
 _MAX_PENDING = 50_000
 #: Largest angle between the tangents of two consecutive pieces (radians).
 _G1_ANGLE = 1e-7
+#: Unit roundoff of a float64.
+_EPS = 2.0**-52
 #: Relative agreement required of reported lengths and radii.
 _REPORT_REL = 1e-6
 
@@ -263,7 +265,10 @@ def _check_path(
             out.append(Violation(rid, "gap", f"segments[{k}] and [{k + 1}] are {gap:.3g} apart"))
         u, v = _tangents(a)[1], _tangents(b)[0]
         ang = math.atan2(abs(float(u[0] * v[1] - u[1] * v[0])), float(u @ v))
-        if ang > _G1_ANGLE and radius > 0:
+        # A direction taken from two stored points is only known to the rounding of
+        # those points over their distance: far from the origin that is the floor.
+        noise = 8.0 * tol.rounding / min(float(np.hypot(*u)), float(np.hypot(*v)))
+        if ang > _G1_ANGLE + noise and radius > 0:
             out.append(
                 Violation(
                     rid,
@@ -276,10 +281,14 @@ def _check_path(
     rmin = min((r for r, _ in arcs), default=math.inf)
     props = feat.get("properties") or {}
     if prob.options.smoothing is Smoothing.CURVATURE:
-        for k, (r, apex) in enumerate(arcs):
-            # Demand the radius net of this formula's own rounding error (3 x relative
-            # error of the apex offset, which is cubed).
-            doubt = 3.0 * 4.0 * tol.rounding / apex if apex > 0 else 0.0
+        quads = [c for c in pieces if len(c) == 3]
+        for k, ((r, apex), c) in enumerate(zip(arcs, quads, strict=True)):
+            # Demand the radius net of this formula's own rounding error.  The stored
+            # control points are exact; the legs p0 - p1 and p2 - p1 come out of a
+            # correctly rounded subtraction, so the error lives at the legs' scale, and
+            # the apex offset (cubed) and the area (squared) inherit it.
+            legs = float(np.hypot(*(c[0] - c[1])) + np.hypot(*(c[2] - c[1])))
+            doubt = 16.0 * _EPS * legs / apex if apex > 0 else 0.0
             if r * (1.0 - doubt) < radius * (1.0 - tol.curvature):
                 out.append(
                     Violation(rid, "curvature", f"arc {k} turns with radius {r:.9g} < {radius:g}")

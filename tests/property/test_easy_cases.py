@@ -1,0 +1,118 @@
+"""Easy cases always plan: one robot round one, two or three obstacles, or through a row
+of racks, with a turning radius and a footprint small against every length involved,
+in both smoothing modes, at any scale and far from the origin (issue 7)."""
+
+import math
+
+import numpy as np
+from hypothesis import assume, given
+from hypothesis import strategies as st
+from shapely.geometry import LineString, Polygon
+
+import nipath
+
+
+@st.composite
+def convex_polygon(draw, centre, size):
+    """A regular or irregular convex polygon of 3-8 vertices round ``centre``."""
+    n = draw(st.integers(3, 8))
+    turn = draw(st.floats(0, 2 * math.pi))
+    if draw(st.booleans()):
+        angles = turn + 2 * math.pi * np.arange(n) / n
+        radii = np.full(n, size)
+    else:
+        gaps = np.array(draw(st.lists(st.floats(0.3, 1.0), min_size=n, max_size=n)))
+        angles = turn + 2 * math.pi * np.cumsum(gaps) / gaps.sum()
+        radii = size * np.array(draw(st.lists(st.floats(0.6, 1.0), min_size=n, max_size=n)))
+    pts = np.stack([centre[0] + radii * np.cos(angles), centre[1] + radii * np.sin(angles)], 1)
+    hull = Polygon(pts).convex_hull
+    return np.asarray(hull.exterior.coords)[:-1]
+
+
+@st.composite
+def easy_scenes(draw):
+    """One robot whose straight way is blocked, with R and robot_radius kept small."""
+    kind = draw(st.sampled_from(["one", "row", "racks"]))
+    if kind == "racks":
+        # Racks side by side with aisles between: the robot crosses the row.
+        count = draw(st.integers(2, 4))
+        width, aisle, depth = 1.0, draw(st.floats(0.8, 1.5)), draw(st.floats(2.0, 4.0))
+        obstacles = []
+        for k in range(count):
+            x0 = k * (width + aisle)
+            obstacles.append(np.array([[x0, 0], [x0 + width, 0], [x0 + width, depth], [x0, depth]]))
+        span = count * width + (count - 1) * aisle
+        x = draw(st.floats(0.1, span - 0.1))
+        source, destination = (x, -1.5), (span - x, depth + 1.5)
+        lengths = [width, aisle, 1.5]
+    else:
+        count = 1 if kind == "one" else draw(st.integers(2, 3))
+        obstacles = [draw(convex_polygon((3.0 * k, 0.0), 1.0)) for k in range(count)]
+        y0, y1 = draw(st.floats(-0.3, 0.3)), draw(st.floats(-0.3, 0.3))
+        source, destination = (-2.5, y0), (3.0 * (count - 1) + 2.5, y1)
+        lengths = []
+        for ob in obstacles:
+            lengths += np.hypot(*np.diff(np.vstack([ob, ob[:1]]), axis=0).T).tolist()
+        lengths.append(1.0)  # the gaps between obstacles and to the endpoints
+    shapes = [Polygon(o) for o in obstacles]
+    assume(all(not s.contains(LineString([source, source])) for s in shapes))
+    least = min(lengths)
+    assume(least > 0.05)
+    radius = draw(st.sampled_from([0.0, draw(st.floats(0.01, 0.15)) * least]))
+    footprint = draw(st.sampled_from([0.0, draw(st.floats(0.01, 0.2)) * least]))
+    return {
+        "map": {"obstacles": [o.tolist() for o in obstacles]},
+        "robots": [{"id": "r", "source": list(source), "destination": list(destination)}],
+        "turning_radius": radius,
+        "robot_radius": footprint,
+        "smoothing": draw(st.sampled_from(["curvature", "thesis"])),
+    }
+
+
+def moved(body, scale, offset):
+    """The same request drawn ``scale`` times larger and moved by ``offset``."""
+
+    def pt(p):
+        return [p[0] * scale + offset[0], p[1] * scale + offset[1]]
+
+    out = dict(body)
+    out["map"] = {"obstacles": [[pt(p) for p in o] for o in body["map"]["obstacles"]]}
+    out["robots"] = [
+        {"id": r["id"], "source": pt(r["source"]), "destination": pt(r["destination"])}
+        for r in body["robots"]
+    ]
+    out["turning_radius"] = body["turning_radius"] * scale
+    out["robot_radius"] = body["robot_radius"] * scale
+    return out
+
+
+def planned(body):
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    return [f["properties"]["status"] == "planned" for f in out["features"]], out
+
+
+@given(easy_scenes())
+def test_an_easy_robot_always_plans(body):
+    ok, out = planned(body)
+    props = out["features"][0]["properties"]
+    assert ok == [True], props
+    if body["smoothing"] == "curvature" and props["min_turn_radius"] is not None:
+        assert props["min_turn_radius"] >= body["turning_radius"] * (1 - 1e-9)
+
+
+@given(
+    easy_scenes(),
+    st.integers(-6, 6),
+    st.floats(-1.0, 1.0),
+    st.floats(-1.0, 1.0),
+    st.integers(0, 9),
+)
+def test_moved_or_scaled_it_plans_the_same(body, exponent, ox, oy, far):
+    scale = 10.0**exponent
+    # Offsets up to 1e9, but never more than 1e6 extents from the origin: beyond that a
+    # float cannot hold the map's detail (and 1e8 extents are refused).
+    reach = min(10.0**far, 1e6 * scale)
+    ok, _ = planned(body)
+    ok2, _ = planned(moved(body, scale, (ox * reach, oy * reach)))
+    assert ok == ok2 == [True]
