@@ -1,7 +1,9 @@
-"""The ``nipath`` command line: ``plan``, ``demo`` and ``bench thesis``.
+"""The ``nipath`` command line: ``plan``, ``demo``, ``serve`` and ``bench thesis``.
 
 A thin shell over :func:`nipath.plan_json`: it reads files, prints, and maps
 :class:`~nipath.errors.InputError` to a one-line message on stderr and exit status 2.
+At a terminal ``plan`` and ``demo`` print a table of the robots and a summary line;
+piped, or with ``--json``, they print the response JSON.
 """
 
 from __future__ import annotations
@@ -10,9 +12,10 @@ import argparse
 import csv
 import dataclasses
 import json
+import math
 import os
 import sys
-from importlib import resources
+from importlib import metadata, resources
 from pathlib import Path
 from typing import Any
 
@@ -20,12 +23,24 @@ import orjson
 
 from nipath.api import plan_json
 from nipath.errors import InputError
-from nipath.render import render_svg
+from nipath.render import reason_text, render_svg
 from nipath.vda5050 import to_vda5050
 
 __all__ = ["main"]
 
 EXIT_INPUT = 2
+_DESCRIPTION = (
+    "Plan non-intersecting, curvature-bounded paths for many robots among polygonal "
+    "obstacles: plan a request, plan the bundled demo, serve the REST API and its viewer "
+    "page, or run the thesis benchmark."
+)
+_PATTERNS = {1: "linear", 2: "zigzag"}
+_FORMATIONS = {
+    1: "left to right",
+    2: "top to bottom",
+    3: "left to right, reversed",
+    4: "top to bottom, reversed",
+}
 
 
 def _read_json(path: str) -> Any:
@@ -39,14 +54,100 @@ def _read_json(path: str) -> Any:
         raise InputError("", f"{path} is not valid JSON: {err}") from err
 
 
-def _emit(body: dict[str, Any], out: str | None) -> None:
-    data = orjson.dumps(body, option=orjson.OPT_INDENT_2)
-    if out is None:
-        sys.stdout.buffer.write(data + b"\n")
-        return
-    Path(out).write_bytes(data + b"\n")
+def _version() -> str:
+    try:
+        return metadata.version("nipath")
+    except metadata.PackageNotFoundError:  # a source tree that was never installed
+        return "unknown"
+
+
+def _stdout_is_terminal() -> bool:
+    return sys.stdout.isatty()
+
+
+def summary_line(body: dict[str, Any]) -> str:
+    """Say a response's summary in one line.
+
+    Parameters
+    ----------
+    body : dict
+        A response of :func:`nipath.plan_json`.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> summary_line({"summary": {"robots": 3, "planned": 2, "discarded": 1,
+    ...               "verified": True, "waves": 1, "strategy": "lanes"}})
+    '2 of 3 robots planned, 1 discarded; verified by the checker; strategy lanes; 1 wave'
+    """
     s = body["summary"]
-    print(f"{out}: {s['planned']} of {s['robots']} robots planned, verified={s['verified']}")
+    parts = [
+        f"{s['planned']} of {s['robots']} robots planned, {s['discarded']} discarded",
+        "verified by the checker" if s.get("verified") else "NOT verified: see violations",
+    ]
+    if s.get("strategy"):
+        parts.append(f"strategy {s['strategy']}")
+    if s.get("waves") is not None:
+        parts.append(f"{s['waves']} wave{'s' if s['waves'] != 1 else ''}")
+    total = (s.get("timings_ms") or {}).get("total")
+    if total is not None:
+        parts.append(f"{total:.0f} ms")
+    return "; ".join(parts)
+
+
+def robot_table(body: dict[str, Any]) -> str:
+    """Format a response as a table: robot, status, reason in words, length, wave.
+
+    Parameters
+    ----------
+    body : dict
+        A response of :func:`nipath.plan_json`.
+
+    Returns
+    -------
+    str
+        One line per robot under a header, without a final newline.
+    """
+    rows = [("robot", "status", "length", "wave", "reason")]
+    for f in body["features"]:
+        p = f.get("properties") or {}
+        length = p.get("length")
+        wave = p.get("wave")
+        rows.append(
+            (
+                str(f.get("id", p.get("robot_id", ""))),
+                str(p.get("status", "")),
+                "-" if length is None else f"{length:.2f}",
+                "-" if wave is None else str(wave),
+                reason_text(p.get("reason")) or "-",
+            )
+        )
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    lines = []
+    for r in rows:
+        lines.append(
+            f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:>{widths[2]}}  "
+            f"{r[3]:>{widths[3]}}  {r[4]}".rstrip()
+        )
+    return "\n".join(lines)
+
+
+def _emit(body: dict[str, Any], out: str | None, *, as_json: bool) -> None:
+    data = orjson.dumps(body, option=orjson.OPT_INDENT_2)
+    if out is not None:
+        Path(out).write_bytes(data + b"\n")
+    if as_json or (out is None and not _stdout_is_terminal()):
+        # Piped (or asked for): the response itself, for jq and friends.
+        if out is None:
+            sys.stdout.buffer.write(data + b"\n")
+        return
+    if _stdout_is_terminal():
+        print(robot_table(body))
+    where = f"{out}: " if out is not None else ""
+    print(f"{where}{summary_line(body)}")
 
 
 def demo_request() -> dict[str, Any]:
@@ -74,7 +175,7 @@ def _plan(request: Any, args: argparse.Namespace) -> int:
             raise InputError("", "the request must be a JSON object")
         request = {**request, "map": _read_map(args.map)}
     body = plan_json(request)
-    _emit(body, args.output)
+    _emit(body, args.output, as_json=args.json)
     if getattr(args, "svg", None):
         Path(args.svg).write_text(render_svg(request, body), encoding="utf-8")
     if getattr(args, "vda5050", None):
@@ -121,10 +222,77 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
             option=orjson.OPT_INDENT_2,
         )
     )
+    _print_thesis_tables(rows, fitted, modes, args.robots)
+    unverified = [r for r in rows if not r.verified]
+    print(
+        f"\n{len(rows)} plans, {len(unverified)} not verified; written to {outdir}/thesis.csv"
+        " and thesis.json"
+    )
+    return 0 if not unverified else 1
+
+
+def trend_words(
+    pattern: int, formation: int, b: float, points: int, *, all_planned: bool = False
+) -> str:
+    """Say whether a fitted exponent follows the thesis's trend for its formation.
+
+    Parameters
+    ----------
+    pattern, formation : int
+    b : float
+        The fitted exponent of ``planned = a * obstacles ** b`` (NaN when unfitted).
+    points : int
+        How many cases the fit used.
+    all_planned : bool, default False
+        Every case planned every robot: the count cannot fall, so no trend shows.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> trend_words(1, 1, -0.2, 8)
+    'yes: falls like the thesis'
+    >>> trend_words(1, 3, -0.5, 8)
+    'no: falls (b = -0.50) where the thesis is flat'
+    >>> trend_words(1, 1, float("nan"), 1)
+    'no trend: one grid size only (give two --k or more)'
+    """
+    if all_planned:
+        return "cannot tell: every robot planned in every case (try more --robots)"
+    if points < 2 or math.isnan(b):
+        if points == 1:
+            return "no trend: one grid size only (give two --k or more)"
+        return "no trend: no case planned a robot"
+    if formation in (1, 2):
+        # The thesis's fits for parallel formations: b from -0.41 to -0.08.
+        if -0.41 <= b <= -0.08:
+            return "yes: falls like the thesis"
+        if b < -0.41:
+            return f"no: falls faster (b = {b:.2f})"
+        return f"no: flatter (b = {b:.2f})"
+    # Crossing formations: the thesis's counts stay flat, whatever the grid.
+    if abs(b) <= 0.1:
+        return "yes: flat like the thesis"
+    return f"no: {'falls' if b < 0 else 'rises'} (b = {b:.2f}) where the thesis is flat"
+
+
+def _print_thesis_tables(rows: list[Any], fitted: list[Any], modes: list[str], robots: int) -> None:
+    from nipath import thesis
+
     ks = sorted({r.k for r in rows})
+    heads = [f"{k * k} obst" for k in ks]
+    width = max(len(h) for h in heads)
     for mode in modes:
-        print(f"\nplanned robots (of {args.robots}), smoothing={mode}")
-        print(f"{'shape':9} {'pat':>3} {'form':>4} " + " ".join(f"{k * k:>4}" for k in ks))
+        print(
+            f"\nRobots planned (of {robots}) per number of obstacles (a k x k grid), "
+            f"smoothing {mode}"
+        )
+        print(
+            f"{'shape':9} {'pattern':>7} {'formation':>9}  "
+            + "  ".join(f"{h:>{width}}" for h in heads)
+        )
         for shape in sorted({r.shape for r in rows}):
             for pattern in (1, 2):
                 for formation in (1, 2, 3, 4):
@@ -136,22 +304,38 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
                     }
                     if not sel:
                         continue
-                    cells = " ".join(f"{sel[k].planned:>4}" if k in sel else "   -" for k in ks)
-                    print(f"{shape:9} {pattern:>3} {formation:>4} {cells}")
-    print("\npower-law fits planned = a * obstacles^b (cases with 0 planned left out)")
-    print(f"{'shape':9} {'pat':>3} {'form':>4} {'mode':9} {'a':>8} {'b':>7}  thesis")
-    for f in fitted:
-        ref = thesis.THESIS_REFERENCE[(f.pattern, f.formation)]
-        print(
-            f"{f.shape:9} {f.pattern:>3} {f.formation:>4} {f.smoothing:9} {f.a:>8.2f} "
-            f"{f.b:>7.3f}  {ref}"
-        )
-    unverified = [r for r in rows if not r.verified]
+                    cells = "  ".join(
+                        f"{sel[k].planned:>{width}}" if k in sel else f"{'-':>{width}}" for k in ks
+                    )
+                    print(f"{shape:9} {pattern:>7} {formation:>9}  {cells}")
+    print("\npattern: " + ", ".join(f"{k} = {v}" for k, v in _PATTERNS.items()))
+    print("formation: " + ", ".join(f"{k} = {v}" for k, v in _FORMATIONS.items()))
     print(
-        f"\n{len(rows)} plans, {len(unverified)} not verified; written to {outdir}/thesis.csv"
-        " and thesis.json"
+        "\nPower-law fits, planned = a * obstacles^b (cases with 0 planned left out), "
+        "next to the thesis's"
     )
-    return 0 if not unverified else 1
+    refs = {key: text.split(" (")[0] for key, text in thesis.THESIS_REFERENCE.items()}
+    rwidth = max(len(t) for t in refs.values())
+    print(
+        f"{'shape':9} {'pattern':>7} {'formation':>9} {'smoothing':9} {'a':>8} {'b':>7} "
+        f"{'cases':>5}  {'thesis':{rwidth}}  matches the thesis's trend?"
+    )
+    for f in fitted:
+        fitted_ok = f.points >= 2 and not math.isnan(f.b)
+        a = f"{f.a:>8.2f}" if fitted_ok else f"{'-':>8}"
+        b = f"{f.b:>7.3f}" if fitted_ok else f"{'-':>7}"
+        full = all(
+            r.planned == r.robots
+            for r in rows
+            if (r.shape, r.pattern, r.formation, r.smoothing)
+            == (f.shape, f.pattern, f.formation, f.smoothing)
+        )
+        verdict = trend_words(f.pattern, f.formation, f.b, f.points, all_planned=full)
+        print(
+            f"{f.shape:9} {f.pattern:>7} {f.formation:>9} {f.smoothing:9} {a} {b} "
+            f"{f.points:>5}  {refs[(f.pattern, f.formation)]:{rwidth}}  {verdict}"
+        )
+    print("(thesis, triangles, pattern 1, formation 1: a = 80.98, b = -0.399)")
 
 
 def _serve(rest: list[str]) -> int:
@@ -161,34 +345,90 @@ def _serve(rest: list[str]) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="nipath", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
-    pl = sub.add_parser("plan", help="plan a request (JSON file, or - for stdin)")
+    p = argparse.ArgumentParser(
+        prog="nipath",
+        description=_DESCRIPTION,
+        epilog="At a terminal, plan and demo print a table and a summary line; piped, or "
+        "with --json, the response JSON. 'nipath COMMAND --help' tells more.",
+    )
+    p.add_argument("--version", action="version", version=f"nipath {_version()}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="command", help="what to do")
+    pl = sub.add_parser(
+        "plan",
+        help="plan a request (JSON file, or - for stdin)",
+        description="Plan a request. At a terminal: a table of the robots and a summary "
+        "line; piped, or with --json: the response JSON.",
+    )
     pl.add_argument("request", help="request JSON file, or - to read stdin")
-    pl.add_argument("-o", "--output", help="write the response here instead of stdout")
+    pl.add_argument(
+        "-o", "--output", help="write the response JSON to this file (a summary line to stdout)"
+    )
+    pl.add_argument(
+        "--json", action="store_true", help="print the response JSON even at a terminal"
+    )
     pl.add_argument("--map", help="take the map from this SVG or JSON / GeoJSON file")
     pl.add_argument("--svg", help="also draw the plan into this SVG file")
     pl.add_argument("--vda5050", help="also write one VDA 5050 order per planned robot here")
     pl.set_defaults(func=_cmd_plan)
-    de = sub.add_parser("demo", help="plan the bundled demo request")
-    de.add_argument("-o", "--output", help="write the response here instead of stdout")
+    de = sub.add_parser(
+        "demo",
+        help="plan the bundled demo request",
+        description="Plan the bundled demo warehouse (six robots). Output as for plan.",
+    )
+    de.add_argument(
+        "-o", "--output", help="write the response JSON to this file (a summary line to stdout)"
+    )
+    de.add_argument(
+        "--json", action="store_true", help="print the response JSON even at a terminal"
+    )
     de.add_argument("--svg", help="also draw the plan into this SVG file")
     de.add_argument("--vda5050", help="also write one VDA 5050 order per planned robot here")
     de.set_defaults(func=_cmd_demo)
     se = sub.add_parser(
-        "serve", help="run the REST service (options: --host --port --workers)", add_help=False
+        "serve",
+        help="run the REST service and its viewer (options: --host --port --workers)",
+        add_help=False,
     )
     se.add_argument("rest", nargs=argparse.REMAINDER)
-    be = sub.add_parser("bench", help="benchmarks")
-    bsub = be.add_subparsers(dest="bench", required=True)
-    th = bsub.add_parser("thesis", help="the thesis suite: planned counts and power-law fits")
-    th.add_argument("--robots", type=int, default=40)
-    th.add_argument(
-        "--shape", dest="shapes", action="append", choices=["triangle", "square", "hexagon"]
+    be = sub.add_parser("bench", help="benchmarks (nipath bench thesis)")
+    bsub = be.add_subparsers(
+        dest="bench", required=True, metavar="benchmark", help="which benchmark"
     )
-    th.add_argument("--k", dest="ks", action="append", type=int, choices=range(2, 10))
-    th.add_argument("--smoothing", action="append", choices=["curvature", "thesis"])
-    th.add_argument("--out", default="bench/out", help="folder for thesis.csv / thesis.json")
+    th = bsub.add_parser(
+        "thesis",
+        help="the thesis suite: planned counts and power-law fits",
+        description="Plan the thesis benchmark suite (3 shapes x k = 2..9 x 2 patterns x 4 "
+        "formations) and print the planned counts, power-law fits and whether each follows "
+        "the thesis's trend.",
+    )
+    th.add_argument(
+        "--robots", type=int, default=40, help="robots per case (default 40, as the suite)"
+    )
+    th.add_argument(
+        "--shape",
+        dest="shapes",
+        action="append",
+        choices=["triangle", "square", "hexagon"],
+        help="only this obstacle shape (repeat for more; default all three)",
+    )
+    th.add_argument(
+        "--k",
+        dest="ks",
+        action="append",
+        type=int,
+        choices=range(2, 10),
+        metavar="K",
+        help="only the K x K grid, K in 2..9 (repeat for more; default all; a trend needs two)",
+    )
+    th.add_argument(
+        "--smoothing",
+        action="append",
+        choices=["curvature", "thesis"],
+        help="only this smoothing mode (repeat for both; default both)",
+    )
+    th.add_argument(
+        "--out", default="bench/out", help="folder for thesis.csv and thesis.json (bench/out)"
+    )
     th.set_defaults(func=_cmd_bench_thesis)
     return p
 

@@ -1,11 +1,15 @@
+import argparse
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from nipath.cli import demo_request, main
+import nipath
+from nipath.cli import _parser, demo_request, main, robot_table, trend_words
+from nipath.render import reason_text
 
 
 @pytest.fixture
@@ -96,7 +100,7 @@ def test_bench_thesis_small_slice(tmp_path, capsys):
     )
     assert code == 0
     out = capsys.readouterr().out
-    assert "power-law fits" in out and "thesis" in out
+    assert "Power-law fits" in out and "thesis" in out
     data = json.loads((tmp_path / "thesis.json").read_text())
     assert len(data["rows"]) == 2 * 2 * 4
     assert (tmp_path / "thesis.csv").read_text().startswith("shape,k,pattern")
@@ -111,3 +115,112 @@ def test_serve_hands_over_to_the_service_entry_point():
     )
     assert proc.returncode == 0, proc.stderr
     assert b"--workers" in proc.stdout and b"nipath serve" in proc.stdout
+
+
+def test_at_a_terminal_plan_prints_a_table_and_a_summary(monkeypatch, capsys):
+    monkeypatch.setattr("nipath.cli._stdout_is_terminal", lambda: True)
+    assert main(["demo"]) == 0
+    out = capsys.readouterr().out
+    lines = out.splitlines()
+    body = nipath.plan_json(demo_request())
+    assert len(lines) == len(body["features"]) + 2
+    assert lines[0].split() == ["robot", "status", "length", "wave", "reason"]
+    for line, f in zip(lines[1:], body["features"], strict=False):
+        p = f["properties"]
+        assert line.startswith(f["id"]) and p["status"] in line
+        if p["status"] == "discarded":
+            assert reason_text(p["reason"]) in line and p["reason"] not in line
+        else:
+            assert f"{p['length']:.2f}" in line
+    s = body["summary"]
+    assert lines[-1].startswith(f"{s['planned']} of {s['robots']} robots planned")
+    assert "verified" in lines[-1]
+    assert not out.lstrip().startswith("{")
+
+
+def test_json_flag_prints_json_even_at_a_terminal(monkeypatch, capsys):
+    monkeypatch.setattr("nipath.cli._stdout_is_terminal", lambda: True)
+    assert main(["demo", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["type"] == "FeatureCollection"
+
+
+def test_table_shows_waves_and_reasons_in_words():
+    body = {
+        "features": [
+            {"id": "a", "properties": {"status": "planned", "length": 3.14159, "wave": 2}},
+            {"id": "bb", "properties": {"status": "discarded", "reason": "attempts_exhausted"}},
+        ]
+    }
+    lines = robot_table(body).splitlines()
+    assert lines[1].split() == ["a", "planned", "3.14", "2", "-"]
+    assert lines[2].split()[:4] == ["bb", "discarded", "-", "-"]
+    assert lines[2].endswith(reason_text("attempts_exhausted"))
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert re.fullmatch(r"nipath \d+\.\d+\.\d+\S*\n", capsys.readouterr().out)
+
+
+def all_parsers(parser):
+    yield parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from all_parsers(sub)
+
+
+def test_help_has_every_option_explained_and_no_markup(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = capsys.readouterr().out
+    assert "serve" in text and "``" not in text and ":func:" not in text
+    for parser in all_parsers(_parser()):
+        for action in parser._actions:
+            if action.option_strings or action.dest not in ("rest",):
+                assert action.help, (parser.prog, action.dest)
+        assert "``" not in (parser.description or "") and "`" not in (parser.description or "")
+
+
+@pytest.mark.parametrize(
+    ("pattern", "formation", "b", "points", "full", "words"),
+    [
+        (1, 1, -0.3, 8, False, "yes"),
+        (2, 2, -0.8, 8, False, "no: falls faster"),
+        (1, 2, 0.05, 8, False, "no: flatter"),
+        (1, 3, 0.02, 8, False, "yes: flat"),
+        (2, 4, -0.4, 8, False, "no: falls"),
+        (1, 1, float("nan"), 1, False, "one grid size only"),
+        (1, 1, float("nan"), 0, False, "no case planned"),
+        (1, 1, 0.0, 8, True, "every robot planned"),
+    ],
+)
+def test_trend_words(pattern, formation, b, points, full, words):
+    assert words in trend_words(pattern, formation, b, points, all_planned=full)
+
+
+def test_bench_thesis_with_a_single_k_prints_no_nan(tmp_path, capsys):
+    code = main(
+        [
+            "bench",
+            "thesis",
+            "--shape",
+            "square",
+            "--k",
+            "2",
+            "--robots",
+            "4",
+            "--smoothing",
+            "curvature",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "nan" not in out.lower()
+    assert "4 obst" in out and "formation" in out and "pattern" in out
+    fits = [line for line in out.splitlines() if line.startswith("square ")][-8:]
+    assert all("matches" not in f and ("trend" in f or "cannot tell" in f) for f in fits), fits
