@@ -15,10 +15,10 @@ import numpy as np
 from nipath.io import load_problem
 from nipath.motion import add_timing, parse_motion
 from nipath.pieces import sample_path
-from nipath.planner import Plan, RobotPlan, plan
+from nipath.planner import Plan, Reason, RobotPlan, plan
 from nipath.problem import Problem
 from nipath.vda5050 import parse_vda5050
-from nipath.verify import verify
+from nipath.verify import Verdict, verify
 
 __all__ = ["OUTPUT_CHORD_REL", "plan_json", "plan_to_geojson"]
 
@@ -87,6 +87,45 @@ def plan_to_geojson(problem: Problem, result: Plan) -> dict[str, Any]:
     }
 
 
+#: How often a body is verified again after robots were taken out of it.
+_CERTIFY_ROUNDS = 3
+
+
+def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
+    """Verify ``body``; discard every robot the verifier rejects, until it passes.
+
+    A robot whose path the verifier cannot certify is not returned: it becomes
+    ``discarded`` with reason ``not_certified``, and the smaller body is verified again,
+    so that a 200 answer never carries a path that was not checked.
+    """
+    verdict = verify(problem, body)
+    for _ in range(_CERTIFY_ROUNDS):
+        if verdict.ok:
+            break
+        ids = {v.robot_id for v in verdict.violations}
+        hit = [
+            f for f in body["features"] if f["id"] in ids and f["properties"]["status"] == "planned"
+        ]
+        if not hit:
+            break
+        for feat in hit:
+            feat["geometry"] = None
+            props = feat["properties"]
+            props.update(
+                status="discarded",
+                reason=Reason.NOT_CERTIFIED.value,
+                length=None,
+                min_turn_radius=None,
+                segments=None,
+                wave=None,
+            )
+        summary = body["summary"]
+        summary["planned"] -= len(hit)
+        summary["discarded"] += len(hit)
+        verdict = verify(problem, body)
+    return verdict
+
+
 def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     """Plan a request body and return the verified response body (SPEC section 5).
 
@@ -129,10 +168,10 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     t1 = time.perf_counter()
     result = plan(problem, clock=time.perf_counter)
     body = plan_to_geojson(problem, result)
+    t2 = time.perf_counter()
+    verdict = _certify(problem, body)
     if motion is not None:
         add_timing(body, motion)
-    t2 = time.perf_counter()
-    verdict = verify(problem, body)
     t3 = time.perf_counter()
     summary = body["summary"]
     summary["verified"] = verdict.ok

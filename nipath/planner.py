@@ -40,6 +40,8 @@ class Reason(StrEnum):
     NO_PATH = "no_path"
     ATTEMPTS_EXHAUSTED = "attempts_exhausted"
     TURNING_RADIUS = "turning_radius_unmet"
+    #: The verifier rejected the planned path (set by :func:`nipath.plan_json`).
+    NOT_CERTIFIED = "not_certified"
 
 
 @dataclass(frozen=True)
@@ -199,8 +201,11 @@ def _plan_one(
         stats["searches"] += 1
         nodes = shortest_path(graph, src, dst, usable=usable)
         if nodes is None:
+            # A robot whose every route failed only because its arcs did not fit is
+            # held back by its turning radius, not by the map.
+            why = Reason.TURNING_RADIUS if misfits_only and attempts > 1 else Reason.NO_PATH
             return RobotPlan(
-                robot, rank, success_class, budget, attempts, None, reference, None, Reason.NO_PATH
+                robot, rank, success_class, budget, attempts, None, reference, None, why
             )
         reference = graph.coords[nodes]
         path_edges = [

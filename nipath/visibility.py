@@ -288,8 +288,10 @@ def build_visibility_graph(
     if nc:
         ci = np.tile(np.arange(nc), 2 * r)
         pi = np.repeat(np.arange(2 * r), nc)
+        # An endpoint on a corner is that corner: no edge (and no direction) between them.
+        apart = np.hypot(*(cv[ci] - robot_pts[pi]).T) > tol
+        ci, pi = ci[apart], pi[apart]
         ok = _tangent(cv[ci], robot_pts[pi], cp[ci], cq[ci], tol)
-        ok &= np.hypot(*(cv[ci] - robot_pts[pi]).T) > tol
         cand_i.append(ci[ok])
         cand_j.append(nc + pi[ok])
     own = np.arange(r)

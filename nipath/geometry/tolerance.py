@@ -34,10 +34,10 @@ ROUNDING_REL = 1e-15
 #: Angles (radians) below this count as "straight on".
 ANGLE_ABS = 1e-9
 #: Units in the last place of the largest coordinate below which no linear tolerance goes.
-NOISE_ULPS = 256.0
+NOISE_ULPS = 64.0
 #: Coordinates farther than this many extents from the origin are refused: the
-#: rounding noise would then reach a thousandth of the sampling tolerance.
-MAX_OFFSET_RATIO = 1e8
+#: rounding noise would then pass 1.4e-5 of the extent (and the margins 100 times that).
+MAX_OFFSET_RATIO = 1e9
 _EPS = 2.0**-52
 
 
