@@ -223,6 +223,92 @@ def _check_expansion(root: ET.Element) -> None:
     measure(root, 1)
 
 
+# CSS px per unit of an SVG length (96 px per inch).
+_PX = {"": 1.0, "px": 1.0, "in": 96.0, "cm": 96 / 2.54, "mm": 96 / 25.4, "pt": 96 / 72, "pc": 16.0}
+_LENGTH = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(%|[a-z]*)\s*")
+
+
+def _length(node: ET.Element, attr: str, default: str, reference: float | None) -> float:
+    """Return a viewport length in the parent's user units (``%`` of ``reference``)."""
+    text = node.get(attr, default)
+    match = _LENGTH.fullmatch(text)
+    unit = match.group(2) if match else None
+    if match is None or (unit != "%" and unit not in _PX):
+        raise InputError(_WHERE, f"{_node_label(node)} has {attr}={text!r}: not a length")
+    value = float(match.group(1))
+    if unit == "%":
+        if reference is None:
+            raise InputError(
+                _WHERE,
+                f"{_node_label(node)} has {attr}={text!r} but the document gives no size "
+                "to take it from: give the root a viewBox",
+            )
+        return value / 100 * reference
+    return value * _PX[unit]
+
+
+def _view_box(node: ET.Element) -> tuple[float, float, float, float] | None:
+    numbers = [float(v) for v in _NUMBER.findall(node.get("viewBox", ""))]
+    if len(numbers) != 4:
+        return None
+    if not (numbers[2] > 0 and numbers[3] > 0 and all(map(math.isfinite, numbers))):
+        raise InputError(_WHERE, f"{_node_label(node)} has a viewBox without a positive size")
+    return numbers[0], numbers[1], numbers[2], numbers[3]
+
+
+def _viewport_size(node: ET.Element) -> tuple[float | None, float | None]:
+    """Return the user-space size a child viewport's percentages refer to."""
+    box = _view_box(node)
+    if box is not None:
+        return box[2], box[3]
+    sizes = []
+    for attr in ("width", "height"):
+        match = _LENGTH.fullmatch(node.get(attr, ""))
+        ok = match is not None and match.group(2) in _PX
+        sizes.append(float(match.group(1)) * _PX[match.group(2)] if ok and match else None)
+    return sizes[0], sizes[1]
+
+
+def _nested_viewports(root: ET.Element) -> None:
+    """Turn every nested ``<svg>`` into a ``<g>`` with its viewport transform.
+
+    svgelements misplaces a nested viewport whose size is in percent (a rect at 110
+    lands at 1100), so nipath applies SVG's rules itself: translate to ``x, y``, map
+    the ``viewBox`` into ``width`` x ``height`` by ``preserveAspectRatio`` (default
+    ``xMidYMid meet``), and resolve percentages against the parent viewport.
+    """
+    stack = [(child, _viewport_size(root)) for child in root]
+    while stack:
+        node, (pw, ph) = stack.pop()
+        if _local(node.tag) != "svg":
+            stack.extend((child, (pw, ph)) for child in node)
+            continue
+        x = _length(node, "x", "0", pw)
+        y = _length(node, "y", "0", ph)
+        w = _length(node, "width", "100%", pw)
+        h = _length(node, "height", "100%", ph)
+        box = _view_box(node)
+        inner = _viewport_size(node) if box is not None else (w, h)
+        matrix = f"translate({x!r},{y!r})"
+        if box is not None and w > 0 and h > 0:
+            sx, sy = w / box[2], h / box[3]
+            align, *rule = (node.get("preserveAspectRatio") or "xMidYMid meet").split()
+            tx = ty = 0.0
+            if align != "none":
+                sx = sy = max(sx, sy) if rule == ["slice"] else min(sx, sy)
+                fx = {"xMin": 0.0, "xMid": 0.5, "xMax": 1.0}.get(align[:4], 0.5)
+                fy = {"YMin": 0.0, "YMid": 0.5, "YMax": 1.0}.get(align[4:], 0.5)
+                tx, ty = fx * (w - sx * box[2]), fy * (h - sy * box[3])
+            matrix += f" translate({tx!r},{ty!r}) scale({sx!r},{sy!r})"
+            matrix += f" translate({-box[0]!r},{-box[1]!r})"
+        own = node.get("transform")
+        for attr in ("x", "y", "width", "height", "viewBox", "preserveAspectRatio", "transform"):
+            node.attrib.pop(attr, None)
+        node.tag = f"{{{_SVG_NS}}}g"
+        node.set("transform", f"{own} {matrix}" if own else matrix)
+        stack.extend((child, inner) for child in node)
+
+
 def _user_viewport(root: ET.Element) -> None:
     """Make the root viewport map 1:1 onto user units, so nested viewports still work.
 
@@ -411,6 +497,7 @@ def load_svg_map(
     root = _parse_xml(text)
     _hoist_templates(root)
     _check_expansion(root)
+    _nested_viewports(root)
     ppi = _UNITS[units]
     if ppi is None:
         _user_viewport(root)

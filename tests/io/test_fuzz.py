@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import nipath
@@ -230,9 +230,6 @@ def geojson_request(draw: st.DrawFn) -> dict[str, object]:
 @FUZZ
 @given(st.one_of(json_request(), geojson_request()))
 def test_json_requests_give_a_plan_or_an_input_error(request):
-    # A known crash of the planner core, reported to its owner and kept below as an
-    # xfail example: a positive robot_radius below ~1e-9 breaks the obstacle growing.
-    assume(not _tiny_radius(request))
     try:
         body = nipath.plan_json(request)
     except InputError:
@@ -240,16 +237,8 @@ def test_json_requests_give_a_plan_or_an_input_error(request):
     assert body["summary"]["verified"] is True
 
 
-def _tiny_radius(request: dict[str, object]) -> bool:
-    r = request.get("robot_radius")
-    return isinstance(r, float) and 0 < r < 1e-9
-
-
-@pytest.mark.xfail(
-    strict=False,
-    reason="planner core: grow_obstacles divides by a zero reach (ZeroDivisionError) or "
-    "buffers by a non-finite distance (ValueError) for a tiny positive robot_radius",
-)
+# Found by the fuzz above: grow_obstacles divided by a zero reach or buffered by a
+# non-finite distance for a tiny positive robot_radius (fixed in the planner core).
 @pytest.mark.parametrize("radius", [1.7628888041388124e-74, 1e-305, 5e-324])
 def test_tiny_robot_radius_is_a_plan_or_an_input_error(radius):
     request = {
