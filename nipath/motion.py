@@ -387,12 +387,15 @@ def arc_positions(pieces: Sequence[Piece], index: int, t: ArrayLike) -> FloatArr
     >>> arc_positions((line, line), 1, [0.5]).tolist()
     [6.0]
     """
-    offset = math.fsum(p.length() for p in pieces[:index])
-    piece = pieces[index]
-    tt = np.asarray(t, dtype=float)
+    offset = math.fsum(float(_along(p, np.ones(1))[0]) for p in pieces[:index])
+    return offset + _along(pieces[index], np.asarray(t, dtype=float))
+
+
+def _along(piece: Piece, t: FloatArray) -> FloatArray:
+    """Return the arc length from the piece's start to parameters ``t`` (map units)."""
     if piece.kind == "line":
-        return offset + piece.length() * tt
-    return offset + _quad_arc_length(piece.points, tt)
+        return math.dist(piece.points[0], piece.points[1]) * t
+    return _quad_arc_length(piece.points, t)
 
 
 def speed_profile(pieces: Sequence[Piece], motion: Motion) -> SpeedProfile:
@@ -428,16 +431,15 @@ def speed_profile(pieces: Sequence[Piece], motion: Motion) -> SpeedProfile:
     offset = 0.0
     for piece in pieces:
         cells = _piece_cells(piece)
+        along = _along(piece, cells[1:])
         if piece.kind == "line":
-            along = piece.length() * cells[1:]
             cap = np.full(1, motion.max_speed)
         else:
-            along = _quad_arc_length(piece.points, cells[1:])
             radius = _cell_min_radius(piece.points, cells) / upm
             cap = np.minimum(motion.max_speed, np.sqrt(motion.max_lateral_accel * radius))
         stations.append((offset + along) / upm)
         caps.append(cap)
-        offset += piece.length()
+        offset += float(along[-1])
     s = np.concatenate(stations)
     c = np.concatenate(caps)
     # Node caps: the smaller of the two cells they join; at rest at both ends.
@@ -496,9 +498,12 @@ class Timing:
 def _geometry_positions(pieces: Sequence[Piece], chord_error: float) -> FloatArray:
     """Arc lengths (map units) of the points :func:`nipath.pieces.sample_path` emits."""
     out = [np.zeros(1)]
-    for k, piece in enumerate(pieces):
+    offset = 0.0
+    for piece in pieces:
         n = steps_for(piece, chord_error)
-        out.append(arc_positions(pieces, k, np.arange(1, n + 1) / n))
+        along = offset + _along(piece, np.arange(1, n + 1) / n)
+        out.append(along)
+        offset = float(along[-1])
     return np.concatenate(out)
 
 

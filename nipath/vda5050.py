@@ -26,15 +26,14 @@ from datetime import UTC, datetime
 from typing import Any
 
 import numpy as np
-import shapely
+from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
 
 from nipath._types import Coords, FloatArray
 from nipath.errors import InputError
-from nipath.io import load_problem
+from nipath.io import resolve_map
 from nipath.motion import Motion, parse_motion, pieces_from_segments, timing
 from nipath.pieces import Piece
-from nipath.problem import Problem
 
 __all__ = [
     "VDA5050_VERSION",
@@ -47,12 +46,14 @@ __all__ = [
 
 VDA5050_VERSION = "2.1.0"
 _KEYS = {"manufacturer", "serial_numbers", "map_id", "order_id_prefix", "timestamp"}
-#: Corridor sampling: at most this many samples per path, and per map extent.
-_CORRIDOR_SAMPLES = 200
+#: Corridor sampling: about this many samples per path and per map extent.
+_CORRIDOR_SAMPLES = 64
 #: Sphere-tracing steps along each normal; every step is safe, so fewer only narrow it.
-_TRACE_STEPS = 24
+_TRACE_STEPS = 16
 #: A ray stops once its step is below this fraction of the sample spacing.
-_TRACE_STOP = 1e-3
+_TRACE_STOP = 1e-2
+#: Nearest path samples looked at to find one of another path.
+_NEIGHBOURS = 12
 
 
 @dataclass(frozen=True, slots=True)
@@ -241,9 +242,7 @@ def _samples(pieces: Sequence[Piece], spacing: float) -> tuple[Coords, FloatArra
     return np.concatenate(pts), tan / np.where(norm > 0.0, norm, 1.0)[:, None]
 
 
-def _bounds_distance(
-    points: Coords, bounds: tuple[float, float, float, float] | None
-) -> FloatArray:
+def _bounds_distance(points: Coords, bounds: Sequence[float] | None) -> FloatArray:
     if bounds is None:
         return np.full(len(points), np.inf)
     x0, y0, x1, y1 = bounds
@@ -251,21 +250,58 @@ def _bounds_distance(
     return np.minimum.reduce([x - x0, x1 - x, y - y0, y1 - y])  # type: ignore[no-any-return]
 
 
+def _extent(
+    obstacles: Sequence[ArrayLike],
+    bounds: Sequence[float] | None,
+    paths: Mapping[str, Sequence[Piece]],
+) -> float:
+    """Return the largest extent of the obstacles, bounds and paths (1 if there is none)."""
+    parts = [np.asarray(o, dtype=float).reshape(-1, 2) for o in obstacles]
+    parts += [p.points for pieces in paths.values() for p in pieces]
+    if bounds is not None:
+        parts.append(np.asarray(bounds, dtype=float).reshape(2, 2))
+    xy = np.concatenate(parts)
+    extent = float(np.max(np.ptp(xy, axis=0))) if len(xy) else 0.0
+    return extent if extent > 0.0 else 1.0
+
+
+def _ring_samples(obstacles: Sequence[ArrayLike], spacing: float) -> Coords:
+    """Points along every obstacle's boundary, at most ``spacing`` apart."""
+    out = [np.zeros((0, 2))]
+    for ring in obstacles:
+        a = np.asarray(ring, dtype=float)
+        b = np.roll(a, -1, axis=0)
+        n = np.maximum(1, np.ceil(np.hypot(*(b - a).T) / spacing)).astype(int)
+        edge = np.repeat(np.arange(len(a)), n)
+        # Position of each sample along its edge: 0, 1/n, ..., (n-1)/n.
+        frac = (np.arange(len(edge)) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+        out.append(a[edge] + frac[:, None] * (b - a)[edge])
+    return np.concatenate(out)
+
+
 def corridor_widths(
-    problem: Problem,
     paths: Mapping[str, Sequence[Piece]],
     waves: Mapping[str, int],
+    *,
+    obstacles: Sequence[ArrayLike],
+    bounds: Sequence[float] | None,
+    robot_radius: float,
+    clearance: float,
 ) -> dict[str, tuple[float, float]]:
     """Return the free room ``(left, right)`` along each path, in map units.
 
     Parameters
     ----------
-    problem : Problem
-        Its obstacles as given, bounds, ``robot_radius`` and ``clearance``.
     paths : mapping of str to sequence of Piece
         Robot id to its exact path.
     waves : mapping of str to int
         Robot id to its wave; only paths of the same wave narrow each other.
+    obstacles : sequence of (k, 2) array_like
+        The obstacles as given (rings; a closing point does no harm).
+    bounds : sequence of four float or None
+        ``[xmin, ymin, xmax, ymax]``.
+    robot_radius, clearance : float
+        As in the request.
 
     Returns
     -------
@@ -278,59 +314,89 @@ def corridor_widths(
 
     Notes
     -----
-    Sampled, and conservative.  The path is sampled about ``h`` apart (``h`` the larger
-    of 1/200 of the map's extent and 1/200 of the path's length).  From each sample
-    the room along the normal is found by sphere tracing: step by the clearance left
-    (distance to the nearest obstacle less the radius), so every point passed is free;
-    it stops where the clearance is used up or after 24 steps, which can only narrow
-    the corridor.  The radius is increased by ``h / 2``, so that the corridor between
-    two samples is covered too, and other paths, seen through samples ``h`` apart, are
-    taken ``h / 2`` nearer.  The edge's width is the smallest over its samples, capped
-    at the map's extent.
+    Sampled, and conservative.  Each path is sampled ``h`` apart, ``h`` the larger of
+    1/64 of the map's extent and 1/64 of the path's length; obstacle boundaries and
+    other paths are sampled too (``delta`` = 1/64 of the extent, and their own ``h``).
+    From each sample the room along the normal is found by sphere tracing: step by the
+    clearance left (distance to the nearest obstacle sample, less half its spacing, less
+    the radius), so every point passed is free; a ray stops where its step falls below
+    ``h / 100``, after 16 steps, or once it is wider than a finished ray of the same
+    side (it can no longer lower the minimum).  Stopping early only narrows the
+    corridor.  The radius (and the gap to other paths) is increased by ``h / 2``, so
+    that the corridor between two samples is covered too.  The edge's width is the
+    smallest over its samples, at most the map's extent.
     """
-    scale = problem.tolerance.scale
-    radius = problem.options.robot_radius
-    gap = 2.0 * radius + problem.options.clearance
-    tree = shapely.STRtree([shapely.Polygon(o) for o in problem.obstacles])
-    spacing = {
-        rid: max(scale, math.fsum(p.length() for p in pieces)) / _CORRIDOR_SAMPLES
-        for rid, pieces in paths.items()
-    }
-    sampled = {rid: _samples(pieces, spacing[rid]) for rid, pieces in paths.items()}
-    out: dict[str, tuple[float, float]] = {}
-    for rid, (pts, tan) in sampled.items():
-        h = spacing[rid]
-        others = [sampled[o][0] for o in paths if o != rid and waves.get(o) == waves.get(rid)]
-        near = cKDTree(np.concatenate(others)) if others else None
-        # Other paths are sampled at their own spacing: take them that much nearer.
-        slack = max((spacing[o] for o in paths if o != rid), default=0.0) / 2.0
-        widths = []
-        for side in (1.0, -1.0):
-            normal = side * np.stack([-tan[:, 1], tan[:, 0]], axis=1)
-            u = np.zeros(len(pts))
-            active = np.ones(len(pts), dtype=bool)
-            for _ in range(_TRACE_STEPS):
-                if not active.any():
-                    break
-                q = pts[active] + u[active, None] * normal[active]
-                if len(tree.geometries):
-                    _, d_obs = tree.query_nearest(
-                        shapely.points(q), return_distance=True, all_matches=False
-                    )
-                else:
-                    d_obs = np.full(len(q), np.inf)
-                free = np.minimum(d_obs, _bounds_distance(q, problem.bounds)) - radius - h / 2.0
-                if near is not None:
-                    d_path = near.query(q)[0] - slack - h / 2.0
-                    # Keep the gap left after moving u at least u: half the gap each.
-                    free = np.minimum(free, (d_path - gap - u[active]) / 2.0)
-                step = np.clip(free, 0.0, scale - u[active])
-                u[active] += step
-                idx = np.flatnonzero(active)
-                active[idx[step <= _TRACE_STOP * h]] = False
-            widths.append(float(u.min()))
-        out[rid] = (widths[0], widths[1])
-    return out
+    if not paths:
+        return {}
+    scale = _extent(obstacles, bounds, paths)
+    radius = robot_radius
+    gap = 2.0 * radius + clearance
+    ids = list(paths)
+    spacing = np.array(
+        [max(scale, math.fsum(p.length() for p in paths[r])) / _CORRIDOR_SAMPLES for r in ids]
+    )
+    sampled = [_samples(paths[r], float(h)) for r, h in zip(ids, spacing, strict=True)]
+    counts = np.array([len(s[0]) for s in sampled])
+    owner = np.repeat(np.arange(len(ids)), counts)
+    pts = np.concatenate([s[0] for s in sampled])
+    tan = np.concatenate([s[1] for s in sampled])
+    left = np.stack([-tan[:, 1], tan[:, 0]], axis=1)
+    # Rays: every sample twice, to the left (group 2 i) and to the right (2 i + 1).
+    origin = np.concatenate([pts, pts])
+    normal = np.concatenate([left, -left])
+    ray_owner = np.concatenate([owner, owner])
+    group = 2 * ray_owner + np.repeat([0, 1], len(pts))
+    h = spacing[ray_owner]
+    wave_of = np.array([waves.get(r, 1) for r in ids])
+    delta = scale / _CORRIDOR_SAMPLES
+    ring = _ring_samples(obstacles, delta)
+    obstacle_tree = cKDTree(ring) if len(ring) else None
+    # One tree of path samples per wave with two or more paths; labelled by robot.
+    wave_trees = {}
+    for w in np.unique(wave_of):
+        members = np.flatnonzero(wave_of == w)
+        if len(members) > 1:
+            sel = np.isin(owner, members)
+            slack = float(spacing[members].max()) / 2.0
+            wave_trees[int(w)] = (cKDTree(pts[sel]), owner[sel], slack)
+    ray_wave = wave_of[ray_owner]
+    u = np.zeros(len(origin))
+    best = np.full(2 * len(ids), np.inf)
+    active = np.ones(len(origin), dtype=bool)
+    for _ in range(_TRACE_STEPS):
+        idx = np.flatnonzero(active)
+        if not len(idx):
+            break
+        q = origin[idx] + u[idx, None] * normal[idx]
+        free = _bounds_distance(q, bounds)
+        if obstacle_tree is not None:
+            free = np.minimum(free, obstacle_tree.query(q)[0] - delta / 2.0)
+        free = free - radius - h[idx] / 2.0
+        for w, (tree, label, slack) in wave_trees.items():
+            mine = np.flatnonzero(ray_wave[idx] == w)
+            if not len(mine):
+                continue
+            k = min(_NEIGHBOURS, tree.n)
+            d, j = tree.query(q[mine], k=k)
+            d, j = d.reshape(len(mine), k), j.reshape(len(mine), k)
+            foreign = label[np.minimum(j, tree.n - 1)] != ray_owner[idx[mine], None]
+            foreign &= j < tree.n
+            # The nearest sample of another path; if none is among the k nearest, the
+            # k-th distance is still a lower bound on it.
+            other = np.where(
+                foreign.any(axis=1), np.where(foreign, d, np.inf).min(axis=1), d[:, -1]
+            )
+            room = (other - slack - h[idx[mine]] / 2.0 - gap - u[idx[mine]]) / 2.0
+            free[mine] = np.minimum(free[mine], room)
+        step = np.clip(free, 0.0, scale - u[idx])
+        u[idx] += step
+        done = idx[step <= _TRACE_STOP * h[idx]]
+        np.minimum.at(best, group[done], u[done])
+        active[done] = False
+        active &= u < best[group]
+    width = np.full(2 * len(ids), np.inf)
+    np.minimum.at(width, group, u)
+    return {r: (float(width[2 * i]), float(width[2 * i + 1])) for i, r in enumerate(ids)}
 
 
 def _heading(a: FloatArray, b: FloatArray) -> float:
@@ -342,6 +408,20 @@ def _end_headings(pieces: Sequence[Piece]) -> tuple[float, float]:
     start = _heading(first[0], first[1] if np.any(first[1] != first[0]) else first[-1])
     end = _heading(last[-2] if np.any(last[-2] != last[-1]) else last[0], last[-1])
     return start, end
+
+
+def _timing(response: dict[str, Any], motion: Motion) -> dict[str, tuple[float, float]]:
+    """Start and duration of each planned robot: as the response says, else computed."""
+    planned = [
+        f["properties"] for f in response["features"] if f["properties"].get("status") == "planned"
+    ]
+    if all(isinstance(p.get("start_s"), float) for p in planned) and all(
+        isinstance(p.get("duration_s"), float) for p in planned
+    ):
+        # plan_json with ``motion`` has timed the plan already.
+        return {str(p["robot_id"]): (p["start_s"], p["duration_s"]) for p in planned}
+    found = timing(response, motion).robots
+    return {rid: (r.start_s, r.duration_s) for rid, r in found.items()}
 
 
 def _now() -> str:
@@ -363,20 +443,17 @@ def _node(node_id: str, seq: int, xy: FloatArray, theta: float, upm: float, map_
     }
 
 
-def to_vda5050(
-    request: dict[str, Any], response: dict[str, Any], *, problem: Problem | None = None
-) -> dict[str, Any]:
+def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, Any]:
     """Return VDA 5050 orders for a plan: one per planned robot.
 
     Parameters
     ----------
     request : dict
         The request that was planned (its map, ``robot_radius``, ``clearance`` and the
-        optional ``motion`` and ``vda5050`` objects are read).
+        optional ``motion`` and ``vda5050`` objects are read).  Its map is not validated
+        again: pass the request :func:`nipath.plan_json` accepted.
     response : dict
         Its response body from :func:`nipath.plan_json` (or over HTTP).
-    problem : Problem, optional
-        ``load_problem(request)``, if the caller has it already.
 
     Returns
     -------
@@ -389,9 +466,10 @@ def to_vda5050(
     Raises
     ------
     InputError
-        If the request (or its ``motion`` / ``vda5050`` object) is invalid.
+        If the request's ``motion`` or ``vda5050`` object is invalid.
     ValueError
-        If the response says its plan was not verified: such orders are not built.
+        If the response says its plan was not verified (such orders are not built), or
+        its robots are not the request's.
 
     Examples
     --------
@@ -404,13 +482,17 @@ def to_vda5050(
     >>> edge["length"], edge["trajectory"]["degree"], len(edge["trajectory"]["knotVector"])
     (5.0, 2, 6)
     """
-    problem = problem if problem is not None else load_problem(request)
     motion: Motion | None = parse_motion(request.get("motion"))
-    opts = parse_vda5050(request.get("vda5050"), [r.id for r in problem.robots])
+    robot_ids = [str(r["id"]) for r in request["robots"]]
+    opts = parse_vda5050(request.get("vda5050"), robot_ids)
     if response["summary"].get("verified") is False:
         raise ValueError("the plan was not verified: no orders are built from it")
+    if [str(f["properties"]["robot_id"]) for f in response["features"]] != robot_ids:
+        raise ValueError("the response's robots are not the request's")
+    # The map as plain obstacles (SVG and GeoJSON maps are read again, not re-validated).
+    floor = resolve_map(request)[0]["map"]
     upm = 1.0 if motion is None else motion.units_per_meter
-    times = None if motion is None else timing(response, motion).robots
+    times = None if motion is None else _timing(response, motion)
     stamp = opts.timestamp or _now()
     planned: dict[str, tuple[Piece, ...]] = {}
     waves: dict[str, int] = {}
@@ -423,7 +505,14 @@ def to_vda5050(
             continue
         planned[rid] = pieces_from_segments(props["segments"])
         waves[rid] = 1 if props.get("wave") is None else int(props["wave"])
-    corridors = corridor_widths(problem, planned, waves)
+    corridors = corridor_widths(
+        planned,
+        waves,
+        obstacles=floor.get("obstacles") or [],
+        bounds=floor.get("bounds"),
+        robot_radius=float(request.get("robot_radius") or 0.0),
+        clearance=float(request.get("clearance") or 0.0),
+    )
     orders = []
     for rid, pieces in planned.items():
         theta0, theta1 = _end_headings(pieces)
@@ -462,13 +551,13 @@ def to_vda5050(
             ],
             "edges": [edge],
         }
-        t = None if times is None else times[rid]
+        start, duration = (None, None) if times is None else times[rid]
         orders.append(
             {
                 "robot_id": rid,
                 "wave": waves[rid],
-                "start_s": None if t is None else t.start_s,
-                "duration_s": None if t is None else t.duration_s,
+                "start_s": start,
+                "duration_s": duration,
                 "order": order,
             }
         )

@@ -206,7 +206,7 @@ def test_corridor_of_a_straight_robot_between_walls():
     out = to_vda5050(req, nipath.plan_json(req))
     c = corridor(out, "r0")
     # Left (towards +y): 4 to the wall, less the radius; right: 6 less the radius.
-    h = 50 / 200  # the sample spacing: the map's extent / 200
+    h = 50 / 64  # the sample spacing: the map's extent / 64
     assert 3.5 - h <= c["leftWidth"] <= 3.5
     assert 5.5 - h <= c["rightWidth"] <= 5.5
     assert c["corridorRefPoint"] == "KINEMATICCENTER"
@@ -216,7 +216,7 @@ def test_corridor_splits_the_gap_to_another_robot_of_the_same_wave():
     req = walls([((0, 2), (30, 2)), ((0, -2), (30, -2))], robot_radius=0.5, clearance=0.2)
     body = nipath.plan_json(req)
     assert body["summary"]["planned"] == 2
-    h = 50 / 200
+    h = 50 / 64
     out = to_vda5050(req, body)
     # 4 apart, footprints 2 * 0.5 + 0.2: each may take half of the remaining 2.8.
     for rid, side in (("r0", "rightWidth"), ("r1", "leftWidth")):
@@ -229,7 +229,7 @@ def test_corridor_splits_the_gap_to_another_robot_of_the_same_wave():
 
 def test_no_corridor_rather_than_one_of_zero_width():
     # A robot in a slot a hair wider than itself: no room to speak of on either side.
-    # (The map is 300 wide: samples are 1.5 apart and take 0.75 of room each side.)
+    # (The map is 300 wide: samples 300 / 64 apart take half that of room each side.)
     lo, hi = -1.5, 1.5
     obstacles = [
         [[-50, -50], [250, -50], [250, lo], [-50, lo]],
