@@ -79,6 +79,9 @@ def main(argv: list[str] | None = None) -> int:
         log_config=LOG_CONFIG,
         access_log=False,
         timeout_graceful_shutdown=60,
+        # uvicorn answers 503 past this many connections and tasks: a flood of idle or
+        # slow clients cannot exhaust file descriptors or memory.
+        limit_concurrency=cfg.max_connections,
     )
     return 0
 

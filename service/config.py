@@ -56,6 +56,9 @@ class Settings(BaseSettings):
         30.0, gt=0, description="seconds a client may take to send its whole body"
     )
     max_uploads: int = Field(16, ge=1, description="request bodies read at the same time")
+    max_connections: int = Field(
+        256, ge=1, description="connections and requests served at once (503 past it)"
+    )
     api_keys: Annotated[list[str], NoDecode] = Field(default_factory=list)
     cors_origins: Annotated[list[str], NoDecode] = Field(default_factory=list)
 
