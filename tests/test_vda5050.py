@@ -356,3 +356,15 @@ def test_the_cli_writes_orders(tmp_path, capsys):
     assert len(orders["orders"]) == plan["summary"]["planned"]
     for entry in orders["orders"]:
         VALIDATOR.validate(entry["order"])
+
+
+def test_the_fleet_example_of_the_readme():
+    req = json.loads((Path(__file__).resolve().parents[1] / "examples" / "fleet.json").read_text())
+    body = nipath.plan_json(req)
+    assert body["summary"]["verified"] and body["summary"]["makespan_s"] > 0
+    out = to_vda5050(req, body)
+    assert len(out["orders"]) == body["summary"]["planned"] >= 2
+    for entry in out["orders"]:
+        VALIDATOR.validate(entry["order"])
+        assert entry["order"]["serialNumber"] == req["vda5050"]["serial_numbers"][entry["robot_id"]]
+        assert entry["order"]["manufacturer"] == "acme"
