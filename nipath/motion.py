@@ -46,6 +46,7 @@ from nipath.pieces import Piece, steps_for
 __all__ = [
     "CAP_LOSS",
     "MAX_LIMIT",
+    "MIN_LIMIT",
     "MAX_SCALE",
     "Motion",
     "RobotTiming",
@@ -64,9 +65,10 @@ CAP_LOSS = 0.01
 #: Bounds on the number of cells per arc (a cusp-like arc would otherwise ask for more).
 _MIN_CELLS = 4
 _MAX_CELLS = 4096
-#: Largest speed (m/s) or acceleration (m/s^2) accepted: beyond it squares overflow.
-MAX_LIMIT = 1e6
-#: ``units_per_meter`` must lie in ``(1 / MAX_SCALE, MAX_SCALE]``.
+#: Speeds (m/s) and accelerations (m/s^2) accepted: beyond these, squares and
+#: durations would overflow or underflow.
+MIN_LIMIT, MAX_LIMIT = 1e-6, 1e6
+#: ``units_per_meter`` must lie in ``[1 / MAX_SCALE, MAX_SCALE]``.
 MAX_SCALE = 1e9
 _MOTION_KEYS = {"max_speed", "max_accel", "max_decel", "max_lateral_accel", "units_per_meter"}
 
@@ -94,11 +96,13 @@ class Motion:
     units_per_meter: float = 1.0
 
 
-def _positive(raw: Any, where: str, low: float = 0.0, high: float = MAX_LIMIT) -> float:
+def _positive(raw: Any, where: str, low: float = MIN_LIMIT, high: float = MAX_LIMIT) -> float:
     if not isinstance(raw, int | float) or isinstance(raw, bool) or not math.isfinite(raw):
         raise InputError(where, f"must be a finite number, got {raw!r}")
-    if raw <= low:
-        raise InputError(where, f"must be > {low:g}, got {raw!r}")
+    if raw <= 0:
+        raise InputError(where, f"must be > 0, got {raw!r}")
+    if raw < low:
+        raise InputError(where, f"must be >= {low:g}, got {raw!r}")
     if raw > high:
         raise InputError(where, f"must be <= {high:g}, got {raw!r}")
     return float(raw)
@@ -177,15 +181,24 @@ def pieces_from_segments(segments: Sequence[dict[str, Any]]) -> tuple[Piece, ...
     -------
     tuple of Piece
 
+    Raises
+    ------
+    ValueError
+        For a segment of another type or size: its timing and NURBS would be wrong.
+
     Examples
     --------
     >>> pieces_from_segments([{"type": "line", "points": [[0, 0], [3, 4]]}])[0].length()
     5.0
     """
-    return tuple(
-        Piece("line" if s["type"] == "line" else "quadratic", np.asarray(s["points"], dtype=float))
-        for s in segments
-    )
+    out = []
+    for s in segments:
+        points = np.asarray(s["points"], dtype=float)
+        size = {"line": 2, "quadratic": 3}.get(s["type"])
+        if size is None or points.shape != (size, 2):
+            raise ValueError(f"segment {s['type']!r} with {len(points)} points is not supported")
+        out.append(Piece("line" if size == 2 else "quadratic", points))
+    return tuple(out)
 
 
 def _quad_terms(points: FloatArray) -> tuple[FloatArray, FloatArray, float, float]:

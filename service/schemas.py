@@ -144,26 +144,27 @@ class Robot(_Strict):
     )
 
 
-Limit = Annotated[float, Field(gt=0, le=1e6, allow_inf_nan=False)]
+Limit = Annotated[float, Field(ge=1e-6, le=1e6, allow_inf_nan=False)]
 
 
 class Motion(_Strict):
     """The robots' motion limits (SI units): timing of every path and VDA 5050 speeds."""
 
-    max_speed: Limit = Field(description="Top speed in m/s, > 0.", examples=[1.5])
-    max_accel: Limit = Field(description="Largest acceleration in m/s^2, > 0.", examples=[0.5])
+    max_speed: Limit = Field(description="Top speed in m/s, 1e-6 to 1e6.", examples=[1.5])
+    max_accel: Limit = Field(description="Largest acceleration in m/s^2.", examples=[0.5])
     max_decel: Limit | None = Field(
-        None, description="Largest braking deceleration in m/s^2, > 0. Default: `max_accel`."
+        None, description="Largest braking deceleration in m/s^2. Default: `max_accel`."
     )
     max_lateral_accel: Limit | None = Field(
         None,
         description=(
-            "Largest lateral acceleration in m/s^2, > 0: on an arc of radius r metres the "
+            "Largest lateral acceleration in m/s^2: on an arc of radius r metres the "
             "speed is at most `sqrt(max_lateral_accel * r)`. Default: `max_accel`."
         ),
     )
-    units_per_meter: Annotated[float, Field(gt=1e-9, le=1e9, allow_inf_nan=False)] | None = Field(
-        None, description="Map units per metre, e.g. 1000 for a map in millimetres. Default 1."
+    units_per_meter: Annotated[float, Field(ge=1e-9, le=1e9, allow_inf_nan=False)] | None = Field(
+        None,
+        description="Map units per metre (1e-9 to 1e9), e.g. 1000 for a map in mm. Default 1.",
     )
 
 
