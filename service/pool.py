@@ -105,6 +105,8 @@ def _worker_main(conn: Connection, memory: int) -> None:
             request, picture, limits, vda5050 = conn.recv()
         except (EOFError, OSError):
             return
+        except MemoryError:  # the request alone does not fit under the cap
+            _out_of_memory(conn)
         try:
             if limits:
                 _check_limits(request, limits)
