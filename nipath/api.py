@@ -51,6 +51,7 @@ def _feature(r: RobotPlan, chord_error: float) -> dict[str, Any]:
             "reference_path": None if r.reference is None else r.reference.tolist(),
             "segments": segments,
             "reason": None if r.reason is None else r.reason.value,
+            "wave": r.wave,
         },
     }
 
@@ -83,6 +84,9 @@ def plan_to_geojson(problem: Problem, result: Plan) -> dict[str, Any]:
             "chord_error": chord,
             "smoothing": problem.options.smoothing.value,
             "turning_radius": problem.options.turning_radius,
+            "strategy": problem.options.strategy.value,
+            "order": problem.options.order.value,
+            "waves": result.waves,
         },
     }
 

@@ -1,7 +1,18 @@
-"""The multi-robot planner: thesis Stage I with smoothing inside the loop (SPEC 2.6).
+"""The multi-robot planner: Stage I with smoothing inside the loop (design 2.6), in waves.
 
 ``plan(problem)`` is a pure function of a validated :class:`~nipath.problem.Problem`:
 the same problem always gives the same :class:`Plan`.
+
+Two strategies share the attempt loop (search, smooth, check, blame an edge, retry):
+
+* ``thesis``: after a success every graph edge that touches the path, or comes closer
+  than two robots may, is deleted for good (the thesis's Stage I, kept bit for bit);
+* ``lanes``: the path's corridor becomes an obstacle and the graph grows round it
+  (:mod:`nipath.lanes`), so later robots can run beside it and round its ends.
+
+With ``waves`` the robots left over are planned again on the empty floor, wave after
+wave, while robots of earlier waves stand at their destinations and later ones at
+their sources (every path keeps clear of every other robot's endpoints anyway).
 """
 
 from __future__ import annotations
@@ -12,22 +23,24 @@ from enum import StrEnum
 
 import numpy as np
 
-from nipath._types import BoolArray, Coords
-from nipath.collision import CollisionChecker, sample_smoothed
+from nipath._types import BoolArray, Coords, IntArray
+from nipath.collision import CollisionChecker, Samples, sample_smoothed
 from nipath.geometry import SegmentIndex, Tolerance
+from nipath.lanes import Roadmap, corridor, lane_spacing
 from nipath.pieces import Piece, path_length
 from nipath.priority import (
     SuccessClass,
     attempt_budget,
+    fewest_crossings_order,
     hull_hit_counts,
     priority_order,
     success_classes,
 )
-from nipath.problem import Options, Problem, Robot, Smoothing
+from nipath.problem import Options, Order, Problem, Robot, Smoothing, Strategy
 from nipath.rounding import round_corners
-from nipath.search import shortest_path
+from nipath.search import independent_paths, shortest_path
 from nipath.smoothing import Misfit, Smoothed, shift_path, smooth_path
-from nipath.visibility import VisibilityGraph, build_visibility_graph
+from nipath.visibility import ObstacleSet, VisibilityGraph, build_visibility_graph
 
 __all__ = ["Plan", "Reason", "RobotPlan", "plan"]
 
@@ -57,6 +70,8 @@ class RobotPlan:
     reference: Coords | None
     min_turn_radius: float | None
     reason: Reason | None
+    #: The wave (from 1) the robot drives in; None when discarded.
+    wave: int | None = None
 
     @property
     def planned(self) -> bool:
@@ -74,10 +89,15 @@ class Plan:
     """The outcome for all robots, in request order, with where the time went."""
 
     robots: tuple[RobotPlan, ...]
-    #: Seconds per stage: visibility_graph, search, smoothing, collision.
+    #: Seconds per stage: visibility_graph, order, search, smoothing, collision, lanes.
     timings: dict[str, float] = field(default_factory=dict)
-    #: Counters: graph nodes and edges, searches, collision checks.
+    #: Counters: graph nodes and edges, searches, collision checks, waves.
     stats: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def waves(self) -> int:
+        """How many waves the planned robots need (0 if none is planned)."""
+        return max((r.wave or 0 for r in self.robots), default=0)
 
 
 def _no_clock() -> float:
@@ -87,7 +107,14 @@ def _no_clock() -> float:
 class _Timer:
     def __init__(self, clock: Clock) -> None:
         self.clock = clock
-        self.totals = {"visibility_graph": 0.0, "search": 0.0, "smoothing": 0.0, "collision": 0.0}
+        self.totals = {
+            "visibility_graph": 0.0,
+            "order": 0.0,
+            "search": 0.0,
+            "smoothing": 0.0,
+            "collision": 0.0,
+            "lanes": 0.0,
+        }
         self._stage = ""
         self._t = 0.0
 
@@ -123,11 +150,12 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     ...                   "robots": [{"id": "a", "source": [0, 0], "destination": [10, 0]}],
     ...                   "turning_radius": 1})
     >>> r = plan(p).robots[0]
-    >>> r.planned, r.attempts, r.reference.tolist()
-    (True, 1, [[0.0, 0.0], [4.0, 1.0], [6.0, 1.0], [10.0, 0.0]])
+    >>> r.planned, r.attempts, r.wave, r.reference.tolist()
+    (True, 1, 1, [[0.0, 0.0], [4.0, 1.0], [6.0, 1.0], [10.0, 0.0]])
     """
     timer = _Timer(clock)
     robots = problem.robots
+    opts = problem.options
     tol = problem.tolerance
     timer.start("visibility_graph")
     sources = np.array([r.source for r in robots], dtype=float)
@@ -135,22 +163,122 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     graph = build_visibility_graph(
         problem.merged, sources, destinations, bounds=problem.inner_bounds, tolerance=tol
     )
-    edge_id = {(int(i), int(j)): k for k, (i, j) in enumerate(graph.edges)}
-    graph_index = SegmentIndex(graph.coords[graph.edges[:, 0]], graph.coords[graph.edges[:, 1]])
-    order = priority_order(robots)
+    static = ObstacleSet(problem.merged, tol.linear) if opts.strategy is Strategy.LANES else None
+    timer.start("order")
+    spacing = lane_spacing(opts.separation, tol)
+    if opts.order is Order.SHORTEST_FIRST:
+        order = priority_order(robots)
+    else:
+        paths = [None if p is None else graph.coords[p] for p in independent_paths(graph)]
+        order = fewest_crossings_order(robots, paths, spacing)
     classes = success_classes(robots, order, hull_hit_counts(robots, problem.obstacles))
-    timer.start("collision")
-    checker = CollisionChecker(problem, separation=problem.options.separation)
-    alive = np.ones(len(graph.edges), dtype=bool)
-    results: dict[int, RobotPlan] = {}
+    rank = {i: k for k, i in enumerate(order)}
     stats = {"nodes": len(graph.coords), "edges": len(graph.edges), "searches": 0, "checks": 0}
-    for rank, i in enumerate(order):
-        result = _plan_one(
-            problem, graph, edge_id, graph_index, checker, alive, i, rank, classes[i], timer, stats
-        )
-        results[i] = result
+    stats |= {"lane_nodes": 0, "lane_edges": 0, "waves": 0}
+    results: dict[int, RobotPlan] = {}
+    waiting = list(order)
+    wave = 0
+    while waiting:
+        wave += 1
+        outcome = _plan_wave(problem, graph, static, waiting, rank, classes, wave, timer, stats)
+        done = [i for i in waiting if outcome[i].planned]
+        last = not opts.waves or not done
+        for i in waiting:
+            if outcome[i].planned or last:
+                results[i] = outcome[i]
+        if last:
+            break
+        waiting = [i for i in waiting if not outcome[i].planned]
     timer.stop()
-    return Plan(tuple(results[i] for i in range(len(robots))), dict(timer.totals), stats)
+    out = Plan(tuple(results[i] for i in range(len(robots))), dict(timer.totals), stats)
+    stats["waves"] = out.waves
+    return out
+
+
+class _Wave:
+    """What one wave's robots must avoid: accepted paths, and the graph they leave."""
+
+    def __init__(
+        self, problem: Problem, graph: VisibilityGraph, static: ObstacleSet | None
+    ) -> None:
+        self.problem = problem
+        self.checker = CollisionChecker(problem, separation=problem.options.separation)
+        self.graph = graph
+        if static is not None:
+            self.roadmap: Roadmap | None = Roadmap(
+                graph, static, problem.tolerance, problem.inner_bounds
+            )
+            self.edge_id = self.roadmap.edge_id
+        else:
+            self.roadmap = None
+            self.edge_id = {(int(i), int(j)): k for k, (i, j) in enumerate(graph.edges)}
+            self.alive = np.ones(len(graph.edges), dtype=bool)
+            self.index = SegmentIndex(
+                graph.coords[graph.edges[:, 0]], graph.coords[graph.edges[:, 1]]
+            )
+
+    def search_graph(self) -> tuple[VisibilityGraph, BoolArray]:
+        """Return the graph to search now and which of its edges are alive."""
+        if self.roadmap is None:
+            return self.graph, self.alive
+        rm = self.roadmap
+        g = VisibilityGraph(rm.coords, rm.edges, rm.weights, rm.owner, rm.n_corners)
+        return g, rm.alive
+
+    def accept(self, i: int, nodes: IntArray, smoothed: Smoothed, samples: Samples) -> None:
+        """Make an accepted path an obstacle for the rest of the wave."""
+        opts = self.problem.options
+        tol = self.problem.tolerance
+        self.checker.accept(samples)
+        if self.roadmap is None:
+            interior = nodes[1:-1]
+            self.alive &= ~np.isin(self.graph.edges, interior).any(axis=1)
+            # Every edge that touches the accepted path, or comes closer to it than two
+            # robots may, is gone for good: a later path along it could only collide.
+            reach = opts.separation + float(samples.err.max(initial=0.0)) + 2 * tol.separation
+            _q, t = self.index.within(samples.a, samples.b, reach)
+            self.alive[t] = False
+            return
+        spacing = lane_spacing(opts.separation, tol)
+        others = np.array(
+            [
+                xy
+                for k, r in enumerate(self.problem.robots)
+                if k != i
+                for xy in (r.source, r.destination)
+            ],
+            dtype=float,
+        ).reshape(-1, 2)
+        shape = corridor(
+            smoothed.pieces,
+            spacing=spacing,
+            cap=opts.turning_radius + spacing,
+            keep_out=others,
+            tolerance=tol,
+        )
+        self.roadmap.add_corridor(shape)
+
+
+def _plan_wave(
+    problem: Problem,
+    graph: VisibilityGraph,
+    static: ObstacleSet | None,
+    members: list[int],
+    rank: dict[int, int],
+    classes: dict[int, SuccessClass] | list[SuccessClass],
+    wave: int,
+    timer: _Timer,
+    stats: dict[str, int],
+) -> dict[int, RobotPlan]:
+    timer.start("collision")
+    state = _Wave(problem, graph, static)
+    out = {}
+    for i in members:
+        out[i] = _plan_one(problem, state, i, rank[i], classes[i], wave, timer, stats)
+    if state.roadmap is not None:
+        stats["lane_nodes"] += state.roadmap.added_nodes
+        stats["lane_edges"] += state.roadmap.added_edges
+    return out
 
 
 def smooth_reference(reference: Coords, opts: Options, tol: Tolerance) -> Smoothed | Misfit:
@@ -175,14 +303,11 @@ def smooth_reference(reference: Coords, opts: Options, tol: Tolerance) -> Smooth
 
 def _plan_one(
     problem: Problem,
-    graph: VisibilityGraph,
-    edge_id: dict[tuple[int, int], int],
-    graph_index: SegmentIndex,
-    checker: CollisionChecker,
-    alive: BoolArray,
+    state: _Wave,
     i: int,
     rank: int,
     success_class: SuccessClass,
+    wave: int,
     timer: _Timer,
     stats: dict[str, int],
 ) -> RobotPlan:
@@ -190,11 +315,16 @@ def _plan_one(
     tol = problem.tolerance
     robot = problem.robots[i]
     budget = attempt_budget(success_class, opts.max_attempts)
+    graph, alive = state.search_graph()
     usable = alive & ((graph.owner == -1) | (graph.owner == i))
     src, dst = graph.source_node(i), graph.destination_node(i)
     reference: Coords | None = None
     misfits_only = True
     attempts = 0
+
+    def discard(why: Reason) -> RobotPlan:
+        return RobotPlan(robot, rank, success_class, budget, attempts, None, reference, None, why)
+
     while attempts < budget:
         attempts += 1
         timer.start("search")
@@ -203,13 +333,12 @@ def _plan_one(
         if nodes is None:
             # A robot whose every route failed only because its arcs did not fit is
             # held back by its turning radius, not by the map.
-            why = Reason.TURNING_RADIUS if misfits_only and attempts > 1 else Reason.NO_PATH
-            return RobotPlan(
-                robot, rank, success_class, budget, attempts, None, reference, None, why
+            return discard(
+                Reason.TURNING_RADIUS if misfits_only and attempts > 1 else Reason.NO_PATH
             )
         reference = graph.coords[nodes]
         path_edges = [
-            edge_id[(min(a, b), max(a, b))]
+            state.edge_id[(min(a, b), max(a, b))]
             for a, b in zip(nodes[:-1].tolist(), nodes[1:].tolist(), strict=True)
         ]
         timer.start("smoothing")
@@ -220,19 +349,13 @@ def _plan_one(
         samples = sample_smoothed(smoothed, tol.sample)
         timer.start("collision")
         stats["checks"] += 1
-        hit = checker.first_collision(samples, i)
+        hit = state.checker.first_collision(samples, i)
         if hit is not None:
             misfits_only = False
             usable[path_edges[int(samples.edge[hit])]] = False
             continue
-        checker.accept(samples)
-        interior = nodes[1:-1]
-        alive &= ~np.isin(graph.edges, interior).any(axis=1)
-        # Every edge that touches the accepted path, or comes closer to it than two
-        # robots may, is gone for good: a later path along it could only collide.
-        reach = opts.separation + float(samples.err.max(initial=0.0)) + 2 * tol.separation
-        _q, t = graph_index.within(samples.a, samples.b, reach)
-        alive[t] = False
+        timer.start("lanes")
+        state.accept(i, nodes, smoothed, samples)
         return RobotPlan(
             robot,
             rank,
@@ -243,6 +366,6 @@ def _plan_one(
             reference,
             smoothed.min_radius,
             None,
+            wave,
         )
-    reason = Reason.TURNING_RADIUS if misfits_only else Reason.ATTEMPTS_EXHAUSTED
-    return RobotPlan(robot, rank, success_class, budget, attempts, None, reference, None, reason)
+    return discard(Reason.TURNING_RADIUS if misfits_only else Reason.ATTEMPTS_EXHAUSTED)

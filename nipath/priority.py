@@ -7,12 +7,20 @@ from collections.abc import Sequence
 from enum import StrEnum
 
 import numpy as np
+import shapely
 
 from nipath._types import Coords
 from nipath.geometry import convex_hull, hull_hits, segment_distance
 from nipath.problem import Robot
 
-__all__ = ["SuccessClass", "attempt_budget", "hull_hit_counts", "priority_order", "success_classes"]
+__all__ = [
+    "SuccessClass",
+    "attempt_budget",
+    "fewest_crossings_order",
+    "hull_hit_counts",
+    "priority_order",
+    "success_classes",
+]
 
 
 class SuccessClass(StrEnum):
@@ -43,6 +51,66 @@ def priority_order(robots: tuple[Robot, ...]) -> list[int]:
     return sorted(
         range(len(robots)), key=lambda i: (math.dist(robots[i].source, robots[i].destination), i)
     )
+
+
+def fewest_crossings_order(
+    robots: tuple[Robot, ...], paths: Sequence[Coords | None], spacing: float
+) -> list[int]:
+    """Order robots so that those whose shortest paths cross the fewest others go first.
+
+    Parameters
+    ----------
+    robots : tuple of Robot
+    paths : sequence of (k, 2) ndarray or None
+        Each robot's independent shortest path (None if it has none).
+    spacing : float
+        Paths closer than this conflict as if they crossed.
+
+    Returns
+    -------
+    list of int
+
+    Notes
+    -----
+    A greedy independent set of the conflict graph comes first: repeatedly the robot
+    with the fewest conflicts among those left (ties: shorter path, then input order)
+    is taken and its neighbours are set aside.  Robots that do not conflict with each
+    other can all be planned in one go.  The robots set aside follow, fewest conflicts
+    first; robots without a path come last.  Deterministic.
+
+    Examples
+    --------
+    >>> rs = tuple(Robot(str(k), (0.0, float(k)), (9.0, float(k))) for k in range(3))
+    >>> lines = [np.array([[0., 0.], [9., 0.]]), np.array([[0., 1.], [9., 3.]]),
+    ...          np.array([[0., 2.], [9., 1.]])]
+    >>> fewest_crossings_order(rs, lines, 0.1)   # 1 and 2 cross; 2 is shorter
+    [0, 2, 1]
+    """
+    n = len(robots)
+    have = [k for k in range(n) if paths[k] is not None]
+    length = {
+        k: float(np.sum(np.hypot(*np.diff(paths[k], axis=0).T)))  # type: ignore[arg-type]
+        for k in have
+    }
+    neighbours: dict[int, set[int]] = {k: set() for k in have}
+    if len(have) > 1:
+        lines = [shapely.linestrings(paths[k]) for k in have]
+        tree = shapely.STRtree(lines)
+        qi, ti = tree.query(lines, predicate="dwithin", distance=spacing)
+        for a, b in zip(qi.tolist(), ti.tolist(), strict=True):
+            if a != b:
+                neighbours[have[a]].add(have[b])
+    left = set(have)
+    chosen: list[int] = []
+    aside: list[int] = []
+    while left:
+        k = min(left, key=lambda q: (len(neighbours[q] & left), length[q], q))
+        chosen.append(k)
+        out = neighbours[k] & left
+        aside += sorted(out)
+        left -= out | {k}
+    aside.sort(key=lambda q: (len(neighbours[q]), length[q], q))
+    return chosen + aside + [k for k in range(n) if paths[k] is None]
 
 
 def hull_hit_counts(robots: tuple[Robot, ...], obstacles: Sequence[Coords]) -> list[int]:

@@ -19,7 +19,7 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import shapely
@@ -30,7 +30,15 @@ from nipath.errors import InputError
 from nipath.geometry import MergedObstacle, Region, Tolerance, grow_obstacles, merge_obstacles
 from nipath.geometry.tolerance import MAX_OFFSET_RATIO
 
-__all__ = ["Options", "Problem", "Robot", "Smoothing", "make_problem"]
+__all__ = [
+    "Options",
+    "Order",
+    "Problem",
+    "Robot",
+    "Smoothing",
+    "Strategy",
+    "make_problem",
+]
 
 DEFAULT_MAX_ATTEMPTS = 40
 #: Largest accepted coordinate: squares of differences must stay far from overflow.
@@ -57,6 +65,24 @@ _TOP_LEVEL_KEYS = {
 }
 _MAP_KEYS = {"obstacles", "bounds"}
 _ROBOT_KEYS = {"id", "source", "destination"}
+
+
+class Strategy(StrEnum):
+    """How an accepted path constrains the robots after it."""
+
+    #: The path's corridor becomes an obstacle; the graph grows round it.
+    LANES = "lanes"
+    #: The thesis's Stage I: graph edges near the path are deleted for good.
+    THESIS = "thesis"
+
+
+class Order(StrEnum):
+    """In which order robots are planned."""
+
+    #: The thesis's priority: shortest straight line first.
+    SHORTEST_FIRST = "shortest_first"
+    #: Robots whose independent shortest paths cross the fewest others' first.
+    FEWEST_CROSSINGS = "fewest_crossings"
 
 
 class Smoothing(StrEnum):
@@ -86,6 +112,11 @@ class Options:
     robot_radius: float = 0.0
     #: Extra gap kept between the footprints of two robots.
     clearance: float = 0.0
+    strategy: Strategy = Strategy.LANES
+    #: Resolved: ``fewest_crossings`` under lanes, ``shortest_first`` under thesis.
+    order: Order = Order.FEWEST_CROSSINGS
+    #: Plan the robots left over in further waves.
+    waves: bool = False
 
     @property
     def separation(self) -> float:
@@ -325,13 +356,36 @@ def _options(request: dict[str, Any]) -> Options:
     except ValueError:
         allowed = ", ".join(repr(m.value) for m in Smoothing)
         raise InputError("smoothing", f"must be one of {allowed}, got {_show(smoothing)}") from None
+    strategy = _choice(request, "strategy", Strategy, Strategy.LANES)
+    default_order = Order.SHORTEST_FIRST if strategy is Strategy.THESIS else Order.FEWEST_CROSSINGS
+    order = _choice(request, "order", Order, default_order)
+    waves = request.get("waves", False)
+    if not isinstance(waves, bool):
+        raise InputError("waves", f"must be true or false, got {_show(waves)}")
     return Options(
         float(radius),
         attempts,
         mode,
         _non_negative(request, "robot_radius"),
         _non_negative(request, "clearance"),
+        strategy,
+        order,
+        waves,
     )
+
+
+_E = TypeVar("_E", bound=StrEnum)
+
+
+def _choice(request: dict[str, Any], key: str, kind: type[_E], default: _E) -> _E:
+    value = request.get(key)
+    if value is None:
+        return default
+    try:
+        return kind(value)
+    except ValueError:
+        allowed = ", ".join(repr(m.value) for m in kind)
+        raise InputError(key, f"must be one of {allowed}, got {_show(value)}") from None
 
 
 def _non_negative(request: dict[str, Any], key: str) -> float:

@@ -9,7 +9,9 @@ checks, on the exact pieces, that every planned path
 * turns no tighter than the turning radius (``curvature`` smoothing) and reports its
   true minimum radius and length,
 * stays inside the bounds and out of every obstacle's interior, and
-* shares no point with any other path.
+* shares no point with any other path of its wave (``properties.wave``, 1 when
+  absent), and keeps the separation from every robot standing still meanwhile: those
+  of earlier waves at their destinations, of later waves (or discarded) at sources.
 
 It is written apart from the planner on purpose: it uses the obstacles as given (merged
 by shapely, not by the planner's code), measures distances with GEOS rather than the
@@ -210,13 +212,22 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
         return Verdict((Violation("", "structure", "the plan needs one feature per robot"),))
     radius = prob.options.turning_radius
     paths: dict[int, list[FloatArray]] = {}
+    waves: dict[int, int] = {}
     for i, (robot, feat) in enumerate(zip(robots, features, strict=True)):
         rid = robot.id
         if not isinstance(feat, dict) or feat.get("id") != rid:
             bad.append(Violation(rid, "structure", f"features[{i}] must be robot {rid!r}"))
             continue
-        if (feat.get("properties") or {}).get("status") != "planned":
+        props = feat.get("properties") or {}
+        if props.get("status") != "planned":
             continue
+        wave = props.get("wave", 1)
+        if wave is None:
+            wave = 1
+        if not isinstance(wave, int) or isinstance(wave, bool) or wave < 1:
+            bad.append(Violation(rid, "structure", f"features[{i}]: wave must be an integer >= 1"))
+            continue
+        waves[i] = wave
         parsed = _parse(feat, f"features[{i}]")
         if isinstance(parsed, str):
             bad.append(Violation(rid, "structure", parsed))
@@ -224,7 +235,9 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
         paths[i] = parsed
         bad += _check_path(rid, robot.source, robot.destination, parsed, feat, prob, radius)
     bad += _check_obstacles(prob, paths)
-    bad += _check_separation(prob, paths)
+    for wave in sorted(set(waves.values())):
+        bad += _check_separation(prob, {i: p for i, p in paths.items() if waves[i] == wave})
+    bad += _check_standing(prob, paths, waves)
     return Verdict(tuple(bad))
 
 
@@ -355,6 +368,66 @@ def _check_obstacles(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[
         else "enters the interior of an obstacle"
     )
     return [Violation(prob.robots[i].id, "obstacle", what) for i in sorted(failed)]
+
+
+def _clear(chords: list[_Chord], targets: dict[int, Any], reach: float, tol_sep: float) -> set[int]:
+    """Robots one of whose chords cannot be certified farther than ``reach`` from its target.
+
+    ``targets[robot]`` is a shapely geometry; a chord whose distance exceeds its error
+    plus ``reach`` is clear, a doubtful one is halved until it is, or until its error
+    is below the tolerance (then it fails).
+    """
+    failed: set[int] = set()
+    pending = [c for c in chords if c.robot in targets]
+    for _ in range(_MAX_SPLITS + 1):
+        pending = [c for c in pending if c.robot not in failed]
+        if not pending or len(pending) > _MAX_PENDING:
+            break
+        geoms = [targets[c.robot] for c in pending]
+        d = shapely.distance(
+            np.array(geoms, dtype=object),
+            shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in pending]),
+        )
+        nxt: list[_Chord] = []
+        for ch, dist in zip(pending, d, strict=True):
+            if dist > ch.err + reach:
+                continue
+            if ch.err <= tol_sep / 4.0:
+                failed.add(ch.robot)
+            else:
+                nxt += _halves(ch)
+        pending = nxt
+    return failed | {c.robot for c in pending}
+
+
+def _check_standing(
+    prob: Problem, paths: dict[int, list[FloatArray]], waves: dict[int, int]
+) -> list[Violation]:
+    """No path comes near a robot standing still while it drives.
+
+    During wave k the robots of earlier waves stand at their destinations, those of
+    later waves and the discarded ones at their sources.
+    """
+    robots = prob.robots
+    targets = {}
+    for i, w in waves.items():
+        spots = [
+            r.destination if (j in waves and waves[j] < w) else r.source
+            for j, r in enumerate(robots)
+            if j != i and not (j in waves and waves[j] == w)
+        ]
+        if spots:
+            targets[i] = shapely.MultiPoint(spots)
+    if not targets:
+        return []
+    tol = prob.tolerance
+    chords = [ch for i, ps in paths.items() for c in ps for ch in _chords_of(i, c)]
+    gap = prob.options.separation + tol.separation
+    failed = _clear(chords, targets, gap, tol.separation)
+    return [
+        Violation(robots[i].id, "standing", "comes within the separation of a robot standing still")
+        for i in sorted(failed)
+    ]
 
 
 def _check_separation(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[Violation]:

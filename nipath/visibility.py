@@ -26,7 +26,14 @@ import numpy as np
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
 from nipath.geometry import EnvelopeIndex, MergedObstacle, Region, Tolerance, cross
 
-__all__ = ["ObstacleEdges", "VisibilityGraph", "build_visibility_graph", "obstacle_edges"]
+__all__ = [
+    "ObstacleEdges",
+    "ObstacleSet",
+    "VisibilityGraph",
+    "build_visibility_graph",
+    "obstacle_edges",
+    "tangent_pairs",
+]
 
 _CHUNK = 8192
 
@@ -131,6 +138,9 @@ class VisibilityGraph:
     owner : (m,) ndarray of int
         ``-1`` for corner-corner edges, else the robot whose endpoint the edge touches.
     n_corners : int
+    prev, next : (n, 2) ndarray or None
+        The ring neighbours of each corner node (NaN for robot endpoints), which the
+        tangency test of new edges needs.
     """
 
     coords: Coords
@@ -138,6 +148,8 @@ class VisibilityGraph:
     weights: FloatArray
     owner: IntArray
     n_corners: int
+    prev: Coords | None = None
+    next: Coords | None = None
 
     def source_node(self, robot: int) -> int:
         """Return the node of robot ``robot``'s source."""
@@ -222,6 +234,74 @@ def _blocked(
     return blocked
 
 
+class ObstacleSet:
+    """Obstacles prepared for exact "does this segment meet an interior" queries.
+
+    Parameters
+    ----------
+    obstacles : tuple of MergedObstacle
+    tolerance : float
+        The problem's linear tolerance.
+    """
+
+    def __init__(self, obstacles: tuple[MergedObstacle, ...], tolerance: float) -> None:
+        self.obstacles = obstacles
+        self.tolerance = tolerance
+        self.edges = obstacle_edges(obstacles, tolerance=tolerance)
+        self._region = Region(obstacles)
+        self._boxes = EnvelopeIndex(obstacles)
+
+    def blocked(self, u: Coords, v: Coords) -> BoolArray:
+        """Tell which segments ``u[k] v[k]`` meet the interior of some obstacle.
+
+        Parameters
+        ----------
+        u, v : (k, 2) ndarray of float
+
+        Returns
+        -------
+        (k,) ndarray of bool
+        """
+        out = np.zeros(len(u), dtype=bool)
+        if not self.obstacles:
+            return out
+        for lo in range(0, len(u), _CHUNK):
+            sl = slice(lo, lo + _CHUNK)
+            out[sl] = _blocked(u[sl], v[sl], self._boxes, self.edges, self._region, self.tolerance)
+        return out
+
+    def inside(self, points: Coords) -> BoolArray:
+        """Tell which points lie strictly inside an obstacle.
+
+        Parameters
+        ----------
+        points : (k, 2) ndarray of float
+
+        Returns
+        -------
+        (k,) ndarray of bool
+        """
+        return self._region.strictly_contains(points, tolerance=self.tolerance)
+
+
+def tangent_pairs(
+    u: Coords, u_prev: Coords, u_next: Coords, v: Coords, v_prev: Coords, v_next: Coords, tol: float
+) -> BoolArray:
+    """Tell which segments ``u v`` are tangent at both ends (NaN neighbours: always).
+
+    Parameters
+    ----------
+    u, u_prev, u_next, v, v_prev, v_next : (k, 2) ndarray of float
+        The two ends and their corners' ring neighbours.
+    tol : float
+
+    Returns
+    -------
+    (k,) ndarray of bool
+    """
+    return _tangent(u, v, u_prev, u_next, tol) & _tangent(v, u, v_prev, v_next, tol)
+
+
 def build_visibility_graph(
     obstacles: tuple[MergedObstacle, ...],
     sources: Coords,
@@ -279,9 +359,13 @@ def build_visibility_graph(
 
     cand_i: list[IntArray] = []
     cand_j: list[IntArray] = []
-    iu, ju = np.triu_indices(nc, k=1)
-    for lo in range(0, len(iu), _CHUNK * 8):
-        i, j = iu[lo : lo + _CHUNK * 8], ju[lo : lo + _CHUNK * 8]
+    # Corner pairs i < j, a block of rows at a time: memory stays linear in corners.
+    rows = max(1, (_CHUNK * 8) // max(nc, 1))
+    for lo in range(0, nc, rows):
+        i = np.repeat(np.arange(lo, min(lo + rows, nc)), nc)
+        j = np.tile(np.arange(nc), min(lo + rows, nc) - lo)
+        upper = j > i
+        i, j = i[upper], j[upper]
         ok = _tangent(cv[i], cv[j], cp[i], cq[i], tol) & _tangent(cv[j], cv[i], cp[j], cq[j], tol)
         cand_i.append(i[ok])
         cand_j.append(j[ok])
@@ -300,15 +384,13 @@ def build_visibility_graph(
     ci_all = np.concatenate(cand_i).astype(np.int64)
     cj_all = np.concatenate(cand_j).astype(np.int64)
 
-    region = Region(obstacles)
-    boxes = EnvelopeIndex(obstacles)
-    visible = np.zeros(len(ci_all), dtype=bool)
-    for lo in range(0, len(ci_all), _CHUNK):
-        sl = slice(lo, lo + _CHUNK)
-        visible[sl] = ~_blocked(coords[ci_all[sl]], coords[cj_all[sl]], boxes, edges, region, tol)
+    static = ObstacleSet(obstacles, tol)
+    visible = ~static.blocked(coords[ci_all], coords[cj_all])
     ei, ej = ci_all[visible], cj_all[visible]
     order = np.lexsort((ej, ei))
     ei, ej = ei[order], ej[order]
     w = np.hypot(*(coords[ej] - coords[ei]).T)
     owner = np.where(ej >= nc, (ej - nc) // 2, -1).astype(np.int64)
-    return VisibilityGraph(coords, np.stack([ei, ej], axis=1), w, owner, nc)
+    nan = np.full((2 * r, 2), np.nan)
+    prev, nxt = np.concatenate([cp, nan]), np.concatenate([cq, nan])
+    return VisibilityGraph(coords, np.stack([ei, ej], axis=1), w, owner, nc, prev, nxt)

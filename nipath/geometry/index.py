@@ -52,3 +52,21 @@ class SegmentIndex:
         pairs = self._tree.query(lines, predicate="dwithin", distance=distance)
         order = np.lexsort((pairs[1], pairs[0]))
         return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)
+
+    def touching_box(self, box: FloatArray) -> IntArray:
+        """Return the indexed segments whose bounding boxes meet ``box``.
+
+        Parameters
+        ----------
+        box : (4,) array_like of float
+            ``(xmin, ymin, xmax, ymax)``.
+
+        Returns
+        -------
+        (k,) ndarray of int
+            Sorted.
+        """
+        if self.size == 0:
+            return np.zeros(0, dtype=np.int64)
+        hits = self._tree.query(shapely.box(*box))
+        return np.sort(hits).astype(np.int64)

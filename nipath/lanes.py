@@ -1,0 +1,270 @@
+"""Lanes: an accepted path's corridor becomes an obstacle, and the graph grows round it.
+
+The thesis says that "the path which is created first will act as a new obstacle for
+subsequent source-destination pairs".  Its Stage I deletes every graph edge near an
+accepted path instead, which closes a whole aisle to everyone after the first robot
+that used it, and leaves no node from which a later robot could go round the end of
+an earlier path.  Here the path itself is the obstacle:
+
+* The corridor holds every point within the spacing ``s`` of the exact smoothed path
+  (``2 * robot_radius + clearance``, or :data:`LANE_GAP_REL` of the map when that is 0).
+  It is the buffer of the path's samples, widened by their chord error and by the
+  simplification that keeps its corners few, so it is conservative.  Its two ends are
+  discs of radius ``R + s`` where there is room, so that a later robot can turn round
+  them within its turning radius, and it never swallows another robot's endpoint: a
+  pocket is cut round any endpoint it would reach, outside the true ``s``-band.
+* The roadmap is updated in place: edges that enter the corridor die, nodes it covers
+  die, and its convex corners become nodes with an edge to every node they see
+  (tangent edges only, as in :mod:`nipath.visibility`).
+* The collision check and the verifier remain the judges; lanes only change what the
+  search sees.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from nipath._types import BoolArray, Coords, FloatArray, IntArray
+from nipath.geometry import MergedObstacle, SegmentIndex, Tolerance
+from nipath.pieces import Piece, sample_path
+from nipath.visibility import ObstacleSet, VisibilityGraph, tangent_pairs
+
+__all__ = ["LANE_GAP_REL", "Roadmap", "corridor", "lane_spacing"]
+
+#: Spacing of lanes for point robots (robot_radius = clearance = 0), times the map's extent.
+LANE_GAP_REL = 1e-3
+#: Chord error of the path's samples and the corridor's simplification, times the spacing.
+_SAMPLE_OF_SPACING = 0.02
+_SIMPLIFY_OF_SPACING = 0.05
+#: Vertices per quarter circle of the corridor's round parts.
+_QUAD_SEGS = 4
+
+
+def lane_spacing(separation: float, tolerance: Tolerance) -> float:
+    """Return the corridor half-width: the robots' separation, or a small gap if that is 0.
+
+    Parameters
+    ----------
+    separation : float
+        ``2 * robot_radius + clearance``.
+    tolerance : Tolerance
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> lane_spacing(0.0, Tolerance(1000.0)), lane_spacing(2.5, Tolerance(1000.0))
+    (1.0, 2.5)
+    """
+    return separation if separation > 0 else LANE_GAP_REL * tolerance.scale
+
+
+def corridor(
+    pieces: tuple[Piece, ...],
+    *,
+    spacing: float,
+    cap: float,
+    keep_out: Coords,
+    tolerance: Tolerance,
+) -> Polygon:
+    """Return the corridor of a path: a polygon holding every point within ``spacing``.
+
+    Parameters
+    ----------
+    pieces : tuple of Piece
+        The exact path.
+    spacing : float
+        ``s``: the corridor contains the closed ``s``-neighbourhood of the path.
+    cap : float
+        Radius of the discs at both ends (``R + s``), reduced where another robot's
+        endpoint is nearer; never below ``spacing``.
+    keep_out : (k, 2) ndarray of float
+        Other robots' endpoints: the corridor never contains one.
+    tolerance : Tolerance
+
+    Returns
+    -------
+    shapely Polygon
+        Without holes (a path that encloses free space encloses it for good).
+
+    Examples
+    --------
+    >>> from nipath.pieces import Piece
+    >>> line = (Piece("line", np.array([[0., 0.], [10., 0.]])),)
+    >>> c = corridor(line, spacing=1.0, cap=1.0, keep_out=np.zeros((0, 2)),
+    ...              tolerance=Tolerance(10.0))
+    >>> c.contains(shapely.Point(5.0, 0.99)), c.contains(shapely.Point(5.0, 1.2))
+    (True, False)
+    """
+    err = _SAMPLE_OF_SPACING * spacing
+    simp = _SIMPLIFY_OF_SPACING * spacing
+    pts = sample_path(pieces, err)
+    line = LineString(pts) if len(pts) > 1 else shapely.Point(pts[0])
+    # Douglas-Peucker moves the boundary by at most ``simp``, so buffering that much
+    # further first keeps the whole (s + err)-band inside.
+    shape: BaseGeometry = line.buffer(spacing + err + simp, quad_segs=_QUAD_SEGS).simplify(simp)
+    ends = np.array([pts[0], pts[-1]])
+    if len(keep_out):
+        gap = np.min(
+            np.hypot(*(ends[:, None, :] - keep_out[None, :, :]).transpose(2, 0, 1)), axis=1
+        )
+    else:
+        gap = np.full(2, np.inf)
+    # A disc of radius r at an end keeps another endpoint at distance g outside if
+    # r < g - s: that endpoint's own robot must still have room to leave.
+    radii = np.clip(np.minimum(cap, gap - 2.0 * spacing), spacing, None)
+    discs = [
+        shapely.Point(e).buffer(r, quad_segs=_QUAD_SEGS) for e, r in zip(ends, radii, strict=True)
+    ]
+    shape = shapely.unary_union([shape, *discs])
+    if len(keep_out):
+        band = line.buffer(spacing + err, quad_segs=_QUAD_SEGS)
+        near = keep_out[shapely.dwithin(shape, shapely.points(keep_out), 2.0 * spacing)]
+        if len(near):
+            # Cut a pocket round each nearby endpoint, but only outside the true band.
+            pocket = 2.0 * (err + simp) + tolerance.margin
+            holes = shapely.unary_union([shapely.Point(p).buffer(pocket + spacing) for p in near])
+            shape = shape.difference(holes.difference(band))
+    parts = list(getattr(shape, "geoms", [shape]))
+    main = max(parts, key=lambda g: g.area)
+    return Polygon(main.exterior)
+
+
+class Roadmap:
+    """The visibility graph of one wave, growing round the corridors of accepted paths.
+
+    Parameters
+    ----------
+    graph : VisibilityGraph
+        The graph of the map alone.
+    static : ObstacleSet
+        The map's obstacles (walls included).
+    tolerance : Tolerance
+    bounds : tuple of four float or None
+        Where a robot's centre may go; corners outside are not nodes.
+    """
+
+    def __init__(
+        self,
+        graph: VisibilityGraph,
+        static: ObstacleSet,
+        tolerance: Tolerance,
+        bounds: tuple[float, float, float, float] | None,
+    ) -> None:
+        n = len(graph.coords)
+        nan = np.full((n, 2), np.nan)
+        self.coords = graph.coords.copy()
+        self.prev = graph.prev.copy() if graph.prev is not None else nan
+        self.next = graph.next.copy() if graph.next is not None else nan.copy()
+        self.n_corners = graph.n_corners
+        #: Robot endpoint nodes are ``n_corners .. n_base - 1``; corridor corners follow.
+        self.n_base = n
+        self.node_alive = np.ones(n, dtype=bool)
+        self.edges = graph.edges.copy()
+        self.weights = graph.weights.copy()
+        self.owner = graph.owner.copy()
+        self.alive = np.ones(len(graph.edges), dtype=bool)
+        self.edge_id = {(int(i), int(j)): k for k, (i, j) in enumerate(self.edges)}
+        self._static = static
+        self._tol = tolerance
+        self._bounds = bounds
+        self._corridors: list[MergedObstacle] = []
+        self._index: SegmentIndex | None = None
+        self.added_nodes = 0
+        self.added_edges = 0
+
+    def source_node(self, robot: int) -> int:
+        """Return the node of robot ``robot``'s source."""
+        return self.n_corners + 2 * robot
+
+    def destination_node(self, robot: int) -> int:
+        """Return the node of robot ``robot``'s destination."""
+        return self.n_corners + 2 * robot + 1
+
+    def add_corridor(self, shape: Polygon) -> None:
+        """Make ``shape`` an obstacle: kill what enters it, connect its convex corners.
+
+        Parameters
+        ----------
+        shape : shapely Polygon
+        """
+        tol = self._tol.linear
+        ring = np.asarray(shapely.geometry.polygon.orient(shape, 1.0).exterior.coords)[:-1]
+        ob = MergedObstacle((ring,), ())
+        new_set = ObstacleSet((ob,), tol)
+        # 1. Edges that enter the corridor, and nodes inside it, are gone for good.
+        if self._index is None:
+            self._index = SegmentIndex(self.coords[self.edges[:, 0]], self.coords[self.edges[:, 1]])
+        box = np.array(shape.bounds)
+        cand = self._index.touching_box(box)
+        cand = cand[self.alive[cand]]
+        if len(cand):
+            e = self.edges[cand]
+            hit = new_set.blocked(self.coords[e[:, 0]], self.coords[e[:, 1]])
+            self.alive[cand[hit]] = False
+        live = np.flatnonzero(self.node_alive)
+        inside = new_set.inside(self.coords[live])
+        self.node_alive[live[inside]] = False
+        self._corridors.append(ob)
+        lanes = ObstacleSet(tuple(self._corridors), tol)
+        # 2. Its convex corners in free space become nodes.
+        edges = new_set.edges
+        corner = np.flatnonzero(edges.convex)
+        pts = edges.a[corner]
+        ok = ~self._static.inside(pts) & ~lanes.inside(pts) & self._in_bounds(pts)
+        corner = corner[ok]
+        if not len(corner):
+            return
+        first = len(self.coords)
+        self.coords = np.concatenate([self.coords, edges.a[corner]])
+        self.prev = np.concatenate([self.prev, edges.prev[corner]])
+        self.next = np.concatenate([self.next, edges.b[corner]])
+        self.node_alive = np.concatenate([self.node_alive, np.ones(len(corner), dtype=bool)])
+        self.added_nodes += len(corner)
+        # 3. Each new node gets an edge to every live node it sees.
+        new = np.arange(first, len(self.coords))
+        live = np.flatnonzero(self.node_alive)
+        i = np.repeat(new, len(live))
+        j = np.tile(live, len(new))
+        keep = (j != i) & ~((j >= first) & (j < i))  # new-new pairs once
+        i, j = i[keep], j[keep]
+        c = self.coords
+        apart = np.hypot(*(c[i] - c[j]).T) > tol
+        i, j = i[apart], j[apart]
+        ok = tangent_pairs(c[i], self.prev[i], self.next[i], c[j], self.prev[j], self.next[j], tol)
+        i, j = i[ok], j[ok]
+        visible = ~self._static.blocked(c[i], c[j])
+        i, j = i[visible], j[visible]
+        visible = ~lanes.blocked(c[i], c[j])
+        i, j = i[visible], j[visible]
+        lo, hi = np.minimum(i, j), np.maximum(i, j)
+        self._append(lo, hi)
+
+    def _in_bounds(self, pts: Coords) -> BoolArray:
+        if self._bounds is None:
+            return np.ones(len(pts), dtype=bool)
+        x0, y0, x1, y1 = self._bounds
+        return (pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)
+
+    def _append(self, lo: IntArray, hi: IntArray) -> None:
+        if not len(lo):
+            return
+        base = len(self.edges)
+        self.edges = np.concatenate([self.edges, np.stack([lo, hi], axis=1)])
+        w: FloatArray = np.hypot(*(self.coords[hi] - self.coords[lo]).T)
+        self.weights = np.concatenate([self.weights, w])
+        own = np.full(len(lo), -1, dtype=np.int64)
+        for end in (hi, lo):
+            mine = (end >= self.n_corners) & (end < self.n_base)
+            own = np.where(mine, (end - self.n_corners) // 2, own)
+        self.owner = np.concatenate([self.owner, own.astype(np.int64)])
+        self.alive = np.concatenate([self.alive, np.ones(len(lo), dtype=bool)])
+        for k, (a, b) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True)):
+            self.edge_id[(a, b)] = base + k
+        self.added_edges += len(lo)
+        self._index = None
