@@ -184,3 +184,22 @@ def test_redoc_works_offline(page, server):
     page.goto(server.url + "/redoc")
     expect(page.locator("h2", has_text="Plan paths").first).to_be_visible(timeout=30_000)
     assert "turning_radius" in page.content()
+
+
+def test_dropping_a_map_on_the_page_loads_it(page, server):
+    page.goto(server.url + "/")
+    page.fill("#api-key", "viewer-key")
+    text = (ROOT / "examples" / "floor.geojson").read_text()
+    # a real drop event carrying a File, as a file manager would send it
+    transfer = page.evaluate_handle(
+        """(text) => {
+            const dt = new DataTransfer();
+            dt.items.add(new File([text], 'floor.geojson', {type: 'application/json'}));
+            return dt;
+        }""",
+        text,
+    )
+    page.dispatch_event("#drop", "drop", {"dataTransfer": transfer})
+    expect(page.locator("#map-status")).to_contain_text("floor.geojson")
+    assert "y up" in page.text_content("#map-status")
+    assert page.locator("#obstacles polygon").count() > 0
