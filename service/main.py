@@ -218,7 +218,7 @@ async def _read_request(request: Request) -> dict[str, Any] | Response:
         raw = await request.body()
         try:
             # Off the event loop: a large body parses for a while (health checks wait).
-            data = await run_in_threadpool(orjson.loads, raw)
+            data = await off_loop(orjson.loads, raw)
         except orjson.JSONDecodeError as err:
             return _invalid("", f"the body is not valid JSON: {err}", str(err))
     elif ctype == "multipart/form-data":
@@ -553,7 +553,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if isinstance(parsed, Response):
             return parsed
         try:
-            model = await run_in_threadpool(PlanRequest.model_validate, parsed)
+            model = await off_loop(PlanRequest.model_validate, parsed)
         except ValidationError as err:
             return _validation_problem([dict(e) for e in err.errors()])
         too_big = _limits(model, cfg)
@@ -789,6 +789,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                     },
                 },
                 "bounds": {
+                    "description": "[xmin, ymin, xmax, ymax] in map units, or null",
                     "anyOf": [
                         {
                             "type": "array",
@@ -797,7 +798,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                             "maxItems": 4,
                         },
                         {"type": "null"},
-                    ]
+                    ],
                 },
                 "y_up": {"type": "boolean", "description": "false for SVG maps (y down)"},
             },
@@ -806,17 +807,21 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             "type": "object",
             "required": ["type", "title", "status", "detail"],
             "properties": {
-                "type": {"type": "string"},
-                "title": {"type": "string"},
-                "status": {"type": "integer"},
-                "detail": {"type": "string"},
+                "type": {"type": "string", "description": "a URI naming the kind of error"},
+                "title": {"type": "string", "description": "the same for every error of a type"},
+                "status": {"type": "integer", "description": "the HTTP status"},
+                "detail": {"type": "string", "description": "what went wrong, to act on"},
                 "errors": {
                     "type": "array",
+                    "description": "for invalid input: every problem found",
                     "items": {
                         "type": "object",
                         "properties": {
-                            "location": {"type": "string"},
-                            "detail": {"type": "string"},
+                            "location": {
+                                "type": "string",
+                                "description": "where in the request, e.g. robots[3].source",
+                            },
+                            "detail": {"type": "string", "description": "what is wrong there"},
                         },
                     },
                 },

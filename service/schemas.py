@@ -300,14 +300,16 @@ class Segment(_Open):
 class LineString(_Open):
     """The path sampled within ``summary.chord_error`` of the exact pieces."""
 
-    type: Literal["LineString"]
-    coordinates: list[Point] = Field(min_length=2)
+    type: Literal["LineString"] = Field(description="Always `LineString`.")
+    coordinates: list[Point] = Field(
+        min_length=2, description="`[x, y]` points in map units, source to destination."
+    )
 
 
 class FeatureProperties(_Open):
     """What happened to one robot."""
 
-    robot_id: str
+    robot_id: str = Field(description="The robot's id, as in the request.")
     status: Literal["planned", "discarded"] = Field(
         description="`discarded` robots have `geometry: null` and a `reason`."
     )
@@ -346,48 +348,50 @@ class FeatureProperties(_Open):
 class Feature(_Open):
     """One robot of the response (request order)."""
 
-    type: Literal["Feature"]
+    type: Literal["Feature"] = Field(description="Always `Feature`.")
     id: str = Field(description="The robot id.")
-    geometry: LineString | None
-    properties: FeatureProperties
+    geometry: LineString | None = Field(description="The path, sampled; null if discarded.")
+    properties: FeatureProperties = Field(description="What happened to this robot.")
 
 
 class Violation(_Open):
     """Something the verifier found wrong."""
 
-    robot_id: str | None
-    kind: str
-    detail: str
+    robot_id: str | None = Field(description="The robot concerned, if one is.")
+    kind: str = Field(description="What kind of promise was broken, e.g. `intersection`.")
+    detail: str = Field(description="What was found, for a person.")
 
 
 class Summary(_Open):
     """Counts, the verifier's verdict, and where the time went."""
 
-    robots: int = Field(ge=1)
-    planned: int = Field(ge=0)
-    discarded: int = Field(ge=0)
+    robots: int = Field(ge=1, description="How many robots the request has.")
+    planned: int = Field(ge=0, description="How many have a path.")
+    discarded: int = Field(ge=0, description="How many were discarded (see their reason).")
     verified: bool = Field(description="The independent verifier's verdict on exactly this body.")
     violations: list[Violation] = Field(description="Empty when verified.")
     chord_error: float = Field(
         description="Largest distance between `geometry` and the exact path (map units)."
     )
-    smoothing: Literal["curvature", "thesis"]
-    turning_radius: float
+    smoothing: Literal["curvature", "thesis"] = Field(description="The smoothing mode used.")
+    turning_radius: float = Field(description="The turning radius used, in map units.")
     timings_ms: dict[str, float] = Field(
         description="Milliseconds per phase: validation, visibility_graph, search, ... total."
     )
     stats: dict[str, int] = Field(description="Graph size, searches, collision checks.")
-    strategy: Literal["lanes", "thesis"] | None = None
-    order: Literal["shortest_first", "fewest_crossings"] | None = None
+    strategy: Literal["lanes", "thesis"] | None = Field(None, description="The strategy used.")
+    order: Literal["shortest_first", "fewest_crossings"] | None = Field(
+        None, description="The planning order used."
+    )
     waves: int | None = Field(None, ge=0, description="How many waves were planned.")
 
 
 class PlanResponse(_Open):
     """A GeoJSON FeatureCollection: one feature per robot, and a summary."""
 
-    type: Literal["FeatureCollection"]
-    features: list[Feature]
-    summary: Summary
+    type: Literal["FeatureCollection"] = Field(description="Always `FeatureCollection`.")
+    features: list[Feature] = Field(description="One per robot, in request order.")
+    summary: Summary = Field(description="Counts, the verdict and timings.")
 
 
 #: Request examples for the OpenAPI document; a test plans each one.

@@ -89,9 +89,19 @@ def test_svg_picture(client):
 
 
 def test_discarded_robot_is_not_an_error(client):
-    r = client.post("/plan", json=DEMO)
-    statuses = {f["id"]: f["properties"]["status"] for f in r.json()["features"]}
-    assert statuses["picker-3"] == "discarded"
+    # a wall from bound to bound: nothing can reach the other side
+    walled = {
+        "map": {"obstacles": [[[4, 0], [6, 0], [6, 10], [4, 10]]], "bounds": [0, 0, 10, 10]},
+        "robots": [
+            {"id": "walled", "source": [1, 5], "destination": [9, 5]},
+            {"id": "free", "source": [1, 1], "destination": [3, 1]},
+        ],
+    }
+    r = client.post("/plan", json=walled)
+    assert r.status_code == 200
+    props = {f["id"]: f["properties"] for f in r.json()["features"]}
+    assert props["walled"]["status"] == "discarded" and props["walled"]["reason"]
+    assert props["free"]["status"] == "planned"
 
 
 def problem_of(r, status):
