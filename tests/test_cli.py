@@ -117,12 +117,27 @@ def test_serve_hands_over_to_the_service_entry_point():
     assert b"--workers" in proc.stdout and b"nipath serve" in proc.stdout
 
 
-def test_at_a_terminal_plan_prints_a_table_and_a_summary(monkeypatch, capsys):
+WALLED = {
+    # a wall from bound to bound: "walled" cannot be planned, whatever the planner
+    "map": {"obstacles": [[[4, 0], [6, 0], [6, 10], [4, 10]]], "bounds": [0, 0, 10, 10]},
+    "robots": [
+        {"id": "walled", "source": [1, 5], "destination": [9, 5]},
+        {"id": "free", "source": [1, 1], "destination": [3, 1]},
+    ],
+}
+
+
+@pytest.mark.parametrize("request_body", [demo_request(), WALLED], ids=["demo", "walled"])
+def test_at_a_terminal_plan_prints_a_table_and_a_summary(
+    request_body, tmp_path, monkeypatch, capsys
+):
     monkeypatch.setattr("nipath.cli._stdout_is_terminal", lambda: True)
-    assert main(["demo"]) == 0
+    path = tmp_path / "req.json"
+    path.write_text(json.dumps(request_body))
+    assert main(["plan", str(path)]) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()
-    body = nipath.plan_json(demo_request())
+    body = nipath.plan_json(request_body)
     assert len(lines) == len(body["features"]) + 2
     assert lines[0].split() == ["robot", "status", "length", "wave", "reason"]
     for line, f in zip(lines[1:], body["features"], strict=False):

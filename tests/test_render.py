@@ -117,9 +117,20 @@ def test_axes_ticks_are_in_map_units_and_increase_upward_for_y_up():
     assert by_pixel == sorted(by_pixel, reverse=True)  # top of the picture = largest y
 
 
+WALLED = {
+    # a wall from bound to bound: "walled" cannot be planned, whatever the planner
+    "map": {"obstacles": [[[4, 0], [6, 0], [6, 10], [4, 10]]], "bounds": [0, 0, 10, 10]},
+    "robots": [
+        {"id": "walled", "source": [1, 5], "destination": [9, 5]},
+        {"id": "free", "source": [1, 1], "destination": [3, 1]},
+    ],
+}
+
+
 def test_title_legend_and_discarded_reasons_in_words():
-    req = demo_request()
+    req = WALLED
     out = nipath.plan_json(req)
+    assert out["summary"]["discarded"] >= 1
     root = ET.fromstring(nipath.render_svg(req, out))
     s = out["summary"]
     title = root.find(".//*[@id='title']").text
