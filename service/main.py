@@ -32,6 +32,7 @@ from nipath.render import map_outline
 from service.config import Settings, get_settings
 from service.metrics import Metrics
 from service.middleware import CLIENT_GONE, AccessLog, ApiKeys, BodyLimit, client_gone
+from service.parsing import off_loop
 from service.pool import Outcome, PlanPool, QueueFull
 from service.problems import problem
 from service.schemas import (
