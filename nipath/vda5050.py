@@ -287,6 +287,7 @@ def corridor_widths(
     bounds: Sequence[float] | None,
     robot_radius: float,
     clearance: float,
+    parked: Mapping[int, ArrayLike] | None = None,
 ) -> dict[str, tuple[float, float]]:
     """Return the free room ``(left, right)`` along each path, in map units.
 
@@ -302,15 +303,19 @@ def corridor_widths(
         ``[xmin, ymin, xmax, ymax]``.
     robot_radius, clearance : float
         As in the request.
+    parked : mapping of int to (m, 2) array_like, optional
+        Wave to where the robots not driving in it stand (robots of earlier waves at
+        their destinations, of later waves and discarded ones at their sources); the
+        room keeps ``2 robot_radius + clearance`` from them.
 
     Returns
     -------
     dict of str to (float, float)
         How far the robot's centre may leave its path to the left and to the right
         (looking along the path) anywhere along it, and still keep ``robot_radius`` from
-        every obstacle and the bounds.  Towards another path of the same wave the room is
-        split: each robot may use half of the gap between their footprints, so both may
-        deviate at once.
+        every obstacle and the bounds, and the robots' separation from parked robots.
+        Towards another path of the same wave the room is split: each robot may use half
+        of the gap between their footprints, so both may deviate at once.
 
     Notes
     -----
@@ -322,9 +327,11 @@ def corridor_widths(
     the radius), so every point passed is free; a ray stops where its step falls below
     ``h / 100``, after 16 steps, or once it is wider than a finished ray of the same
     side (it can no longer lower the minimum).  Stopping early only narrows the
-    corridor.  The radius (and the gap to other paths) is increased by ``h / 2``, so
-    that the corridor between two samples is covered too.  The edge's width is the
-    smallest over its samples, at most the map's extent.
+    corridor.  The radius (and the gap to other robots) is increased by ``h / 2``, so
+    that the corridor between two samples is covered too, where the path is straight (on
+    an arc of radius ``rho`` the rays spread apart by a further factor ``1 + w / rho`` at
+    width ``w``).  The edge's width is the smallest over its samples, at most the map's
+    extent.
     """
     if not paths:
         return {}
@@ -360,6 +367,11 @@ def corridor_widths(
             slack = float(spacing[members].max()) / 2.0
             wave_trees[int(w)] = (cKDTree(pts[sel]), owner[sel], slack)
     ray_wave = wave_of[ray_owner]
+    parked_trees = {
+        int(w): cKDTree(np.asarray(xy, dtype=float).reshape(-1, 2))
+        for w, xy in (parked or {}).items()
+        if len(np.asarray(xy).reshape(-1, 2))
+    }
     u = np.zeros(len(origin))
     best = np.full(2 * len(ids), np.inf)
     active = np.ones(len(origin), dtype=bool)
@@ -372,6 +384,11 @@ def corridor_widths(
         if obstacle_tree is not None:
             free = np.minimum(free, obstacle_tree.query(q)[0] - delta / 2.0)
         free = free - radius - h[idx] / 2.0
+        for w, still in parked_trees.items():
+            mine = np.flatnonzero(ray_wave[idx] == w)
+            if len(mine):
+                d_parked = still.query(q[mine])[0] - gap - h[idx[mine]] / 2.0
+                free[mine] = np.minimum(free[mine], d_parked)
         for w, (tree, label, slack) in wave_trees.items():
             mine = np.flatnonzero(ray_wave[idx] == w)
             if not len(mine):
@@ -397,6 +414,19 @@ def corridor_widths(
     width = np.full(2 * len(ids), np.inf)
     np.minimum.at(width, group, u)
     return {r: (float(width[2 * i]), float(width[2 * i + 1])) for i, r in enumerate(ids)}
+
+
+def _parked(request: dict[str, Any], waves: Mapping[str, int]) -> dict[int, Coords]:
+    """Where the robots not driving in each wave stand while it drives."""
+    out = {}
+    for w in set(waves.values()):
+        spots = [
+            r["destination"] if waves.get(str(r["id"]), w) < w else r["source"]
+            for r in request["robots"]
+            if waves.get(str(r["id"])) != w
+        ]
+        out[w] = np.asarray(spots, dtype=float).reshape(-1, 2)
+    return out
 
 
 def _heading(a: FloatArray, b: FloatArray) -> float:
@@ -512,6 +542,7 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
         bounds=floor.get("bounds"),
         robot_radius=float(request.get("robot_radius") or 0.0),
         clearance=float(request.get("clearance") or 0.0),
+        parked=_parked(request, waves),
     )
     orders = []
     for rid, pieces in planned.items():

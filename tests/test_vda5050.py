@@ -133,10 +133,26 @@ def test_edge_length_and_nodes_are_in_metres(demo_orders):
         assert [src["sequenceId"], edge["sequenceId"], dst["sequenceId"]] == [0, 1, 2]
 
 
-def test_discarded_robots_get_no_order(demo_orders):
-    _, body, out = demo_orders
+def walled_in():
+    """Three robots; the middle one's destination is inside a closed ring of walls."""
+    ring = [
+        [[40, 40], [60, 40], [60, 42], [40, 42]],
+        [[40, 58], [60, 58], [60, 60], [40, 60]],
+        [[40, 40], [42, 40], [42, 60], [40, 60]],
+        [[58, 40], [60, 40], [60, 60], [58, 60]],
+    ]
+    req = request(ring, [((5, 5), (95, 5)), ((5, 12), (50, 50)), ((5, 95), (95, 95))])
+    req["map"]["bounds"] = [0, 0, 100, 100]
+    req["motion"] = {"max_speed": 1.0, "max_accel": 0.5}
+    return req
+
+
+def test_discarded_robots_get_no_order():
+    req = walled_in()
+    body = nipath.plan_json(req)
+    out = to_vda5050(req, body)
     status = {f["id"]: f["properties"]["status"] for f in body["features"]}
-    assert "discarded" in status.values(), "the demo should discard a robot"
+    assert status == {"r0": "planned", "r1": "discarded", "r2": "planned"}
     assert [e["robot_id"] for e in out["orders"]] == [
         k for k, v in status.items() if v == "planned"
     ]
@@ -221,10 +237,30 @@ def test_corridor_splits_the_gap_to_another_robot_of_the_same_wave():
     # 4 apart, footprints 2 * 0.5 + 0.2: each may take half of the remaining 2.8.
     for rid, side in (("r0", "rightWidth"), ("r1", "leftWidth")):
         assert 1.4 - 1.5 * h <= corridor(out, rid)[side] <= 1.4
-    # In different waves they do not narrow each other: the walls do.
+    # In different waves their paths do not narrow each other, but r1 waits at its
+    # source while r0 drives: r0 keeps the full separation from it.
     body["features"][1]["properties"]["wave"] = 2
     out = to_vda5050(req, body)
-    assert 6.5 - h <= corridor(out, "r0")["rightWidth"] <= 6.5
+    assert 2.8 - h <= corridor(out, "r0")["rightWidth"] <= 2.8
+    # And r0 has arrived when r1 drives: r1's room is up to r0's destination.
+    assert 2.8 - h <= corridor(out, "r1")["leftWidth"] <= 2.8
+
+
+def test_corridor_keeps_off_a_robot_parked_at_its_source():
+    req = walled_in()
+    req["robot_radius"] = 1.0
+    body = nipath.plan_json(req)
+    out = to_vda5050(req, body)
+    # r1 (discarded) stands at (5, 12), 7 above r0's start: no corridor may bring r0 or r2
+    # nearer than 2 to it.
+    for rid in ("r0", "r2"):
+        feat = next(f for f in body["features"] if f["id"] == rid)
+        c = corridor(out, rid)
+        path = shapely.LineString(feat["geometry"]["coordinates"])
+        for side, width in ((1, c["leftWidth"]), (-1, c["rightWidth"])):
+            band = shapely.buffer(path, side * width, single_sided=True)
+            assert shapely.distance(band, shapely.Point(5, 12)) >= 2.0 - 1e-9
+    assert 5.0 - 100 / 64 <= corridor(out, "r0")["leftWidth"] <= 5.0
 
 
 def test_no_corridor_rather_than_one_of_zero_width():
