@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from playwright.sync_api import expect, sync_playwright
 
+from nipath.render import REASON_TEXT
 from tests.e2e.server import Server
 
 pytestmark = pytest.mark.slow
@@ -143,24 +144,41 @@ def test_viewer_plans_the_warehouse_from_clicks(page, server, tmp_path):
     assert svg.startswith("<?xml") and "robots planned" in svg
 
 
+WALLED = {
+    # a wall from bound to bound: "walled" cannot be planned, whatever the planner
+    "map": {"obstacles": [[[4, 0], [6, 0], [6, 10], [4, 10]]], "bounds": [0, 0, 10, 10]},
+    "robots": [
+        {"id": "walled", "source": [1, 5], "destination": [9, 5]},
+        {"id": "free", "source": [1, 1], "destination": [3, 1]},
+    ],
+    "robot_radius": 0.2,
+}
+
+
 def test_viewer_loads_a_request_file_and_shows_reasons_in_words(page, server, tmp_path):
-    request = json.loads((ROOT / "examples" / "demo.json").read_text())
-    path = tmp_path / "demo-request.json"
-    path.write_text(json.dumps(request))
+    path = tmp_path / "walled.json"
+    path.write_text(json.dumps(WALLED))
     page.goto(server.url + "/viewer")
     page.fill("#api-key", "viewer-key")
     page.set_input_files("#request-file", str(path))
-    expect(page.locator("#robots li").first).to_be_visible()
-    assert page.locator("#robots li").count() == len(request["robots"])
+    expect(page.locator("#robots li")).to_have_count(2)
     assert "y up" in page.text_content("#map-status")
+    assert page.input_value("#robot_radius") == "0.2"
     page.click("#plan")
     expect(page.locator("#summary")).to_have_attribute("data-planned", re.compile(r"^\d+$"))
-    body = page.evaluate("fetch('/openapi.json').then(r => r.ok)")
-    assert body is True
+    assert "1 / 2 planned" in page.text_content("#summary")
     items = page.locator("#discarded li:not(.none)")
-    for i in range(items.count()):
-        text = items.nth(i).text_content()
-        assert "_" not in text.split(":", 1)[1], text  # words, not a reason code
+    expect(items).to_have_count(1)
+    rid, why = items.first.text_content().split(": ", 1)
+    assert rid == "walled"
+    assert why in REASON_TEXT.values(), why  # words, not a reason code
+    # the planned robot is drawn over its footprint band
+    assert page.locator("#robots-layer path.footprint").count() == 1
+    # y up: the source at y = 5 is drawn above the one at y = 1
+    ys = page.locator("#robots-layer circle.source").evaluate_all(
+        "cs => cs.map(c => Number(c.getAttribute('cy')))"
+    )
+    assert ys[0] < ys[1]
 
 
 def test_viewer_without_the_key_says_why(page, server):
