@@ -167,12 +167,45 @@ order_id_prefix='nipath-', timestamp=None)
     )
 
 
-def _quadratic_points(piece: Piece) -> Coords:
-    if piece.kind == "quadratic":
-        return piece.points
-    p0, p1 = piece.points
-    # Degree elevation of a line: the middle control point at the midpoint.
-    return np.array([p0, 0.5 * (p0 + p1), p1])
+def _controls(pieces: Sequence[Piece]) -> FloatArray:
+    """Return the ``(n, 3, 2)`` quadratic control points of the pieces.
+
+    A line is degree-elevated: its middle control point is its midpoint.
+    """
+    return np.stack(
+        [
+            p.points
+            if p.kind == "quadratic"
+            else np.array([p.points[0], p.points.mean(axis=0), p.points[1]])
+            for p in pieces
+        ]
+    )
+
+
+def _lengths(ctrl: FloatArray) -> FloatArray:
+    """Return the arc lengths of quadratic pieces ``(n, 3, 2)``, all at once.
+
+    The closed form of :func:`nipath.geometry.quad_length`, vectorised: with
+    ``a = p1 - p0``, ``c = p2 - 2 p1 + p0``, ``|B'| = 2 |c| sqrt(s^2 + h^2)``.
+    """
+    a = ctrl[:, 1] - ctrl[:, 0]
+    c = ctrl[:, 2] - 2.0 * ctrl[:, 1] + ctrl[:, 0]
+    cc = np.einsum("ij,ij->i", c, c)
+    straight = 2.0 * np.hypot(a[:, 0], a[:, 1])
+    # Nearly straight (an elevated line leaves rounding noise in c): the closed form
+    # would cancel, and 2 |a| is then exact to far below rounding.
+    curve = cc > 1e-18 * straight * straight
+    safe = np.where(curve, cc, 1.0)
+    h = np.abs(a[:, 0] * c[:, 1] - a[:, 1] * c[:, 0]) / safe
+    s0 = np.einsum("ij,ij->i", a, c) / safe
+    hs = np.where(h > 0.0, h, 1.0)
+
+    def prim(s: FloatArray) -> FloatArray:
+        tail = np.where(h > 0.0, h * h * np.arcsinh(s / hs), 0.0)
+        return s * np.hypot(s, h) + tail  # type: ignore[no-any-return]
+
+    curved = np.sqrt(safe) * (prim(s0 + 1.0) - prim(s0))
+    return np.where(curve, curved, straight)
 
 
 def nurbs(pieces: Sequence[Piece], units_per_meter: float = 1.0) -> dict[str, Any]:
@@ -201,45 +234,38 @@ def nurbs(pieces: Sequence[Piece], units_per_meter: float = 1.0) -> dict[str, An
     >>> [(p["x"], p["y"]) for p in t["controlPoints"]]
     [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0), (3.0, 1.0)]
     """
-    lengths = np.array([p.length() for p in pieces])
+    ctrl = _controls(pieces)
+    lengths = _lengths(ctrl)
     total = float(lengths.sum())
     bounds = np.cumsum(lengths)[:-1] / total if total > 0 else np.zeros(0)
     if len(bounds) and (bounds[0] <= 0.0 or np.any(np.diff(bounds) <= 0.0) or bounds[-1] >= 1.0):
         # A piece of (numerically) zero length: fall back to equal spans.
         bounds = np.arange(1, len(pieces)) / len(pieces)
     knots = [0.0, 0.0, 0.0, *np.repeat(bounds, 2).tolist(), 1.0, 1.0, 1.0]
-    points = [pieces[0].start]
-    for piece in pieces:
-        points.extend(_quadratic_points(piece)[1:])
-    scale = 1.0 / units_per_meter
+    points = np.concatenate([ctrl[0, :1], ctrl[:, 1:].reshape(-1, 2)]) / units_per_meter
     return {
         "degree": 2,
         "knotVector": knots,
-        "controlPoints": [
-            {"x": float(p[0]) * scale, "y": float(p[1]) * scale, "weight": 1.0} for p in points
-        ],
+        "controlPoints": [{"x": x, "y": y, "weight": 1.0} for x, y in points.tolist()],
     }
 
 
-def _samples(pieces: Sequence[Piece], spacing: float) -> tuple[Coords, FloatArray]:
-    """Points along a path about ``spacing`` apart (ends included) and their unit tangents."""
-    pts: list[Coords] = []
-    tangents: list[FloatArray] = []
-    for k, piece in enumerate(pieces):
-        n = max(1, math.ceil(piece.length() / spacing))
-        t = np.arange(0 if k == 0 else 1, n + 1) / n
-        if piece.kind == "line":
-            p0, p1 = piece.points
-            pts.append(p0 + t[:, None] * (p1 - p0))
-            tangents.append(np.repeat((p1 - p0)[None, :], len(t), axis=0))
-        else:
-            p0, p1, p2 = piece.points
-            s = 1.0 - t[:, None]
-            pts.append(s * s * p0 + 2.0 * s * t[:, None] * p1 + t[:, None] ** 2 * p2)
-            tangents.append(s * (p1 - p0) + t[:, None] * (p2 - p1))
-    tan = np.concatenate(tangents)
+def _samples(ctrl: FloatArray, lengths: FloatArray, spacing: float) -> tuple[Coords, FloatArray]:
+    """Points along a path about ``spacing`` apart (ends included) and their unit tangents.
+
+    ``ctrl`` are the pieces as quadratics (``(n, 3, 2)``), ``lengths`` their lengths.
+    """
+    n = np.maximum(1, np.ceil(lengths / spacing)).astype(int)
+    piece = np.concatenate([[0], np.repeat(np.arange(len(n)), n)])
+    # Parameters 1/n, 2/n, ..., 1 on each piece, after t = 0 on the first.
+    step = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n) + 1
+    t = np.concatenate([[0.0], step / np.repeat(n, n)])[:, None]
+    p0, p1, p2 = ctrl[piece, 0], ctrl[piece, 1], ctrl[piece, 2]
+    s = 1.0 - t
+    pts = s * s * p0 + 2.0 * s * t * p1 + t * t * p2
+    tan = s * (p1 - p0) + t * (p2 - p1)
     norm = np.hypot(tan[:, 0], tan[:, 1])
-    return np.concatenate(pts), tan / np.where(norm > 0.0, norm, 1.0)[:, None]
+    return pts, tan / np.where(norm > 0.0, norm, 1.0)[:, None]
 
 
 def _bounds_distance(points: Coords, bounds: Sequence[float] | None) -> FloatArray:
@@ -339,10 +365,10 @@ def corridor_widths(
     radius = robot_radius
     gap = 2.0 * radius + clearance
     ids = list(paths)
-    spacing = np.array(
-        [max(scale, math.fsum(p.length() for p in paths[r])) / _CORRIDOR_SAMPLES for r in ids]
-    )
-    sampled = [_samples(paths[r], float(h)) for r, h in zip(ids, spacing, strict=True)]
+    ctrls = [_controls(paths[r]) for r in ids]
+    lengths = [_lengths(c) for c in ctrls]
+    spacing = np.array([max(scale, float(ln.sum())) / _CORRIDOR_SAMPLES for ln in lengths])
+    sampled = [_samples(c, ln, float(h)) for c, ln, h in zip(ctrls, lengths, spacing, strict=True)]
     counts = np.array([len(s[0]) for s in sampled])
     owner = np.repeat(np.arange(len(ids)), counts)
     pts = np.concatenate([s[0] for s in sampled])
@@ -525,6 +551,7 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
     times = None if motion is None else _timing(response, motion)
     stamp = opts.timestamp or _now()
     planned: dict[str, tuple[Piece, ...]] = {}
+    lengths: dict[str, float] = {}
     waves: dict[str, int] = {}
     discarded = []
     for feature in response["features"]:
@@ -534,6 +561,7 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
             discarded.append({"robot_id": rid, "reason": props.get("reason")})
             continue
         planned[rid] = pieces_from_segments(props["segments"])
+        lengths[rid] = props["length"]
         waves[rid] = 1 if props.get("wave") is None else int(props["wave"])
     corridors = corridor_widths(
         planned,
@@ -554,7 +582,7 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
             "released": True,
             "startNodeId": src,
             "endNodeId": dst,
-            "length": math.fsum(p.length() for p in pieces) / upm,
+            "length": float(lengths[rid]) / upm,
             "trajectory": nurbs(pieces, upm),
             "actions": [],
         }

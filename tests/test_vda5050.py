@@ -404,3 +404,15 @@ def test_the_fleet_example_of_the_readme():
         VALIDATOR.validate(entry["order"])
         assert entry["order"]["serialNumber"] == req["vda5050"]["serial_numbers"][entry["robot_id"]]
         assert entry["order"]["manufacturer"] == "acme"
+
+
+def test_piece_boundaries_sit_at_their_fraction_of_the_length(demo_orders):
+    _, body, out = demo_orders
+    by_id = {f["id"]: f for f in body["features"]}
+    for entry in out["orders"]:
+        pieces = pieces_from_segments(by_id[entry["robot_id"]]["properties"]["segments"])
+        lengths = np.array([p.length() for p in pieces])
+        want = np.cumsum(lengths)[:-1] / lengths.sum()
+        knots = entry["order"]["edges"][0]["trajectory"]["knotVector"]
+        np.testing.assert_allclose(knots[3:-3:2], want, rtol=1e-12, atol=1e-15)
+        assert knots[3:-3:2] == knots[4:-3:2]  # each boundary knot is doubled
