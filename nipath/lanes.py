@@ -28,7 +28,7 @@ from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
-from nipath.geometry import MergedObstacle, SegmentIndex, Tolerance
+from nipath.geometry import MergedObstacle, Tolerance
 from nipath.pieces import Piece, sample_path
 from nipath.visibility import ObstacleSet, VisibilityGraph, tangent_pairs
 
@@ -39,8 +39,11 @@ LANE_GAP_REL = 1e-3
 #: Chord error of the path's samples and the corridor's simplification, times the spacing.
 _SAMPLE_OF_SPACING = 0.02
 _SIMPLIFY_OF_SPACING = 0.05
-#: Vertices per quarter circle of the corridor's round parts.
-_QUAD_SEGS = 4
+#: Vertices per quarter circle of the corridor's round parts: few, so that a corridor
+#: adds few graph nodes.  A buffer's vertices lie on its circles and its chords cut
+#: inside by ``1 - cos(pi / (4 q))``, so every radius is divided by that cosine.
+_QUAD_SEGS = 2
+_CHORD = float(np.cos(np.pi / (4 * _QUAD_SEGS)))
 
 
 def lane_spacing(separation: float, tolerance: Tolerance) -> float:
@@ -107,7 +110,9 @@ def corridor(
     line = LineString(pts) if len(pts) > 1 else shapely.Point(pts[0])
     # Douglas-Peucker moves the boundary by at most ``simp``, so buffering that much
     # further first keeps the whole (s + err)-band inside.
-    shape: BaseGeometry = line.buffer(spacing + err + simp, quad_segs=_QUAD_SEGS).simplify(simp)
+    shape: BaseGeometry = line.buffer(
+        (spacing + err + simp) / _CHORD, quad_segs=_QUAD_SEGS
+    ).simplify(simp)
     ends = np.array([pts[0], pts[-1]])
     if len(keep_out):
         gap = np.min(
@@ -123,7 +128,7 @@ def corridor(
     ]
     shape = shapely.unary_union([shape, *discs])
     if len(keep_out):
-        band = line.buffer(spacing + err, quad_segs=_QUAD_SEGS)
+        band = line.buffer((spacing + err) / _CHORD, quad_segs=_QUAD_SEGS)
         near = keep_out[shapely.dwithin(shape, shapely.points(keep_out), 2.0 * spacing)]
         if len(near):
             # Cut a pocket round each nearby endpoint, but only outside the true band.
@@ -174,7 +179,6 @@ class Roadmap:
         self._tol = tolerance
         self._bounds = bounds
         self._corridors: list[MergedObstacle] = []
-        self._index: SegmentIndex | None = None
         self.added_nodes = 0
         self.added_edges = 0
 
@@ -198,11 +202,16 @@ class Roadmap:
         ob = MergedObstacle((ring,), ())
         new_set = ObstacleSet((ob,), tol)
         # 1. Edges that enter the corridor, and nodes inside it, are gone for good.
-        if self._index is None:
-            self._index = SegmentIndex(self.coords[self.edges[:, 0]], self.coords[self.edges[:, 1]])
-        box = np.array(shape.bounds)
-        cand = self._index.touching_box(box)
-        cand = cand[self.alive[cand]]
+        x0, y0, x1, y1 = shape.bounds
+        a, b = self.coords[self.edges[:, 0]], self.coords[self.edges[:, 1]]
+        near = (
+            self.alive
+            & (np.minimum(a[:, 0], b[:, 0]) <= x1)
+            & (np.maximum(a[:, 0], b[:, 0]) >= x0)
+            & (np.minimum(a[:, 1], b[:, 1]) <= y1)
+            & (np.maximum(a[:, 1], b[:, 1]) >= y0)
+        )
+        cand = np.flatnonzero(near)
         if len(cand):
             e = self.edges[cand]
             hit = new_set.blocked(self.coords[e[:, 0]], self.coords[e[:, 1]])
@@ -267,4 +276,3 @@ class Roadmap:
         for k, (a, b) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True)):
             self.edge_id[(a, b)] = base + k
         self.added_edges += len(lo)
-        self._index = None
