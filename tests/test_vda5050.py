@@ -21,10 +21,8 @@ from nipath.motion import pieces_from_segments
 from nipath.vda5050 import parse_vda5050, to_vda5050
 from tests.scenes import convex_scenes, request
 
-SCHEMA_PATH = Path(__file__).resolve().parents[2] / "shared" / "vda5050" / "order.schema.json"
-if not SCHEMA_PATH.exists():  # a checkout next to ../shared, or the shared tree itself
-    SCHEMA_PATH = Path("/work/shared/vda5050/order.schema.json")
-SCHEMA = json.loads(SCHEMA_PATH.read_text())
+# The VDA 5050 2.1.0 order schema, as published (MIT licence, next to it).
+SCHEMA = json.loads((Path(__file__).parent / "data" / "vda5050" / "order.schema.json").read_text())
 VALIDATOR = jsonschema.Draft202012Validator(SCHEMA, format_checker=jsonschema.FormatChecker())
 ISO = re.compile(r"^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d(\.\d+)?Z$")
 
