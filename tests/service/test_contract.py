@@ -295,3 +295,23 @@ def test_pages_and_assets_need_no_key_but_the_api_does():
         assert c.post("/plan", json=DEMO).status_code == 401
         ok = c.post("/map", json={"map": DEMO["map"]}, headers={"Authorization": "Bearer k1"})
         assert ok.status_code == 200
+
+
+def test_the_picture_over_http_keeps_hostile_ids_as_text(client):
+    import xml.etree.ElementTree as ET
+
+    hostile = 'x" onmouseover="alert(document.domain)" style="pointer-events:all'
+    body = {
+        "map": {"obstacles": [], "bounds": [0, 0, 10, 10]},
+        "robots": [
+            {"id": hostile, "source": [1, 1], "destination": [9, 1]},
+            {"id": "a\u0001b", "source": [1, 5], "destination": [9, 5]},
+        ],
+    }
+    r = client.post("/plan", json=body, headers={"Accept": "image/svg+xml"})
+    assert r.status_code == 200 and r.headers["content-type"].startswith("image/svg+xml")
+    root = ET.fromstring(r.content)  # strict: fails on anything not well-formed
+    for el in root.iter():
+        assert not any(name.startswith("on") for name in el.attrib), el.attrib
+    ids = [el.get("data-robot") for el in root.iter() if el.get("data-robot")]
+    assert ids == [hostile, "a\ufffdb"]
