@@ -46,8 +46,10 @@ class Settings(BaseSettings):
     queue_size: int = Field(64, ge=1, description="plans that may wait for a worker")
     time_budget: float = Field(30.0, gt=0, description="seconds a plan may take")
     max_body_bytes: int = Field(8 * 1024 * 1024, ge=1024)
-    max_obstacles: int = Field(10_000, ge=1)
-    max_vertices: int = Field(200_000, ge=3)
+    # Sizes today's planner finishes within the default 30 s budget on a 2-core host
+    # (bench/limits.py, README "Limits the service keeps"); larger maps ran past it.
+    max_obstacles: int = Field(500, ge=1)
+    max_vertices: int = Field(2_000, ge=3)
     max_robots: int = Field(1_000, ge=1)
     worker_memory: int = Field(
         0, ge=0, description="address-space cap of a worker in bytes (0: sized for the host)"
