@@ -43,8 +43,13 @@ def browser():
         pytest.skip(message)
 
     with sync_playwright() as pw:
-        # --no-sandbox: CI runs as root, where Chromium's sandbox cannot start.
-        b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--no-sandbox"])
+        # --no-sandbox: CI runs as root, where Chromium's sandbox cannot start; a small
+        # /dev/shm (containers) would crash tabs without --disable-dev-shm-usage.
+        b = pw.chromium.launch(
+            executable_path=CHROMIUM,
+            headless=True,
+            args=["--no-sandbox", "--disable-dev-shm-usage"],
+        )
         yield b
         b.close()
 
