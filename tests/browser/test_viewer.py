@@ -226,3 +226,38 @@ def test_dropping_a_map_on_the_page_loads_it(page, server):
     expect(page.locator("#map-status")).to_contain_text("floor.geojson")
     assert "y up" in page.text_content("#map-status")
     assert page.locator("#obstacles polygon").count() > 0
+
+
+PALETTE = ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#8c6d1f", "#000000"]
+
+
+def test_paths_take_the_colour_of_their_wave(page, server, tmp_path):
+    request = {
+        "map": {"obstacles": [[[20, 10], [30, 10], [30, 20], [20, 20]]], "bounds": [0, 0, 50, 30]},
+        "robots": [
+            {"id": "a", "source": [2, 15], "destination": [48, 15]},
+            {"id": "b", "source": [25, 2], "destination": [25, 28]},
+            {"id": "c", "source": [2, 2], "destination": [10, 2]},
+        ],
+        "turning_radius": 1,
+        "waves": True,
+    }
+    path = tmp_path / "waves.json"
+    path.write_text(json.dumps(request))
+    page.goto(server.url + "/")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#request-file", str(path))
+    expect(page.locator("#robots li")).to_have_count(3)
+    assert page.is_checked("#waves")
+    page.click("#plan")
+    expect(page.locator("#summary")).to_have_attribute("data-planned", re.compile(r"^\d+$"))
+    waves = dict(page.evaluate("state.response.features.map(f => [f.id, f.properties.wave])"))
+    has_waves = any(w is not None for w in waves.values())
+    assert ("wave" in page.text_content("#summary")) == has_waves
+    index = {r["id"]: i for i, r in enumerate(request["robots"])}
+    for group in page.locator("#robots-layer .robot.planned").all():
+        rid = group.get_attribute("data-robot")
+        stroke = group.locator("path.route").get_attribute("stroke")
+        # by wave when the response has waves, else one colour per robot
+        k = waves[rid] - 1 if has_waves else index[rid]
+        assert stroke == PALETTE[k % len(PALETTE)], (rid, waves)
