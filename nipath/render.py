@@ -45,7 +45,7 @@ REASON_TEXT = {
     "no_path": "no route left in the visibility graph",
     "attempts_exhausted": "every attempt collided; its attempt budget is spent",
     "turning_radius_unmet": "no attempt could meet the turning radius at its corners",
-    "not_certified": "the verifier rejected its path and it could not be re-planned",
+    "not_certified": "the verifier rejected its path, so it was taken out",
 }
 
 _MAP_PX = 640  # the map's longer side, in pixels

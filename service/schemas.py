@@ -320,8 +320,8 @@ class FeatureProperties(_Open):
             "Why a robot was discarded (null when planned): `no_path` = no route left in "
             "the graph; `attempts_exhausted` = every attempt collided and the budget is "
             "spent; `turning_radius_unmet` = every attempt failed because an arc of radius "
-            "`turning_radius` did not fit; `not_certified` = the verifier rejected its path "
-            "and it could not be re-planned."
+            "`turning_radius` did not fit; `not_certified` = the verifier rejected its path, "
+            "so it was taken out of the answer."
         )
     )
     success_class: Literal["HIGH", "MEDIUM", "LOW"] = Field(

@@ -12,7 +12,7 @@ const REASON_TEXT = {
   no_path: "no route left in the visibility graph",
   attempts_exhausted: "every attempt collided; its attempt budget is spent",
   turning_radius_unmet: "no attempt could meet the turning radius at its corners",
-  not_certified: "the verifier rejected its path and it could not be re-planned",
+  not_certified: "the verifier rejected its path, so it was taken out",
 };
 const MAP_PX = 800;
 const MARGIN = { left: 56, top: 16, right: 16, bottom: 44 };
