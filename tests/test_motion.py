@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from scipy.spatial import cKDTree
 
 import nipath
 from nipath.cli import demo_request
@@ -139,6 +140,19 @@ def dense_samples(pieces, per_piece=200):
     return np.array(s), np.array(rho)
 
 
+def dense_points(pieces, per_piece):
+    """The points of :func:`dense_samples`, in the same order."""
+    out = [pieces[0].points[0][None, :]]
+    t = np.linspace(0, 1, per_piece + 1)[1:, None]
+    for piece in pieces:
+        p = piece.points
+        if piece.kind == "line":
+            out.append(p[0] + t * (p[1] - p[0]))
+        else:
+            out.append((1 - t) ** 2 * p[0] + 2 * (1 - t) * t * p[1] + t * t * p[2])
+    return np.concatenate(out)
+
+
 def check_limits(pieces, motion, times_from_response=None, coords=None):
     profile = speed_profile(pieces, motion)
     upm = motion.units_per_meter
@@ -199,6 +213,19 @@ def test_random_plans_keep_every_limit(body, motion):
         pieces = pieces_from_segments(props["segments"])
         check_limits(pieces, motion, props["times"], feat["geometry"]["coordinates"])
         assert len(props["times"]) == len(feat["geometry"]["coordinates"])
+        # Aligned: each time is when the robot passes that coordinate.  Where it is along
+        # the path is found here by matching it to the nearest of dense exact samples.
+        s_dense, _ = dense_samples(pieces, per_piece=2000)
+        xy_dense = dense_points(pieces, per_piece=2000)
+        _, match = cKDTree(xy_dense).query(np.array(feat["geometry"]["coordinates"]))
+        assert np.all(np.diff(match) > 0)
+        profile = speed_profile(pieces, motion)
+        np.testing.assert_allclose(
+            props["times"],
+            profile.time_at(s_dense[match] / motion.units_per_meter),
+            rtol=1e-3,
+            atol=1e-3 * profile.duration,
+        )
     for feat in out["features"]:
         if feat["properties"]["status"] != "planned":
             assert feat["properties"]["times"] is None
