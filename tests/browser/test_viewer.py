@@ -147,6 +147,15 @@ def test_viewer_plans_the_warehouse_from_clicks(page, server, tmp_path):
         page.click("#download-svg")
     svg = Path(dl.value.path()).read_text()
     assert svg.startswith("<?xml") and "robots planned" in svg
+    with page.expect_download() as dl:
+        page.click("#download-response")
+    saved = json.loads(Path(dl.value.path()).read_text())
+    assert saved["summary"]["planned"] == planned
+    # the service has POST /plan/vda5050, so the viewer offers the orders
+    with page.expect_download() as dl:
+        page.click("#download-vda")
+    orders = json.loads(Path(dl.value.path()).read_text())
+    assert len(orders["orders"]) == planned
 
 
 WALLED = {
