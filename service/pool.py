@@ -16,6 +16,7 @@ A plan whose client has gone is dropped from the queue, or its worker is replace
 from __future__ import annotations
 
 import asyncio
+import gc
 import multiprocessing as mp
 import os
 import queue
@@ -102,7 +103,8 @@ def _worker_main(conn: Connection, memory: int) -> None:
     conn.send(("ready",))
     while True:
         try:
-            request, picture, limits, vda5050 = conn.recv()
+            raw, picture, limits, vda5050 = conn.recv()
+            request = _loads(raw)
         except (EOFError, OSError):
             return
         except MemoryError:  # the request alone does not fit under the cap
@@ -127,6 +129,20 @@ def _worker_main(conn: Connection, memory: int) -> None:
             if "bad_alloc" in str(err):  # GEOS out of memory, as a GEOSException
                 _out_of_memory(conn)
             conn.send(("error", f"{type(err).__name__}: {err}"))
+
+
+def _loads(raw: bytes) -> Any:
+    """Parse a request sent as JSON bytes, with the garbage collector paused.
+
+    JSON, not pickle: orjson writes a 4 MB request in milliseconds where pickle holds
+    the server's GIL for half a second.  A JSON tree has no cycles, and collecting
+    while it is built would scan it again and again (four times slower).
+    """
+    gc.disable()
+    try:
+        return orjson.loads(raw)
+    finally:
+        gc.enable()
 
 
 def _out_of_memory(conn: Connection) -> None:
@@ -330,7 +346,7 @@ class PlanPool:
         if conn is None or not worker.ready:
             return Outcome("crashed", message="the worker could not start")
         try:
-            conn.send((job.request, job.picture, job.limits, job.vda5050))
+            conn.send((orjson.dumps(job.request), job.picture, job.limits, job.vda5050))
             ready = conn.poll(job.budget)
         except (OSError, EOFError):
             ready = True
