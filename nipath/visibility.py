@@ -25,6 +25,7 @@ import numpy as np
 
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
 from nipath.geometry import EnvelopeIndex, MergedObstacle, Region, Tolerance, cross
+from nipath.kernels import EdgeGrid
 
 __all__ = [
     "ObstacleEdges",
@@ -242,14 +243,27 @@ class ObstacleSet:
     obstacles : tuple of MergedObstacle
     tolerance : float
         The problem's linear tolerance.
+    extent : tuple of four float, optional
+        Where segments will be asked about (default: the obstacles' bounding box).
     """
 
-    def __init__(self, obstacles: tuple[MergedObstacle, ...], tolerance: float) -> None:
+    def __init__(
+        self,
+        obstacles: tuple[MergedObstacle, ...],
+        tolerance: float,
+        extent: tuple[float, float, float, float] | None = None,
+    ) -> None:
         self.obstacles = obstacles
         self.tolerance = tolerance
         self.edges = obstacle_edges(obstacles, tolerance=tolerance)
         self._region = Region(obstacles)
         self._boxes = EnvelopeIndex(obstacles)
+        self._grid: EdgeGrid | None = None
+        if obstacles:
+            if extent is None:
+                lo, hi = self.edges.a.min(axis=0), self.edges.a.max(axis=0)
+                extent = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+            self._grid = EdgeGrid(self.edges.a, self.edges.b, tolerance, extent)
 
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of some obstacle.
@@ -262,6 +276,12 @@ class ObstacleSet:
         -------
         (k,) ndarray of bool
         """
+        if self._grid is None:
+            return np.zeros(len(u), dtype=bool)
+        return self._grid.blocked(u, v)
+
+    def blocked_numpy(self, u: Coords, v: Coords) -> BoolArray:
+        """Run the same test vectorised over bounding-box pairs (the reference in tests)."""
         out = np.zeros(len(u), dtype=bool)
         if not self.obstacles:
             return out
@@ -384,7 +404,8 @@ def build_visibility_graph(
     ci_all = np.concatenate(cand_i).astype(np.int64)
     cj_all = np.concatenate(cand_j).astype(np.int64)
 
-    static = ObstacleSet(obstacles, tol)
+    lo, hi = coords.min(axis=0), coords.max(axis=0)
+    static = ObstacleSet(obstacles, tol, (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
     visible = ~static.blocked(coords[ci_all], coords[cj_all])
     ei, ej = ci_all[visible], cj_all[visible]
     order = np.lexsort((ej, ei))

@@ -1,0 +1,351 @@
+"""Compiled kernels: exact segment visibility against polygon edges, over a uniform grid.
+
+Why compiled: the visibility graph and the lanes' updates ask "does segment ``uv`` meet
+the interior of an obstacle" hundreds of thousands of times.  Vectorised numpy must
+test every segment against every edge of every obstacle whose bounding box it meets;
+here each segment walks only the grid cells it passes through, stops at the first
+proper crossing, and the cells hold only the edges that pass through them.  numba
+compiles the loops (``cache=True``: once per machine, not per process); the service
+warms them up when a worker starts (:func:`warm_up`).
+
+The test is the same as :func:`nipath.visibility._blocked`'s: a segment is blocked if
+it properly crosses an edge (beyond the linear tolerance); otherwise it meets the
+boundary only at vertices lying on it and along edges it runs on, so it is cut at those
+vertices and is blocked iff the midpoint of some piece lies inside the material,
+farther than the tolerance from its boundary.  Rings are oriented with the material on
+the left, and inside-ness is the even-odd rule over all rings (merged obstacles never
+overlap, so the union's interior is exactly that).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from nipath._types import BoolArray, Coords, FloatArray, IntArray
+
+__all__ = ["EdgeGrid", "warm_up"]
+
+#: Grid cells per edge, on average: more cells, shorter walks, more memory.
+_CELLS_PER_EDGE = 2.0
+#: Most points a segment may be cut into at vertices lying on it.
+_MAX_CUTS = 64
+
+
+@njit(cache=True)
+def _cell(x: float, lo: float, h: float, n: int) -> int:
+    i = math.floor((x - lo) / h)
+    if i < 0:
+        return 0
+    if i >= n:
+        return n - 1
+    return i
+
+
+@njit(cache=True)
+def _walk(
+    px: float,
+    py: float,
+    qx: float,
+    qy: float,
+    x0: float,
+    y0: float,
+    h: float,
+    nx: int,
+    ny: int,
+    pad: float,
+    out: IntArray,
+) -> int:
+    """Write into ``out`` the cells within ``pad`` of segment pq (with repeats); count."""
+    n = 0
+    length = math.hypot(qx - px, qy - py)
+    steps = int(length / (0.25 * h)) + 1
+    for s in range(steps + 1):
+        t = s / steps
+        x = px + t * (qx - px)
+        y = py + t * (qy - py)
+        i0, i1 = _cell(x - pad, x0, h, nx), _cell(x + pad, x0, h, nx)
+        j0, j1 = _cell(y - pad, y0, h, ny), _cell(y + pad, y0, h, ny)
+        # A step of a quarter cell moves at most into a neighbour; widening by one cell
+        # on each side covers the corner a diagonal step could cut.
+        if s > 0:
+            i0 = max(i0 - 1, 0)
+            i1 = min(i1 + 1, nx - 1)
+            j0 = max(j0 - 1, 0)
+            j1 = min(j1 + 1, ny - 1)
+        for j in range(j0, j1 + 1):
+            for i in range(i0, i1 + 1):
+                if n < out.shape[0]:
+                    out[n] = j * nx + i
+                n += 1
+    return n
+
+
+@njit(cache=True)
+def _build(
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    x0: float,
+    y0: float,
+    h: float,
+    nx: int,
+    ny: int,
+    pad: float,
+) -> tuple[IntArray, IntArray]:
+    """CSR lists of the edges passing within ``pad`` of each cell."""
+    m = ax.shape[0]
+    ncell = nx * ny
+    stamp = np.full(ncell, -1, dtype=np.int64)
+    count = np.zeros(ncell + 1, dtype=np.int64)
+    buf = np.empty(4096, dtype=np.int64)
+    for e in range(m):
+        k = _walk(ax[e], ay[e], bx[e], by[e], x0, y0, h, nx, ny, pad, buf)
+        if k > buf.shape[0]:
+            buf = np.empty(2 * k, dtype=np.int64)
+            k = _walk(ax[e], ay[e], bx[e], by[e], x0, y0, h, nx, ny, pad, buf)
+        for q in range(k):
+            c = buf[q]
+            if stamp[c] != e:
+                stamp[c] = e
+                count[c + 1] += 1
+    start = np.cumsum(count)
+    fill = start[:-1].copy()
+    items = np.empty(start[-1], dtype=np.int64)
+    stamp[:] = -1
+    for e in range(m):
+        k = _walk(ax[e], ay[e], bx[e], by[e], x0, y0, h, nx, ny, pad, buf)
+        if k > buf.shape[0]:
+            buf = np.empty(2 * k, dtype=np.int64)
+            k = _walk(ax[e], ay[e], bx[e], by[e], x0, y0, h, nx, ny, pad, buf)
+        for q in range(k):
+            c = buf[q]
+            if stamp[c] != e:
+                stamp[c] = e
+                items[fill[c]] = e
+                fill[c] += 1
+    return start, items
+
+
+@njit(cache=True)
+def _inside(
+    px: float,
+    py: float,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    start: IntArray,
+    items: IntArray,
+    x0: float,
+    y0: float,
+    h: float,
+    nx: int,
+    ny: int,
+    tol: float,
+    seen: IntArray,
+    ticket: int,
+) -> bool:
+    """Whether the point lies in the material, farther than ``tol`` from every edge."""
+    i = _cell(px, x0, h, nx)
+    j = _cell(py, y0, h, ny)
+    c = j * nx + i
+    for q in range(start[c], start[c + 1]):
+        e = items[q]
+        dx, dy = bx[e] - ax[e], by[e] - ay[e]
+        ll = dx * dx + dy * dy
+        t = ((px - ax[e]) * dx + (py - ay[e]) * dy) / ll if ll > 0 else 0.0
+        t = min(max(t, 0.0), 1.0)
+        if math.hypot(px - ax[e] - t * dx, py - ay[e] - t * dy) <= tol:
+            return False
+    # Even-odd count of the edges crossing the ray from the point towards +x.
+    odd = False
+    for ii in range(i, nx):
+        c = j * nx + ii
+        for q in range(start[c], start[c + 1]):
+            e = items[q]
+            if seen[e] == ticket:
+                continue
+            seen[e] = ticket
+            if (ay[e] > py) != (by[e] > py):
+                xc = ax[e] + (py - ay[e]) * (bx[e] - ax[e]) / (by[e] - ay[e])
+                if xc > px:
+                    odd = not odd
+    return odd
+
+
+@njit(cache=True)
+def _blocked_many(
+    ux: FloatArray,
+    uy: FloatArray,
+    vx: FloatArray,
+    vy: FloatArray,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    start: IntArray,
+    items: IntArray,
+    x0: float,
+    y0: float,
+    h: float,
+    nx: int,
+    ny: int,
+    tol: float,
+) -> BoolArray:
+    k = ux.shape[0]
+    m = ax.shape[0]
+    out = np.zeros(k, dtype=np.bool_)
+    seen = np.full(m, -1, dtype=np.int64)
+    seen_ray = np.full(m, -1, dtype=np.int64)
+    cells = np.empty(4096, dtype=np.int64)
+    cuts = np.empty(_MAX_CUTS + 2, dtype=np.float64)
+    ticket = 0
+    for s in range(k):
+        px, py, qx, qy = ux[s], uy[s], vx[s], vy[s]
+        dx, dy = qx - px, qy - py
+        length = math.hypot(dx, dy)
+        if length <= tol:
+            continue
+        nxn, nyn = -dy / length, dx / length
+        nc = _walk(px, py, qx, qy, x0, y0, h, nx, ny, tol, cells)
+        if nc > cells.shape[0]:
+            cells = np.empty(2 * nc, dtype=np.int64)
+            nc = _walk(px, py, qx, qy, x0, y0, h, nx, ny, tol, cells)
+        ncut = 0
+        blocked = False
+        for q in range(nc):
+            c = cells[q]
+            for r in range(start[c], start[c + 1]):
+                e = items[r]
+                if seen[e] == s:
+                    continue
+                seen[e] = s
+                oa = (ax[e] - px) * nxn + (ay[e] - py) * nyn
+                ob = (bx[e] - px) * nxn + (by[e] - py) * nyn
+                ex, ey = bx[e] - ax[e], by[e] - ay[e]
+                el = math.hypot(ex, ey)
+                mx, my = -ey / el, ex / el
+                ou = (px - ax[e]) * mx + (py - ay[e]) * my
+                ov = (qx - ax[e]) * mx + (qy - ay[e]) * my
+                if ((oa > tol and ob < -tol) or (oa < -tol and ob > tol)) and (
+                    (ou > tol and ov < -tol) or (ou < -tol and ov > tol)
+                ):
+                    blocked = True
+                    break
+                if abs(oa) <= tol:
+                    ta = (ax[e] - px) * dx / length + (ay[e] - py) * dy / length
+                    if tol < ta < length - tol and ncut < _MAX_CUTS:
+                        cuts[ncut] = ta / length
+                        ncut += 1
+            if blocked:
+                break
+        if not blocked:
+            cuts[ncut] = 0.0
+            cuts[ncut + 1] = 1.0
+            order = np.sort(cuts[: ncut + 2])
+            for w in range(order.shape[0] - 1):
+                if order[w + 1] - order[w] <= 0.0:
+                    continue
+                t = 0.5 * (order[w] + order[w + 1])
+                ticket += 1
+                if _inside(
+                    px + t * dx,
+                    py + t * dy,
+                    ax,
+                    ay,
+                    bx,
+                    by,
+                    start,
+                    items,
+                    x0,
+                    y0,
+                    h,
+                    nx,
+                    ny,
+                    tol,
+                    seen_ray,
+                    ticket,
+                ):
+                    blocked = True
+                    break
+        out[s] = blocked
+    return out
+
+
+class EdgeGrid:
+    """Directed polygon edges (material on the left) in a uniform grid, for exact queries.
+
+    Parameters
+    ----------
+    a, b : (m, 2) ndarray of float
+        Edge endpoints; every ring closed, material on the left.
+    tolerance : float
+        The problem's linear tolerance.
+    extent : tuple of four float
+        ``(xmin, ymin, xmax, ymax)`` where queries happen; edges outside are kept in
+        the border cells.
+
+    Examples
+    --------
+    >>> sq = np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]])
+    >>> g = EdgeGrid(sq, np.roll(sq, -1, axis=0), 1e-9, (-5., -5., 5., 5.))
+    >>> g.blocked(np.array([[-1., 1.], [-1., 3.], [0., 0.]]),
+    ...           np.array([[3., 1.], [3., 3.], [2., 2.]])).tolist()
+    [True, False, True]
+    """
+
+    def __init__(
+        self, a: Coords, b: Coords, tolerance: float, extent: tuple[float, float, float, float]
+    ) -> None:
+        self.tolerance = tolerance
+        self._ax, self._ay = np.ascontiguousarray(a[:, 0]), np.ascontiguousarray(a[:, 1])
+        self._bx, self._by = np.ascontiguousarray(b[:, 0]), np.ascontiguousarray(b[:, 1])
+        x0, y0, x1, y1 = extent
+        w, hgt = max(x1 - x0, tolerance), max(y1 - y0, tolerance)
+        cells = max(1.0, _CELLS_PER_EDGE * max(len(a), 1))
+        h = math.sqrt(w * hgt / cells)
+        self._nx = max(1, min(2048, math.ceil(w / h)))
+        self._ny = max(1, min(2048, math.ceil(hgt / h)))
+        self._h = max(w / self._nx, hgt / self._ny)
+        self._x0, self._y0 = x0, y0
+        self._start, self._items = _build(
+            self._ax, self._ay, self._bx, self._by,
+            x0, y0, self._h, self._nx, self._ny, 2.0 * tolerance,
+        )  # fmt: skip
+
+    def blocked(self, u: Coords, v: Coords) -> BoolArray:
+        """Tell which segments ``u[k] v[k]`` meet the interior of the material.
+
+        Parameters
+        ----------
+        u, v : (k, 2) ndarray of float
+
+        Returns
+        -------
+        (k,) ndarray of bool
+        """
+        if len(u) == 0 or len(self._ax) == 0:
+            return np.zeros(len(u), dtype=bool)
+        return _blocked_many(
+            np.ascontiguousarray(u[:, 0]), np.ascontiguousarray(u[:, 1]),
+            np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]),
+            self._ax, self._ay, self._bx, self._by, self._start, self._items,
+            self._x0, self._y0, self._h, self._nx, self._ny, self.tolerance,
+        )  # fmt: skip
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) every kernel, so that no request pays for it.
+
+    Examples
+    --------
+    >>> warm_up()
+    """
+    sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    EdgeGrid(sq, np.roll(sq, -1, axis=0), 1e-9, (-1.0, -1.0, 2.0, 2.0)).blocked(
+        np.array([[-0.5, 0.5]]), np.array([[1.5, 0.5]])
+    )
