@@ -7,6 +7,7 @@ stalls or leaves mid-upload, which a test client cannot do.
 import asyncio
 import json
 import re
+import time
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -235,3 +236,32 @@ def test_a_client_that_leaves_mid_upload_is_499_not_500():
     assert sent == []
     text = metrics.render().decode()
     assert 'status="499"' in text and 'status="500"' not in text
+
+
+def _squares(n):
+    return [[[3 * k, 0], [3 * k + 1, 0], [3 * k + 1, 1], [3 * k, 1]] for k in range(n)]
+
+
+ROBOTS = [{"id": "a", "source": [-5, -5], "destination": [-9, -9]}]
+
+
+def test_50000_geojson_features_are_refused_at_the_first_excess():
+    features = [
+        {"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]}}
+        for ring in _squares(50_000)
+    ]
+    raw = json.dumps({"map": {"type": "FeatureCollection", "features": features}, "robots": ROBOTS})
+    with make_client() as c:  # the default limits
+        t0 = time.perf_counter()
+        r = c.post("/plan", content=raw, headers={"content-type": "application/json"})
+        seconds = time.perf_counter() - t0
+    body = problem_of(r, 422)
+    assert "NIPATH_MAX_OBSTACLES" in body["detail"]
+    assert seconds < 5  # was 11 s: read, validated and merged in full before the 422
+
+
+def test_the_documented_limits_refuse_10000_squares(client):
+    r = client.post(
+        "/plan", json={"map": {"obstacles": _squares(10_000)}, "robots": ROBOTS}, headers=AUTH
+    )
+    assert "NIPATH_MAX_OBSTACLES" in problem_of(r, 422)["detail"]
