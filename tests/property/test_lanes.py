@@ -1,0 +1,169 @@
+"""Lanes, orders and waves (issue 8): more robots planned, every plan certified."""
+
+import copy
+
+import numpy as np
+import orjson
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import nipath
+from tests.scenes import convex_scenes, request
+
+# Two racks flush with the walls leave one aisle, x in [40, 50], between y = 0 and 10.
+AISLE = {
+    "map": {
+        "obstacles": [[[0, 0], [40, 0], [40, 10], [0, 10]], [[50, 0], [90, 0], [90, 10], [50, 10]]],
+        "bounds": [0, -20, 90, 30],
+    },
+    "robots": [
+        {"id": "a", "source": [30, -10], "destination": [30, 20]},
+        {"id": "b", "source": [25, -10], "destination": [25, 20]},
+    ],
+    "turning_radius": 1,
+}
+
+
+def strip_timings(body):
+    body = copy.deepcopy(body)
+    body["summary"].pop("timings_ms")
+    return body
+
+
+def statuses(out):
+    return [f["properties"]["status"] for f in out["features"]]
+
+
+def line_of(props):
+    pts = []
+    for seg in props["segments"]:
+        c = np.array(seg["points"], dtype=float)
+        if len(c) == 2:
+            pts += [c[0], c[1]]
+        else:
+            t = np.linspace(0, 1, 100)[:, None]
+            pts += list((1 - t) ** 2 * c[0] + 2 * t * (1 - t) * c[1] + t**2 * c[2])
+    return shapely.LineString(pts)
+
+
+def test_two_robots_share_one_aisle_under_lanes_where_the_thesis_discards_one():
+    thesis = nipath.plan_json(dict(AISLE, strategy="thesis"))
+    lanes = nipath.plan_json(AISLE)
+    assert thesis["summary"]["verified"] and lanes["summary"]["verified"]
+    assert sorted(statuses(thesis)) == ["discarded", "planned"]
+    assert statuses(lanes) == ["planned", "planned"]
+    a, b = (line_of(f["properties"]) for f in lanes["features"])
+    aisle = shapely.box(40, 0, 50, 10)
+    assert a.intersects(aisle) and b.intersects(aisle)
+
+
+@pytest.mark.parametrize("radius", [0.5, 1.0, 2.0])
+def test_a_robot_goes_round_the_end_of_an_earlier_path_within_its_turning_radius(radius):
+    body = request(
+        [],
+        [((0, 0), (8, 0)), ((4, -5), (4, 5))],
+        turning_radius=radius,
+        order="shortest_first",
+    )
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    first, second = (f["properties"] for f in out["features"])
+    assert first["priority"] == 0 and statuses(out) == ["planned", "planned"]
+    assert second["min_turn_radius"] >= radius * (1 - 1e-9)
+    # It goes round an end of the first path, not across it.
+    a, b = line_of(first), line_of(second)
+    assert not a.intersects(b)
+    assert b.bounds[0] < 0 or b.bounds[2] > 8
+
+
+def test_a_cross_wave_meeting_is_valid_and_one_inside_a_wave_is_caught():
+    # Under the thesis strategy the second robot cannot go round the first: wave 2.
+    body = request([], [((0, 0), (10, 10)), ((0, 10), (10, 0))], waves=True, strategy="thesis")
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    assert sorted(f["properties"]["wave"] for f in out["features"]) == [1, 2]
+    planted = copy.deepcopy(out)
+    for f in planted["features"]:
+        f["properties"]["wave"] = 1
+    verdict = nipath.verify(body, planted)
+    assert not verdict.ok and {v.kind for v in verdict.violations} == {"crossing"}
+
+
+def test_a_path_that_passes_a_robot_standing_still_is_caught():
+    # The first robot ends where the second one's straight line passes.
+    body = request([], [((0, 0), (5, 0)), ((5, -5), (5, 5))], waves=True, strategy="thesis")
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"]
+    assert out["features"][0]["properties"]["wave"] == 1
+    planted = copy.deepcopy(out)
+    second = planted["features"][1]
+    second["properties"].update(
+        status="planned",
+        wave=2,
+        segments=[{"type": "line", "points": [[5, -5], [5, 5]]}],
+        length=10.0,
+        min_turn_radius=None,
+    )
+    verdict = nipath.verify(body, planted)
+    assert {v.kind for v in verdict.violations} == {"standing"}
+    # In wave 1 it would meet the first path as well.
+    second["properties"]["wave"] = 1
+    kinds = {v.kind for v in nipath.verify(body, planted).violations}
+    assert "crossing" in kinds
+
+
+@settings(max_examples=25)
+@given(
+    convex_scenes(max_robots=5, footprints=True),
+    st.sampled_from(["lanes", "thesis"]),
+    st.booleans(),
+)
+def test_every_plan_verifies_in_every_strategy(body, strategy, waves):
+    body = dict(body, strategy=strategy, waves=waves)
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    feats = out["features"]
+    assert out["summary"]["waves"] == max((f["properties"]["wave"] or 0 for f in feats), default=0)
+    if not waves:
+        assert all(f["properties"]["wave"] in (1, None) for f in feats)
+    if waves:
+        # A robot left over was tried on a floor where nobody else drove: if it plans
+        # alone and its path keeps clear of every other robot's endpoint, it cannot be
+        # left over.
+        sep = 2 * body.get("robot_radius", 0) + body.get("clearance", 0)
+        for i, f in enumerate(feats):
+            if f["properties"]["status"] == "planned":
+                continue
+            alone = dict(body, robots=[body["robots"][i]], waves=False)
+            solo = nipath.plan_json(alone)["features"][0]["properties"]
+            if solo["status"] != "planned" or solo["attempts"] > 1:
+                continue
+            others = [
+                p
+                for j, r in enumerate(body["robots"])
+                if j != i
+                for p in (r["source"], r["destination"])
+            ]
+            path = line_of(solo)
+            if all(path.distance(shapely.Point(p)) > sep + 1e-6 for p in others):
+                raise AssertionError(f"robot {f['id']} plans alone but waves left it over")
+
+
+@settings(max_examples=10)
+@given(convex_scenes(max_robots=5), st.sampled_from(["lanes", "thesis"]), st.booleans())
+def test_same_request_same_bytes_in_every_strategy(body, strategy, waves):
+    body = dict(body, strategy=strategy, waves=waves)
+    a = orjson.dumps(strip_timings(nipath.plan_json(copy.deepcopy(body))))
+    b = orjson.dumps(strip_timings(nipath.plan_json(copy.deepcopy(body))))
+    assert a == b
+
+
+@pytest.mark.parametrize(
+    ("field", "value"), [("strategy", "fast"), ("order", "random"), ("waves", "yes")]
+)
+def test_bad_strategy_order_or_waves_is_an_input_error(field, value):
+    with pytest.raises(nipath.InputError) as err:
+        nipath.plan_json(dict(AISLE, **{field: value}))
+    assert err.value.location == field
