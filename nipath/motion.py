@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from nipath._types import FloatArray
+from nipath._types import BoolArray, FloatArray, IntArray
 from nipath.errors import InputError
 from nipath.pieces import Piece, steps_for
 
@@ -201,63 +201,100 @@ def pieces_from_segments(segments: Sequence[dict[str, Any]]) -> tuple[Piece, ...
     return tuple(out)
 
 
-def _quad_terms(points: FloatArray) -> tuple[FloatArray, FloatArray, float, float]:
-    """Return ``a = p1 - p0``, ``c = p2 - 2 p1 + p0``, ``c.c`` and ``|a x c|``."""
-    a = points[1] - points[0]
-    c = points[2] - 2.0 * points[1] + points[0]
-    return a, c, float(c @ c), abs(float(a[0] * c[1] - a[1] * c[0]))
+@dataclass(frozen=True)
+class _Arcs:
+    """The pieces of a path as quadratics ``B(t)``, with the terms of their closed forms.
 
-
-def _quad_arc_length(points: FloatArray, t: FloatArray) -> FloatArray:
-    """Return the arc length from parameter 0 to each ``t`` (closed form, map units).
-
-    ``|B'(t)| = 2 |a + t c| = 2 |c| sqrt(s^2 + h^2)`` with ``s = t + a.c / c.c`` and
-    ``h = |a x c| / c.c``; its primitive is ``|c| (s sqrt(s^2 + h^2) + h^2 asinh(s / h))``.
+    ``B'(t) = 2 (a + t c)`` with ``a = p1 - p0`` and ``c = p2 - 2 p1 + p0``; a line is
+    the quadratic with its middle control point at the midpoint (``c = 0``).
     """
-    a, c, cc, axc = _quad_terms(points)
-    if cc == 0.0:
-        return 2.0 * float(np.hypot(a[0], a[1])) * t
-    h = axc / cc
-    s0 = float(a @ c) / cc
 
-    def prim(s: FloatArray) -> FloatArray:
-        r = np.hypot(s, h)
-        tail = h * h * np.arcsinh(s / h) if h > 0.0 else 0.0
-        return s * r + tail  # type: ignore[no-any-return]
+    a: FloatArray
+    c: FloatArray
+    #: Lines, and arcs whose control points are collinear: no lateral limit.
+    straight: BoolArray
+    #: ``|a x c|``, ``c.c``, ``|a|``.
+    axc: FloatArray
+    cc: FloatArray
+    norm_a: FloatArray
+    #: Arc length of each piece, and before it (map units).
+    lengths: FloatArray
+    offsets: FloatArray
 
-    out: FloatArray = math.sqrt(cc) * (prim(s0 + t) - prim(np.asarray([s0]))[0])
-    return out
+    def along(self, k: IntArray, t: FloatArray) -> FloatArray:
+        """Return the arc length from the start of pieces ``k`` to parameters ``t``.
+
+        ``|B'| = 2 |c| sqrt(s^2 + h^2)`` with ``s = t + a.c / c.c`` and
+        ``h = |a x c| / c.c``; its primitive is ``|c| (s sqrt(s^2 + h^2) + h^2 asinh(s/h))``.
+        """
+        cc = self.cc[k]
+        flat = cc == 0.0
+        safe = np.where(flat, 1.0, cc)
+        h = self.axc[k] / safe
+        s0 = np.einsum("ij,ij->i", self.a[k], self.c[k]) / safe
+        h_safe = np.where(h > 0.0, h, 1.0)
+
+        def prim(s: FloatArray) -> FloatArray:
+            tail = np.where(h > 0.0, h * h * np.arcsinh(s / h_safe), 0.0)
+            return s * np.hypot(s, h) + tail  # type: ignore[no-any-return]
+
+        curved = np.sqrt(safe) * (prim(s0 + t) - prim(s0))
+        return np.where(flat, 2.0 * self.norm_a[k] * t, curved)
+
+    def cells(self) -> tuple[IntArray, FloatArray, FloatArray]:
+        """Return the cells of the speed caps: piece index and parameter span of each.
+
+        A straight piece is one cell.  On an arc, over a step ``dt`` ``|w|`` changes by
+        at most ``|c| dt`` (``w = a + t c``), so the cap ``~ |w|^1.5`` of a cell is within
+        ``1.5 |c| dt / min|w|`` of its largest value: the step keeps that below
+        ``CAP_LOSS``.
+        """
+        w_min = np.hypot(*(self.a + self._vertex(0.0, 1.0)[:, None] * self.c).T)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            want = np.ceil(1.5 * np.sqrt(self.cc) / (CAP_LOSS * w_min))
+        want = np.where(w_min > 0.0, want, _MAX_CELLS)
+        n = np.where(self.straight, 1, np.clip(want, _MIN_CELLS, _MAX_CELLS)).astype(np.int64)
+        k = np.repeat(np.arange(len(n)), n)
+        j = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+        return k, j / n[k], (j + 1) / n[k]
+
+    def _vertex(self, lo: ArrayLike, hi: ArrayLike, k: IntArray | None = None) -> FloatArray:
+        """Where ``|w(t)|`` is smallest on ``[lo, hi]``: the vertex ``-a.c / c.c``, clipped."""
+        k = np.arange(len(self.cc)) if k is None else k
+        safe = np.where(self.cc[k] > 0.0, self.cc[k], 1.0)
+        vertex = -np.einsum("ij,ij->i", self.a[k], self.c[k]) / safe
+        return np.clip(vertex, lo, hi)  # type: ignore[no-any-return]
+
+    def min_radius(self, k: IntArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+        """Return the smallest radius of curvature of pieces ``k`` over ``[lo, hi]``.
+
+        ``rho(t) = 2 |w(t)|^3 / |a x c|``; ``|w|`` is convex in ``t``, so it is smallest
+        at the vertex clipped into the span.
+        """
+        w = self.a[k] + self._vertex(lo, hi, k)[:, None] * self.c[k]
+        with np.errstate(divide="ignore"):
+            rho = 2.0 * np.hypot(w[:, 0], w[:, 1]) ** 3 / self.axc[k]
+        return np.where(self.straight[k], np.inf, rho)
 
 
-def _cells(points: FloatArray) -> FloatArray:
-    """Return the cell boundaries (parameters) of an arc, cap error within ``CAP_LOSS``.
-
-    Over a step ``dt`` ``|w|`` changes by at most ``|c| dt`` (``w = a + t c``), so the
-    cap ``~ |w|^1.5`` of a cell is within ``1.5 |c| dt / min|w|`` of its largest value.
-    """
-    a, c, cc, axc = _quad_terms(points)
-    if axc == 0.0:
-        return np.array([0.0, 1.0])
-    t_star = min(1.0, max(0.0, -float(a @ c) / cc))
-    w_min = float(np.hypot(*(a + t_star * c)))
-    want = _MAX_CELLS if w_min == 0.0 else math.ceil(1.5 * math.sqrt(cc) / (CAP_LOSS * w_min))
-    n = min(_MAX_CELLS, max(_MIN_CELLS, want))
-    return np.linspace(0.0, 1.0, n + 1)
-
-
-def _cell_min_radius(points: FloatArray, t: FloatArray) -> FloatArray:
-    """Return the smallest radius of curvature over each cell ``[t[i], t[i+1]]`` (map units).
-
-    ``rho(t) = 2 |w(t)|^3 / |a x c|`` with ``w = a + t c``; ``|w|`` is convex in ``t``,
-    smallest at the vertex ``-a.c / c.c`` clipped into the cell.
-    """
-    a, c, cc, axc = _quad_terms(points)
-    if axc == 0.0:
-        return np.full(len(t) - 1, np.inf)
-    t_star = -float(a @ c) / cc
-    tm = np.clip(t_star, t[:-1], t[1:])
-    w = a[None, :] + tm[:, None] * c[None, :]
-    return 2.0 * np.hypot(w[:, 0], w[:, 1]) ** 3 / axc  # type: ignore[no-any-return]
+def _arcs(pieces: Sequence[Piece]) -> _Arcs:
+    line = np.array([p.kind == "line" for p in pieces])
+    p0 = np.array([p.points[0] for p in pieces])
+    p2 = np.array([p.points[-1] for p in pieces])
+    p1 = np.array(
+        [0.5 * (p.points[0] + p.points[1]) if p.kind == "line" else p.points[1] for p in pieces]
+    )
+    a = p1 - p0
+    # A line's c is 0 exactly (its midpoint would leave rounding noise in it).
+    c = np.where(line[:, None], 0.0, p2 - 2.0 * p1 + p0)
+    axc = np.abs(a[:, 0] * c[:, 1] - a[:, 1] * c[:, 0])
+    cc = np.einsum("ij,ij->i", c, c)
+    norm_a = np.hypot(a[:, 0], a[:, 1])
+    base = _Arcs(a, c, line | (axc == 0.0), axc, cc, norm_a, np.zeros(0), np.zeros(0))
+    k = np.arange(len(pieces))
+    lengths = base.along(k, np.ones(len(pieces)))
+    offsets = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+    return _Arcs(a, c, base.straight, axc, cc, norm_a, lengths, offsets)
 
 
 @dataclass(frozen=True)
@@ -375,10 +412,6 @@ def _cell_motion(
     return t_acc + t_cru + t_dec, speed
 
 
-def _piece_cells(piece: Piece) -> FloatArray:
-    return np.array([0.0, 1.0]) if piece.kind == "line" else _cells(piece.points)
-
-
 def arc_positions(pieces: Sequence[Piece], index: int, t: ArrayLike) -> FloatArray:
     """Return the arc length (map units) from the path's start to parameters of one piece.
 
@@ -400,15 +433,10 @@ def arc_positions(pieces: Sequence[Piece], index: int, t: ArrayLike) -> FloatArr
     >>> arc_positions((line, line), 1, [0.5]).tolist()
     [6.0]
     """
-    offset = math.fsum(float(_along(p, np.ones(1))[0]) for p in pieces[:index])
-    return offset + _along(pieces[index], np.asarray(t, dtype=float))
-
-
-def _along(piece: Piece, t: FloatArray) -> FloatArray:
-    """Return the arc length from the piece's start to parameters ``t`` (map units)."""
-    if piece.kind == "line":
-        return math.dist(piece.points[0], piece.points[1]) * t
-    return _quad_arc_length(piece.points, t)
+    arcs = _arcs(pieces)
+    tt = np.atleast_1d(np.asarray(t, dtype=float))
+    k = np.full(len(tt), index)
+    return arcs.offsets[index] + arcs.along(k, tt)  # type: ignore[no-any-return]
 
 
 def speed_profile(pieces: Sequence[Piece], motion: Motion) -> SpeedProfile:
@@ -438,34 +466,37 @@ def speed_profile(pieces: Sequence[Piece], motion: Motion) -> SpeedProfile:
     >>> speed_profile([line], Motion(2.0, 1.0, 1.0, 1.0)).duration
     7.0
     """
+    return _profile(_arcs(pieces), motion, np.zeros(0, dtype=np.int64))[0]
+
+
+def _profile(arcs: _Arcs, motion: Motion, stops: IntArray) -> tuple[SpeedProfile, IntArray]:
+    """Return the profile along pieces laid end to end, at rest where ``stops`` begin.
+
+    ``stops`` are indices of pieces that begin a new path: so the paths of many robots
+    are timed in one vectorised pass, one after the other on a single arc-length axis
+    (a stop at rest between two paths cuts every influence of one on the other).
+    Also returns the node index where each stop's path begins.
+    """
     upm = motion.units_per_meter
-    stations: list[FloatArray] = [np.zeros(1)]
-    caps: list[FloatArray] = []
-    offset = 0.0
-    for piece in pieces:
-        cells = _piece_cells(piece)
-        along = _along(piece, cells[1:])
-        if piece.kind == "line":
-            cap = np.full(1, motion.max_speed)
-        else:
-            radius = _cell_min_radius(piece.points, cells) / upm
-            cap = np.minimum(motion.max_speed, np.sqrt(motion.max_lateral_accel * radius))
-        stations.append((offset + along) / upm)
-        caps.append(cap)
-        offset += float(along[-1])
-    s = np.concatenate(stations)
-    c = np.concatenate(caps)
+    k, lo, hi = arcs.cells()
+    s = np.concatenate([[0.0], (arcs.offsets[k] + arcs.along(k, hi)) / upm])
+    radius = arcs.min_radius(k, lo, hi) / upm
+    c = np.minimum(motion.max_speed, np.sqrt(motion.max_lateral_accel * radius))
     # Node caps: the smaller of the two cells they join; at rest at both ends.
     u = np.concatenate([[0.0], np.minimum(c[:-1], c[1:]), [0.0]])
+    # Node i begins cell i: the first cell of each stop's first piece.
+    starts = np.searchsorted(k, stops)
+    u[starts] = 0.0
     a, d = motion.max_accel, motion.max_decel
     fwd = 2.0 * a * s + np.minimum.accumulate(u * u - 2.0 * a * s)
     bwd = -2.0 * d * s + np.minimum.accumulate((u * u + 2.0 * d * s)[::-1])[::-1]
     v = np.sqrt(np.maximum(0.0, np.minimum(fwd, bwd)))
     v[0] = v[-1] = 0.0
+    v[starts] = 0.0
     lengths = np.diff(s)
     dt, _ = _cell_motion(v[:-1], v[1:], c, lengths, a, d, lengths)
     times = np.concatenate([[0.0], np.cumsum(dt)])
-    return SpeedProfile(s, v, c, times, a, d)
+    return SpeedProfile(s, v, c, times, a, d), starts
 
 
 @dataclass(frozen=True, slots=True)
@@ -508,18 +539,6 @@ class Timing:
     makespan_s: float
 
 
-def _geometry_positions(pieces: Sequence[Piece], chord_error: float) -> FloatArray:
-    """Arc lengths (map units) of the points :func:`nipath.pieces.sample_path` emits."""
-    out = [np.zeros(1)]
-    offset = 0.0
-    for piece in pieces:
-        n = steps_for(piece, chord_error)
-        along = offset + _along(piece, np.arange(1, n + 1) / n)
-        out.append(along)
-        offset = float(along[-1])
-    return np.concatenate(out)
-
-
 def _wave(props: dict[str, Any]) -> int:
     wave = props.get("wave")
     return 1 if wave is None else int(wave)
@@ -552,22 +571,31 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
     """
     chord = float(body["summary"]["chord_error"])
     found: list[tuple[str, int, float, tuple[float, ...]]] = []
-    for feature in body["features"]:
+    planned = [f for f in body["features"] if f["properties"].get("status") == "planned"]
+    paths = [pieces_from_segments(f["properties"]["segments"]) for f in planned]
+    if paths:
+        # Every path in one pass, laid end to end (see _profile).
+        first = np.cumsum([0] + [len(p) for p in paths])
+        arcs = _arcs([piece for path in paths for piece in path])
+        profile, begin = _profile(arcs, motion, first[1:-1])
+        begin = np.concatenate([[0], begin, [len(profile.stations) - 1]])
+    for r, (feature, pieces) in enumerate(zip(planned, paths, strict=True)):
         props = feature["properties"]
-        if props.get("status") != "planned":
-            continue
-        pieces = pieces_from_segments(props["segments"])
-        profile = speed_profile(pieces, motion)
-        s = _geometry_positions(pieces, chord) / motion.units_per_meter
-        if len(s) != len(feature["geometry"]["coordinates"]):
+        n = np.array([steps_for(p, chord) for p in pieces])
+        if 1 + int(n.sum()) != len(feature["geometry"]["coordinates"]):
             raise ValueError(
                 f"robot {props['robot_id']!r}: its geometry has "
                 f"{len(feature['geometry']['coordinates'])} points, its segments sample to "
-                f"{len(s)}"
+                f"{1 + int(n.sum())}"
             )
-        t = profile.time_at(s)
-        t[0], t[-1] = 0.0, profile.duration
-        found.append((str(props["robot_id"]), _wave(props), profile.duration, tuple(t.tolist())))
+        k = first[r] + np.repeat(np.arange(len(n)), n)
+        u = (np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n) + 1) / n[k - first[r]]
+        s = np.concatenate([[arcs.offsets[first[r]]], arcs.offsets[k] + arcs.along(k, u)])
+        t0, t1 = profile.node_times[begin[r]], profile.node_times[begin[r + 1]]
+        t = profile.time_at(s / motion.units_per_meter) - t0
+        duration = float(t1 - t0)
+        t[0], t[-1] = 0.0, duration
+        found.append((str(props["robot_id"]), _wave(props), duration, tuple(t.tolist())))
     starts: dict[int, float] = {}
     clock = 0.0
     for wave in sorted({w for _, w, _, _ in found}):
