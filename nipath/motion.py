@@ -19,10 +19,11 @@ the *smallest* radius over the cell, found in closed form (``|B'|`` is the norm 
 affine function of the parameter, so its minimum over an interval is at the clipped
 vertex).  The cap therefore holds at every point of the arc, not only at samples.  The
 number of cells is chosen so that a cell's cap is within ``CAP_LOSS`` (1 %) of the
-true limit anywhere in the cell: the profile is time-optimal for a limit at most 1 %
-below the true one.  Within a cell the profile is the exact optimum for that cell's
-cap and end speeds (accelerate, cruise, brake), so a straight line gets the exact
-trapezoid or triangle.
+true limit anywhere in the cell (at most 4096 cells per arc; only a cusp-like arc needs
+more, and is then slower than optimal, never faster than allowed): the profile is
+time-optimal for a limit at most 1 % below the true one.  Within a cell the profile is
+the exact optimum for that cell's cap and end speeds (accelerate, cruise, brake), so a
+straight line gets the exact trapezoid or triangle.
 
 :func:`timing` turns a response body into per-robot ``times`` (aligned with each
 feature's ``geometry`` coordinates, seconds from the robot's own start), durations and
