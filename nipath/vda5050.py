@@ -176,7 +176,7 @@ def _controls(pieces: Sequence[Piece]) -> FloatArray:
         [
             p.points
             if p.kind == "quadratic"
-            else np.array([p.points[0], p.points.mean(axis=0), p.points[1]])
+            else np.array([p.points[0], 0.5 * (p.points[0] + p.points[1]), p.points[1]])
             for p in pieces
         ]
     )
@@ -235,12 +235,16 @@ def nurbs(pieces: Sequence[Piece], units_per_meter: float = 1.0) -> dict[str, An
     [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0), (3.0, 1.0)]
     """
     ctrl = _controls(pieces)
-    lengths = _lengths(ctrl)
+    return _nurbs(ctrl, _lengths(ctrl), units_per_meter)
+
+
+def _nurbs(ctrl: FloatArray, lengths: FloatArray, units_per_meter: float) -> dict[str, Any]:
+    """:func:`nurbs` of pieces given as quadratic control points and their lengths."""
     total = float(lengths.sum())
     bounds = np.cumsum(lengths)[:-1] / total if total > 0 else np.zeros(0)
     if len(bounds) and (bounds[0] <= 0.0 or np.any(np.diff(bounds) <= 0.0) or bounds[-1] >= 1.0):
         # A piece of (numerically) zero length: fall back to equal spans.
-        bounds = np.arange(1, len(pieces)) / len(pieces)
+        bounds = np.arange(1, len(ctrl)) / len(ctrl)
     knots = [0.0, 0.0, 0.0, *np.repeat(bounds, 2).tolist(), 1.0, 1.0, 1.0]
     points = np.concatenate([ctrl[0, :1], ctrl[:, 1:].reshape(-1, 2)]) / units_per_meter
     return {
@@ -279,11 +283,11 @@ def _bounds_distance(points: Coords, bounds: Sequence[float] | None) -> FloatArr
 def _extent(
     obstacles: Sequence[ArrayLike],
     bounds: Sequence[float] | None,
-    paths: Mapping[str, Sequence[Piece]],
+    paths: Mapping[str, FloatArray],
 ) -> float:
     """Return the largest extent of the obstacles, bounds and paths (1 if there is none)."""
     parts = [np.asarray(o, dtype=float).reshape(-1, 2) for o in obstacles]
-    parts += [p.points for pieces in paths.values() for p in pieces]
+    parts += [c.reshape(-1, 2) for c in paths.values()]
     if bounds is not None:
         parts.append(np.asarray(bounds, dtype=float).reshape(2, 2))
     xy = np.concatenate(parts)
@@ -359,14 +363,39 @@ def corridor_widths(
     width ``w``).  The edge's width is the smallest over its samples, at most the map's
     extent.
     """
+    ctrls = {r: _controls(pieces) for r, pieces in paths.items()}
+    return _corridor_widths(
+        ctrls,
+        {r: _lengths(c) for r, c in ctrls.items()},
+        waves,
+        obstacles=obstacles,
+        bounds=bounds,
+        robot_radius=robot_radius,
+        clearance=clearance,
+        parked=parked,
+    )
+
+
+def _corridor_widths(
+    paths: Mapping[str, FloatArray],
+    path_lengths: Mapping[str, FloatArray],
+    waves: Mapping[str, int],
+    *,
+    obstacles: Sequence[ArrayLike],
+    bounds: Sequence[float] | None,
+    robot_radius: float,
+    clearance: float,
+    parked: Mapping[int, ArrayLike] | None,
+) -> dict[str, tuple[float, float]]:
+    """:func:`corridor_widths` of paths given as quadratic control points and lengths."""
     if not paths:
         return {}
     scale = _extent(obstacles, bounds, paths)
     radius = robot_radius
     gap = 2.0 * radius + clearance
     ids = list(paths)
-    ctrls = [_controls(paths[r]) for r in ids]
-    lengths = [_lengths(c) for c in ctrls]
+    ctrls = [paths[r] for r in ids]
+    lengths = [path_lengths[r] for r in ids]
     spacing = np.array([max(scale, float(ln.sum())) / _CORRIDOR_SAMPLES for ln in lengths])
     sampled = [_samples(c, ln, float(h)) for c, ln, h in zip(ctrls, lengths, spacing, strict=True)]
     counts = np.array([len(s[0]) for s in sampled])
@@ -415,8 +444,10 @@ def corridor_widths(
             if len(mine):
                 d_parked = still.query(q[mine])[0] - gap - h[idx[mine]] / 2.0
                 free[mine] = np.minimum(free[mine], d_parked)
+        # Only rays the obstacles let move need the (dearer) look at the other paths.
+        moving = free > _TRACE_STOP * h[idx]
         for w, (tree, label, slack) in wave_trees.items():
-            mine = np.flatnonzero(ray_wave[idx] == w)
+            mine = np.flatnonzero((ray_wave[idx] == w) & moving)
             if not len(mine):
                 continue
             k = min(_NEIGHBOURS, tree.n)
@@ -552,6 +583,8 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
     stamp = opts.timestamp or _now()
     planned: dict[str, tuple[Piece, ...]] = {}
     lengths: dict[str, float] = {}
+    ctrls: dict[str, FloatArray] = {}
+    spans: dict[str, FloatArray] = {}
     waves: dict[str, int] = {}
     discarded = []
     for feature in response["features"]:
@@ -562,9 +595,12 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
             continue
         planned[rid] = pieces_from_segments(props["segments"])
         lengths[rid] = props["length"]
+        ctrls[rid] = _controls(planned[rid])
+        spans[rid] = _lengths(ctrls[rid])
         waves[rid] = 1 if props.get("wave") is None else int(props["wave"])
-    corridors = corridor_widths(
-        planned,
+    corridors = _corridor_widths(
+        ctrls,
+        spans,
         waves,
         obstacles=floor.get("obstacles") or [],
         bounds=floor.get("bounds"),
@@ -583,7 +619,7 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
             "startNodeId": src,
             "endNodeId": dst,
             "length": float(lengths[rid]) / upm,
-            "trajectory": nurbs(pieces, upm),
+            "trajectory": _nurbs(ctrls[rid], spans[rid], upm),
             "actions": [],
         }
         if motion is not None:
