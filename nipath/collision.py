@@ -13,6 +13,7 @@ side is allowed but entering it is not.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -157,6 +158,31 @@ class CollisionChecker:
             [xy for r in problem.robots for xy in (r.source, r.destination)], dtype=float
         )
         self._owner = np.repeat(np.arange(len(problem.robots)), 2)
+        self._reset()
+
+    def fresh(self, standing: Coords, owner: IntArray) -> CollisionChecker:
+        """Return a checker for a new wave: no accepted paths, other robots standing.
+
+        Parameters
+        ----------
+        standing : (k, 2) ndarray of float
+            Where robots stand (or may stand) during the wave: no path comes closer
+            than the separation, except to its own robot's points.
+        owner : (k,) ndarray of int
+            The robot standing at each point (-1: nobody planned in this wave).
+
+        Returns
+        -------
+        CollisionChecker
+            Sharing this one's obstacle index.
+        """
+        out = copy.copy(self)
+        out._endpoints = np.asarray(standing, dtype=float).reshape(-1, 2)
+        out._owner = np.asarray(owner, dtype=np.int64)
+        out._reset()
+        return out
+
+    def _reset(self) -> None:
         self._acc_a: list[Coords] = []
         self._acc_b: list[Coords] = []
         self._acc_e: list[FloatArray] = []

@@ -28,11 +28,11 @@ from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
-from nipath.geometry import MergedObstacle, Tolerance
+from nipath.geometry import Tolerance, obstacles_from_geometry
 from nipath.pieces import Piece, sample_path
 from nipath.visibility import ObstacleSet, VisibilityGraph, tangent_pairs
 
-__all__ = ["LANE_GAP_REL", "Roadmap", "corridor", "lane_spacing"]
+__all__ = ["LANE_GAP_REL", "Roadmap", "corridor", "footprint", "lane_spacing"]
 
 #: Spacing of lanes for point robots (robot_radius = clearance = 0), times the map's extent.
 LANE_GAP_REL = 1e-3
@@ -140,6 +140,28 @@ def corridor(
     return Polygon(main.exterior)
 
 
+def footprint(centre: Coords, spacing: float) -> Polygon:
+    """Return a square holding every point within ``spacing`` of a robot standing still.
+
+    Parameters
+    ----------
+    centre : (2,) array_like of float
+    spacing : float
+
+    Returns
+    -------
+    shapely Polygon
+        Four corners, so that it adds few graph nodes.
+
+    Examples
+    --------
+    >>> footprint(np.array([0.0, 0.0]), 1.0).bounds
+    (-1.0, -1.0, 1.0, 1.0)
+    """
+    x, y = float(centre[0]), float(centre[1])
+    return shapely.box(x - spacing, y - spacing, x + spacing, y + spacing)
+
+
 class Roadmap:
     """The visibility graph of one wave, growing round the corridors of accepted paths.
 
@@ -178,7 +200,7 @@ class Roadmap:
         self._static = static
         self._tol = tolerance
         self._bounds = bounds
-        self._corridors: list[MergedObstacle] = []
+        self._union: BaseGeometry | None = None
         self.added_nodes = 0
         self.added_edges = 0
 
@@ -197,12 +219,23 @@ class Roadmap:
         ----------
         shape : shapely Polygon
         """
+        self.add_obstacles([shape])
+
+    def add_obstacles(self, shapes: list[Polygon]) -> None:
+        """Make several shapes obstacles at once (corridors, or robots standing still).
+
+        Parameters
+        ----------
+        shapes : list of shapely Polygon
+            They may overlap each other and earlier ones: what counts is their union.
+        """
+        if not shapes:
+            return
         tol = self._tol.linear
-        ring = np.asarray(shapely.geometry.polygon.orient(shape, 1.0).exterior.coords)[:-1]
-        ob = MergedObstacle((ring,), ())
-        new_set = ObstacleSet((ob,), tol)
-        # 1. Edges that enter the corridor, and nodes inside it, are gone for good.
-        x0, y0, x1, y1 = shape.bounds
+        added = shapely.unary_union(shapes)
+        new_set = ObstacleSet(obstacles_from_geometry(added, tolerance=tol), tol)
+        # 1. Edges that enter the new material, and nodes inside it, are gone for good.
+        x0, y0, x1, y1 = added.bounds
         a, b = self.coords[self.edges[:, 0]], self.coords[self.edges[:, 1]]
         near = (
             self.alive
@@ -219,9 +252,10 @@ class Roadmap:
         live = np.flatnonzero(self.node_alive)
         inside = new_set.inside(self.coords[live])
         self.node_alive[live[inside]] = False
-        self._corridors.append(ob)
-        lanes = ObstacleSet(tuple(self._corridors), tol)
-        # 2. Its convex corners in free space become nodes.
+        # Overlapping pieces must be one obstacle for the even-odd test: keep the union.
+        self._union = added if self._union is None else self._union.union(added)
+        lanes = ObstacleSet(obstacles_from_geometry(self._union, tolerance=tol), tol)
+        # 2. The new convex corners in free space become nodes.
         edges = new_set.edges
         corner = np.flatnonzero(edges.convex)
         pts = edges.a[corner]

@@ -26,7 +26,7 @@ import numpy as np
 from nipath._types import BoolArray, Coords, IntArray
 from nipath.collision import CollisionChecker, Samples, sample_smoothed
 from nipath.geometry import SegmentIndex, Tolerance
-from nipath.lanes import Roadmap, corridor, lane_spacing
+from nipath.lanes import Roadmap, corridor, footprint, lane_spacing
 from nipath.pieces import Piece, path_length
 from nipath.priority import (
     SuccessClass,
@@ -178,9 +178,14 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     results: dict[int, RobotPlan] = {}
     waiting = list(order)
     wave = 0
+    timer.start("collision")
+    checker = CollisionChecker(problem, separation=opts.separation)
     while waiting:
         wave += 1
-        outcome = _plan_wave(problem, graph, static, waiting, rank, classes, wave, timer, stats)
+        arrived = {i for i, r in results.items() if r.planned}
+        outcome = _plan_wave(
+            problem, graph, static, checker, arrived, waiting, rank, classes, wave, timer, stats
+        )
         done = [i for i in waiting if outcome[i].planned]
         last = not opts.waves or not done
         for i in waiting:
@@ -196,19 +201,39 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
 
 
 class _Wave:
-    """What one wave's robots must avoid: accepted paths, and the graph they leave."""
+    """What one wave's robots must avoid: accepted paths, robots standing, the graph left.
+
+    During wave k the robots of earlier waves stand at their destinations for good;
+    every other robot is at its source and may still drive to its destination in this
+    wave, so both of its points stay free until it is planned.
+    """
 
     def __init__(
-        self, problem: Problem, graph: VisibilityGraph, static: ObstacleSet | None
+        self,
+        problem: Problem,
+        graph: VisibilityGraph,
+        static: ObstacleSet | None,
+        checker: CollisionChecker,
+        arrived: set[int],
     ) -> None:
         self.problem = problem
-        self.checker = CollisionChecker(problem, separation=problem.options.separation)
+        robots = problem.robots
+        standing, owner = [], []
+        for j, r in enumerate(robots):
+            if j in arrived:
+                standing.append(r.destination)
+                owner.append(-1)
+            else:
+                standing += [r.source, r.destination]
+                owner += [j, j]
+        self.checker = checker.fresh(np.array(standing, dtype=float), np.array(owner))
         self.graph = graph
         if static is not None:
             self.roadmap: Roadmap | None = Roadmap(
                 graph, static, problem.tolerance, problem.inner_bounds
             )
             self.edge_id = self.roadmap.edge_id
+            self._stand_still([robots[j].destination for j in sorted(arrived)], arrived)
         else:
             self.roadmap = None
             self.edge_id = {(int(i), int(j)): k for k, (i, j) in enumerate(graph.edges)}
@@ -216,6 +241,31 @@ class _Wave:
             self.index = SegmentIndex(
                 graph.coords[graph.edges[:, 0]], graph.coords[graph.edges[:, 1]]
             )
+
+    def _stand_still(self, spots: list[tuple[float, float]], arrived: set[int]) -> None:
+        """Robots that arrived in earlier waves are obstacles the graph goes round."""
+        if not spots or self.roadmap is None:
+            return
+        opts = self.problem.options
+        half = lane_spacing(opts.separation, self.problem.tolerance) * (1.0 + 1e-3)
+        half += self.problem.tolerance.margin
+        free = np.array(
+            [
+                xy
+                for j, r in enumerate(self.problem.robots)
+                if j not in arrived
+                for xy in (r.source, r.destination)
+            ],
+            dtype=float,
+        ).reshape(-1, 2)
+        shapes = []
+        for xy in spots:
+            # A square that would cover a point some robot still needs is left out:
+            # the collision check keeps paths off that robot all the same.
+            near = np.abs(free - np.array(xy)).max(axis=1) <= half if len(free) else []
+            if not np.any(near):
+                shapes.append(footprint(np.array(xy), half))
+        self.roadmap.add_obstacles(shapes)
 
     def search_graph(self) -> tuple[VisibilityGraph, BoolArray]:
         """Return the graph to search now and which of its edges are alive."""
@@ -263,6 +313,8 @@ def _plan_wave(
     problem: Problem,
     graph: VisibilityGraph,
     static: ObstacleSet | None,
+    checker: CollisionChecker,
+    arrived: set[int],
     members: list[int],
     rank: dict[int, int],
     classes: dict[int, SuccessClass] | list[SuccessClass],
@@ -270,8 +322,8 @@ def _plan_wave(
     timer: _Timer,
     stats: dict[str, int],
 ) -> dict[int, RobotPlan]:
-    timer.start("collision")
-    state = _Wave(problem, graph, static)
+    timer.start("lanes")
+    state = _Wave(problem, graph, static, checker, arrived)
     out = {}
     for i in members:
         out[i] = _plan_one(problem, state, i, rank[i], classes[i], wave, timer, stats)

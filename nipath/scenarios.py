@@ -1,7 +1,12 @@
-"""The thesis benchmark suite of SPEC section 6, generated (never hand-drawn).
+"""Benchmark floors, generated (never hand-drawn) and deterministic by seed.
 
-``scenario(shape, k, pattern, formation)`` returns a request body for
-:func:`nipath.plan_json`; ``suite()`` enumerates all 3 x 8 x 2 x 4 = 192 of them.
+* The thesis suite (docs/design.md section 6): ``scenario(shape, k, pattern,
+  formation)`` returns a request body for :func:`nipath.plan_json`; ``suite()``
+  enumerates all 3 x 8 x 2 x 4 = 192 of them.
+* Warehouse aisles: :func:`aisles` lays rack rows with aisles, docks along one wall and
+  destinations at shelf faces; :func:`aisles_suite` spans 20-80 racks, 24-100 robots.
+* Random pairs: :func:`random_pairs` scatters convex obstacles and endpoints;
+  :func:`random_suite` spans a few sizes.
 """
 
 from __future__ import annotations
@@ -11,7 +16,20 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["SHAPES", "Scenario", "scenario", "suite"]
+import numpy as np
+import shapely
+
+__all__ = [
+    "SHAPES",
+    "Floor",
+    "Scenario",
+    "aisles",
+    "aisles_suite",
+    "random_pairs",
+    "random_suite",
+    "scenario",
+    "suite",
+]
 
 #: Shape name -> (number of sides, angle of the first vertex in degrees).
 SHAPES: dict[str, tuple[int, float]] = {
@@ -145,3 +163,209 @@ def suite(**kwargs: Any) -> Iterator[Scenario]:
             for pattern in PATTERNS:
                 for formation in FORMATIONS:
                     yield scenario(shape, k, pattern, formation, **kwargs)
+
+
+@dataclass(frozen=True, slots=True)
+class Floor:
+    """One generated floor (aisles or random pairs) and its request body."""
+
+    kind: str
+    obstacles: int
+    robots: int
+    seed: int
+    request: dict[str, Any]
+
+
+#: Rack footprint, aisle widths and the wall margin of the aisles floors.
+_RACK = (10.0, 2.0)
+_AISLE = 5.0
+_CROSS = 6.0
+_MARGIN = 12.0
+
+
+def aisles(
+    racks: int,
+    robots: int,
+    *,
+    seed: int = 0,
+    turning_radius: float = 1.0,
+    robot_radius: float = 0.3,
+) -> Floor:
+    """Return a warehouse floor: rack rows with aisles, docks on the left wall.
+
+    Parameters
+    ----------
+    racks : int
+        Racks (10 x 2 rectangles) in rows of up to 8, separated by aisles 5 wide and
+        a cross-aisle 6 wide between every rack of a row.
+    robots : int
+        Each starts at a dock on the left wall and ends in front of a random shelf
+        face (a rack's long side), in an aisle.
+    seed : int, default 0
+    turning_radius : float, default 1
+    robot_radius : float, default 0.3
+
+    Returns
+    -------
+    Floor
+
+    Examples
+    --------
+    >>> f = aisles(20, 24, seed=1)
+    >>> len(f.request["map"]["obstacles"]), len(f.request["robots"])
+    (20, 24)
+    >>> aisles(20, 24, seed=1).request == f.request
+    True
+    """
+    rng = np.random.default_rng(seed)
+    per_row = min(8, racks)
+    rows = -(-racks // per_row)
+    w, d = _RACK
+    width = 2 * _MARGIN + per_row * w + (per_row - 1) * _CROSS
+    # Room for every dock on the left wall, robot_radius apart and more.
+    pitch = max(4.0 * robot_radius + 0.5, 1.5)
+    height = max(2 * _MARGIN + rows * d + (rows - 1) * _AISLE, (robots + 1) * pitch)
+    top = (height - (rows * d + (rows - 1) * _AISLE)) / 2.0
+    obstacles = []
+    faces = []
+    for k in range(racks):
+        row, col = divmod(k, per_row)
+        x0 = _MARGIN + col * (w + _CROSS)
+        y0 = top + row * (d + _AISLE)
+        obstacles.append([[x0, y0], [x0 + w, y0], [x0 + w, y0 + d], [x0, y0 + d]])
+        faces.append((x0, y0 - _AISLE / 2.0))
+        faces.append((x0, y0 + d + _AISLE / 2.0))
+    docks = [[2.0, (i + 1) * height / (robots + 1)] for i in range(robots)]
+    picks = rng.permutation(len(faces) * 4)
+    out: list[dict[str, Any]] = []
+    used: list[tuple[float, float]] = []
+    for i, pick in enumerate(picks):
+        if len(out) == robots:
+            break
+        fx, fy = faces[int(pick) // 4]
+        x = fx + w * (int(pick) % 4 + 0.5) / 4.0
+        if any(abs(x - u) < 1.0 and abs(fy - v) < 1.0 for u, v in used):
+            continue
+        used.append((x, fy))
+        out.append({"id": f"r{len(out)}", "source": docks[len(out)], "destination": [x, fy]})
+        del i
+    request = {
+        "map": {"obstacles": obstacles, "bounds": [0.0, 0.0, width, height]},
+        "robots": out,
+        "turning_radius": turning_radius,
+        "robot_radius": robot_radius,
+    }
+    return Floor("aisles", racks, len(out), seed, request)
+
+
+def aisles_suite(seeds: int = 2) -> Iterator[Floor]:
+    """Yield the aisles floors: 20, 40, 60 and 80 racks with 24, 50, 75 and 100 robots.
+
+    Parameters
+    ----------
+    seeds : int, default 2
+
+    Yields
+    ------
+    Floor
+    """
+    for racks, robots in ((20, 24), (40, 50), (60, 75), (80, 100)):
+        for seed in range(seeds):
+            yield aisles(racks, robots, seed=seed)
+
+
+def random_pairs(
+    obstacles: int,
+    robots: int,
+    *,
+    seed: int = 0,
+    turning_radius: float = 2.0,
+    robot_radius: float = 0.5,
+) -> Floor:
+    """Return random convex obstacles (one per cell of a jittered grid) and random pairs.
+
+    Parameters
+    ----------
+    obstacles : int
+    robots : int
+    seed : int, default 0
+    turning_radius : float, default 2
+    robot_radius : float, default 0.5
+
+    Returns
+    -------
+    Floor
+
+    Examples
+    --------
+    >>> f = random_pairs(20, 10, seed=3)
+    >>> len(f.request["map"]["obstacles"]), len(f.request["robots"])
+    (20, 10)
+    """
+    rng = np.random.default_rng(seed)
+    side = math.ceil(math.sqrt(obstacles))
+    cell = 40.0
+    size = side * cell
+    cells = rng.permutation(side * side)[:obstacles]
+    polys = []
+    discs = []
+    for c in sorted(int(v) for v in cells):
+        row, col = divmod(c, side)
+        cx = (col + 0.5 + rng.uniform(-0.1, 0.1)) * cell
+        cy = (row + 0.5 + rng.uniform(-0.1, 0.1)) * cell
+        r = rng.uniform(0.2, 0.38) * cell
+        n = int(rng.integers(3, 9))
+        angles = np.sort(rng.uniform(0.0, 2 * math.pi, n))
+        pts = np.stack([cx + r * np.cos(angles), cy + r * np.sin(angles)], axis=1)
+        hull = _convex_hull(pts)
+        if len(hull) < 3:
+            continue
+        polys.append(hull.tolist())
+        discs.append((cx, cy, r))
+    out: list[dict[str, Any]] = []
+    used: list[tuple[float, float]] = []
+    apart = 4.0 * robot_radius + 2.0
+    while len(out) < robots:
+        pts = []
+        for _ in range(2):
+            for _ in range(1000):
+                x, y = rng.uniform(2 * robot_radius + 1, size - 2 * robot_radius - 1, 2)
+                clear = all(math.hypot(x - a, y - b) > r + robot_radius + 1 for a, b, r in discs)
+                if clear and all(math.hypot(x - u, y - v) > apart for u, v in used):
+                    used.append((x, y))
+                    pts.append([float(x), float(y)])
+                    break
+        if len(pts) < 2:
+            break
+        out.append({"id": f"r{len(out)}", "source": pts[0], "destination": pts[1]})
+    request = {
+        "map": {"obstacles": polys, "bounds": [0.0, 0.0, size, size]},
+        "robots": out,
+        "turning_radius": turning_radius,
+        "robot_radius": robot_radius,
+    }
+    return Floor("random", len(polys), len(out), seed, request)
+
+
+def random_suite(seeds: int = 2) -> Iterator[Floor]:
+    """Yield the random-pairs floors: 20, 50 and 100 obstacles, half as many robots.
+
+    Parameters
+    ----------
+    seeds : int, default 2
+
+    Yields
+    ------
+    Floor
+    """
+    for n in (20, 50, 100):
+        for seed in range(seeds):
+            yield random_pairs(n, n // 2, seed=seed)
+
+
+def _convex_hull(pts: Any) -> Any:
+    """Return the convex hull's vertices, counter-clockwise, without the closing point."""
+    hull = shapely.MultiPoint(np.asarray(pts, dtype=float)).convex_hull
+    if hull.geom_type != "Polygon":
+        return np.zeros((0, 2))
+    return np.asarray(shapely.geometry.polygon.orient(hull, 1.0).exterior.coords)[:-1]

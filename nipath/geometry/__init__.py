@@ -17,6 +17,7 @@ from nipath.geometry.constructive import (
     grow_obstacles,
     hull_hits,
     merge_obstacles,
+    obstacles_from_geometry,
 )
 from nipath.geometry.index import SegmentIndex
 from nipath.geometry.measurement import cross, point_segment_distance, segment_distance
@@ -35,6 +36,7 @@ __all__ = [
     "grow_obstacles",
     "hull_hits",
     "merge_obstacles",
+    "obstacles_from_geometry",
     "point_segment_distance",
     "quad_chord_error",
     "quad_depth",

@@ -27,6 +27,7 @@ __all__ = [
     "grow_obstacles",
     "hull_hits",
     "merge_obstacles",
+    "obstacles_from_geometry",
 ]
 
 
@@ -130,16 +131,53 @@ def merge_obstacles(
     if not material:
         return ()
     union = _join_contacts(shapely.unary_union(material), tolerance)
-    parts = list(getattr(union, "geoms", [union]))
-    tree = shapely.STRtree(polys) if polys else None
+    return obstacles_from_geometry(union, tolerance=tolerance, sources=polys, walls=frame)
+
+
+def obstacles_from_geometry(
+    geom: BaseGeometry,
+    *,
+    tolerance: float,
+    sources: list[Polygon] | None = None,
+    walls: BaseGeometry | None = None,
+) -> tuple[MergedObstacle, ...]:
+    """Split a polygonal geometry into oriented, cleaned :class:`MergedObstacle` pieces.
+
+    Parameters
+    ----------
+    geom : shapely Polygon or MultiPolygon
+        Pieces that do not overlap.
+    tolerance : float
+        Collinear vertices within this distance of their neighbours' line are dropped.
+    sources : list of Polygon, optional
+        The input polygons, to record which make up each piece.
+    walls : shapely geometry, optional
+        The outside of the bounds, to flag the piece that contains it.
+
+    Returns
+    -------
+    tuple of MergedObstacle
+        Sorted by the smallest input index they contain (the walls first).
+
+    Examples
+    --------
+    >>> pieces = obstacles_from_geometry(shapely.box(0, 0, 1, 1).union(shapely.box(2, 0, 3, 1)),
+    ...                                  tolerance=1e-9)
+    >>> len(pieces), [len(p.rings[0]) for p in pieces]
+    (2, [4, 4])
+    """
+    if geom.is_empty:
+        return ()
+    parts = list(getattr(geom, "geoms", [geom]))
+    tree = shapely.STRtree(sources) if sources else None
     result: list[MergedObstacle] = []
     for part in parts:
         part = shapely.geometry.polygon.orient(part, sign=1.0)
         members = sorted(int(i) for i in tree.query(part, predicate="intersects")) if tree else []
-        walls = frame is not None and bool(part.intersects(frame))
+        is_walls = walls is not None and bool(part.intersects(walls))
         rings = [_clean_ring(np.asarray(part.exterior.coords), tolerance=tolerance)]
         holes = [_clean_ring(np.asarray(h.coords), tolerance=tolerance) for h in part.interiors]
-        if walls:
+        if is_walls:
             # The free region's boundary first: it is the hole with the largest area.
             holes.sort(key=lambda h: -abs(_signed_area(h)))
         rings += holes
@@ -149,7 +187,7 @@ def merge_obstacles(
             area = _signed_area(ring)
             want_positive = k == 0
             fixed.append(ring if (area > 0) == want_positive else ring[::-1].copy())
-        result.append(MergedObstacle(tuple(fixed), tuple(members), walls))
+        result.append(MergedObstacle(tuple(fixed), tuple(members), is_walls))
     result.sort(key=lambda m: (not m.walls, m.sources[0] if m.sources else -1))
     return tuple(result)
 
