@@ -231,6 +231,73 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
     return 0 if not unverified else 1
 
 
+def _cmd_bench_capacity(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from nipath import capacity
+
+    chosen = list(capacity.cases(args.suites or capacity.SUITES, quick=args.quick))
+    total = len(chosen) * len(capacity.STRATEGIES)
+    with tqdm(total=total, desc="capacity", file=sys.stderr) as bar:
+        rows = capacity.run_capacity(chosen, progress=bar.update)
+    outdir = Path(args.out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    with (outdir / "capacity.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(
+            fh, fieldnames=[f.name for f in dataclasses.fields(capacity.CapacityRow)]
+        )
+        writer.writeheader()
+        writer.writerows(dataclasses.asdict(r) for r in rows)
+    table = capacity.summarise(rows)
+    (outdir / "capacity.json").write_bytes(
+        orjson.dumps(
+            {"rows": [dataclasses.asdict(r) for r in rows], "summary": table},
+            option=orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY,
+        )
+    )
+    print(capacity_table(table))
+    if args.plot:
+        from nipath import capacity_plots
+
+        written = capacity_plots.draw(rows, Path(args.plot))
+        print(f"\nfigures: {', '.join(str(p) for p in written)}")
+    bad = [r for r in rows if not r.verified]
+    print(f"\n{len(rows)} cases x strategy, {len(bad)} not verified; written to {outdir}")
+    return 0 if not bad else 1
+
+
+def capacity_table(table: list[dict[str, Any]]) -> str:
+    """Format the capacity summary as a Markdown table, with the thesis's trends.
+
+    Parameters
+    ----------
+    table : list of dict
+        From :func:`nipath.capacity.summarise`.
+
+    Returns
+    -------
+    str
+    """
+    from nipath.thesis import THESIS_REFERENCE
+
+    head = (
+        "| floors | strategy | cases | robots | planned in wave 1 | with waves | waves "
+        "| length / independent | ms (wave 1) | ms (waves) | verified | thesis reports |"
+    )
+    lines = [head, "|" + "---|" * 12]
+    for t in table:
+        ref = ""
+        if t["group"].startswith("thesis f"):
+            f = int(t["group"][-1])
+            ref = f"p1: {THESIS_REFERENCE[(1, f)]}; p2: {THESIS_REFERENCE[(2, f)]}"
+        lines.append(
+            f"| {t['group']} | {t['strategy']} | {t['cases']} | {t['robots']:.1f} "
+            f"| {t['wave1']:.1f} | {t['with_waves']:.1f} | {t['waves']:.1f} | {t['price']:.3f} "
+            f"| {t['wave1_ms']:.0f} | {t['waves_ms']:.0f} | {t['verified']} | {ref} |"
+        )
+    return "\n".join(lines)
+
+
 def trend_words(
     pattern: int, formation: int, b: float, points: int, *, all_planned: bool = False
 ) -> str:
@@ -430,6 +497,34 @@ def _parser() -> argparse.ArgumentParser:
         "--out", default="bench/out", help="folder for thesis.csv and thesis.json (bench/out)"
     )
     th.set_defaults(func=_cmd_bench_thesis)
+    ca = bsub.add_parser(
+        "capacity",
+        help="robots planned by each strategy on the thesis, aisles and random suites",
+        description="Plan every floor of the chosen suites with both strategies, with and "
+        "without waves, and print robots planned in wave 1, waves needed, the price of not "
+        "crossing (total length over the independent shortest paths) and time.",
+    )
+    ca.add_argument(
+        "--suite",
+        dest="suites",
+        action="append",
+        choices=["thesis", "aisles", "random"],
+        help="only this suite (repeat for more; default all three)",
+    )
+    ca.add_argument(
+        "--quick",
+        action="store_true",
+        help="a subset: thesis k = 2, 5, 9 only, one seed of the aisles and random floors",
+    )
+    ca.add_argument(
+        "--out", default="bench/out", help="folder for capacity.csv and capacity.json (bench/out)"
+    )
+    ca.add_argument(
+        "--plot",
+        metavar="DIR",
+        help="also draw PNG figures into DIR (needs matplotlib: pip install 'nipath[bench]')",
+    )
+    ca.set_defaults(func=_cmd_bench_capacity)
     return p
 
 

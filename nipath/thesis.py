@@ -66,6 +66,7 @@ def run_suite(
     smoothings: Iterable[str] = ("curvature", "thesis"),
     cases: Iterable[Scenario] | None = None,
     progress: Callable[[], None] | None = None,
+    strategy: str = "thesis",
 ) -> list[Row]:
     """Plan every case of the suite in each smoothing mode.
 
@@ -77,6 +78,9 @@ def run_suite(
         Defaults to the whole suite.
     progress : callable, optional
         Called once after each plan.
+    strategy : str, default "thesis"
+        The thesis's Stage I, which the table measures (``nipath bench capacity``
+        compares it with lanes).
 
     Returns
     -------
@@ -86,7 +90,7 @@ def run_suite(
     chosen = list(cases) if cases is not None else list(suite(robots=robots))
     for mode in smoothings:
         for case in chosen:
-            request = dict(case.request, smoothing=mode)
+            request = dict(case.request, smoothing=mode, strategy=strategy)
             out = plan_json(request)
             s = out["summary"]
             rows.append(
