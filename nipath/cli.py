@@ -135,10 +135,21 @@ def robot_table(body: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+class _OutputError(Exception):
+    """A file the command was asked to write could not be written."""
+
+
+def _write(path: str, data: bytes) -> None:
+    try:
+        Path(path).write_bytes(data)
+    except OSError as err:
+        raise _OutputError(f"cannot write {path}: {err.strerror or err}") from err
+
+
 def _emit(body: dict[str, Any], out: str | None, *, as_json: bool) -> None:
     data = orjson.dumps(body, option=orjson.OPT_INDENT_2)
     if out is not None:
-        Path(out).write_bytes(data + b"\n")
+        _write(out, data + b"\n")
     if as_json or (out is None and not _stdout_is_terminal()):
         # Piped (or asked for): the response itself, for jq and friends.
         if out is None:
@@ -175,12 +186,16 @@ def _plan(request: Any, args: argparse.Namespace) -> int:
             raise InputError("", "the request must be a JSON object")
         request = {**request, "map": _read_map(args.map)}
     body = plan_json(request)
-    _emit(body, args.output, as_json=args.json)
+    # Every file is written before anything goes to stdout, so that a path that cannot
+    # be written leaves one error line and no half answer.
     if getattr(args, "svg", None):
-        Path(args.svg).write_text(render_svg(request, body), encoding="utf-8")
+        _write(args.svg, render_svg(request, body).encode("utf-8"))
+    orders = None
     if getattr(args, "vda5050", None):
         orders = to_vda5050(request, body)
-        Path(args.vda5050).write_bytes(orjson.dumps(orders, option=orjson.OPT_INDENT_2) + b"\n")
+        _write(args.vda5050, orjson.dumps(orders, option=orjson.OPT_INDENT_2) + b"\n")
+    _emit(body, args.output, as_json=args.json)
+    if orders is not None:
         print(f"{args.vda5050}: {len(orders['orders'])} VDA 5050 orders", file=sys.stderr)
     return 0
 
@@ -539,7 +554,7 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 2 on invalid input.
+        0 on success, 2 on invalid input or a file that cannot be read or written.
     """
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["serve"]:
@@ -549,6 +564,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except InputError as err:
+        print(f"nipath: error: {err}", file=sys.stderr)
+        return EXIT_INPUT
+    except _OutputError as err:
         print(f"nipath: error: {err}", file=sys.stderr)
         return EXIT_INPUT
 

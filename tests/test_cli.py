@@ -239,3 +239,26 @@ def test_bench_thesis_with_a_single_k_prints_no_nan(tmp_path, capsys):
     assert "4 obst" in out and "formation" in out and "pattern" in out
     fits = [line for line in out.splitlines() if line.startswith("square ")][-8:]
     assert all("matches" not in f and ("trend" in f or "cannot tell" in f) for f in fits), fits
+
+
+@pytest.mark.parametrize("flag", ["-o", "--svg", "--vda5050"])
+def test_an_output_that_cannot_be_written_is_one_line_and_exit_2(request_file, flag, capsys):
+    target = "/nonexistent-dir/out.file"
+    assert main(["plan", str(request_file), flag, target]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.count("\n") == 1 and target in err and err.startswith("nipath: error:")
+
+
+def test_bench_capacity_quick_slice(tmp_path, capsys, monkeypatch):
+    from nipath import capacity
+
+    few = list(capacity.cases(["random"], quick=True))[:1]
+    monkeypatch.setattr(capacity, "cases", lambda names, quick=False: iter(few))
+    assert main(["bench", "capacity", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "| random | lanes |" in out and "| random | thesis |" in out
+    rows = json.loads((tmp_path / "capacity.json").read_text())["rows"]
+    assert {r["strategy"] for r in rows} == {"lanes", "thesis"}
+    assert all(r["verified"] for r in rows)
+    assert all(r["planned_with_waves"] >= r["wave1"] for r in rows)
