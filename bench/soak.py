@@ -221,6 +221,7 @@ async def soak(args: argparse.Namespace) -> int:
         read_timeout=5,
         time_budget=10,
         worker_memory=1024**3,
+        max_obstacles=1000,  # the long plans a client leaves, and the memory hogs
         max_vertices=100_000,
         queue_size=64,
     )

@@ -75,8 +75,7 @@ _ERRORS = {
     415: "The content type is neither application/json nor multipart/form-data",
     422: "The request is invalid: `errors` lists each location and what is wrong",
     500: "The worker planning the request died, or an internal error",
-    503: "Every worker is busy and the queue is full, or NIPATH_MAX_UPLOADS bodies are "
-    "being received (see Retry-After)",
+    503: "Every worker is busy and the queue is full (see Retry-After)",
     504: "The plan exceeded its time budget; its worker was replaced",
 }
 #: The answer to REQUEST_EXAMPLES["straight"] (a test compares it with the library's).

@@ -186,8 +186,9 @@ class BodyLimit:
     * Over ``max_bytes``: 413, at once if its Content-Length says so, else as soon as
       that many bytes have arrived (the rest is never read).
     * Not all there within ``read_timeout`` seconds: 408, and what arrived is dropped.
-    * More than ``max_uploads`` bodies being received at once: 503 with Retry-After,
-      so slow clients cannot hold the memory of many large uploads.
+    * At most ``max_uploads`` bodies are received at once; the others wait their turn
+      (within their ``read_timeout``) unread, so slow clients cannot hold the memory of
+      many large uploads while a burst of small requests is never refused.
     * The client leaves mid-upload: nothing is answered; the access log says 499.
     """
 
@@ -204,6 +205,7 @@ class BodyLimit:
         self.read_timeout = read_timeout
         self.max_uploads = max_uploads
         self.uploads = 0
+        self._slots = asyncio.Semaphore(max_uploads)
 
     def _too_large(self) -> Any:
         return problem(
@@ -222,21 +224,18 @@ class BodyLimit:
         if length is not None and length.isdigit() and int(length) > self.max_bytes:
             await self._too_large()(scope, receive, send)
             return
-        if self.uploads >= self.max_uploads:
-            busy = problem(
-                503,
-                "uploads-full",
-                f"{self.uploads} request bodies are being received already "
-                "(NIPATH_MAX_UPLOADS); retry shortly",
-                headers={"Retry-After": "1"},
-            )
-            await busy(scope, receive, send)
+        deadline = time.monotonic() + self.read_timeout
+        try:
+            await asyncio.wait_for(self._slots.acquire(), self.read_timeout)
+        except TimeoutError:
+            await self._stalled()(scope, receive, send)
             return
         self.uploads += 1
         try:
-            body = await self._read(scope, receive, send)
+            body = await self._read(scope, receive, send, deadline)
         finally:
             self.uploads -= 1
+            self._slots.release()
         if body is None:
             return
         sent = False
@@ -250,23 +249,26 @@ class BodyLimit:
 
         await self.app(scope, replay, send)
 
-    async def _read(self, scope: Scope, receive: Receive, send: Send) -> bytes | None:
+    def _stalled(self) -> Any:
+        return problem(
+            408,
+            "read-timeout",
+            f"the body did not arrive within {self.read_timeout:g} s (NIPATH_READ_TIMEOUT)",
+            headers={"Connection": "close"},
+        )
+
+    async def _read(
+        self, scope: Scope, receive: Receive, send: Send, deadline: float
+    ) -> bytes | None:
         """Return the whole body, or None once an answer was sent (or the client left)."""
         chunks: list[bytes] = []
         size = 0
-        deadline = time.monotonic() + self.read_timeout
         while True:
             try:
                 message = await asyncio.wait_for(receive(), deadline - time.monotonic())
             except TimeoutError:
                 chunks.clear()  # free what arrived before the answer goes out
-                stalled = problem(
-                    408,
-                    "read-timeout",
-                    f"the body did not arrive within {self.read_timeout:g} s (NIPATH_READ_TIMEOUT)",
-                    headers={"Connection": "close"},
-                )
-                await stalled(scope, receive, send)
+                await self._stalled()(scope, receive, send)
                 return None
             if message["type"] == "http.disconnect":
                 scope.setdefault("state", {})["client_gone"] = True

@@ -24,7 +24,6 @@ PROBLEM_TYPES = {
     "internal": "Internal error",
     "bad-request": "The request could not be parsed",
     "read-timeout": "The request body did not arrive in time",
-    "uploads-full": "Too many request bodies are being received",
     "not-ready": "The planner workers are not all up",
     "not-acceptable": "No acceptable representation",
 }

@@ -79,6 +79,7 @@ def test_stalled_uploads_get_408_and_their_memory_back(server):
     assert httpx.get(server.url + "/healthz").status_code == 200
 
 
+@pytest.mark.parametrize("server", [{"max_obstacles": 5000, "max_vertices": 20_000}], indirect=True)
 def test_abandoned_plans_do_not_delay_the_next_request(server):
     body = json.dumps(LONG).encode()
     socks = [raw_post(server.port, body) for _ in range(6)]

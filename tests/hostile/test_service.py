@@ -213,19 +213,40 @@ def test_a_stalled_upload_gets_408():
     assert reader.uploads == 0
 
 
-def test_concurrent_uploads_are_capped():
-    reader = BodyLimit(_app, 10_000_000, read_timeout=1.0, max_uploads=2)
+def test_concurrent_uploads_are_capped_and_the_others_wait_unread():
+    reader = BodyLimit(_app, 10_000_000, read_timeout=0.3, max_uploads=1)
+    chunk = {"type": "http.request", "body": b"x", "more_body": True}
+    whole = {"type": "http.request", "body": b"{}", "more_body": False}
+    order = []
+
+    async def run():
+        async def stalled():
+            order.append(("stalled", (await _call(reader, [chunk], stall=True))[0]["status"]))
+
+        async def complete():
+            await asyncio.sleep(0.05)
+            assert reader.uploads == 1  # the stalled one holds the only slot
+            order.append(("complete", (await _call(reader, [whole]))[0]["status"]))
+
+        await asyncio.gather(stalled(), complete())
+
+    asyncio.run(run())
+    # The complete body waited for the slot, unread, and was served once it was free.
+    assert order == [("stalled", 408), ("complete", 200)]
+    assert reader.uploads == 0
+
+
+def test_an_upload_that_waits_too_long_for_a_slot_gets_408():
+    reader = BodyLimit(_app, 10_000_000, read_timeout=0.2, max_uploads=1)
     chunk = {"type": "http.request", "body": b"x", "more_body": True}
 
     async def run():
-        stalled = [asyncio.ensure_future(_call(reader, [chunk], stall=True)) for _ in range(2)]
-        await asyncio.sleep(0.05)
-        third = await _call(reader, [chunk], stall=True)
-        return third, await asyncio.gather(*stalled)
+        return await asyncio.gather(
+            _call(reader, [chunk], stall=True), _call(reader, [chunk], stall=True)
+        )
 
-    third, stalled = asyncio.run(run())
-    assert third[0]["status"] == 503 and (b"retry-after", b"1") in third[0]["headers"]
-    assert [s[0]["status"] for s in stalled] == [408, 408]
+    first, second = asyncio.run(run())
+    assert first[0]["status"] == 408 and second[0]["status"] == 408
 
 
 def test_a_client_that_leaves_mid_upload_is_499_not_500():
