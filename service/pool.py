@@ -228,6 +228,8 @@ class PlanPool:
             threading.Thread(target=self._drive, args=(i,), daemon=True, name=f"nipath-worker-{i}")
             for i in range(workers)
         ]
+        # The job of each future not yet done, for abandon().
+        self._jobs: dict[Future[Outcome], _Job] = {}
         self._closed = False
         for t in self._threads:
             t.start()
@@ -269,12 +271,13 @@ class PlanPool:
         ``vda5050`` answers the VDA 5050 orders (:func:`nipath.to_vda5050`) instead.
         """
         job = _Job(request, picture, budget, limits or {}, vda5050=vda5050)
+        self._jobs[job.future] = job  # before the queue: a driver may finish it at once
         try:
             self._queue.put_nowait(job)
         except queue.Full:
+            del self._jobs[job.future]
             raise QueueFull from None
         self._on_queue(self._queue.qsize())
-        job.future.job = job  # type: ignore[attr-defined]  # found again by abandon()
         return job.future
 
     def abandon(self, future: Future[Outcome]) -> None:
@@ -283,7 +286,7 @@ class PlanPool:
         A queued plan is skipped when its turn comes; a running one has its process
         killed, which its driver thread sees at once and replaces.
         """
-        job: _Job | None = getattr(future, "job", None)
+        job = self._jobs.get(future)
         if job is None or future.done():
             return
         job.abandoned = True
@@ -325,23 +328,28 @@ class PlanPool:
             self._on_queue(self._queue.qsize())
             if job is None:
                 return
-            if job.abandoned or not job.future.set_running_or_notify_cancel():
-                if not job.future.done():
-                    job.future.set_result(Outcome("cancelled"))
-                continue
+            # Claim the job before looking at ``abandoned``: abandon() sets that flag
+            # before it looks for the worker, so one of the two always sees the other.
             worker.job = job
             try:
+                if job.abandoned or not job.future.set_running_or_notify_cancel():
+                    if not job.future.done():
+                        job.future.set_result(Outcome("cancelled"))
+                    continue
                 job.future.set_result(self._run(worker, job))
             except Exception as err:  # a driver thread must never die with its job
                 job.future.set_result(Outcome("error", message=repr(err)))
             finally:
                 worker.job = None
+                self._jobs.pop(job.future, None)
 
     def _run(self, worker: _Worker, job: _Job) -> Outcome:
         t0 = time.perf_counter()
         if worker.conn is None or not worker.process.is_alive():
             worker.restart()
         worker.wait_ready()
+        if job.abandoned:  # its client left while the worker was being replaced
+            return Outcome("cancelled", seconds=time.perf_counter() - t0)
         conn = worker.conn
         if conn is None or not worker.ready:
             return Outcome("crashed", message="the worker could not start")
