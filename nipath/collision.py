@@ -54,9 +54,20 @@ class Samples:
     #: (the arc lies in the hull of its control points: the exact bounds test).
     ctrl: Coords
     ctrl_sample: IntArray
-    #: ``(n, 3, 2)``: control points of the sub-arc each sample segment stands for (a
-    #: line's middle control point is its midpoint), so a doubtful one can be split.
-    sub: FloatArray
+    #: Per sample segment: the control points of its piece (a line's middle control
+    #: point is its midpoint) and its parameter range there, so that a doubtful one
+    #: can be split; the sub-arcs are only built for those.
+    piece: FloatArray
+    t0: FloatArray
+    t1: FloatArray
+
+    def sub(self, idx: IntArray) -> FloatArray:
+        """Return the control points ``(k, 3, 2)`` of the sub-arcs of samples ``idx``."""
+        c, u, v = self.piece[idx], self.t0[idx], self.t1[idx]
+        sub = np.stack([_blossom(c, u, u), _blossom(c, u, v), _blossom(c, v, v)], axis=1)
+        # The ends must be the sample points exactly: they are the chords tested.
+        sub[:, 0], sub[:, 2] = self.a[idx], self.b[idx]
+        return sub
 
 
 def _blossom(c: FloatArray, u: FloatArray, v: FloatArray) -> FloatArray:
@@ -93,32 +104,38 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     -------
     Samples
     """
-    pts, errs, edges, subs = [], [], [], []
+    pts, errs, edges, owners, t0s, t1s = [], [], [], [], [], []
     ctrl, ctrl_sample = [], []
     count = 0
-    for piece, (first, second) in zip(smoothed.pieces, smoothed.edges, strict=True):
+    for k, (piece, (first, second)) in enumerate(zip(smoothed.pieces, smoothed.edges, strict=True)):
         ctrl.append(piece.points)
         ctrl_sample.append(np.full(len(piece.points), count))
         n = steps_for(piece, chord_error)
         count += n
+        owners.append(np.full(n, k))
+        grid = np.linspace(0.0, 1.0, n + 1)
+        t0s.append(grid[:-1])
+        t1s.append(grid[1:])
         if piece.kind == "line":
             pts.append(piece.points)
             errs.append(np.zeros(1))
             edges.append(np.array([first]))
-            a0, b0 = piece.points
-            subs.append(np.array([[a0, (a0 + b0) / 2.0, b0]]))
             continue
         c = piece.points
-        p = quad_points(c[0], c[1], c[2], np.linspace(0.0, 1.0, n + 1))
+        p = quad_points(c[0], c[1], c[2], grid)
         pts.append(p)
         errs.append(np.full(n, quad_chord_error(c[0], c[1], c[2], n)))
         edges.append(np.where(np.arange(n) < n // 2, first, second))
-        sub = _split(c[None], n)
-        # The split's end points must be the sample points exactly (they are the chords).
-        sub[:, 0], sub[:, 2] = p[:-1], p[1:]
-        subs.append(sub)
     a = np.concatenate([p[:-1] for p in pts])
     b = np.concatenate([p[1:] for p in pts])
+    quads = np.array(
+        [
+            p.points
+            if p.kind == "quadratic"
+            else np.array([p.points[0], p.points.mean(axis=0), p.points[1]])
+            for p in smoothed.pieces
+        ]
+    )
     return Samples(
         a,
         b,
@@ -126,7 +143,9 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
         np.concatenate(edges).astype(np.int64),
         np.concatenate(ctrl),
         np.concatenate(ctrl_sample).astype(np.int64),
-        np.concatenate(subs),
+        quads[np.concatenate(owners)],
+        np.concatenate(t0s),
+        np.concatenate(t1s),
     )
 
 
@@ -183,6 +202,8 @@ class CollisionChecker:
         return out
 
     def _reset(self) -> None:
+        pts = self._endpoints
+        self._standing = SegmentIndex(pts, pts) if len(pts) else None
         self._acc_a: list[Coords] = []
         self._acc_b: list[Coords] = []
         self._acc_e: list[FloatArray] = []
@@ -219,8 +240,9 @@ class CollisionChecker:
 
     def _confirm(self, samples: Samples, near: _Near) -> int | None:
         """Return the first sample segment that ``near`` flags and splitting does not clear."""
-        a, b, err, sub = samples.a, samples.b, samples.err, samples.sub
+        a, b, err = samples.a, samples.b, samples.err
         parent = np.arange(len(a))
+        sub: FloatArray | None = None
         for _ in range(_SPLIT_ROUNDS):
             flagged = near(a, b, err)
             if not len(flagged):
@@ -230,7 +252,8 @@ class CollisionChecker:
             sure = flagged[err[flagged] <= self._slack / 8.0]
             if len(sure):
                 return int(parent[sure].min())
-            sub = _split(sub[flagged], _SPLIT_PARTS)
+            doubtful = samples.sub(flagged) if sub is None else sub[flagged]
+            sub = _split(doubtful, _SPLIT_PARTS)
             parent = np.repeat(parent[flagged], _SPLIT_PARTS)
             a, b, err = sub[:, 0], sub[:, 2], _err(sub)
         return int(parent.min())
@@ -251,13 +274,20 @@ class CollisionChecker:
         return np.unique(q[d <= self._sep + err[q] + self._ae[t] + self._slack])  # type: ignore[no-any-return]
 
     def _near_endpoints(self, robot: int) -> _Near:
-        others = self._endpoints[self._owner != robot]
+        mine = self._owner == robot
 
         def near(a: Coords, b: Coords, err: FloatArray) -> IntArray:
-            if not len(others):
+            if self._standing is None:
                 return np.zeros(0, dtype=np.int64)
-            d = point_segment_distance(others[None, :, :], a[:, None, :], b[:, None, :])
-            return np.flatnonzero((d <= (self._sep + err + self._slack)[:, None]).any(axis=1))
+            reach = self._sep + float(err.max(initial=0.0)) + self._slack
+            q, t = self._standing.within(a, b, reach)
+            keep = ~mine[t]
+            q, t = q[keep], t[keep]
+            if not len(q):
+                return q  # type: ignore[no-any-return]
+            pts = self._endpoints[t]
+            d = point_segment_distance(pts, a[q], b[q])
+            return np.unique(q[d <= self._sep + err[q] + self._slack])  # type: ignore[no-any-return]
 
         return near
 

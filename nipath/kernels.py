@@ -201,7 +201,6 @@ def _blocked_many(
     out = np.zeros(k, dtype=np.bool_)
     seen = np.full(m, -1, dtype=np.int64)
     seen_ray = np.full(m, -1, dtype=np.int64)
-    cells = np.empty(4096, dtype=np.int64)
     cuts = np.empty(_MAX_CUTS + 2, dtype=np.float64)
     ticket = 0
     for s in range(k):
@@ -211,14 +210,28 @@ def _blocked_many(
         if length <= tol:
             continue
         nxn, nyn = -dy / length, dx / length
-        nc = _walk(px, py, qx, qy, x0, y0, h, nx, ny, tol, cells)
-        if nc > cells.shape[0]:
-            cells = np.empty(2 * nc, dtype=np.int64)
-            nc = _walk(px, py, qx, qy, x0, y0, h, nx, ny, tol, cells)
         ncut = 0
         blocked = False
-        for q in range(nc):
-            c = cells[q]
+        # Visit the cells the segment passes through in order (Amanatides & Woo), and
+        # stop at the first proper crossing.  An edge within the tolerance of the
+        # segment is filed in every cell within twice the tolerance of it, so the
+        # segment's own cells are enough.
+        i, j = _cell(px, x0, h, nx), _cell(py, y0, h, ny)
+        i_end, j_end = _cell(qx, x0, h, nx), _cell(qy, y0, h, ny)
+        step_i = 1 if dx > 0 else -1
+        step_j = 1 if dy > 0 else -1
+        if dx != 0.0:
+            edge_x = x0 + (i + (1 if dx > 0 else 0)) * h
+            t_max_x, t_delta_x = (edge_x - px) / dx, h / abs(dx)
+        else:
+            t_max_x, t_delta_x = math.inf, math.inf
+        if dy != 0.0:
+            edge_y = y0 + (j + (1 if dy > 0 else 0)) * h
+            t_max_y, t_delta_y = (edge_y - py) / dy, h / abs(dy)
+        else:
+            t_max_y, t_delta_y = math.inf, math.inf
+        for _ in range(nx + ny + 2):
+            c = j * nx + i
             for r in range(start[c], start[c + 1]):
                 e = items[r]
                 if seen[e] == s:
@@ -241,7 +254,19 @@ def _blocked_many(
                     if tol < ta < length - tol and ncut < _MAX_CUTS:
                         cuts[ncut] = ta / length
                         ncut += 1
-            if blocked:
+            if blocked or (i == i_end and j == j_end):
+                break
+            if t_max_x < t_max_y:
+                if t_max_x > 1.0:
+                    break
+                i += step_i
+                t_max_x += t_delta_x
+            else:
+                if t_max_y > 1.0:
+                    break
+                j += step_j
+                t_max_y += t_delta_y
+            if i < 0 or i >= nx or j < 0 or j >= ny:
                 break
         if not blocked:
             cuts[ncut] = 0.0

@@ -219,7 +219,7 @@ def _join_contacts(union: BaseGeometry, tolerance: float) -> BaseGeometry:
 
 
 #: Segments per quarter circle when a disk is polygonised.
-_QUAD_SEGS = 8
+_QUAD_SEGS = 2
 
 
 def grow_obstacles(obstacles: list[Coords], radius: float) -> list[Coords]:
