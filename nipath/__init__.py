@@ -16,6 +16,7 @@ from nipath import scenarios
 from nipath.api import plan_json, plan_to_geojson
 from nipath.errors import InputError, NipathError
 from nipath.io import load_problem
+from nipath.kernels import warm_up
 from nipath.planner import Plan, Reason, RobotPlan, plan
 from nipath.priority import SuccessClass
 from nipath.problem import Options, Problem, Robot, Smoothing, make_problem
@@ -26,6 +27,7 @@ from nipath.verify import Verdict, Violation, verify
 __version__ = "0.1.0"
 
 __all__ = [
+    "warm_up",
     "InputError",
     "NipathError",
     "Options",

@@ -97,6 +97,8 @@ def _worker_main(conn: Connection, memory: int) -> None:
     """Serve jobs from the pipe until it closes (runs in the worker process)."""
     import nipath
 
+    # Compile (or load) the visibility kernels now, not in the first request.
+    nipath.warm_up()
     if memory:
         # After the imports, so that a small cap fails plans, not every start-up.
         resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
