@@ -20,6 +20,7 @@ overlap, so the union's interior is exactly that).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -178,6 +179,122 @@ def _inside(
 
 
 @njit(cache=True)
+def _segment_blocked(
+    px: float,
+    py: float,
+    qx: float,
+    qy: float,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    start: IntArray,
+    items: IntArray,
+    x0: float,
+    y0: float,
+    h: float,
+    nx: int,
+    ny: int,
+    tol: float,
+    seen: IntArray,
+    seen_ray: IntArray,
+    tickets: IntArray,
+    cuts: FloatArray,
+) -> bool:
+    """Whether segment pq meets the interior of the material (see the module docstring)."""
+    dx, dy = qx - px, qy - py
+    length = math.hypot(dx, dy)
+    if length <= tol:
+        return False
+    tickets[0] += 1
+    s = tickets[0]
+    nxn, nyn = -dy / length, dx / length
+    ncut = 0
+    # Visit the cells the segment passes through in order (Amanatides & Woo), and stop
+    # at the first proper crossing.  An edge within the tolerance of the segment is
+    # filed in every cell within twice the tolerance of it, so the segment's own cells
+    # are enough.
+    i, j = _cell(px, x0, h, nx), _cell(py, y0, h, ny)
+    i_end, j_end = _cell(qx, x0, h, nx), _cell(qy, y0, h, ny)
+    step_i = 1 if dx > 0 else -1
+    step_j = 1 if dy > 0 else -1
+    if dx != 0.0:
+        t_max_x = (x0 + (i + (1 if dx > 0 else 0)) * h - px) / dx
+        t_delta_x = h / abs(dx)
+    else:
+        t_max_x, t_delta_x = math.inf, math.inf
+    if dy != 0.0:
+        t_max_y = (y0 + (j + (1 if dy > 0 else 0)) * h - py) / dy
+        t_delta_y = h / abs(dy)
+    else:
+        t_max_y, t_delta_y = math.inf, math.inf
+    for _ in range(nx + ny + 2):
+        c = j * nx + i
+        for r in range(start[c], start[c + 1]):
+            e = items[r]
+            if seen[e] == s:
+                continue
+            seen[e] = s
+            oa = (ax[e] - px) * nxn + (ay[e] - py) * nyn
+            ob = (bx[e] - px) * nxn + (by[e] - py) * nyn
+            if (oa > tol and ob < -tol) or (oa < -tol and ob > tol):
+                ex, ey = bx[e] - ax[e], by[e] - ay[e]
+                el = math.hypot(ex, ey)
+                mx, my = -ey / el, ex / el
+                ou = (px - ax[e]) * mx + (py - ay[e]) * my
+                ov = (qx - ax[e]) * mx + (qy - ay[e]) * my
+                if (ou > tol and ov < -tol) or (ou < -tol and ov > tol):
+                    return True
+            if abs(oa) <= tol:
+                ta = (ax[e] - px) * dx / length + (ay[e] - py) * dy / length
+                if tol < ta < length - tol and ncut < _MAX_CUTS:
+                    cuts[ncut] = ta / length
+                    ncut += 1
+        if i == i_end and j == j_end:
+            break
+        if t_max_x < t_max_y:
+            if t_max_x > 1.0:
+                break
+            i += step_i
+            t_max_x += t_delta_x
+        else:
+            if t_max_y > 1.0:
+                break
+            j += step_j
+            t_max_y += t_delta_y
+        if i < 0 or i >= nx or j < 0 or j >= ny:
+            break
+    cuts[ncut] = 0.0
+    cuts[ncut + 1] = 1.0
+    order = np.sort(cuts[: ncut + 2])
+    for w in range(order.shape[0] - 1):
+        if order[w + 1] - order[w] <= 0.0:
+            continue
+        t = 0.5 * (order[w] + order[w + 1])
+        tickets[1] += 1
+        if _inside(
+            px + t * dx,
+            py + t * dy,
+            ax,
+            ay,
+            bx,
+            by,
+            start,
+            items,
+            x0,
+            y0,
+            h,
+            nx,
+            ny,
+            tol,
+            seen_ray,
+            tickets[1],
+        ):
+            return True
+    return False
+
+
+@njit(cache=True)
 def _blocked_many(
     ux: FloatArray,
     uy: FloatArray,
@@ -201,104 +318,132 @@ def _blocked_many(
     out = np.zeros(k, dtype=np.bool_)
     seen = np.full(m, -1, dtype=np.int64)
     seen_ray = np.full(m, -1, dtype=np.int64)
+    tickets = np.zeros(2, dtype=np.int64)
     cuts = np.empty(_MAX_CUTS + 2, dtype=np.float64)
-    ticket = 0
     for s in range(k):
-        px, py, qx, qy = ux[s], uy[s], vx[s], vy[s]
-        dx, dy = qx - px, qy - py
-        length = math.hypot(dx, dy)
-        if length <= tol:
-            continue
-        nxn, nyn = -dy / length, dx / length
-        ncut = 0
-        blocked = False
-        # Visit the cells the segment passes through in order (Amanatides & Woo), and
-        # stop at the first proper crossing.  An edge within the tolerance of the
-        # segment is filed in every cell within twice the tolerance of it, so the
-        # segment's own cells are enough.
-        i, j = _cell(px, x0, h, nx), _cell(py, y0, h, ny)
-        i_end, j_end = _cell(qx, x0, h, nx), _cell(qy, y0, h, ny)
-        step_i = 1 if dx > 0 else -1
-        step_j = 1 if dy > 0 else -1
-        if dx != 0.0:
-            edge_x = x0 + (i + (1 if dx > 0 else 0)) * h
-            t_max_x, t_delta_x = (edge_x - px) / dx, h / abs(dx)
-        else:
-            t_max_x, t_delta_x = math.inf, math.inf
-        if dy != 0.0:
-            edge_y = y0 + (j + (1 if dy > 0 else 0)) * h
-            t_max_y, t_delta_y = (edge_y - py) / dy, h / abs(dy)
-        else:
-            t_max_y, t_delta_y = math.inf, math.inf
-        for _ in range(nx + ny + 2):
-            c = j * nx + i
-            for r in range(start[c], start[c + 1]):
-                e = items[r]
-                if seen[e] == s:
-                    continue
-                seen[e] = s
-                oa = (ax[e] - px) * nxn + (ay[e] - py) * nyn
-                ob = (bx[e] - px) * nxn + (by[e] - py) * nyn
-                ex, ey = bx[e] - ax[e], by[e] - ay[e]
-                el = math.hypot(ex, ey)
-                mx, my = -ey / el, ex / el
-                ou = (px - ax[e]) * mx + (py - ay[e]) * my
-                ov = (qx - ax[e]) * mx + (qy - ay[e]) * my
-                if ((oa > tol and ob < -tol) or (oa < -tol and ob > tol)) and (
-                    (ou > tol and ov < -tol) or (ou < -tol and ov > tol)
-                ):
-                    blocked = True
-                    break
-                if abs(oa) <= tol:
-                    ta = (ax[e] - px) * dx / length + (ay[e] - py) * dy / length
-                    if tol < ta < length - tol and ncut < _MAX_CUTS:
-                        cuts[ncut] = ta / length
-                        ncut += 1
-            if blocked or (i == i_end and j == j_end):
-                break
-            if t_max_x < t_max_y:
-                if t_max_x > 1.0:
-                    break
-                i += step_i
-                t_max_x += t_delta_x
-            else:
-                if t_max_y > 1.0:
-                    break
-                j += step_j
-                t_max_y += t_delta_y
-            if i < 0 or i >= nx or j < 0 or j >= ny:
-                break
-        if not blocked:
-            cuts[ncut] = 0.0
-            cuts[ncut + 1] = 1.0
-            order = np.sort(cuts[: ncut + 2])
-            for w in range(order.shape[0] - 1):
-                if order[w + 1] - order[w] <= 0.0:
-                    continue
-                t = 0.5 * (order[w] + order[w + 1])
-                ticket += 1
-                if _inside(
-                    px + t * dx,
-                    py + t * dy,
-                    ax,
-                    ay,
-                    bx,
-                    by,
-                    start,
-                    items,
-                    x0,
-                    y0,
-                    h,
-                    nx,
-                    ny,
-                    tol,
-                    seen_ray,
-                    ticket,
-                ):
-                    blocked = True
-                    break
-        out[s] = blocked
+        out[s] = _segment_blocked(
+            ux[s],
+            uy[s],
+            vx[s],
+            vy[s],
+            ax,
+            ay,
+            bx,
+            by,
+            start,
+            items,
+            x0,
+            y0,
+            h,
+            nx,
+            ny,
+            tol,
+            seen,
+            seen_ray,
+            tickets,
+            cuts,
+        )
     return out
+
+
+@njit(cache=True)
+def _side(ux: float, uy: float, vx: float, vy: float, px: float, py: float, ld: float) -> float:
+    return ((vx - ux) * (py - uy) - (vy - uy) * (px - ux)) / ld
+
+
+@njit(cache=True)
+def _tangent_at(
+    ux: float,
+    uy: float,
+    vx: float,
+    vy: float,
+    px: float,
+    py: float,
+    qx: float,
+    qy: float,
+    ld: float,
+    tol: float,
+) -> bool:
+    """Whether line uv leaves u's ring neighbours p and q on one (closed) side."""
+    sp = _side(ux, uy, vx, vy, px, py, ld)
+    sq = _side(ux, uy, vx, vy, qx, qy, ld)
+    return not ((sp < -tol and sq > tol) or (sp > tol and sq < -tol))
+
+
+@njit(cache=True)
+def _corner_edges(
+    cv: FloatArray,
+    cp: FloatArray,
+    cq: FloatArray,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    start: IntArray,
+    items: IntArray,
+    x0: float,
+    y0: float,
+    h: float,
+    nx: int,
+    ny: int,
+    tol: float,
+) -> tuple[IntArray, IntArray]:
+    """Every pair of corners i < j tangent at both ends and mutually visible."""
+    n = cv.shape[0]
+    m = ax.shape[0]
+    seen = np.full(m, -1, dtype=np.int64)
+    seen_ray = np.full(m, -1, dtype=np.int64)
+    tickets = np.zeros(2, dtype=np.int64)
+    cuts = np.empty(_MAX_CUTS + 2, dtype=np.float64)
+    cap = 1024
+    oi = np.empty(cap, dtype=np.int64)
+    oj = np.empty(cap, dtype=np.int64)
+    k = 0
+    for i in range(n):
+        ux, uy = cv[i, 0], cv[i, 1]
+        for j in range(i + 1, n):
+            vx, vy = cv[j, 0], cv[j, 1]
+            ld = math.hypot(vx - ux, vy - uy)
+            if ld <= tol:
+                continue
+            if not _tangent_at(ux, uy, vx, vy, cp[i, 0], cp[i, 1], cq[i, 0], cq[i, 1], ld, tol):
+                continue
+            if not _tangent_at(vx, vy, ux, uy, cp[j, 0], cp[j, 1], cq[j, 0], cq[j, 1], ld, tol):
+                continue
+            if _segment_blocked(
+                ux,
+                uy,
+                vx,
+                vy,
+                ax,
+                ay,
+                bx,
+                by,
+                start,
+                items,
+                x0,
+                y0,
+                h,
+                nx,
+                ny,
+                tol,
+                seen,
+                seen_ray,
+                tickets,
+                cuts,
+            ):
+                continue
+            if k == cap:
+                cap *= 2
+                oi2 = np.empty(cap, dtype=np.int64)
+                oj2 = np.empty(cap, dtype=np.int64)
+                oi2[:k] = oi[:k]
+                oj2[:k] = oj[:k]
+                oi, oj = oi2, oj2
+            oi[k] = i
+            oj[k] = j
+            k += 1
+    return oi[:k], oj[:k]
 
 
 class EdgeGrid:
@@ -342,6 +487,46 @@ class EdgeGrid:
             x0, y0, self._h, self._nx, self._ny, 2.0 * tolerance,
         )  # fmt: skip
 
+    def corner_edges(self, corners: Coords, prev: Coords, nxt: Coords) -> tuple[IntArray, IntArray]:
+        """Return the visible corner pairs ``i < j`` that are tangent at both ends.
+
+        Parameters
+        ----------
+        corners, prev, nxt : (n, 2) ndarray of float
+            Convex corners and their ring neighbours.
+
+        Returns
+        -------
+        i, j : (k,) ndarray of int
+            In order of ``i``, then ``j``; memory stays linear in the corners.
+        """
+        if len(corners) < 2:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty
+        return _corner_edges(
+            np.ascontiguousarray(corners), np.ascontiguousarray(prev),
+            np.ascontiguousarray(nxt), *_grid_args(self),
+        )  # fmt: skip
+
+    def point_edges(
+        self, points: Coords, corners: Coords, prev: Coords, nxt: Coords
+    ) -> tuple[IntArray, IntArray]:
+        """Return the visible (point, corner) pairs that are tangent at the corner.
+
+        Parameters
+        ----------
+        points : (p, 2) ndarray of float
+        corners, prev, nxt : (n, 2) ndarray of float
+
+        Returns
+        -------
+        point, corner : (k,) ndarray of int
+        """
+        return _point_edges(
+            np.ascontiguousarray(points), np.ascontiguousarray(corners),
+            np.ascontiguousarray(prev), np.ascontiguousarray(nxt), *_grid_args(self),
+        )  # fmt: skip
+
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of the material.
 
@@ -363,6 +548,87 @@ class EdgeGrid:
         )  # fmt: skip
 
 
+@njit(cache=True)
+def _point_edges(
+    pts: FloatArray,
+    cv: FloatArray,
+    cp: FloatArray,
+    cq: FloatArray,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    start: IntArray,
+    items: IntArray,
+    x0: float,
+    y0: float,
+    h: float,
+    nx: int,
+    ny: int,
+    tol: float,
+) -> tuple[IntArray, IntArray]:
+    """Every (point, corner) pair tangent at the corner and visible; none at distance 0."""
+    m = ax.shape[0]
+    seen = np.full(m, -1, dtype=np.int64)
+    seen_ray = np.full(m, -1, dtype=np.int64)
+    tickets = np.zeros(2, dtype=np.int64)
+    cuts = np.empty(_MAX_CUTS + 2, dtype=np.float64)
+    cap = 1024
+    oi = np.empty(cap, dtype=np.int64)
+    oj = np.empty(cap, dtype=np.int64)
+    k = 0
+    for i in range(pts.shape[0]):
+        ux, uy = pts[i, 0], pts[i, 1]
+        for j in range(cv.shape[0]):
+            vx, vy = cv[j, 0], cv[j, 1]
+            ld = math.hypot(vx - ux, vy - uy)
+            if ld <= tol:
+                continue
+            if not _tangent_at(vx, vy, ux, uy, cp[j, 0], cp[j, 1], cq[j, 0], cq[j, 1], ld, tol):
+                continue
+            if _segment_blocked(
+                ux,
+                uy,
+                vx,
+                vy,
+                ax,
+                ay,
+                bx,
+                by,
+                start,
+                items,
+                x0,
+                y0,
+                h,
+                nx,
+                ny,
+                tol,
+                seen,
+                seen_ray,
+                tickets,
+                cuts,
+            ):
+                continue
+            if k == cap:
+                cap *= 2
+                oi2 = np.empty(cap, dtype=np.int64)
+                oj2 = np.empty(cap, dtype=np.int64)
+                oi2[:k] = oi[:k]
+                oj2[:k] = oj[:k]
+                oi, oj = oi2, oj2
+            oi[k] = i
+            oj[k] = j
+            k += 1
+    return oi[:k], oj[:k]
+
+
+def _grid_args(g: EdgeGrid) -> tuple[Any, ...]:
+    return (
+        g._ax, g._ay, g._bx, g._by, g._start, g._items,
+        g._x0, g._y0, g._h, g._nx, g._ny, g.tolerance,
+    )  # fmt: skip
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel, so that no request pays for it.
 
@@ -371,6 +637,7 @@ def warm_up() -> None:
     >>> warm_up()
     """
     sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    EdgeGrid(sq, np.roll(sq, -1, axis=0), 1e-9, (-1.0, -1.0, 2.0, 2.0)).blocked(
-        np.array([[-0.5, 0.5]]), np.array([[1.5, 0.5]])
-    )
+    grid = EdgeGrid(sq, np.roll(sq, -1, axis=0), 1e-9, (-1.0, -1.0, 2.0, 2.0))
+    grid.blocked(np.array([[-0.5, 0.5]]), np.array([[1.5, 0.5]]))
+    grid.corner_edges(sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
+    grid.point_edges(sq[:1] - 1.0, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))

@@ -79,8 +79,9 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
     poly: list[IntArray] = []
     start: list[int] = []
     count: list[int] = []
+    total = 0
     for p, ob in enumerate(obstacles):
-        start.append(int(sum(len(x) for x in a)))
+        start.append(total)
         n = 0
         for ring in ob.rings:
             a.append(ring)
@@ -89,6 +90,7 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
             poly.append(np.full(len(ring), p))
             n += len(ring)
         count.append(n)
+        total += n
     if not a:
         z = np.zeros((0, 2))
         zi = np.zeros(0, dtype=np.int64)
@@ -265,6 +267,46 @@ class ObstacleSet:
                 extent = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
             self._grid = EdgeGrid(self.edges.a, self.edges.b, tolerance, extent)
 
+    def corner_edges(self, corners: Coords, prev: Coords, nxt: Coords) -> tuple[IntArray, IntArray]:
+        """Return the visible corner pairs ``i < j``, tangent at both ends.
+
+        Parameters
+        ----------
+        corners, prev, nxt : (n, 2) ndarray of float
+            Convex corners and their ring neighbours.
+
+        Returns
+        -------
+        i, j : (k,) ndarray of int
+        """
+        if self._grid is None:
+            n = len(corners)
+            i, j = np.triu_indices(n, k=1)
+            ok = tangent_pairs(
+                corners[i], prev[i], nxt[i], corners[j], prev[j], nxt[j], self.tolerance
+            )
+            return i[ok].astype(np.int64), j[ok].astype(np.int64)
+        return self._grid.corner_edges(corners, prev, nxt)
+
+    def point_edges(
+        self, points: Coords, corners: Coords, prev: Coords, nxt: Coords
+    ) -> tuple[IntArray, IntArray]:
+        """Return the visible (point, corner) pairs, tangent at the corner.
+
+        Parameters
+        ----------
+        points : (p, 2) ndarray of float
+        corners, prev, nxt : (n, 2) ndarray of float
+
+        Returns
+        -------
+        point, corner : (k,) ndarray of int
+        """
+        if self._grid is None or not len(points) or not len(corners):
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty
+        return self._grid.point_edges(points, corners, prev, nxt)
+
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of some obstacle.
 
@@ -377,36 +419,27 @@ def build_visibility_graph(
     robot_pts[1::2] = destinations
     coords = np.concatenate([cv, robot_pts])
 
+    lo, hi = coords.min(axis=0), coords.max(axis=0)
+    static = ObstacleSet(obstacles, tol, (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
+    # Corner pairs: tangency and visibility in one compiled loop, memory linear.
+    ki, kj = static.corner_edges(cv, cp, cq)
     cand_i: list[IntArray] = []
     cand_j: list[IntArray] = []
-    # Corner pairs i < j, a block of rows at a time: memory stays linear in corners.
-    rows = max(1, (_CHUNK * 8) // max(nc, 1))
-    for lo in range(0, nc, rows):
-        i = np.repeat(np.arange(lo, min(lo + rows, nc)), nc)
-        j = np.tile(np.arange(nc), min(lo + rows, nc) - lo)
-        upper = j > i
-        i, j = i[upper], j[upper]
-        ok = _tangent(cv[i], cv[j], cp[i], cq[i], tol) & _tangent(cv[j], cv[i], cp[j], cq[j], tol)
-        cand_i.append(i[ok])
-        cand_j.append(j[ok])
     if nc:
-        ci = np.tile(np.arange(nc), 2 * r)
-        pi = np.repeat(np.arange(2 * r), nc)
-        # An endpoint on a corner is that corner: no edge (and no direction) between them.
-        apart = np.hypot(*(cv[ci] - robot_pts[pi]).T) > tol
-        ci, pi = ci[apart], pi[apart]
-        ok = _tangent(cv[ci], robot_pts[pi], cp[ci], cq[ci], tol)
-        cand_i.append(ci[ok])
-        cand_j.append(nc + pi[ok])
+        # Robot endpoints to corners: tangency at the corner end, then visibility, in
+        # the same compiled loop.
+        pi, ci = static.point_edges(robot_pts, cv, cp, cq)
+        ki = np.concatenate([ki, ci])
+        kj = np.concatenate([kj, nc + pi])
     own = np.arange(r)
     cand_i.append(nc + 2 * own)
     cand_j.append(nc + 2 * own + 1)
     ci_all = np.concatenate(cand_i).astype(np.int64)
     cj_all = np.concatenate(cand_j).astype(np.int64)
-
-    lo, hi = coords.min(axis=0), coords.max(axis=0)
-    static = ObstacleSet(obstacles, tol, (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
     visible = ~static.blocked(coords[ci_all], coords[cj_all])
+    ci_all = np.concatenate([ki, ci_all])
+    cj_all = np.concatenate([kj, cj_all])
+    visible = np.concatenate([np.ones(len(ki), dtype=bool), visible])
     ei, ej = ci_all[visible], cj_all[visible]
     order = np.lexsort((ej, ei))
     ei, ej = ei[order], ej[order]
