@@ -67,15 +67,24 @@ def server(request):
 
 @pytest.mark.parametrize("server", [{"read_timeout": 1, "max_uploads": 32}], indirect=True)
 def test_stalled_uploads_get_408_and_their_memory_back(server):
+    def stall_twenty():
+        socks = [
+            raw_post(server.port, b"[" + b" " * 4_000_000, length=8_000_000) for _ in range(20)
+        ]
+        statuses = [read_status(s, 10) for s in socks]
+        for s in socks:
+            s.close()
+        time.sleep(0.5)
+        return statuses
+
     before = rss_mib(server.proc.pid)
-    socks = [raw_post(server.port, b"[" + b" " * 4_000_000, length=8_000_000) for _ in range(20)]
-    statuses = [read_status(s, 10) for s in socks]
-    for s in socks:
-        s.close()
-    assert statuses == [408] * 20
-    time.sleep(0.5)
-    # 80 MB arrived and was dropped: the server keeps far less than that.
-    assert rss_mib(server.proc.pid) - before < 40
+    assert stall_twenty() == [408] * 20
+    first = rss_mib(server.proc.pid)
+    assert stall_twenty() == [408] * 20
+    second = rss_mib(server.proc.pid)
+    # 80 MB arrived each round; the allocator may keep what the first round freed, but
+    # a second round reuses it instead of holding another 80 MB.
+    assert first - before < 80 and second - first < 30, (before, first, second)
     assert httpx.get(server.url + "/healthz").status_code == 200
 
 
