@@ -318,6 +318,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             cfg.queue_size,
             on_queue=metrics.queue_depth.set,
             memory=cfg.worker_memory_bytes(),
+            on_restart=metrics.worker_restarts.inc,
         )
         app.state.pool = pool
         # Serve only once the workers have imported the planner.

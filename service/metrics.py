@@ -40,6 +40,12 @@ class Metrics:
         self.robots = Counter(
             "nipath_robots_total", "Robots by outcome", ["status"], registry=self.registry
         )
+        self.worker_restarts = Counter(
+            "nipath_worker_restarts_total",
+            "Worker processes replaced: died, killed after a time budget, hit the memory "
+            "cap, or stopped because their client left",
+            registry=self.registry,
+        )
 
     def render(self) -> bytes:
         """Return the metrics in the Prometheus text format."""

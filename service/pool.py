@@ -163,6 +163,7 @@ class _Worker:
         self.conn: Connection | None = None
         self.ready = False
         self.restarts = 0
+        self.on_restart: Callable[[], None] = lambda: None
         self.job: _Job | None = None
         self.start()
 
@@ -187,6 +188,7 @@ class _Worker:
     def restart(self) -> None:
         self.kill()
         self.restarts += 1
+        self.on_restart()
         self.start()
 
     def wait_ready(self, timeout: float = 120.0) -> None:
@@ -211,6 +213,8 @@ class PlanPool:
         Called with the queue depth whenever it changes (for metrics).
     memory : int, default 0
         Address-space cap of each worker process in bytes (0: none).
+    on_restart : callable, optional
+        Called whenever a worker is replaced (for metrics).
     """
 
     def __init__(
@@ -220,11 +224,14 @@ class PlanPool:
         on_queue: Callable[[int], None] | None = None,
         *,
         memory: int = 0,
+        on_restart: Callable[[], None] | None = None,
     ) -> None:
         self._ctx = mp.get_context("spawn")
         self._queue: queue.Queue[_Job | None] = queue.Queue(maxsize=queue_size)
         self._on_queue = on_queue or (lambda depth: None)
         self._workers = [_Worker(self._ctx, memory) for _ in range(workers)]
+        for w in self._workers:
+            w.on_restart = on_restart or (lambda: None)
         self._started = [threading.Event() for _ in range(workers)]
         self._threads = [
             threading.Thread(target=self._drive, args=(i,), daemon=True, name=f"nipath-worker-{i}")

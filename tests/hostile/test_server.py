@@ -168,6 +168,7 @@ def test_readyz_recovers_by_itself_after_an_idle_worker_dies(server):
     while httpx.get(server.url + "/readyz").status_code != 200:
         assert time.monotonic() < deadline
         time.sleep(0.1)
+    assert "nipath_worker_restarts_total 1.0" in httpx.get(server.url + "/metrics").text
 
 
 @pytest.mark.parametrize(
