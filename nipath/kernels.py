@@ -641,3 +641,103 @@ def warm_up() -> None:
     grid.blocked(np.array([[-0.5, 0.5]]), np.array([[1.5, 0.5]]))
     grid.corner_edges(sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
     grid.point_edges(sq[:1] - 1.0, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
+
+
+@njit(cache=True)
+def _heap_push(keys: FloatArray, vals: IntArray, size: int, key: float, val: int) -> int:
+    i = size
+    keys[i] = key
+    vals[i] = val
+    while i > 0:
+        parent = (i - 1) // 2
+        if keys[parent] < keys[i] or (keys[parent] == keys[i] and vals[parent] <= vals[i]):
+            break
+        keys[parent], keys[i] = keys[i], keys[parent]
+        vals[parent], vals[i] = vals[i], vals[parent]
+        i = parent
+    return size + 1
+
+
+@njit(cache=True)
+def _heap_pop(keys: FloatArray, vals: IntArray, size: int) -> int:
+    size -= 1
+    keys[0] = keys[size]
+    vals[0] = vals[size]
+    i = 0
+    while True:
+        left, right, best = 2 * i + 1, 2 * i + 2, i
+        for c in (left, right):
+            if c < size and (
+                keys[c] < keys[best] or (keys[c] == keys[best] and vals[c] < vals[best])
+            ):
+                best = c
+        if best == i:
+            break
+        keys[best], keys[i] = keys[i], keys[best]
+        vals[best], vals[i] = vals[i], vals[best]
+        i = best
+    return size
+
+
+@njit(cache=True)
+def astar(
+    indptr: IntArray,
+    nbr: IntArray,
+    eid: IntArray,
+    weights: FloatArray,
+    usable: BoolArray,
+    xy: FloatArray,
+    src: int,
+    dst: int,
+    lo_reserved: int,
+    hi_reserved: int,
+) -> IntArray:
+    """Shortest path from ``src`` to ``dst`` by A* with the straight-line heuristic.
+
+    Edges are the CSR rows ``indptr``/``nbr`` with edge ids ``eid`` (for ``usable``
+    and ``weights``); nodes ``lo_reserved <= v < hi_reserved`` other than ``dst`` are
+    never entered (other robots' endpoints).  Ties go to the smaller node index, so the
+    result is deterministic.  Returns the nodes, or an empty array.
+    """
+    n = indptr.shape[0] - 1
+    g = np.full(n, np.inf)
+    pred = np.full(n, -1, dtype=np.int64)
+    done = np.zeros(n, dtype=np.bool_)
+    keys = np.empty(nbr.shape[0] + 1, dtype=np.float64)
+    vals = np.empty(nbr.shape[0] + 1, dtype=np.int64)
+    tx, ty = xy[dst, 0], xy[dst, 1]
+    g[src] = 0.0
+    size = _heap_push(keys, vals, 0, math.hypot(xy[src, 0] - tx, xy[src, 1] - ty), src)
+    while size > 0:
+        u = vals[0]
+        size = _heap_pop(keys, vals, size)
+        if done[u]:
+            continue
+        done[u] = True
+        if u == dst:
+            break
+        for r in range(indptr[u], indptr[u + 1]):
+            if not usable[eid[r]]:
+                continue
+            v = nbr[r]
+            if done[v] or (lo_reserved <= v < hi_reserved and v != dst):
+                continue
+            nd = g[u] + weights[eid[r]]
+            if nd < g[v]:
+                g[v] = nd
+                pred[v] = u
+                h = math.hypot(xy[v, 0] - tx, xy[v, 1] - ty)
+                size = _heap_push(keys, vals, size, nd + h, v)
+    if not done[dst]:
+        return np.zeros(0, dtype=np.int64)
+    count = 1
+    v = dst
+    while v != src:
+        v = pred[v]
+        count += 1
+    out = np.empty(count, dtype=np.int64)
+    v = dst
+    for k in range(count - 1, -1, -1):
+        out[k] = v
+        v = pred[v]
+    return out

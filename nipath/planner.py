@@ -38,7 +38,7 @@ from nipath.priority import (
 )
 from nipath.problem import Options, Order, Problem, Robot, Smoothing, Strategy
 from nipath.rounding import round_corners
-from nipath.search import independent_paths, shortest_path
+from nipath.search import Adjacency, independent_paths, shortest_path
 from nipath.smoothing import Misfit, Smoothed, shift_path, smooth_path
 from nipath.visibility import ObstacleSet, VisibilityGraph, build_visibility_graph
 
@@ -151,7 +151,7 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     ...                   "turning_radius": 1})
     >>> r = plan(p).robots[0]
     >>> r.planned, r.attempts, r.wave, r.reference.tolist()
-    (True, 1, 1, [[0.0, 0.0], [4.0, 1.0], [6.0, 1.0], [10.0, 0.0]])
+    (True, 1, 1, [[0.0, 0.0], [4.0, -1.0], [6.0, -1.0], [10.0, 0.0]])
     """
     timer = _Timer(clock)
     robots = problem.robots
@@ -228,6 +228,8 @@ class _Wave:
                 owner += [j, j]
         self.checker = checker.fresh(np.array(standing, dtype=float), np.array(owner))
         self.graph = graph
+        self._adjacency: Adjacency | None = None
+        self._adjacency_edges = -1
         if static is not None:
             self.roadmap: Roadmap | None = Roadmap(
                 graph, static, problem.tolerance, problem.inner_bounds
@@ -267,13 +269,18 @@ class _Wave:
                 shapes.append(footprint(np.array(xy), half))
         self.roadmap.add_obstacles(shapes)
 
-    def search_graph(self) -> tuple[VisibilityGraph, BoolArray]:
-        """Return the graph to search now and which of its edges are alive."""
+    def search_graph(self) -> tuple[VisibilityGraph, BoolArray, Adjacency]:
+        """Return the graph to search now, which of its edges are alive, its adjacency."""
         if self.roadmap is None:
-            return self.graph, self.alive
+            if self._adjacency is None:
+                self._adjacency = Adjacency.of(self.graph)
+            return self.graph, self.alive, self._adjacency
         rm = self.roadmap
         g = VisibilityGraph(rm.coords, rm.edges, rm.weights, rm.owner, rm.n_corners)
-        return g, rm.alive
+        if self._adjacency is None or self._adjacency_edges != len(rm.edges):
+            self._adjacency = Adjacency.of(g, n_base=rm.n_base)
+            self._adjacency_edges = len(rm.edges)
+        return g, rm.alive, self._adjacency
 
     def accept(self, i: int, nodes: IntArray, smoothed: Smoothed, samples: Samples) -> None:
         """Make an accepted path an obstacle for the rest of the wave."""
@@ -367,7 +374,7 @@ def _plan_one(
     tol = problem.tolerance
     robot = problem.robots[i]
     budget = attempt_budget(success_class, opts.max_attempts)
-    graph, alive = state.search_graph()
+    graph, alive, adjacency = state.search_graph()
     usable = alive & ((graph.owner == -1) | (graph.owner == i))
     src, dst = graph.source_node(i), graph.destination_node(i)
     reference: Coords | None = None
@@ -381,7 +388,7 @@ def _plan_one(
         attempts += 1
         timer.start("search")
         stats["searches"] += 1
-        nodes = shortest_path(graph, src, dst, usable=usable)
+        nodes = shortest_path(adjacency, src, dst, usable=usable)
         if nodes is None:
             # A robot whose every route failed only because its arcs did not fit is
             # held back by its turning radius, not by the map.

@@ -1,25 +1,102 @@
-"""Shortest paths in the visibility graph (Dijkstra, via scipy's compiled csgraph)."""
+"""Shortest paths in the visibility graph: A* over a compiled adjacency.
+
+The adjacency (CSR rows of both edge directions, with edge ids) is built once per graph
+state; each search only changes which edges are usable.  A* with the straight-line
+heuristic is exact here (edge weights are straight-line lengths, so the heuristic is
+consistent) and settles far fewer nodes than Dijkstra from the source.
+"""
 
 from __future__ import annotations
 
-import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
+from dataclasses import dataclass
 
-from nipath._types import BoolArray, IntArray
+import numpy as np
+
+from nipath._types import BoolArray, Coords, FloatArray, IntArray
+from nipath.kernels import astar
 from nipath.visibility import VisibilityGraph
 
-__all__ = ["independent_paths", "shortest_path"]
+__all__ = ["Adjacency", "independent_paths", "shortest_path"]
+
+
+@dataclass(frozen=True)
+class Adjacency:
+    """CSR adjacency of an undirected graph, both directions, with edge ids.
+
+    Build it with :meth:`of`.
+    """
+
+    coords: Coords
+    weights: FloatArray
+    indptr: IntArray
+    nbr: IntArray
+    eid: IntArray
+    #: Robot endpoint nodes are ``n_corners .. n_base - 1``.
+    n_corners: int
+    n_base: int
+
+    @classmethod
+    def of(cls, graph: VisibilityGraph, n_base: int | None = None) -> Adjacency:
+        """Return the adjacency of ``graph``.
+
+        Parameters
+        ----------
+        graph : VisibilityGraph
+        n_base : int, optional
+            End of the robot endpoint nodes (default: every node after the corners).
+
+        Returns
+        -------
+        Adjacency
+        """
+        n = len(graph.coords)
+        m = len(graph.edges)
+        a = np.concatenate([graph.edges[:, 0], graph.edges[:, 1]])
+        b = np.concatenate([graph.edges[:, 1], graph.edges[:, 0]])
+        ids = np.concatenate([np.arange(m), np.arange(m)])
+        order = np.lexsort((b, a))
+        a, b, ids = a[order], b[order], ids[order]
+        indptr = np.zeros(n + 1, dtype=np.int64)
+        np.add.at(indptr, a + 1, 1)
+        indptr = np.cumsum(indptr)
+        return cls(
+            np.ascontiguousarray(graph.coords, dtype=float),
+            np.ascontiguousarray(graph.weights, dtype=float),
+            indptr,
+            b.astype(np.int64),
+            ids.astype(np.int64),
+            graph.n_corners,
+            n if n_base is None else n_base,
+        )
+
+    def path(self, source: int, target: int, usable: BoolArray) -> IntArray | None:
+        """Return the nodes of a shortest path, or None (see :func:`shortest_path`)."""
+        if source == target:
+            return np.array([source], dtype=np.int64)
+        nodes = astar(
+            self.indptr,
+            self.nbr,
+            self.eid,
+            self.weights,
+            np.ascontiguousarray(usable, dtype=np.bool_),
+            self.coords,
+            source,
+            target,
+            self.n_corners,
+            self.n_base,
+        )
+        return nodes if len(nodes) else None
 
 
 def shortest_path(
-    graph: VisibilityGraph, source: int, target: int, *, usable: BoolArray
+    graph: VisibilityGraph | Adjacency, source: int, target: int, *, usable: BoolArray
 ) -> IntArray | None:
     """Return the nodes of a shortest path from ``source`` to ``target``, or None.
 
     Parameters
     ----------
-    graph : VisibilityGraph
+    graph : VisibilityGraph or Adjacency
+        An :class:`Adjacency` saves rebuilding it for each search.
     source, target : int
         Node indices.
     usable : (m,) ndarray of bool
@@ -28,13 +105,13 @@ def shortest_path(
     Returns
     -------
     (k,) ndarray of int or None
-        ``None`` when ``target`` cannot be reached.
+        ``None`` when ``target`` cannot be reached.  The path never passes through
+        another robot's endpoint.
 
     Notes
     -----
-    O(m log n).  The result is a deterministic function of the graph and the mask:
-    the edge list is sorted, and scipy's Dijkstra settles ties in a fixed order, so
-    the same request always yields the same path.
+    The result is a deterministic function of the graph and the mask: the adjacency
+    is sorted, and A* breaks ties by node index.
 
     Examples
     --------
@@ -47,16 +124,8 @@ def shortest_path(
     >>> print(shortest_path(g, 0, 2, usable=np.array([True, False, False])))
     None
     """
-    n = len(graph.coords)
-    e = graph.edges[usable]
-    mat = csr_matrix((graph.weights[usable], (e[:, 0], e[:, 1])), shape=(n, n))
-    _, pred = dijkstra(mat, directed=False, indices=source, return_predecessors=True)
-    if source != target and pred[target] < 0:
-        return None
-    path = [target]
-    while path[-1] != source:
-        path.append(int(pred[path[-1]]))
-    return np.array(path[::-1], dtype=np.int64)
+    adj = graph if isinstance(graph, Adjacency) else Adjacency.of(graph)
+    return adj.path(source, target, usable)
 
 
 def independent_paths(graph: VisibilityGraph) -> list[IntArray | None]:
@@ -69,40 +138,12 @@ def independent_paths(graph: VisibilityGraph) -> list[IntArray | None]:
     Returns
     -------
     list of (k,) ndarray of int or None
-        Per robot, the nodes from its source to its destination.
-
-    Notes
-    -----
-    One multi-source Dijkstra on a directed copy of the graph, in which a source node
-    has only out-edges and a destination only in-edges: so no robot's path can pass
-    through another robot's endpoint, just as in the per-robot searches.
+        Per robot, the nodes from its source to its destination; no path passes
+        through another robot's endpoint, just as in the per-robot searches.
     """
-    n = len(graph.coords)
-    nc = graph.n_corners
-    r = (n - nc) // 2
-    i, j = graph.edges[:, 0], graph.edges[:, 1]
-    w = graph.weights
-
-    def allowed(a: IntArray, b: IntArray) -> BoolArray:
-        # a -> b may leave a source or enter a destination, never the reverse.
-        leave_dst = (a >= nc) & ((a - nc) % 2 == 1)
-        enter_src = (b >= nc) & ((b - nc) % 2 == 0)
-        return ~leave_dst & ~enter_src  # type: ignore[no-any-return]
-
-    fwd, bwd = allowed(i, j), allowed(j, i)
-    rows = np.concatenate([i[fwd], j[bwd]])
-    cols = np.concatenate([j[fwd], i[bwd]])
-    mat = csr_matrix((np.concatenate([w[fwd], w[bwd]]), (rows, cols)), shape=(n, n))
-    sources = nc + 2 * np.arange(r)
-    _, pred = dijkstra(mat, directed=True, indices=sources, return_predecessors=True)
-    out: list[IntArray | None] = []
-    for k in range(r):
-        dst = nc + 2 * k + 1
-        if pred[k, dst] < 0:
-            out.append(None)
-            continue
-        path = [dst]
-        while path[-1] != sources[k]:
-            path.append(int(pred[k, path[-1]]))
-        out.append(np.array(path[::-1], dtype=np.int64))
-    return out
+    adj = Adjacency.of(graph)
+    robots = (len(graph.coords) - graph.n_corners) // 2
+    usable = np.ones(len(graph.edges), dtype=bool)
+    return [
+        adj.path(graph.source_node(k), graph.destination_node(k), usable) for k in range(robots)
+    ]
