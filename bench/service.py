@@ -1,6 +1,6 @@
 """HTTP service throughput and latency, next to the same plans called in-process.
 
-Plans: small (4 square obstacles, 4 robots) and medium (SPEC 6 hexagons k = 6, 40
+Plans: small (4 square obstacles, 4 robots) and medium (the hexagons of docs/design.md §6, k = 6, 40
 robots).  For each, requests per second and p50 / p99 latency at concurrency 1, 4 and 16
 against a local server with 1 and with 2 worker processes.  Run from the repository root:
 

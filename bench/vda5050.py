@@ -1,6 +1,6 @@
 """What timing and VDA 5050 orders add to a plan: plan time vs order-building time.
 
-For 40-robot plans of the SPEC 6 suite (the hexagon k = 6 plan is bench/service.py's
+For 40-robot plans of the suite (docs/design.md §6) (the hexagon k = 6 plan is bench/service.py's
 "medium"), medians over ``--repeat`` runs of:
 
 * ``plan``: ``nipath.plan_json`` without ``motion``;

@@ -131,7 +131,7 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
 
 
 def plan_json(request: dict[str, Any]) -> dict[str, Any]:
-    """Plan a request body and return the verified response body (SPEC section 5).
+    """Plan a request body and return the verified response body (docs/design.md §5).
 
     Parameters
     ----------

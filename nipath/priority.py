@@ -1,4 +1,4 @@
-"""Priority order, convex-hull hits, success classes and attempt budgets (SPEC 2.3-2.5)."""
+"""Priority order, hull hits, success classes and attempt budgets (docs/design.md §2.3-2.5)."""
 
 from __future__ import annotations
 
@@ -128,7 +128,7 @@ def hull_hit_counts(robots: tuple[Robot, ...], obstacles: Sequence[Coords]) -> l
     ----------
     robots : tuple of Robot
     obstacles : sequence of (k, 2) ndarray
-        The obstacles as given (SPEC 2.4: the hull of all obstacle vertices), not the
+        The obstacles as given (docs/design.md §2.4: the hull of all obstacle vertices), not the
         ones grown by a robot radius.
 
     Returns
@@ -143,7 +143,7 @@ def hull_hit_counts(robots: tuple[Robot, ...], obstacles: Sequence[Coords]) -> l
 def success_classes(
     robots: tuple[Robot, ...], order: list[int], hits: list[int]
 ) -> list[SuccessClass]:
-    """Classify every robot as in SPEC 2.5, looking only at robots earlier in ``order``.
+    """Classify every robot as in docs/design.md §2.5, looking only at robots earlier in ``order``.
 
     Parameters
     ----------

@@ -86,7 +86,7 @@ class Order(StrEnum):
 
 
 class Smoothing(StrEnum):
-    """How turning points are smoothed (see SPEC section 3)."""
+    """How turning points are smoothed (see docs/design.md §3)."""
 
     THESIS = "thesis"
     CURVATURE = "curvature"
@@ -250,7 +250,7 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
     Parameters
     ----------
     request : dict
-        The JSON body of SPEC section 5: ``map`` (``obstacles``, optional ``bounds``),
+        The JSON body of docs/design.md §5: ``map`` (``obstacles``, optional ``bounds``),
         ``robots``, and the options ``turning_radius``, ``max_attempts``, ``smoothing``.
         (SVG and GeoJSON maps are read by :func:`nipath.io.load_problem`.)
     obstacle_names : list of str, optional

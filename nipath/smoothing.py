@@ -1,4 +1,4 @@
-"""Path shifting and Bezier smoothing of reference paths (SPEC section 3).
+"""Path shifting and Bezier smoothing of reference paths (docs/design.md §3).
 
 At a turning point with deflection ``phi`` a quadratic arc with equal legs ``L`` replaces
 the corner.  ``thesis`` legs are ``R tan(phi/2)`` (which turn tighter than ``R``:
@@ -119,7 +119,7 @@ def _left(u: FloatArray) -> FloatArray:
 def shift_path(
     points: Coords, *, turning_radius: float, mode: Smoothing, tolerance: Tolerance
 ) -> Coords:
-    """Push every turning point outward along its bisector (SPEC 2.6b).
+    """Push every turning point outward along its bisector (docs/design.md §2.6).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""The thesis table: planned-robot counts over the SPEC 6 suite, and power-law fits.
+"""The thesis table: planned-robot counts over the suite of docs/design.md §6, and power-law fits.
 
 The thesis (chapter 3) fits ``y = a x^b`` (``x`` obstacles, ``y`` robots planned) per
 shape, pattern and formation.  Its text gives one fit exactly and ranges for the rest;

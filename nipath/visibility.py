@@ -1,4 +1,4 @@
-"""The reduced visibility graph over obstacle corners and robot endpoints (SPEC 2.1-2.2).
+"""The reduced visibility graph over obstacle corners and robot endpoints (docs/design.md §2.1-2.2).
 
 Why it is built this way:
 
@@ -372,7 +372,7 @@ def build_visibility_graph(
     bounds: tuple[float, float, float, float] | None,
     tolerance: Tolerance,
 ) -> VisibilityGraph:
-    """Build the reduced visibility graph of SPEC 2.2.
+    """Build the reduced visibility graph of docs/design.md §2.2.
 
     Parameters
     ----------
