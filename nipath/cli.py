@@ -180,11 +180,34 @@ def _read_map(path: str) -> Any:
     return {"svg": text}
 
 
+def _planning_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--strategy",
+        choices=["lanes", "thesis"],
+        help="override the request's strategy: lanes (default) or the thesis's Stage I",
+    )
+    parser.add_argument(
+        "--order",
+        choices=["fewest_crossings", "shortest_first"],
+        help="override the request's order (default: fewest_crossings under lanes)",
+    )
+    parser.add_argument(
+        "--waves",
+        action="store_true",
+        default=None,
+        help="plan the robots left over in further waves",
+    )
+
+
 def _plan(request: Any, args: argparse.Namespace) -> int:
+    if not isinstance(request, dict):
+        raise InputError("", "the request must be a JSON object")
     if getattr(args, "map", None):
-        if not isinstance(request, dict):
-            raise InputError("", "the request must be a JSON object")
         request = {**request, "map": _read_map(args.map)}
+    for key in ("strategy", "order", "waves"):
+        value = getattr(args, key, None)
+        if value is not None:
+            request = {**request, key: value}
     body = plan_json(request)
     # Every file is written before anything goes to stdout, so that a path that cannot
     # be written leaves one error line and no half answer.
@@ -451,6 +474,7 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--map", help="take the map from this SVG or JSON / GeoJSON file")
     pl.add_argument("--svg", help="also draw the plan into this SVG file")
     pl.add_argument("--vda5050", help="also write one VDA 5050 order per planned robot here")
+    _planning_options(pl)
     pl.set_defaults(func=_cmd_plan)
     de = sub.add_parser(
         "demo",
@@ -465,6 +489,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     de.add_argument("--svg", help="also draw the plan into this SVG file")
     de.add_argument("--vda5050", help="also write one VDA 5050 order per planned robot here")
+    _planning_options(de)
     de.set_defaults(func=_cmd_demo)
     se = sub.add_parser(
         "serve",

@@ -262,3 +262,12 @@ def test_bench_capacity_quick_slice(tmp_path, capsys, monkeypatch):
     assert {r["strategy"] for r in rows} == {"lanes", "thesis"}
     assert all(r["verified"] for r in rows)
     assert all(r["planned_with_waves"] >= r["wave1"] for r in rows)
+
+
+def test_strategy_order_and_waves_options_reach_the_request(request_file, capsys):
+    assert main(["plan", str(request_file), "--json", "--strategy", "thesis", "--waves"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["summary"]["strategy"] == "thesis" and out["summary"]["order"] == "shortest_first"
+    assert out["summary"]["verified"] and out["summary"]["waves"] >= 1
+    assert main(["demo", "--json", "--order", "shortest_first"]) == 0
+    assert json.loads(capsys.readouterr().out)["summary"]["order"] == "shortest_first"
