@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import asyncio
 import gc
+import json
 import multiprocessing as mp
 import os
 import queue
@@ -137,12 +138,14 @@ def _loads(raw: bytes) -> Any:
     """Parse a request sent as JSON bytes, with the garbage collector paused.
 
     JSON, not pickle: orjson writes a 4 MB request in milliseconds where pickle holds
-    the server's GIL for half a second.  A JSON tree has no cycles, and collecting
-    while it is built would scan it again and again (four times slower).
+    the server's GIL for half a second.  The worker reads it with the standard library,
+    which raises ``MemoryError`` at the memory cap where orjson crashes the process.  A
+    JSON tree has no cycles, and collecting while it is built would scan it again and
+    again (four times slower).
     """
     gc.disable()
     try:
-        return orjson.loads(raw)
+        return json.loads(raw)
     finally:
         gc.enable()
 

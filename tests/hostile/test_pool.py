@@ -79,12 +79,29 @@ def test_a_dead_idle_worker_is_replaced_without_traffic(pool):
     assert pool.submit(SMALL, picture=False, budget=30).result(60).kind == "ok"
 
 
+def vm_size(pid):
+    """Virtual size of a process in bytes: what ``RLIMIT_AS`` counts."""
+    with open(f"/proc/{pid}/status") as f:
+        for line in f:
+            if line.startswith("VmSize:"):
+                return int(line.split()[1]) * 1024
+    raise AssertionError("no VmSize")
+
+
 def test_a_plan_over_the_memory_cap_is_too_large_and_the_worker_replaced(pool):
+    # A cap 256 MiB above an idle worker, and a map whose Python objects alone need
+    # more: the cap is hit whatever the planner's own memory use.
     (pid,) = pool.pids()
-    outcome = pool.submit(star(30_000), picture=False, budget=120).result(180)
-    assert outcome.kind == "input_error" and outcome.message == TOO_LARGE
-    assert pool.pids()[0] != pid and pool.restarts() == 1
-    assert pool.submit(SMALL, picture=False, budget=30).result(60).kind == "ok"
+    capped = PlanPool(1, 4, memory=vm_size(pid) + 256 * 1024**2)
+    try:
+        assert capped.wait_ready(60)
+        (pid,) = capped.pids()
+        outcome = capped.submit(squares(800_000), picture=False, budget=120).result(180)
+        assert outcome.kind == "input_error" and outcome.message == TOO_LARGE
+        assert capped.pids()[0] != pid and capped.restarts() == 1
+        assert capped.submit(SMALL, picture=False, budget=30).result(60).kind == "ok"
+    finally:
+        capped.close()
 
 
 def test_abandoned_plans_are_dropped_or_their_worker_replaced(pool):

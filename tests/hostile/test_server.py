@@ -13,7 +13,7 @@ import httpx
 import pytest
 
 from tests.e2e.server import Server
-from tests.hostile.test_pool import LONG, SMALL, star
+from tests.hostile.test_pool import LONG, SMALL, vm_size
 
 pytestmark = pytest.mark.slow
 
@@ -171,13 +171,29 @@ def test_readyz_recovers_by_itself_after_an_idle_worker_dies(server):
     assert "nipath_worker_restarts_total 1.0" in httpx.get(server.url + "/metrics").text
 
 
-@pytest.mark.parametrize(
-    "server", [{"worker_memory": 1024**3, "max_vertices": 100_000}], indirect=True
-)
-def test_a_plan_over_the_memory_cap_is_422_and_others_are_untouched(server):
-    (pid,) = server.workers()
-    r = httpx.post(server.url + "/plan", json=star(30_000), timeout=120)
-    assert r.status_code == 422
-    assert "memory limit" in r.json()["detail"]
-    assert server.workers() != [pid]
-    assert httpx.post(server.url + "/plan", json=SMALL, timeout=60).status_code == 200
+def test_a_plan_over_the_memory_cap_is_422_and_others_are_untouched():
+    probe = Server(workers=1)
+    try:
+        (pid,) = probe.workers()
+        idle = vm_size(pid)
+    finally:
+        probe.close()
+    # 160 000 squares (a 6.5 MB body): their Python objects alone pass a cap 128 MiB
+    # above an idle worker, whatever the planner's own memory use.
+    limits = {"max_obstacles": 10**6, "max_vertices": 10**7}
+    server = Server(workers=1, worker_memory=idle + 128 * 1024**2, **limits)
+    try:
+        (pid,) = server.workers()
+        obstacles = [
+            [[3 * i, 3 * j], [3 * i + 1, 3 * j], [3 * i + 1, 3 * j + 1], [3 * i, 3 * j + 1]]
+            for i in range(400)
+            for j in range(400)
+        ]
+        big = {"map": {"obstacles": obstacles}, "robots": SMALL["robots"]}
+        r = httpx.post(server.url + "/plan", json=big, timeout=120)
+        assert r.status_code == 422, r.text
+        assert "memory limit" in r.json()["detail"]
+        assert server.workers() != [pid]
+        assert httpx.post(server.url + "/plan", json=SMALL, timeout=60).status_code == 200
+    finally:
+        server.close()
