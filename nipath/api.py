@@ -91,10 +91,6 @@ def plan_to_geojson(problem: Problem, result: Plan) -> dict[str, Any]:
     }
 
 
-#: How often a body is verified again after robots were taken out of it.
-_CERTIFY_ROUNDS = 3
-
-
 def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
     """Verify ``body``; discard every robot the verifier rejects, until it passes.
 
@@ -103,7 +99,9 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
     so that a 200 answer never carries a path that was not checked.
     """
     verdict = verify(problem, body)
-    for _ in range(_CERTIFY_ROUNDS):
+    # Each round takes at least one robot out, so this ends; the last round leaves no
+    # path at all if need be, which always verifies.
+    for _ in range(len(body["features"]) + 1):
         if verdict.ok:
             break
         ids = {v.robot_id for v in verdict.violations}
@@ -126,6 +124,7 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
         summary = body["summary"]
         summary["planned"] -= len(hit)
         summary["discarded"] += len(hit)
+        summary["waves"] = max((f["properties"]["wave"] or 0 for f in body["features"]), default=0)
         verdict = verify(problem, body)
     return verdict
 

@@ -21,6 +21,7 @@ import numpy as np
 
 from nipath._types import Coords, FloatArray, IntArray
 from nipath.geometry import (
+    PointIndex,
     SegmentIndex,
     Tolerance,
     boundary_segments,
@@ -203,7 +204,7 @@ class CollisionChecker:
 
     def _reset(self) -> None:
         pts = self._endpoints
-        self._standing = SegmentIndex(pts, pts) if len(pts) else None
+        self._standing = PointIndex(pts) if len(pts) else None
         self._acc_a: list[Coords] = []
         self._acc_b: list[Coords] = []
         self._acc_e: list[FloatArray] = []

@@ -19,13 +19,14 @@ from nipath.geometry.constructive import (
     merge_obstacles,
     obstacles_from_geometry,
 )
-from nipath.geometry.index import SegmentIndex
+from nipath.geometry.index import PointIndex, SegmentIndex
 from nipath.geometry.measurement import cross, point_segment_distance, segment_distance
 from nipath.geometry.tolerance import Tolerance
 
 __all__ = [
     "EnvelopeIndex",
     "MergedObstacle",
+    "PointIndex",
     "Region",
     "SegmentIndex",
     "Tolerance",

@@ -7,7 +7,7 @@ import shapely
 
 from nipath._types import FloatArray, IntArray
 
-__all__ = ["SegmentIndex"]
+__all__ = ["PointIndex", "SegmentIndex"]
 
 
 class SegmentIndex:
@@ -70,3 +70,46 @@ class SegmentIndex:
             return np.zeros(0, dtype=np.int64)
         hits = self._tree.query(shapely.box(*box))
         return np.sort(hits).astype(np.int64)
+
+
+class PointIndex:
+    """Find which indexed points come within a distance of query segments.
+
+    Parameters
+    ----------
+    points : (n, 2) ndarray of float
+
+    Examples
+    --------
+    >>> idx = PointIndex(np.array([[0., 1.], [5., 5.]]))
+    >>> q, t = idx.within(np.array([[-1., 0.]]), np.array([[1., 0.]]), 1.0)
+    >>> q.tolist(), t.tolist()
+    ([0], [0])
+    """
+
+    def __init__(self, points: FloatArray) -> None:
+        self.size = len(points)
+        # Points, not zero-length segments: GEOS does not index degenerate lines reliably.
+        self._tree = shapely.STRtree(shapely.points(points))
+
+    def within(self, a: FloatArray, b: FloatArray, distance: float) -> tuple[IntArray, IntArray]:
+        """Return index pairs ``(query, point)`` within ``distance`` (inclusive, exact).
+
+        Parameters
+        ----------
+        a, b : (m, 2) ndarray of float
+            Query segments.
+        distance : float
+
+        Returns
+        -------
+        query, point : (k,) ndarray of int
+            Sorted by query index, then point index.
+        """
+        if self.size == 0 or len(a) == 0:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty
+        lines = shapely.linestrings(np.stack([a, b], axis=1))
+        pairs = self._tree.query(lines, predicate="dwithin", distance=distance)
+        order = np.lexsort((pairs[1], pairs[0]))
+        return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)

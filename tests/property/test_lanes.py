@@ -125,7 +125,10 @@ def test_every_plan_verifies_in_every_strategy(body, strategy, waves):
     out = nipath.plan_json(body)
     assert out["summary"]["verified"], out["summary"]["violations"]
     feats = out["features"]
-    assert out["summary"]["waves"] == max((f["properties"]["wave"] or 0 for f in feats), default=0)
+    waves_used = max((f["properties"]["wave"] or 0 for f in feats), default=0)
+    assert out["summary"]["waves"] == waves_used
+    # Nothing the planner returns is rejected by the verifier in the first place.
+    assert "not_certified" not in {f["properties"]["reason"] for f in feats}, body
     if not waves:
         assert all(f["properties"]["wave"] in (1, None) for f in feats)
     if waves:
@@ -167,3 +170,11 @@ def test_bad_strategy_order_or_waves_is_an_input_error(field, value):
     with pytest.raises(nipath.InputError) as err:
         nipath.plan_json(dict(AISLE, **{field: value}))
     assert err.value.location == field
+
+
+def test_a_path_grazing_a_robot_standing_at_exactly_the_separation_is_not_returned():
+    # r0's straight line passes r1's source at exactly 2 * robot_radius: not allowed.
+    body = request([], [((8, 3), (2, 3)), ((5, 2), (2, 8))], robot_radius=0.5, strategy="lanes")
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    assert "not_certified" not in {f["properties"]["reason"] for f in out["features"]}
