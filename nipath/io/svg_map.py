@@ -31,6 +31,7 @@ Rules:
 
 from __future__ import annotations
 
+import copy
 import io
 import math
 import re
@@ -269,44 +270,90 @@ def _viewport_size(node: ET.Element) -> tuple[float | None, float | None]:
     return sizes[0], sizes[1]
 
 
+def _viewport_matrix(
+    node: ET.Element, box: tuple[float, float, float, float] | None, w: float, h: float
+) -> str:
+    """Return the transform mapping ``box`` (a viewBox) into a ``w`` x ``h`` viewport."""
+    if box is None or not (w > 0 and h > 0):
+        return ""
+    sx, sy = w / box[2], h / box[3]
+    align, *rule = (node.get("preserveAspectRatio") or "xMidYMid meet").split()
+    tx = ty = 0.0
+    if align != "none":
+        sx = sy = max(sx, sy) if rule == ["slice"] else min(sx, sy)
+        fx = {"xMin": 0.0, "xMid": 0.5, "xMax": 1.0}.get(align[:4], 0.5)
+        fy = {"YMin": 0.0, "YMid": 0.5, "YMax": 1.0}.get(align[4:], 0.5)
+        tx, ty = fx * (w - sx * box[2]), fy * (h - sy * box[3])
+    return f" translate({tx!r},{ty!r}) scale({sx!r},{sy!r}) translate({-box[0]!r},{-box[1]!r})"
+
+
+def _as_group(node: ET.Element, matrix: str, drop: tuple[str, ...]) -> None:
+    own = node.get("transform")
+    for attr in (*drop, "transform"):
+        node.attrib.pop(attr, None)
+    node.tag = f"{{{_SVG_NS}}}g"
+    node.set("transform", f"{own} {matrix}" if own else matrix)
+
+
 def _nested_viewports(root: ET.Element) -> None:
-    """Turn every nested ``<svg>`` into a ``<g>`` with its viewport transform.
+    """Apply the viewports of nested ``<svg>`` and of ``<use>`` of a ``<symbol viewBox>``.
 
     svgelements misplaces a nested viewport whose size is in percent (a rect at 110
-    lands at 1100), so nipath applies SVG's rules itself: translate to ``x, y``, map
-    the ``viewBox`` into ``width`` x ``height`` by ``preserveAspectRatio`` (default
-    ``xMidYMid meet``), and resolve percentages against the parent viewport.
+    lands at 1100) and ignores the size a ``<use>`` gives a symbol, so nipath applies
+    SVG's rules itself: translate to ``x, y``, map the ``viewBox`` into ``width`` x
+    ``height`` by ``preserveAspectRatio`` (default ``xMidYMid meet``), percentages
+    of the parent viewport.  A nested ``<svg>`` becomes a ``<g>``; such a ``<use>``
+    becomes a ``<g>`` holding a copy of the symbol's children (after
+    :func:`_check_expansion`, so the copies are bounded).
     """
-    stack = [(child, _viewport_size(root)) for child in root]
+    ids = {n.get("id"): n for n in root.iter() if n.get("id")}
+    try:
+        size = _viewport_size(root)
+    except InputError:  # a root viewBox without a size: as before, only percentages fail
+        size = (None, None)
+    stack = [(root, size)]
     while stack:
-        node, (pw, ph) = stack.pop()
-        if _local(node.tag) != "svg":
-            stack.extend((child, (pw, ph)) for child in node)
-            continue
-        x = _length(node, "x", "0", pw)
-        y = _length(node, "y", "0", ph)
-        w = _length(node, "width", "100%", pw)
-        h = _length(node, "height", "100%", ph)
-        box = _view_box(node)
-        inner = _viewport_size(node) if box is not None else (w, h)
-        matrix = f"translate({x!r},{y!r})"
-        if box is not None and w > 0 and h > 0:
-            sx, sy = w / box[2], h / box[3]
-            align, *rule = (node.get("preserveAspectRatio") or "xMidYMid meet").split()
-            tx = ty = 0.0
-            if align != "none":
-                sx = sy = max(sx, sy) if rule == ["slice"] else min(sx, sy)
-                fx = {"xMin": 0.0, "xMid": 0.5, "xMax": 1.0}.get(align[:4], 0.5)
-                fy = {"YMin": 0.0, "YMid": 0.5, "YMax": 1.0}.get(align[4:], 0.5)
-                tx, ty = fx * (w - sx * box[2]), fy * (h - sy * box[3])
-            matrix += f" translate({tx!r},{ty!r}) scale({sx!r},{sy!r})"
-            matrix += f" translate({-box[0]!r},{-box[1]!r})"
-        own = node.get("transform")
-        for attr in ("x", "y", "width", "height", "viewBox", "preserveAspectRatio", "transform"):
-            node.attrib.pop(attr, None)
-        node.tag = f"{{{_SVG_NS}}}g"
-        node.set("transform", f"{own} {matrix}" if own else matrix)
-        stack.extend((child, inner) for child in node)
+        parent, (pw, ph) = stack.pop()
+        for i, node in enumerate(list(parent)):
+            name = _local(node.tag)
+            target = ids.get(_href(node)) if name == "use" else None
+            symbol = target is not None and _local(target.tag) == "symbol"
+            box = _view_box(target) if target is not None and symbol else None
+            if name == "svg":
+                stack.append((node, _svg_as_group(node, pw, ph)))
+            elif target is not None and box is not None:
+                group = _symbol_instance(node, target, box, pw, ph)
+                parent[i] = group
+                stack.append((group, (box[2], box[3])))
+            else:
+                stack.append((node, (pw, ph)))
+
+
+def _svg_as_group(node: ET.Element, pw: float | None, ph: float | None) -> tuple[float, float]:
+    """Turn a nested ``<svg>`` into a ``<g>``; return the size its percentages refer to."""
+    x, y = _length(node, "x", "0", pw), _length(node, "y", "0", ph)
+    w, h = _length(node, "width", "100%", pw), _length(node, "height", "100%", ph)
+    box = _view_box(node)
+    matrix = f"translate({x!r},{y!r})" + _viewport_matrix(node, box, w, h)
+    _as_group(node, matrix, ("x", "y", "width", "height", "viewBox", "preserveAspectRatio"))
+    return (box[2], box[3]) if box is not None else (w, h)
+
+
+def _symbol_instance(
+    use: ET.Element,
+    symbol: ET.Element,
+    box: tuple[float, float, float, float],
+    pw: float | None,
+    ph: float | None,
+) -> ET.Element:
+    """Return a ``<g>`` drawing ``symbol`` where and as large as ``use`` says."""
+    x, y = _length(use, "x", "0", pw), _length(use, "y", "0", ph)
+    w, h = _length(use, "width", "100%", pw), _length(use, "height", "100%", ph)
+    matrix = f"translate({x!r},{y!r})" + _viewport_matrix(symbol, box, w, h)
+    group = ET.Element(f"{{{_SVG_NS}}}g", dict(use.attrib))
+    group.extend(copy.deepcopy(child) for child in symbol)
+    _as_group(group, matrix, ("x", "y", "width", "height", "href", _XLINK_HREF))
+    return group
 
 
 def _user_viewport(root: ET.Element) -> None:

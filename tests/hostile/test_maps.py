@@ -176,3 +176,24 @@ def test_geojson_coordinates_are_checked_naming_the_feature(bad):
     with pytest.raises(InputError) as err:
         load_geojson_map(fc)
     assert err.value.location == "map.features[0] (id 'rack')"
+
+
+@pytest.mark.parametrize(
+    ("use", "low", "high"),
+    [
+        # The symbol shows 10 x 10 units; the <use> gives it 50 x 50 at (100, 0).
+        ('x="100" width="50" height="50"', [100, 0], [105, 5]),
+        # A wide viewport: the square viewBox is centred (xMidYMid meet).
+        ('width="100" height="50"', [25, 0], [30, 5]),
+        # No size: 100 % of the root viewBox (200 x 200), a scale of 20.
+        ("", [0, 0], [20, 20]),
+    ],
+)
+def test_a_symbol_with_a_viewbox_takes_the_size_of_its_use(use, low, high):
+    body = (
+        '<defs><symbol id="s" viewBox="0 0 10 10"><rect id="r" width="1" height="1"/></symbol>'
+        f'</defs><use xlink:href="#s" {use}/>'
+    )
+    (ring,), names, _ = load_svg_map(doc(body, 'viewBox="0 0 200 200"'))
+    assert names == ["map.svg <rect id='r'>"]
+    assert np.allclose(np.min(ring, axis=0), low) and np.allclose(np.max(ring, axis=0), high)
