@@ -527,6 +527,31 @@ class EdgeGrid:
             np.ascontiguousarray(prev), np.ascontiguousarray(nxt), *_grid_args(self),
         )  # fmt: skip
 
+    def cross_edges(
+        self,
+        u: Coords,
+        u_prev: Coords,
+        u_next: Coords,
+        v: Coords,
+        v_prev: Coords,
+        v_next: Coords,
+    ) -> tuple[IntArray, IntArray]:
+        """Return every visible pair ``(i, j)`` of ``u[i]``, ``v[j]`` tangent at both ends.
+
+        Parameters
+        ----------
+        u, u_prev, u_next, v, v_prev, v_next : (k, 2) ndarray of float
+            Points and their ring neighbours (NaN for a point that is no corner).
+
+        Returns
+        -------
+        i, j : (k,) ndarray of int
+        """
+        c = np.ascontiguousarray
+        return _cross_edges(
+            c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *_grid_args(self)
+        )
+
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of the material.
 
@@ -622,6 +647,93 @@ def _point_edges(
     return oi[:k], oj[:k]
 
 
+@njit(cache=True)
+def _cross_edges(
+    pu: FloatArray,
+    pu_prev: FloatArray,
+    pu_next: FloatArray,
+    pv: FloatArray,
+    pv_prev: FloatArray,
+    pv_next: FloatArray,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    start: IntArray,
+    items: IntArray,
+    x0: float,
+    y0: float,
+    h: float,
+    nx: int,
+    ny: int,
+    tol: float,
+) -> tuple[IntArray, IntArray]:
+    """Find every pair (u in pu, v in pv) tangent at both ends and visible.
+
+    A NaN neighbour means the point is no corner (no tangency test); pairs closer than
+    ``tol`` are left out.
+    """
+    m = ax.shape[0]
+    seen = np.full(m, -1, dtype=np.int64)
+    seen_ray = np.full(m, -1, dtype=np.int64)
+    tickets = np.zeros(2, dtype=np.int64)
+    cuts = np.empty(_MAX_CUTS + 2, dtype=np.float64)
+    cap = 1024
+    oi = np.empty(cap, dtype=np.int64)
+    oj = np.empty(cap, dtype=np.int64)
+    k = 0
+    for i in range(pu.shape[0]):
+        ux, uy = pu[i, 0], pu[i, 1]
+        u_corner = not math.isnan(pu_prev[i, 0])
+        for j in range(pv.shape[0]):
+            vx, vy = pv[j, 0], pv[j, 1]
+            ld = math.hypot(vx - ux, vy - uy)
+            if ld <= tol:
+                continue
+            if u_corner and not _tangent_at(
+                ux, uy, vx, vy, pu_prev[i, 0], pu_prev[i, 1], pu_next[i, 0], pu_next[i, 1], ld, tol
+            ):
+                continue
+            if not math.isnan(pv_prev[j, 0]) and not _tangent_at(
+                vx, vy, ux, uy, pv_prev[j, 0], pv_prev[j, 1], pv_next[j, 0], pv_next[j, 1], ld, tol
+            ):
+                continue
+            if m and _segment_blocked(
+                ux,
+                uy,
+                vx,
+                vy,
+                ax,
+                ay,
+                bx,
+                by,
+                start,
+                items,
+                x0,
+                y0,
+                h,
+                nx,
+                ny,
+                tol,
+                seen,
+                seen_ray,
+                tickets,
+                cuts,
+            ):
+                continue
+            if k == cap:
+                cap *= 2
+                oi2 = np.empty(cap, dtype=np.int64)
+                oj2 = np.empty(cap, dtype=np.int64)
+                oi2[:k] = oi[:k]
+                oj2[:k] = oj[:k]
+                oi, oj = oi2, oj2
+            oi[k] = i
+            oj[k] = j
+            k += 1
+    return oi[:k], oj[:k]
+
+
 def _grid_args(g: EdgeGrid) -> tuple[Any, ...]:
     return (
         g._ax, g._ay, g._bx, g._by, g._start, g._items,
@@ -641,6 +753,8 @@ def warm_up() -> None:
     grid.blocked(np.array([[-0.5, 0.5]]), np.array([[1.5, 0.5]]))
     grid.corner_edges(sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
     grid.point_edges(sq[:1] - 1.0, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
+    nan = np.full((1, 2), np.nan)
+    grid.cross_edges(sq[:1] - 1.0, nan, nan, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
 
 
 @njit(cache=True)

@@ -30,7 +30,7 @@ from shapely.geometry.base import BaseGeometry
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
 from nipath.geometry import Tolerance, obstacles_from_geometry
 from nipath.pieces import Piece, sample_path
-from nipath.visibility import ObstacleSet, VisibilityGraph, tangent_pairs
+from nipath.visibility import ObstacleSet, VisibilityGraph
 
 __all__ = ["LANE_GAP_REL", "Roadmap", "corridor", "footprint", "lane_spacing"]
 
@@ -269,20 +269,17 @@ class Roadmap:
         self.next = np.concatenate([self.next, edges.b[corner]])
         self.node_alive = np.concatenate([self.node_alive, np.ones(len(corner), dtype=bool)])
         self.added_nodes += len(corner)
-        # 3. Each new node gets an edge to every live node it sees.
+        # 3. Each new node gets an edge to every live node it sees (tangency and the
+        #    map's obstacles in one compiled loop, then the lanes).
         new = np.arange(first, len(self.coords))
         live = np.flatnonzero(self.node_alive)
-        i = np.repeat(new, len(live))
-        j = np.tile(live, len(new))
+        c = self.coords
+        qi, qj = self._static.cross_edges(
+            c[new], self.prev[new], self.next[new], c[live], self.prev[live], self.next[live]
+        )
+        i, j = new[qi], live[qj]
         keep = (j != i) & ~((j >= first) & (j < i))  # new-new pairs once
         i, j = i[keep], j[keep]
-        c = self.coords
-        apart = np.hypot(*(c[i] - c[j]).T) > tol
-        i, j = i[apart], j[apart]
-        ok = tangent_pairs(c[i], self.prev[i], self.next[i], c[j], self.prev[j], self.next[j], tol)
-        i, j = i[ok], j[ok]
-        visible = ~self._static.blocked(c[i], c[j])
-        i, j = i[visible], j[visible]
         visible = ~lanes.blocked(c[i], c[j])
         i, j = i[visible], j[visible]
         lo, hi = np.minimum(i, j), np.maximum(i, j)

@@ -54,7 +54,8 @@ class Adjacency:
         a = np.concatenate([graph.edges[:, 0], graph.edges[:, 1]])
         b = np.concatenate([graph.edges[:, 1], graph.edges[:, 0]])
         ids = np.concatenate([np.arange(m), np.arange(m)])
-        order = np.lexsort((b, a))
+        # A stable sort by source node: deterministic, and cheaper than a full lexsort.
+        order = np.argsort(a, kind="stable")
         a, b, ids = a[order], b[order], ids[order]
         indptr = np.zeros(n + 1, dtype=np.int64)
         np.add.at(indptr, a + 1, 1)

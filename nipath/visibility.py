@@ -307,6 +307,37 @@ class ObstacleSet:
             return empty, empty
         return self._grid.point_edges(points, corners, prev, nxt)
 
+    def cross_edges(
+        self,
+        u: Coords,
+        u_prev: Coords,
+        u_next: Coords,
+        v: Coords,
+        v_prev: Coords,
+        v_next: Coords,
+    ) -> tuple[IntArray, IntArray]:
+        """Return the visible pairs ``(i, j)`` of ``u[i]``, ``v[j]``, tangent at both ends.
+
+        Parameters
+        ----------
+        u, u_prev, u_next, v, v_prev, v_next : (k, 2) ndarray of float
+            Points and their ring neighbours (NaN for a point that is no corner).
+
+        Returns
+        -------
+        i, j : (k,) ndarray of int
+        """
+        if self._grid is None:
+            i = np.repeat(np.arange(len(u)), len(v))
+            j = np.tile(np.arange(len(v)), len(u))
+            ok = np.hypot(*(u[i] - v[j]).T) > self.tolerance
+            i, j = i[ok], j[ok]
+            ok = tangent_pairs(
+                u[i], u_prev[i], u_next[i], v[j], v_prev[j], v_next[j], self.tolerance
+            )
+            return i[ok].astype(np.int64), j[ok].astype(np.int64)
+        return self._grid.cross_edges(u, u_prev, u_next, v, v_prev, v_next)
+
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of some obstacle.
 
