@@ -196,7 +196,6 @@ class Roadmap:
         self.weights = graph.weights.copy()
         self.owner = graph.owner.copy()
         self.alive = np.ones(len(graph.edges), dtype=bool)
-        self.edge_id = {(int(i), int(j)): k for k, (i, j) in enumerate(self.edges)}
         self._static = static
         self._tol = tolerance
         self._bounds = bounds
@@ -294,7 +293,6 @@ class Roadmap:
     def _append(self, lo: IntArray, hi: IntArray) -> None:
         if not len(lo):
             return
-        base = len(self.edges)
         self.edges = np.concatenate([self.edges, np.stack([lo, hi], axis=1)])
         w: FloatArray = np.hypot(*(self.coords[hi] - self.coords[lo]).T)
         self.weights = np.concatenate([self.weights, w])
@@ -304,6 +302,4 @@ class Roadmap:
             own = np.where(mine, (end - self.n_corners) // 2, own)
         self.owner = np.concatenate([self.owner, own.astype(np.int64)])
         self.alive = np.concatenate([self.alive, np.ones(len(lo), dtype=bool)])
-        for k, (a, b) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True)):
-            self.edge_id[(a, b)] = base + k
         self.added_edges += len(lo)

@@ -234,11 +234,9 @@ class _Wave:
             self.roadmap: Roadmap | None = Roadmap(
                 graph, static, problem.tolerance, problem.inner_bounds
             )
-            self.edge_id = self.roadmap.edge_id
             self._stand_still([robots[j].destination for j in sorted(arrived)], arrived)
         else:
             self.roadmap = None
-            self.edge_id = {(int(i), int(j)): k for k, (i, j) in enumerate(graph.edges)}
             self.alive = np.ones(len(graph.edges), dtype=bool)
             self.index = SegmentIndex(
                 graph.coords[graph.edges[:, 0]], graph.coords[graph.edges[:, 1]]
@@ -396,10 +394,7 @@ def _plan_one(
                 Reason.TURNING_RADIUS if misfits_only and attempts > 1 else Reason.NO_PATH
             )
         reference = graph.coords[nodes]
-        path_edges = [
-            state.edge_id[(min(a, b), max(a, b))]
-            for a, b in zip(nodes[:-1].tolist(), nodes[1:].tolist(), strict=True)
-        ]
+        path_edges = adjacency.edge_ids(nodes)
         timer.start("smoothing")
         smoothed = smooth_reference(reference, opts, tol)
         if isinstance(smoothed, Misfit):

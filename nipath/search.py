@@ -70,6 +70,26 @@ class Adjacency:
             n if n_base is None else n_base,
         )
 
+    def edge_ids(self, nodes: IntArray) -> IntArray:
+        """Return the id of the edge between each pair of consecutive ``nodes``.
+
+        Parameters
+        ----------
+        nodes : (k,) ndarray of int
+            A path in this graph.
+
+        Returns
+        -------
+        (k - 1,) ndarray of int
+        """
+        out = np.empty(max(len(nodes) - 1, 0), dtype=np.int64)
+        for k in range(len(out)):
+            a, b = int(nodes[k]), int(nodes[k + 1])
+            row = slice(self.indptr[a], self.indptr[a + 1])
+            # With parallel edges (none are made) the first in the row would win.
+            out[k] = self.eid[row][np.flatnonzero(self.nbr[row] == b)[0]]
+        return out
+
     def path(self, source: int, target: int, usable: BoolArray) -> IntArray | None:
         """Return the nodes of a shortest path, or None (see :func:`shortest_path`)."""
         if source == target:
