@@ -594,6 +594,12 @@ def main(argv: list[str] | None = None) -> int:
     except _OutputError as err:
         print(f"nipath: error: {err}", file=sys.stderr)
         return EXIT_INPUT
+    except MemoryError:
+        print(
+            "nipath: error: the request is too large to plan in this machine's memory",
+            file=sys.stderr,
+        )
+        return EXIT_INPUT
 
 
 if __name__ == "__main__":

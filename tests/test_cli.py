@@ -271,3 +271,15 @@ def test_strategy_order_and_waves_options_reach_the_request(request_file, capsys
     assert out["summary"]["verified"] and out["summary"]["waves"] >= 1
     assert main(["demo", "--json", "--order", "shortest_first"]) == 0
     assert json.loads(capsys.readouterr().out)["summary"]["order"] == "shortest_first"
+
+
+def test_running_out_of_memory_is_one_line_and_exit_2(request_file, monkeypatch, capsys):
+    import nipath.cli as cli
+
+    def boom(request):
+        raise MemoryError
+
+    monkeypatch.setattr(cli, "plan_json", boom)
+    assert main(["plan", str(request_file)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and "memory" in err
