@@ -232,7 +232,17 @@ class Roadmap:
             return
         tol = self._tol.linear
         added = shapely.unary_union(shapes)
-        new_set = ObstacleSet(obstacles_from_geometry(added, tolerance=tol), tol)
+        # Every query segment starts and ends at a node or a new corner: the grids must
+        # cover all of them (a segment's cell walk starts in the cell of its start).
+        ux0, uy0, ux1, uy1 = (self._union or added).union(added).bounds
+        lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
+        extent = (
+            min(float(lo[0]), ux0),
+            min(float(lo[1]), uy0),
+            max(float(hi[0]), ux1),
+            max(float(hi[1]), uy1),
+        )
+        new_set = ObstacleSet(obstacles_from_geometry(added, tolerance=tol), tol, extent)
         # 1. Edges that enter the new material, and nodes inside it, are gone for good.
         x0, y0, x1, y1 = added.bounds
         a, b = self.coords[self.edges[:, 0]], self.coords[self.edges[:, 1]]
@@ -253,7 +263,7 @@ class Roadmap:
         self.node_alive[live[inside]] = False
         # Overlapping pieces must be one obstacle for the even-odd test: keep the union.
         self._union = added if self._union is None else self._union.union(added)
-        lanes = ObstacleSet(obstacles_from_geometry(self._union, tolerance=tol), tol)
+        lanes = ObstacleSet(obstacles_from_geometry(self._union, tolerance=tol), tol, extent)
         # 2. The new convex corners in free space become nodes.
         edges = new_set.edges
         corner = np.flatnonzero(edges.convex)

@@ -230,6 +230,7 @@ class _Wave:
         self.graph = graph
         self._adjacency: Adjacency | None = None
         self._adjacency_edges = -1
+        self._quantum = problem.tolerance.linear
         if static is not None:
             self.roadmap: Roadmap | None = Roadmap(
                 graph, static, problem.tolerance, problem.inner_bounds
@@ -271,12 +272,12 @@ class _Wave:
         """Return the graph to search now, which of its edges are alive, its adjacency."""
         if self.roadmap is None:
             if self._adjacency is None:
-                self._adjacency = Adjacency.of(self.graph)
+                self._adjacency = Adjacency.of(self.graph, quantum=self._quantum)
             return self.graph, self.alive, self._adjacency
         rm = self.roadmap
         g = VisibilityGraph(rm.coords, rm.edges, rm.weights, rm.owner, rm.n_corners)
         if self._adjacency is None or self._adjacency_edges != len(rm.edges):
-            self._adjacency = Adjacency.of(g, n_base=rm.n_base)
+            self._adjacency = Adjacency.of(g, n_base=rm.n_base, quantum=self._quantum)
             self._adjacency_edges = len(rm.edges)
         return g, rm.alive, self._adjacency
 

@@ -36,7 +36,9 @@ class Adjacency:
     n_base: int
 
     @classmethod
-    def of(cls, graph: VisibilityGraph, n_base: int | None = None) -> Adjacency:
+    def of(
+        cls, graph: VisibilityGraph, n_base: int | None = None, quantum: float = 0.0
+    ) -> Adjacency:
         """Return the adjacency of ``graph``.
 
         Parameters
@@ -44,6 +46,10 @@ class Adjacency:
         graph : VisibilityGraph
         n_base : int, optional
             End of the robot endpoint nodes (default: every node after the corners).
+        quantum : float, optional
+            Edge weights are rounded to multiples of this (the linear tolerance), so
+            that two routes equally long up to rounding noise tie exactly, and the tie
+            goes the same way wherever the map lies.
 
         Returns
         -------
@@ -60,9 +66,12 @@ class Adjacency:
         indptr = np.zeros(n + 1, dtype=np.int64)
         np.add.at(indptr, a + 1, 1)
         indptr = np.cumsum(indptr)
+        weights = np.asarray(graph.weights, dtype=float)
+        if quantum > 0:
+            weights = np.round(weights / quantum) * quantum
         return cls(
             np.ascontiguousarray(graph.coords, dtype=float),
-            np.ascontiguousarray(graph.weights, dtype=float),
+            np.ascontiguousarray(weights),
             indptr,
             b.astype(np.int64),
             ids.astype(np.int64),

@@ -74,7 +74,10 @@ def _clean_ring(coords: FloatArray, *, tolerance: float) -> Coords:
 
 
 def _signed_area(ring: FloatArray) -> float:
-    x, y = ring[:, 0], ring[:, 1]
+    # Relative to the first vertex: far from the origin the shoelace products of the
+    # raw coordinates cancel catastrophically and the sign (the orientation) is lost.
+    local = ring - ring[0]
+    x, y = local[:, 0], local[:, 1]
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 

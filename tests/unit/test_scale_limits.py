@@ -1,0 +1,93 @@
+"""Scale and position never change the answer; what floats cannot hold is refused (issue 7)."""
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+
+import nipath
+
+DEMO = json.loads((Path(__file__).resolve().parents[2] / "examples" / "demo.json").read_text())
+
+
+def moved(body, scale, offset):
+    b = copy.deepcopy(body)
+
+    def f(p):
+        return [p[0] * scale + offset, p[1] * scale + offset]
+
+    b["map"]["obstacles"] = [[f(p) for p in ob] for ob in b["map"]["obstacles"]]
+    if b["map"].get("bounds"):
+        x0, y0, x1, y1 = b["map"]["bounds"]
+        b["map"]["bounds"] = [*f([x0, y0]), *f([x1, y1])]
+    for r in b["robots"]:
+        r["source"], r["destination"] = f(r["source"]), f(r["destination"])
+    for k in ("turning_radius", "robot_radius", "clearance"):
+        if k in b:
+            b[k] *= scale
+    return b
+
+
+def planned(body):
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    return [f["properties"]["status"] for f in out["features"]]
+
+
+@pytest.mark.parametrize(
+    ("scale", "offset"), [(1, 1e8), (1, 1e10), (1e-9, 0), (1e9, 0), (1e-9, 1e-3)]
+)
+def test_the_demo_moved_or_scaled_plans_the_same_robots(scale, offset):
+    assert planned(moved(DEMO, scale, offset)) == planned(DEMO)
+
+
+@pytest.mark.parametrize("scale", [1e100, 1e154, 1e160])
+def test_coordinates_too_large_for_float_geometry_are_an_input_error(scale):
+    with pytest.raises(nipath.InputError) as err:
+        nipath.plan_json(moved(DEMO, scale, 0))
+    assert err.value.location.startswith("map.")
+    assert "too large" in err.value.message
+
+
+def test_an_integer_too_large_for_a_float_is_an_input_error():
+    body = copy.deepcopy(DEMO)
+    body["robots"][0]["source"] = [10**400, 5]
+    with pytest.raises(nipath.InputError) as err:
+        nipath.plan_json(body)
+    assert err.value.location == "robots[0].source"
+
+
+def test_a_map_too_far_from_the_origin_is_refused_with_advice():
+    with pytest.raises(nipath.InputError) as err:
+        nipath.plan_json(moved(DEMO, 1, 1e12))
+    assert err.value.location == "map" and "origin" in err.value.message
+
+
+@pytest.mark.parametrize("field", ["turning_radius", "robot_radius", "clearance"])
+def test_a_positive_length_too_small_to_matter_is_refused(field):
+    with pytest.raises(nipath.InputError) as err:
+        nipath.plan_json(dict(DEMO, **{field: 1e-12}))
+    assert err.value.location == field
+
+
+def test_a_robot_that_only_ever_misfits_is_turning_radius_unmet():
+    body = {
+        "map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]]},
+        "robots": [{"id": "r1", "source": [0, 0], "destination": [10, 0]}],
+        "turning_radius": 1000,
+    }
+    props = nipath.plan_json(body)["features"][0]["properties"]
+    assert props["status"] == "discarded"
+    assert props["reason"] == "turning_radius_unmet"
+
+
+@pytest.mark.parametrize("radius", [0.2, 1.0])
+def test_a_footprint_and_a_turning_radius_together_plan_the_readme_example(radius):
+    body = {
+        "map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]]},
+        "robots": [{"id": "r1", "source": [0, 0], "destination": [10, 0]}],
+        "turning_radius": radius,
+        "robot_radius": 0.1,
+    }
+    assert planned(body) == ["planned"]
