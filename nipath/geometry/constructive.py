@@ -221,8 +221,8 @@ def _join_contacts(union: BaseGeometry, tolerance: float) -> BaseGeometry:
     return shapely.unary_union([*parts, *bridges])
 
 
-#: Segments per quarter circle when a disk is polygonised.
-_QUAD_SEGS = 2
+#: How far a grown obstacle's mitred corner may reach, in radii, before it is bevelled.
+_MITRE_LIMIT = 2.0
 
 
 def grow_obstacles(obstacles: list[Coords], radius: float) -> list[Coords]:
@@ -240,23 +240,26 @@ def grow_obstacles(obstacles: list[Coords], radius: float) -> list[Coords]:
 
     Notes
     -----
-    A buffer's round corners are polygons inscribed in a circle, which would cut into the
-    true sum; buffering by ``radius / cos(pi / (4 q))`` (``q`` segments per quarter
-    circle) makes them circumscribed instead.
+    Corners are mitred (sharp), and bevelled where the mitre would reach past
+    :data:`_MITRE_LIMIT` times the radius (corners sharper than 60 degrees): the result
+    contains the round sum, and a corner stays one vertex (or two), so a grown floor
+    adds no graph nodes.  Round buffers would add a run of vertices per corner, each a
+    node of the visibility graph, for a bulge of at most ``0.41 * radius`` saved at a
+    right angle.
 
     Examples
     --------
     >>> sq = np.array([[0., 0.], [2., 0.], [2., 2.], [0., 2.]])
     >>> grown = grow_obstacles([sq], 1.0)[0]
-    >>> bool(Polygon(grown).contains(shapely.Point(2.7071, 2.7071)))
-    True
+    >>> bool(Polygon(grown).contains(shapely.Point(2.7071, 2.7071))), len(grown)
+    (True, 4)
     """
     out = []
     for o in obstacles:
         poly = Polygon(o)
-        r = radius / np.cos(np.pi / (4 * _QUAD_SEGS))
+        r = radius
         for _ in range(8):
-            g = poly.buffer(r, quad_segs=_QUAD_SEGS)
+            g = poly.buffer(r, join_style="mitre", mitre_limit=_MITRE_LIMIT)
             # GEOS may cut an arc into slightly longer chords than the quantum: measure
             # how close the ring really comes and grow again until it keeps ``radius``.
             reach = float(g.exterior.distance(poly))
