@@ -41,6 +41,7 @@ _OPEN = ("/healthz", "/readyz", "/", "/viewer", "/docs", "/redoc", "/openapi.jso
 _OPEN_PREFIX = "/static/"
 _ROUTES = {
     "/plan",
+    "/plan/vda5050",
     "/v1/plan",
     "/map",
     "/healthz",
