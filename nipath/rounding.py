@@ -50,6 +50,12 @@ _RADIUS_SLACK = 1e-6
 #: Arcs turning less than this (radians) are left out: the kink is far below what G1
 #: checks can see, and a flatter arc's radius could not be certified from its points.
 _MIN_ARC = 1e-8
+#: Angle steps (radians) by which a turning circle's centre may swing round its corner
+#: to get off an endpoint that lies inside it.
+_SWING = math.radians(7.5)
+_SWING_STEPS = 24
+#: An endpoint this close to a circle (relative to its radius) lies on it.
+_ON_CIRCLE = 1e-9
 #: How often two circles may be merged into one while rounding one path.
 _MAX_MERGES = 64
 
@@ -84,6 +90,14 @@ def _tangent(a: _Circle, b: _Circle) -> tuple[FloatArray, FloatArray, FloatArray
     d = b.centre - a.centre
     dist = float(np.hypot(d[0], d[1]))
     k = b.turn * b.radius - a.turn * a.radius
+    for point, circle in ((a, b), (b, a)):
+        # An endpoint on a circle (see _through_endpoint): the path starts or ends on
+        # the arc itself, heading along it; an endpoint has no heading of its own.
+        if point.radius == 0.0 and circle.radius > 0.0:
+            off = float(np.hypot(*(point.centre - circle.centre)))
+            if abs(off - circle.radius) <= _ON_CIRCLE * circle.radius:
+                u = circle.turn * _left((point.centre - circle.centre) / off)
+                return point.centre.copy(), point.centre.copy(), u
     if dist <= abs(k) or dist == 0.0:
         return None
     psi = math.atan2(d[1], d[0])
@@ -126,6 +140,50 @@ def _enclosing(a: _Circle, b: _Circle, points: Coords, rho: float, delta: float)
     centre = (a.centre * len(a.covers) + b.centre * len(b.covers)) / len(covers)
     reach = float(np.max(np.hypot(*(points[covers] - centre).T)))
     return _Circle(centre, max(rho, reach + delta), a.turn, covers)
+
+
+def _through_endpoint(end: _Circle, circle: _Circle, points: Coords, delta: float) -> bool:
+    """Move (and if need be widen) ``circle`` so that the endpoint ``end`` lies on it.
+
+    An endpoint inside the first (or last) turning circle has no tangent to it: a robot
+    parked close to the corner it must round.  It needs no heading of its own, so the
+    path can start on the arc: the centre moves away from the endpoint until the
+    endpoint is on the circle, and the radius grows until the circle still holds its
+    corners with the margin.  If no such circle exists the circle is left as it was
+    (and the corner is a misfit).
+    """
+    s, c0 = end.centre, circle.centre
+    gap = float(np.hypot(*(c0 - s)))
+    if gap >= circle.radius or gap == 0.0:
+        return False
+    if len(circle.covers) == 1:
+        # First choice: swing the centre round its corner, away from the endpoint,
+        # until the endpoint is outside: the path then reaches the arc along a
+        # tangent (a robot parked by a rack drives along it before it turns).
+        v = points[circle.covers[0]]
+        arm = c0 - v
+        for k in range(1, _SWING_STEPS + 1):
+            for sign in (1.0, -1.0):
+                a = sign * k * _SWING
+                rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+                centre = v + rot @ arm
+                if float(np.hypot(*(centre - s))) >= circle.radius * (1.0 + 1e-6):
+                    circle.centre = centre
+                    return True
+    w = (c0 - s) / gap
+    corners = points[circle.covers]
+    radius = circle.radius
+    for v in corners:
+        reach = float(w @ (v - s))
+        if reach <= delta:
+            return False
+        need = (float((v - s) @ (v - s)) - delta * delta) / (2.0 * (reach - delta))
+        radius = max(radius, need)
+    centre = s + radius * w
+    if np.all(np.hypot(*(corners - centre).T) <= radius - delta * 0.999):
+        circle.centre, circle.radius = centre, radius
+        return True
+    return False
 
 
 def _covered(circle: _Circle, corners: Coords, delta: float) -> bool:
@@ -190,6 +248,10 @@ def round_corners(
                 circle.covers = circles.pop().covers + circle.covers
         circles.append(circle)
     circles.append(_Circle(points[m].copy(), 0.0, 1.0, [m]))
+    if len(circles) > 2:
+        _through_endpoint(circles[0], circles[1], points, delta)
+        _through_endpoint(circles[-1], circles[-2], points, delta)
+    # Each fix either merges two circles or moves one off an endpoint for good.
 
     for _ in range(_MAX_MERGES):
         bad = _first_bad(circles)
@@ -206,6 +268,11 @@ def round_corners(
             # neighbour's, so one circle must take both.
             j = next((j for j in (i + 1, i - 1) if _mergeable(circles, i, j)), None)
             blame = max(circles[i].covers[0] - 1, 0)
+        if j is None and kind == "link" and len(circles) > 2:
+            # An endpoint inside a (merged) circle: let the circle make room for it.
+            end, ring = (circles[0], circles[1]) if i == 0 else (circles[-1], circles[-2])
+            if i in (0, len(circles) - 2) and _through_endpoint(end, ring, points, delta):
+                continue
         if j is None:
             return Misfit(blame)
         lo, hi = min(i, j), max(i, j)

@@ -116,3 +116,17 @@ def test_moved_or_scaled_it_plans_the_same(body, exponent, ox, oy, far):
     ok, _ = planned(body)
     ok2, _ = planned(moved(body, scale, (ox * reach, oy * reach)))
     assert ok == ok2 == [True]
+
+
+@given(st.floats(0.0, 0.9), st.floats(0.3, 1.0), st.sampled_from([-1.0, 1.0]))
+def test_a_robot_parked_by_a_rack_face_plans(gap, radius, side):
+    # The robot starts `gap` from the 2 x 2 rack's left face, R up to half the rack, and
+    # must get round it: it may drive along the face before it turns (its start has no
+    # heading of its own).
+    body = {
+        "map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]], "bounds": [-5, -5, 15, 5]},
+        "robots": [{"id": "r", "source": [4.0 - gap, 0.0], "destination": [10.0, 0.5 * side]}],
+        "turning_radius": radius,
+    }
+    ok, out = planned(body)
+    assert ok == [True], out["features"][0]["properties"]
