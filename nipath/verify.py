@@ -25,7 +25,6 @@ obstacle, and must keep strictly more than that from other paths).
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -136,10 +135,15 @@ def _chords_of(robot: int, ctrl: FloatArray) -> list[_Chord]:
     if len(ctrl) == 2:
         return [_Chord(robot, ctrl, 0.0)]
     ts = np.linspace(0.0, 1.0, _CHORDS + 1)
-    return [
-        _split_err(_Chord(robot, _sub(ctrl, float(a), float(b)), 0.0))
-        for a, b in itertools.pairwise(ts)
-    ]
+    u, v = ts[:-1, None], ts[1:, None]
+    p0, p1, p2 = ctrl
+
+    def at(a: FloatArray, b: FloatArray) -> FloatArray:
+        return (1 - a) * (1 - b) * p0 + ((1 - a) * b + a * (1 - b)) * p1 + a * b * p2  # type: ignore[no-any-return]
+
+    subs = np.stack([at(u, u), at(u, v), at(v, v)], axis=1)
+    errs = np.hypot(*(subs[:, 0] - 2 * subs[:, 1] + subs[:, 2]).T) / 4.0
+    return [_Chord(robot, sub, float(e)) for sub, e in zip(subs, errs, strict=True)]
 
 
 def _split_err(ch: _Chord) -> _Chord:
@@ -234,10 +238,12 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
             continue
         paths[i] = parsed
         bad += _check_path(rid, robot.source, robot.destination, parsed, feat, prob, radius)
-    bad += _check_obstacles(prob, paths)
+    # The chords of every path, built once for the three checks below.
+    chords = {i: [ch for c in ps for ch in _chords_of(i, c)] for i, ps in paths.items()}
+    bad += _check_obstacles(prob, paths, chords)
     for wave in sorted(set(waves.values())):
-        bad += _check_separation(prob, {i: p for i, p in paths.items() if waves[i] == wave})
-    bad += _check_standing(prob, paths, waves)
+        bad += _check_separation(prob, {i: p for i, p in paths.items() if waves[i] == wave}, chords)
+    bad += _check_standing(prob, paths, waves, chords)
     return Verdict(tuple(bad))
 
 
@@ -328,7 +334,9 @@ def _check_path(
     return out
 
 
-def _check_obstacles(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[Violation]:
+def _check_obstacles(
+    prob: Problem, paths: dict[int, list[FloatArray]], chords: dict[int, list[_Chord]]
+) -> list[Violation]:
     if not prob.obstacles or not paths:
         return []
     tol = prob.tolerance
@@ -343,7 +351,7 @@ def _check_obstacles(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[
     if core.is_empty:
         return []
     shapely.prepare(core)
-    pending = [ch for i, ps in paths.items() for c in ps for ch in _chords_of(i, c)]
+    pending = [ch for i in paths for ch in chords[i]]
     failed: set[int] = set()
     for _ in range(_MAX_SPLITS + 1):
         pending = [c for c in pending if c.robot not in failed]
@@ -401,7 +409,10 @@ def _clear(chords: list[_Chord], targets: dict[int, Any], reach: float, tol_sep:
 
 
 def _check_standing(
-    prob: Problem, paths: dict[int, list[FloatArray]], waves: dict[int, int]
+    prob: Problem,
+    paths: dict[int, list[FloatArray]],
+    waves: dict[int, int],
+    chords: dict[int, list[_Chord]],
 ) -> list[Violation]:
     """No path comes near a robot standing still while it drives.
 
@@ -421,23 +432,25 @@ def _check_standing(
     if not targets:
         return []
     tol = prob.tolerance
-    chords = [ch for i, ps in paths.items() for c in ps for ch in _chords_of(i, c)]
+    every = [ch for i in paths for ch in chords[i]]
     gap = prob.options.separation + tol.separation
-    failed = _clear(chords, targets, gap, tol.separation)
+    failed = _clear(every, targets, gap, tol.separation)
     return [
         Violation(robots[i].id, "standing", "comes within the separation of a robot standing still")
         for i in sorted(failed)
     ]
 
 
-def _check_separation(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[Violation]:
+def _check_separation(
+    prob: Problem, paths: dict[int, list[FloatArray]], all_chords: dict[int, list[_Chord]]
+) -> list[Violation]:
     if len(paths) < 2:
         return []
     tol = prob.tolerance
     # Footprints (disks of robot_radius) plus clearance must not meet; point robots
     # must simply not share a point.
     gap = prob.options.separation + tol.separation
-    chords = [ch for i, ps in paths.items() for c in ps for ch in _chords_of(i, c)]
+    chords = [ch for i in paths for ch in all_chords[i]]
     lines = shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in chords])
     tree = shapely.STRtree(lines)
     emax = max(c.err for c in chords)
