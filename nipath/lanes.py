@@ -74,6 +74,7 @@ def corridor(
     cap: float,
     keep_out: Coords,
     tolerance: Tolerance,
+    material: BaseGeometry | None = None,
 ) -> Polygon:
     """Return the corridor of a path: a polygon holding every point within ``spacing``.
 
@@ -89,6 +90,9 @@ def corridor(
     keep_out : (k, 2) ndarray of float
         Other robots' endpoints: the corridor never contains one.
     tolerance : Tolerance
+    material : shapely geometry, optional
+        The map's obstacles (and walls): an end disc stops short of them, so that it
+        does not close the way round the end of the path.
 
     Returns
     -------
@@ -122,6 +126,9 @@ def corridor(
         gap = np.full(2, np.inf)
     # A disc of radius r at an end keeps another endpoint at distance g outside if
     # r < g - s: that endpoint's own robot must still have room to leave.
+    if material is not None and not material.is_empty:
+        room = shapely.distance(material, shapely.points(ends)) - 2.0 * spacing
+        gap = np.minimum(gap, room + 2.0 * spacing)
     radii = np.clip(np.minimum(cap, gap - 2.0 * spacing), spacing, None)
     discs = [
         shapely.Point(e).buffer(r, quad_segs=_QUAD_SEGS) for e, r in zip(ends, radii, strict=True)

@@ -231,6 +231,7 @@ class _Wave:
         self._adjacency: Adjacency | None = None
         self._adjacency_edges = -1
         self._quantum = problem.tolerance.linear
+        self._material = static.region_geometry() if static is not None else None
         if static is not None:
             self.roadmap: Roadmap | None = Roadmap(
                 graph, static, problem.tolerance, problem.inner_bounds
@@ -311,6 +312,7 @@ class _Wave:
             cap=opts.turning_radius + spacing,
             keep_out=others,
             tolerance=tol,
+            material=self._material,
         )
         self.roadmap.add_corridor(shape)
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from shapely.geometry.base import BaseGeometry
 
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
 from nipath.geometry import EnvelopeIndex, MergedObstacle, Region, Tolerance, cross
@@ -362,6 +363,10 @@ class ObstacleSet:
             sl = slice(lo, lo + _CHUNK)
             out[sl] = _blocked(u[sl], v[sl], self._boxes, self.edges, self._region, self.tolerance)
         return out
+
+    def region_geometry(self) -> BaseGeometry | None:
+        """Return the obstacles as one shapely geometry (None if there are none)."""
+        return self._region.geometry
 
     def inside(self, points: Coords) -> BoolArray:
         """Tell which points lie strictly inside an obstacle.

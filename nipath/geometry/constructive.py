@@ -383,6 +383,11 @@ class Region:
             self._boundary = self._geom.boundary
             shapely.prepare(self._boundary)
 
+    @property
+    def geometry(self) -> BaseGeometry | None:
+        """The obstacles as one prepared MultiPolygon (None when there are none)."""
+        return self._geom
+
     def strictly_contains(self, points: FloatArray, *, tolerance: float) -> BoolArray:
         """Return which points lie inside an obstacle, farther than ``tolerance`` from its edge.
 
