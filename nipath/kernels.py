@@ -370,82 +370,6 @@ def _tangent_at(
     return not ((sp < -tol and sq > tol) or (sp > tol and sq < -tol))
 
 
-@njit(cache=True)
-def _corner_edges(
-    cv: FloatArray,
-    cp: FloatArray,
-    cq: FloatArray,
-    ax: FloatArray,
-    ay: FloatArray,
-    bx: FloatArray,
-    by: FloatArray,
-    start: IntArray,
-    items: IntArray,
-    x0: float,
-    y0: float,
-    h: float,
-    nx: int,
-    ny: int,
-    tol: float,
-) -> tuple[IntArray, IntArray]:
-    """Every pair of corners i < j tangent at both ends and mutually visible."""
-    n = cv.shape[0]
-    m = ax.shape[0]
-    seen = np.full(m, -1, dtype=np.int64)
-    seen_ray = np.full(m, -1, dtype=np.int64)
-    tickets = np.zeros(2, dtype=np.int64)
-    cuts = np.empty(_MAX_CUTS + 2, dtype=np.float64)
-    cap = 1024
-    oi = np.empty(cap, dtype=np.int64)
-    oj = np.empty(cap, dtype=np.int64)
-    k = 0
-    for i in range(n):
-        ux, uy = cv[i, 0], cv[i, 1]
-        for j in range(i + 1, n):
-            vx, vy = cv[j, 0], cv[j, 1]
-            ld = math.hypot(vx - ux, vy - uy)
-            if ld <= tol:
-                continue
-            if not _tangent_at(ux, uy, vx, vy, cp[i, 0], cp[i, 1], cq[i, 0], cq[i, 1], ld, tol):
-                continue
-            if not _tangent_at(vx, vy, ux, uy, cp[j, 0], cp[j, 1], cq[j, 0], cq[j, 1], ld, tol):
-                continue
-            if _segment_blocked(
-                ux,
-                uy,
-                vx,
-                vy,
-                ax,
-                ay,
-                bx,
-                by,
-                start,
-                items,
-                x0,
-                y0,
-                h,
-                nx,
-                ny,
-                tol,
-                seen,
-                seen_ray,
-                tickets,
-                cuts,
-            ):
-                continue
-            if k == cap:
-                cap *= 2
-                oi2 = np.empty(cap, dtype=np.int64)
-                oj2 = np.empty(cap, dtype=np.int64)
-                oi2[:k] = oi[:k]
-                oj2[:k] = oj[:k]
-                oi, oj = oi2, oj2
-            oi[k] = i
-            oj[k] = j
-            k += 1
-    return oi[:k], oj[:k]
-
-
 class EdgeGrid:
     """Directed polygon edges (material on the left) in a uniform grid, for exact queries.
 
@@ -487,46 +411,6 @@ class EdgeGrid:
             x0, y0, self._h, self._nx, self._ny, 2.0 * tolerance,
         )  # fmt: skip
 
-    def corner_edges(self, corners: Coords, prev: Coords, nxt: Coords) -> tuple[IntArray, IntArray]:
-        """Return the visible corner pairs ``i < j`` that are tangent at both ends.
-
-        Parameters
-        ----------
-        corners, prev, nxt : (n, 2) ndarray of float
-            Convex corners and their ring neighbours.
-
-        Returns
-        -------
-        i, j : (k,) ndarray of int
-            In order of ``i``, then ``j``; memory stays linear in the corners.
-        """
-        if len(corners) < 2:
-            empty = np.zeros(0, dtype=np.int64)
-            return empty, empty
-        return _corner_edges(
-            np.ascontiguousarray(corners), np.ascontiguousarray(prev),
-            np.ascontiguousarray(nxt), *_grid_args(self),
-        )  # fmt: skip
-
-    def point_edges(
-        self, points: Coords, corners: Coords, prev: Coords, nxt: Coords
-    ) -> tuple[IntArray, IntArray]:
-        """Return the visible (point, corner) pairs that are tangent at the corner.
-
-        Parameters
-        ----------
-        points : (p, 2) ndarray of float
-        corners, prev, nxt : (n, 2) ndarray of float
-
-        Returns
-        -------
-        point, corner : (k,) ndarray of int
-        """
-        return _point_edges(
-            np.ascontiguousarray(points), np.ascontiguousarray(corners),
-            np.ascontiguousarray(prev), np.ascontiguousarray(nxt), *_grid_args(self),
-        )  # fmt: skip
-
     def cross_edges(
         self,
         u: Coords,
@@ -541,16 +425,16 @@ class EdgeGrid:
         Parameters
         ----------
         u, u_prev, u_next, v, v_prev, v_next : (k, 2) ndarray of float
-            Points and their ring neighbours (NaN for a point that is no corner).
+            Points and their ring neighbours (NaN for a point that is no corner).  Pass
+            the same array as ``u`` and ``v`` for the pairs of one set (``i < j`` only).
 
         Returns
         -------
         i, j : (k,) ndarray of int
         """
         c = np.ascontiguousarray
-        return _cross_edges(
-            c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *_grid_args(self)
-        )
+        rest = (*_grid_args(self), u is v)
+        return _cross_edges(c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *rest)
 
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of the material.
@@ -574,80 +458,6 @@ class EdgeGrid:
 
 
 @njit(cache=True)
-def _point_edges(
-    pts: FloatArray,
-    cv: FloatArray,
-    cp: FloatArray,
-    cq: FloatArray,
-    ax: FloatArray,
-    ay: FloatArray,
-    bx: FloatArray,
-    by: FloatArray,
-    start: IntArray,
-    items: IntArray,
-    x0: float,
-    y0: float,
-    h: float,
-    nx: int,
-    ny: int,
-    tol: float,
-) -> tuple[IntArray, IntArray]:
-    """Every (point, corner) pair tangent at the corner and visible; none at distance 0."""
-    m = ax.shape[0]
-    seen = np.full(m, -1, dtype=np.int64)
-    seen_ray = np.full(m, -1, dtype=np.int64)
-    tickets = np.zeros(2, dtype=np.int64)
-    cuts = np.empty(_MAX_CUTS + 2, dtype=np.float64)
-    cap = 1024
-    oi = np.empty(cap, dtype=np.int64)
-    oj = np.empty(cap, dtype=np.int64)
-    k = 0
-    for i in range(pts.shape[0]):
-        ux, uy = pts[i, 0], pts[i, 1]
-        for j in range(cv.shape[0]):
-            vx, vy = cv[j, 0], cv[j, 1]
-            ld = math.hypot(vx - ux, vy - uy)
-            if ld <= tol:
-                continue
-            if not _tangent_at(vx, vy, ux, uy, cp[j, 0], cp[j, 1], cq[j, 0], cq[j, 1], ld, tol):
-                continue
-            if _segment_blocked(
-                ux,
-                uy,
-                vx,
-                vy,
-                ax,
-                ay,
-                bx,
-                by,
-                start,
-                items,
-                x0,
-                y0,
-                h,
-                nx,
-                ny,
-                tol,
-                seen,
-                seen_ray,
-                tickets,
-                cuts,
-            ):
-                continue
-            if k == cap:
-                cap *= 2
-                oi2 = np.empty(cap, dtype=np.int64)
-                oj2 = np.empty(cap, dtype=np.int64)
-                oi2[:k] = oi[:k]
-                oj2[:k] = oj[:k]
-                oi, oj = oi2, oj2
-            oi[k] = i
-            oj[k] = j
-            k += 1
-    return oi[:k], oj[:k]
-
-
-@njit(cache=True)
 def _cross_edges(
     pu: FloatArray,
     pu_prev: FloatArray,
@@ -667,11 +477,14 @@ def _cross_edges(
     nx: int,
     ny: int,
     tol: float,
+    same: bool,
 ) -> tuple[IntArray, IntArray]:
     """Find every pair (u in pu, v in pv) tangent at both ends and visible.
 
     A NaN neighbour means the point is no corner (no tangency test); pairs closer than
-    ``tol`` are left out.
+    ``tol`` are left out.  With ``same`` (pu is pv) each pair is tried once, j > i.
+    Tangency, visibility and the output share one loop, so no candidate array is built
+    and memory stays linear in the points.
     """
     m = ax.shape[0]
     seen = np.full(m, -1, dtype=np.int64)
@@ -685,7 +498,7 @@ def _cross_edges(
     for i in range(pu.shape[0]):
         ux, uy = pu[i, 0], pu[i, 1]
         u_corner = not math.isnan(pu_prev[i, 0])
-        for j in range(pv.shape[0]):
+        for j in range(i + 1 if same else 0, pv.shape[0]):
             vx, vy = pv[j, 0], pv[j, 1]
             ld = math.hypot(vx - ux, vy - uy)
             if ld <= tol:
@@ -751,9 +564,9 @@ def warm_up() -> None:
     sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     grid = EdgeGrid(sq, np.roll(sq, -1, axis=0), 1e-9, (-1.0, -1.0, 2.0, 2.0))
     grid.blocked(np.array([[-0.5, 0.5]]), np.array([[1.5, 0.5]]))
-    grid.corner_edges(sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
-    grid.point_edges(sq[:1] - 1.0, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
     nan = np.full((1, 2), np.nan)
+    prev, nxt = np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0)
+    grid.cross_edges(sq, prev, nxt, sq, prev, nxt)
     grid.cross_edges(sq[:1] - 1.0, nan, nan, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
 
 

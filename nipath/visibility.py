@@ -268,46 +268,6 @@ class ObstacleSet:
                 extent = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
             self._grid = EdgeGrid(self.edges.a, self.edges.b, tolerance, extent)
 
-    def corner_edges(self, corners: Coords, prev: Coords, nxt: Coords) -> tuple[IntArray, IntArray]:
-        """Return the visible corner pairs ``i < j``, tangent at both ends.
-
-        Parameters
-        ----------
-        corners, prev, nxt : (n, 2) ndarray of float
-            Convex corners and their ring neighbours.
-
-        Returns
-        -------
-        i, j : (k,) ndarray of int
-        """
-        if self._grid is None:
-            n = len(corners)
-            i, j = np.triu_indices(n, k=1)
-            ok = tangent_pairs(
-                corners[i], prev[i], nxt[i], corners[j], prev[j], nxt[j], self.tolerance
-            )
-            return i[ok].astype(np.int64), j[ok].astype(np.int64)
-        return self._grid.corner_edges(corners, prev, nxt)
-
-    def point_edges(
-        self, points: Coords, corners: Coords, prev: Coords, nxt: Coords
-    ) -> tuple[IntArray, IntArray]:
-        """Return the visible (point, corner) pairs, tangent at the corner.
-
-        Parameters
-        ----------
-        points : (p, 2) ndarray of float
-        corners, prev, nxt : (n, 2) ndarray of float
-
-        Returns
-        -------
-        point, corner : (k,) ndarray of int
-        """
-        if self._grid is None or not len(points) or not len(corners):
-            empty = np.zeros(0, dtype=np.int64)
-            return empty, empty
-        return self._grid.point_edges(points, corners, prev, nxt)
-
     def cross_edges(
         self,
         u: Coords,
@@ -322,7 +282,8 @@ class ObstacleSet:
         Parameters
         ----------
         u, u_prev, u_next, v, v_prev, v_next : (k, 2) ndarray of float
-            Points and their ring neighbours (NaN for a point that is no corner).
+            Points and their ring neighbours (NaN for a point that is no corner).  Pass
+            the same array as ``u`` and ``v`` for the pairs of one set (``i < j`` only).
 
         Returns
         -------
@@ -332,6 +293,8 @@ class ObstacleSet:
             i = np.repeat(np.arange(len(u)), len(v))
             j = np.tile(np.arange(len(v)), len(u))
             ok = np.hypot(*(u[i] - v[j]).T) > self.tolerance
+            if u is v:
+                ok &= j > i
             i, j = i[ok], j[ok]
             ok = tangent_pairs(
                 u[i], u_prev[i], u_next[i], v[j], v_prev[j], v_next[j], self.tolerance
@@ -458,13 +421,14 @@ def build_visibility_graph(
     lo, hi = coords.min(axis=0), coords.max(axis=0)
     static = ObstacleSet(obstacles, tol, (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
     # Corner pairs: tangency and visibility in one compiled loop, memory linear.
-    ki, kj = static.corner_edges(cv, cp, cq)
+    ki, kj = static.cross_edges(cv, cp, cq, cv, cp, cq)
     cand_i: list[IntArray] = []
     cand_j: list[IntArray] = []
     if nc:
         # Robot endpoints to corners: tangency at the corner end, then visibility, in
         # the same compiled loop.
-        pi, ci = static.point_edges(robot_pts, cv, cp, cq)
+        nan = np.full_like(robot_pts, np.nan)
+        pi, ci = static.cross_edges(robot_pts, nan, nan, cv, cp, cq)
         ki = np.concatenate([ki, ci])
         kj = np.concatenate([kj, nc + pi])
     own = np.arange(r)

@@ -133,3 +133,16 @@ def point_inside(body: dict[str, Any], xy: Any) -> bool:
 
 def as_array(points: Any) -> np.ndarray:
     return np.asarray(points, dtype=float)
+
+
+def path_line(props: dict[str, Any], samples: int = 200) -> LineString:
+    """A planned feature's exact path, its arcs densely sampled, as a LineString."""
+    pts: list[Any] = []
+    for seg in props["segments"]:
+        c = np.array(seg["points"], dtype=float)
+        if len(c) == 2:
+            pts += [c[0], c[1]]
+        else:
+            t = np.linspace(0, 1, samples)[:, None]
+            pts += list((1 - t) ** 2 * c[0] + 2 * t * (1 - t) * c[1] + t**2 * c[2])
+    return LineString(pts)

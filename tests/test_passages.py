@@ -8,6 +8,7 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 import nipath
+from tests.scenes import path_line
 
 RACK = [[0, 40], [60, 40], [60, 60], [0, 60]]
 
@@ -23,24 +24,11 @@ def plan_one(obstacles, source, destination, *, bounds=None, **options):
     return out["features"][0]["properties"]
 
 
-def exact_path(props):
-    """The planned path, densely sampled from its exact pieces."""
-    pts = []
-    for seg in props["segments"]:
-        c = np.array(seg["points"], dtype=float)
-        if len(c) == 2:
-            pts += [c[0], c[1]]
-        else:
-            t = np.linspace(0, 1, 200)[:, None]
-            pts += list((1 - t) ** 2 * c[0] + 2 * t * (1 - t) * c[1] + t**2 * c[2])
-    return LineString(pts)
-
-
 @pytest.mark.parametrize("radius", [0, 0.5, 2, 5])
 def test_a_rack_flush_against_the_wall_is_passed_round_its_open_end(radius):
     props = plan_one([RACK], (10, 20), (10, 80), bounds=[0, 0, 100, 100], turning_radius=radius)
     assert props["status"] == "planned"
-    path = exact_path(props)
+    path = path_line(props)
     # Nothing passes between the rack and the wall at x = 0: the way round is at x >= 60.
     crossing = path.intersection(LineString([(-1, 50), (100, 50)]))
     assert crossing.bounds[0] >= 60
@@ -52,7 +40,7 @@ def test_two_squares_touching_at_a_corner_close_the_way_through_it(radius):
     b = [[10, 10], [20, 10], [20, 20], [10, 20]]
     props = plan_one([a, b], (15, 2), (5, 18), turning_radius=radius)
     assert props["status"] == "planned"
-    path = exact_path(props)
+    path = path_line(props)
     assert path.distance(shapely.Point(10, 10)) > 1.0
     assert props["length"] > math.dist((15, 2), (5, 18)) + 1.0
 

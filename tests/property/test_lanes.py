@@ -2,7 +2,6 @@
 
 import copy
 
-import numpy as np
 import orjson
 import pytest
 import shapely
@@ -10,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nipath
-from tests.scenes import convex_scenes, request
+from tests.scenes import convex_scenes, path_line, request
 
 # Two racks flush with the walls leave one aisle, x in [40, 50], between y = 0 and 10.
 AISLE = {
@@ -36,25 +35,13 @@ def statuses(out):
     return [f["properties"]["status"] for f in out["features"]]
 
 
-def line_of(props):
-    pts = []
-    for seg in props["segments"]:
-        c = np.array(seg["points"], dtype=float)
-        if len(c) == 2:
-            pts += [c[0], c[1]]
-        else:
-            t = np.linspace(0, 1, 100)[:, None]
-            pts += list((1 - t) ** 2 * c[0] + 2 * t * (1 - t) * c[1] + t**2 * c[2])
-    return shapely.LineString(pts)
-
-
 def test_two_robots_share_one_aisle_under_lanes_where_the_thesis_discards_one():
     thesis = nipath.plan_json(dict(AISLE, strategy="thesis"))
     lanes = nipath.plan_json(AISLE)
     assert thesis["summary"]["verified"] and lanes["summary"]["verified"]
     assert sorted(statuses(thesis)) == ["discarded", "planned"]
     assert statuses(lanes) == ["planned", "planned"]
-    a, b = (line_of(f["properties"]) for f in lanes["features"])
+    a, b = (path_line(f["properties"]) for f in lanes["features"])
     aisle = shapely.box(40, 0, 50, 10)
     assert a.intersects(aisle) and b.intersects(aisle)
 
@@ -73,7 +60,7 @@ def test_a_robot_goes_round_the_end_of_an_earlier_path_within_its_turning_radius
     assert first["priority"] == 0 and statuses(out) == ["planned", "planned"]
     assert second["min_turn_radius"] >= radius * (1 - 1e-9)
     # It goes round an end of the first path, not across it.
-    a, b = line_of(first), line_of(second)
+    a, b = path_line(first), path_line(second)
     assert not a.intersects(b)
     assert b.bounds[0] < 0 or b.bounds[2] > 8
 
@@ -149,7 +136,7 @@ def test_every_plan_verifies_in_every_strategy(body, strategy, waves):
                 if j != i
                 for p in (r["source"], r["destination"])
             ]
-            path = line_of(solo)
+            path = path_line(solo)
             if all(path.distance(shapely.Point(p)) > sep + 1e-6 for p in others):
                 raise AssertionError(f"robot {f['id']} plans alone but waves left it over")
 
