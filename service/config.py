@@ -48,8 +48,8 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(8 * 1024 * 1024, ge=1024)
     # Sizes today's planner finishes within the default 30 s budget on a 2-core host
     # (bench/limits.py, README "Limits the service keeps"); larger maps ran past it.
-    max_obstacles: int = Field(500, ge=1)
-    max_vertices: int = Field(2_000, ge=3)
+    max_obstacles: int = Field(1_600, ge=1)
+    max_vertices: int = Field(10_000, ge=3)
     max_robots: int = Field(400, ge=1)
     worker_memory: int = Field(
         0, ge=0, description="address-space cap of a worker in bytes (0: sized for the host)"
