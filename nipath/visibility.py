@@ -318,7 +318,7 @@ class ObstacleSet:
         return self._grid.blocked(u, v)
 
     def blocked_numpy(self, u: Coords, v: Coords) -> BoolArray:
-        """Run the same test vectorised over bounding-box pairs (the reference in tests)."""
+        """Run the same test vectorised over bounding-box pairs (the kernel's test oracle)."""
         out = np.zeros(len(u), dtype=bool)
         if not self.obstacles:
             return out

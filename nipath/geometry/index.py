@@ -45,31 +45,7 @@ class SegmentIndex:
         query, indexed : (k,) ndarray of int
             Sorted by query index, then indexed index.
         """
-        if self.size == 0 or len(a) == 0:
-            empty = np.zeros(0, dtype=np.int64)
-            return empty, empty
-        lines = shapely.linestrings(np.stack([a, b], axis=1))
-        pairs = self._tree.query(lines, predicate="dwithin", distance=distance)
-        order = np.lexsort((pairs[1], pairs[0]))
-        return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)
-
-    def touching_box(self, box: FloatArray) -> IntArray:
-        """Return the indexed segments whose bounding boxes meet ``box``.
-
-        Parameters
-        ----------
-        box : (4,) array_like of float
-            ``(xmin, ymin, xmax, ymax)``.
-
-        Returns
-        -------
-        (k,) ndarray of int
-            Sorted.
-        """
-        if self.size == 0:
-            return np.zeros(0, dtype=np.int64)
-        hits = self._tree.query(shapely.box(*box))
-        return np.sort(hits).astype(np.int64)
+        return _within(self._tree, self.size, a, b, distance)
 
 
 class PointIndex:
@@ -106,10 +82,17 @@ class PointIndex:
         query, point : (k,) ndarray of int
             Sorted by query index, then point index.
         """
-        if self.size == 0 or len(a) == 0:
-            empty = np.zeros(0, dtype=np.int64)
-            return empty, empty
-        lines = shapely.linestrings(np.stack([a, b], axis=1))
-        pairs = self._tree.query(lines, predicate="dwithin", distance=distance)
-        order = np.lexsort((pairs[1], pairs[0]))
-        return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)
+        return _within(self._tree, self.size, a, b, distance)
+
+
+def _within(
+    tree: shapely.STRtree, size: int, a: FloatArray, b: FloatArray, distance: float
+) -> tuple[IntArray, IntArray]:
+    """Pairs ``(query segment, indexed item)`` within ``distance``, sorted."""
+    if size == 0 or len(a) == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty
+    lines = shapely.linestrings(np.stack([a, b], axis=1))
+    pairs = tree.query(lines, predicate="dwithin", distance=distance)
+    order = np.lexsort((pairs[1], pairs[0]))
+    return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)

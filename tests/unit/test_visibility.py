@@ -4,9 +4,11 @@ import numpy as np
 import pytest
 import shapely
 from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon
 
 from nipath.geometry import Tolerance, merge_obstacles
+from nipath.problem import make_problem
 from nipath.search import shortest_path
 from nipath.visibility import build_visibility_graph
 from tests.scenes import convex_scenes
@@ -131,3 +133,26 @@ def test_every_edge_avoids_every_interior(body):
     core = union.buffer(-1e-6)
     lines = shapely.linestrings(np.stack([g.coords[g.edges[:, 0]], g.coords[g.edges[:, 1]]], 1))
     assert not shapely.intersects(lines, core).any()
+
+
+@settings(max_examples=30)
+@given(st.integers(0, 10_000))
+def test_the_compiled_kernel_agrees_with_the_vectorised_reference(seed):
+    """Two implementations of "does this segment meet an interior": the grid kernel and
+    the numpy test over bounding-box pairs, on segments between corners and free points."""
+    from nipath.scenarios import random_pairs
+    from nipath.visibility import ObstacleSet
+
+    rng = np.random.default_rng(seed)
+    floor = random_pairs(12, 2, seed=seed % 7, robot_radius=0.0).request
+    p = make_problem(floor)
+    x0, y0, x1, y1 = p.bounds
+    obstacles = ObstacleSet(p.merged, p.tolerance.linear, (x0, y0, x1, y1))
+    corners = np.concatenate([r for ob in p.merged for r in ob.rings])
+    corners = corners[(corners[:, 0] >= x0) & (corners[:, 0] <= x1)]
+    corners = corners[(corners[:, 1] >= y0) & (corners[:, 1] <= y1)]
+    pts = np.concatenate([corners, rng.uniform((x0, y0), (x1, y1), (60, 2))])
+    i, j = rng.integers(0, len(pts), 400), rng.integers(0, len(pts), 400)
+    keep = np.hypot(*(pts[i] - pts[j]).T) > 1e-6
+    u, v = pts[i[keep]], pts[j[keep]]
+    assert (obstacles.blocked(u, v) == obstacles.blocked_numpy(u, v)).all()
