@@ -7,6 +7,10 @@ strategies it plans twice, with and without waves, and records
 * the waves needed to plan every robot that can be planned (waves on),
 * the price of not crossing: the planned paths' total length over the sum of the same
   robots' independent shortest paths (each on the map alone, as a polyline),
+* the crossing-free bound: the most robots whose independent shortest paths keep the
+  robots' spacing from each other.  A plan in which every robot takes its own shortest
+  route can plan no more in one wave; a plan that beats it has sent robots round each
+  other (lanes do, by going round the ends of earlier paths),
 * the time of both plans.
 """
 
@@ -17,15 +21,27 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
+import networkx as nx
 import numpy as np
+import shapely
 
+from nipath._types import Coords
 from nipath.api import plan_json
 from nipath.io import load_problem
+from nipath.lanes import lane_spacing
 from nipath.scenarios import aisles_suite, random_suite, suite
 from nipath.search import independent_paths
 from nipath.visibility import build_visibility_graph
 
-__all__ = ["SUITES", "Case", "CapacityRow", "cases", "run_capacity", "summarise"]
+__all__ = [
+    "SUITES",
+    "Case",
+    "CapacityRow",
+    "cases",
+    "crossing_free_bound",
+    "run_capacity",
+    "summarise",
+]
 
 SUITES = ("thesis", "aisles", "random")
 STRATEGIES = ("thesis", "lanes")
@@ -64,6 +80,8 @@ class CapacityRow:
     verified: bool
     wave1_ms: float
     waves_ms: float
+    #: The crossing-free bound (see the module's docstring); the same for both strategies.
+    bound: int = 0
 
 
 def cases(names: Iterable[str] = SUITES, *, quick: bool = False) -> Iterator[Case]:
@@ -101,22 +119,61 @@ def cases(names: Iterable[str] = SUITES, *, quick: bool = False) -> Iterator[Cas
             raise ValueError(f"unknown suite {name!r}; choose from {', '.join(SUITES)}")
 
 
-def _independent_lengths(request: dict[str, Any]) -> list[float | None]:
-    """Each robot's shortest path on the map alone (the polyline's length)."""
+def _independent(request: dict[str, Any]) -> tuple[list[float | None], int]:
+    """Each robot's shortest path on the map alone (its length), and the crossing-free bound."""
     problem = load_problem(request)
     s = np.array([r.source for r in problem.robots], dtype=float)
     d = np.array([r.destination for r in problem.robots], dtype=float)
     graph = build_visibility_graph(
         problem.merged, s, d, bounds=problem.inner_bounds, tolerance=problem.tolerance
     )
-    out: list[float | None] = []
+    lengths: list[float | None] = []
+    paths = []
     for nodes in independent_paths(graph):
         if nodes is None:
-            out.append(None)
+            lengths.append(None)
         else:
             pts = graph.coords[nodes]
-            out.append(float(np.sum(np.hypot(*np.diff(pts, axis=0).T))))
-    return out
+            paths.append(pts)
+            lengths.append(float(np.sum(np.hypot(*np.diff(pts, axis=0).T))))
+    spacing = lane_spacing(problem.options.separation, problem.tolerance)
+    return lengths, crossing_free_bound(paths, spacing)
+
+
+def crossing_free_bound(paths: list[Coords], spacing: float) -> int:
+    """Return the most paths that pairwise keep ``spacing`` apart (an exact maximum).
+
+    Parameters
+    ----------
+    paths : list of (k, 2) ndarray of float
+        Polylines, e.g. each robot's independent shortest path.
+    spacing : float
+        Paths closer than this conflict.
+
+    Returns
+    -------
+    int
+        The size of a maximum independent set of the conflict graph, found as a maximum
+        clique of its complement (exact; exponential only in pathological graphs, and
+        quick on the suites' 24-100 robots).
+
+    Examples
+    --------
+    >>> lines = [np.array([[0., 0.], [9., 9.]]), np.array([[0., 9.], [9., 0.]]),
+    ...          np.array([[20., 0.], [20., 9.]])]
+    >>> crossing_free_bound(lines, 0.5)   # the first two cross
+    2
+    """
+    if not paths:
+        return 0
+    lines = [shapely.linestrings(p) for p in paths]
+    tree = shapely.STRtree(lines)
+    qi, ti = tree.query(lines, predicate="dwithin", distance=spacing)
+    conflicts = nx.Graph()
+    conflicts.add_nodes_from(range(len(paths)))
+    conflicts.add_edges_from((a, b) for a, b in zip(qi.tolist(), ti.tolist(), strict=True) if a < b)
+    clique, _size = nx.max_weight_clique(nx.complement(conflicts), weight=None)
+    return len(clique)
 
 
 def run_capacity(
@@ -140,7 +197,7 @@ def run_capacity(
     """
     rows = []
     for case in chosen:
-        alone = _independent_lengths(case.request)
+        alone, bound = _independent(case.request)
         for strategy in strategies:
             first = plan_json(dict(case.request, strategy=strategy))
             all_waves = plan_json(dict(case.request, strategy=strategy, waves=True))
@@ -170,6 +227,7 @@ def run_capacity(
                     bool(s1["verified"] and sw["verified"]),
                     s1["timings_ms"]["total"],
                     sw["timings_ms"]["total"],
+                    bound,
                 )
             )
             if progress is not None:
@@ -188,7 +246,7 @@ def summarise(rows: list[CapacityRow]) -> list[dict[str, Any]]:
     -------
     list of dict
         ``group``, ``strategy``, ``cases``, ``robots``, ``wave1``, ``with_waves``,
-        ``waves``, ``price``, ``wave1_ms``, ``waves_ms``, ``verified``.
+        ``waves``, ``price``, ``wave1_ms``, ``waves_ms``, ``verified``, ``bound``.
     """
     groups: dict[tuple[str, str], list[CapacityRow]] = {}
     for r in rows:
@@ -210,6 +268,7 @@ def summarise(rows: list[CapacityRow]) -> list[dict[str, Any]]:
                 "wave1_ms": statistics.mean(r.wave1_ms for r in rs),
                 "waves_ms": statistics.mean(r.waves_ms for r in rs),
                 "verified": all(r.verified for r in rs),
+                "bound": statistics.mean(r.bound for r in rs),
             }
         )
     return out

@@ -319,10 +319,11 @@ def capacity_table(table: list[dict[str, Any]]) -> str:
     from nipath.thesis import THESIS_REFERENCE
 
     head = (
-        "| floors | strategy | cases | robots | planned in wave 1 | with waves | waves "
-        "| length / independent | ms (wave 1) | ms (waves) | verified | thesis reports |"
+        "| floors | strategy | cases | robots | planned in wave 1 | crossing-free bound "
+        "| with waves | waves | length / independent | ms (wave 1) | ms (waves) | verified "
+        "| thesis reports |"
     )
-    lines = [head, "|" + "---|" * 12]
+    lines = [head, "|" + "---|" * 13]
     for t in table:
         ref = ""
         if t["group"].startswith("thesis f"):
@@ -330,7 +331,8 @@ def capacity_table(table: list[dict[str, Any]]) -> str:
             ref = f"p1: {THESIS_REFERENCE[(1, f)]}; p2: {THESIS_REFERENCE[(2, f)]}"
         lines.append(
             f"| {t['group']} | {t['strategy']} | {t['cases']} | {t['robots']:.1f} "
-            f"| {t['wave1']:.1f} | {t['with_waves']:.1f} | {t['waves']:.1f} | {t['price']:.3f} "
+            f"| {t['wave1']:.1f} | {t['bound']:.1f} | {t['with_waves']:.1f} | {t['waves']:.1f} "
+            f"| {t['price']:.3f} "
             f"| {t['wave1_ms']:.0f} | {t['waves_ms']:.0f} | {t['verified']} | {ref} |"
         )
     return "\n".join(lines)

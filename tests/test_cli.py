@@ -262,6 +262,8 @@ def test_bench_capacity_quick_slice(tmp_path, capsys, monkeypatch):
     assert {r["strategy"] for r in rows} == {"lanes", "thesis"}
     assert all(r["verified"] for r in rows)
     assert all(r["planned_with_waves"] >= r["wave1"] for r in rows)
+    assert all(1 <= r["bound"] <= r["robots"] for r in rows)
+    assert "crossing-free bound" in out
 
 
 def test_strategy_order_and_waves_options_reach_the_request(request_file, capsys):
