@@ -189,7 +189,7 @@ def _planning_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--order",
         choices=["fewest_crossings", "shortest_first"],
-        help="override the request's order (default: fewest_crossings under lanes)",
+        help="override the request's order (default: shortest_first)",
     )
     parser.add_argument(
         "--waves",

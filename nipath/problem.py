@@ -113,8 +113,8 @@ class Options:
     #: Extra gap kept between the footprints of two robots.
     clearance: float = 0.0
     strategy: Strategy = Strategy.LANES
-    #: Resolved: ``fewest_crossings`` under lanes, ``shortest_first`` under thesis.
-    order: Order = Order.FEWEST_CROSSINGS
+    #: ``shortest_first`` (the thesis's order) unless the request asks otherwise.
+    order: Order = Order.SHORTEST_FIRST
     #: Plan the robots left over in further waves.
     waves: bool = False
 
@@ -357,8 +357,9 @@ def _options(request: dict[str, Any]) -> Options:
         allowed = ", ".join(repr(m.value) for m in Smoothing)
         raise InputError("smoothing", f"must be one of {allowed}, got {_show(smoothing)}") from None
     strategy = _choice(request, "strategy", Strategy, Strategy.LANES)
-    default_order = Order.SHORTEST_FIRST if strategy is Strategy.THESIS else Order.FEWEST_CROSSINGS
-    order = _choice(request, "order", Order, default_order)
+    # Under lanes too the thesis's order plans the most robots, on average, on every suite
+    # measured (README, "Capacity"): short paths first leave the most room round them.
+    order = _choice(request, "order", Order, Order.SHORTEST_FIRST)
     waves = request.get("waves", False)
     if not isinstance(waves, bool):
         raise InputError("waves", f"must be true or false, got {_show(waves)}")

@@ -251,8 +251,8 @@ class PlanRequest(_Strict):
         description=(
             "The order robots are planned in. `shortest_first`: by straight-line length "
             "(the thesis). `fewest_crossings`: robots whose straight or shortest paths "
-            "cross the fewest others first. Default: `fewest_crossings` under `lanes`, "
-            "`shortest_first` under `thesis`."
+            "cross the fewest others first. Default (`null`): `shortest_first` under "
+            "both strategies, which plans the most robots on average on every measured suite."
         ),
     )
     waves: bool = Field(
