@@ -163,17 +163,19 @@ def _media_ranges(accept: str) -> list[tuple[str, float]]:
     return out
 
 
-def negotiate(accept: str | None) -> str | None:
-    """Pick the media type ``POST /plan`` answers with, from an ``Accept`` header.
+def negotiate(accept: str | None, servable: tuple[str, ...] = SERVABLE) -> str | None:
+    """Pick the media type a route answers with, from an ``Accept`` header.
 
     Parameters
     ----------
     accept : str or None
+    servable : tuple of str, default SERVABLE
+        What the route can answer, the default first (``POST /plan``'s by default).
 
     Returns
     -------
     str or None
-        One of ``SERVABLE``; None when the header allows none of them (a 406).
+        One of ``servable``; None when the header allows none of them (a 406).
 
     Examples
     --------
@@ -181,12 +183,14 @@ def negotiate(accept: str | None) -> str | None:
     ('application/geo+json', 'image/svg+xml', None)
     >>> negotiate("text/html,application/xml;q=0.9,*/*;q=0.8")
     'application/geo+json'
+    >>> negotiate("image/svg+xml", ("application/json",)) is None
+    True
     """
     if not accept or not accept.strip():
-        return GEOJSON
+        return servable[0]
     ranges = _media_ranges(accept)
     best, best_q = None, 0.0
-    for media in SERVABLE:
+    for media in servable:
         kind = media.split("/")[0]
         # The most specific range that matches decides (RFC 9110 section 12.5.1).
         q = None
@@ -211,8 +215,12 @@ def _invalid(location: str, message: str, detail: str | None = None) -> Response
     )
 
 
-async def _read_request(request: Request) -> dict[str, Any] | Response:
-    """Parse a JSON or multipart body into the request dict (or an error response)."""
+async def _read_request(request: Request, *, robots: bool = True) -> dict[str, Any] | Response:
+    """Parse a JSON or multipart body into the request dict (or an error response).
+
+    With ``robots`` a multipart body must carry a 'request' part beside its 'map' file
+    (``POST /map`` takes the map alone).
+    """
     ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
     if ctype == "application/json" or ctype.endswith("+json"):
         raw = await request.body()
@@ -230,6 +238,13 @@ async def _read_request(request: Request) -> dict[str, Any] | Response:
                     parts[name] = (await part.read()).decode("utf-8", "replace")
                 elif part is not None:
                     parts[name] = part
+        if robots and "request" not in parts:
+            return _invalid(
+                "request",
+                "the 'request' part is missing: send the robots (and options) as a JSON "
+                "part named 'request' beside the 'map' file",
+                "missing",
+            )
         try:
             data = orjson.loads(parts.get("request", "{}"))
         except orjson.JSONDecodeError as err:
@@ -461,7 +476,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         `{"map": ...}` as JSON, or a multipart `map` file (SVG or JSON). `y_up` is false
         for SVG maps, which are drawn as in the drawing (y down).
         """
-        parsed = await _read_request(request)
+        parsed = await _read_request(request, robots=False)
         if isinstance(parsed, Response):
             return parsed
         try:
@@ -541,14 +556,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         return await _plan(request, vda5050=True)
 
     async def _plan(request: Request, *, vda5050: bool) -> Response:
-        answer = JSON if vda5050 else negotiate(request.headers.get("accept"))
+        servable = (JSON,) if vda5050 else SERVABLE
+        answer = negotiate(request.headers.get("accept"), servable)
         if answer is None:
             return problem(
                 406,
                 "not-acceptable",
-                f"this route answers {', '.join(SERVABLE)}; "
+                f"this route answers {', '.join(servable)}; "
                 f"the Accept header {request.headers.get('accept')!r} allows none of them",
-                acceptable=list(SERVABLE),
+                acceptable=list(servable),
             )
         parsed = await _read_request(request)
         if isinstance(parsed, Response):
@@ -760,6 +776,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                     str(code): {"description": text, "content": _PROBLEM}
                     for code, text in _ERRORS.items()
                     if code != 406
+                },
+                "406": {
+                    "description": "The Accept header does not allow application/json",
+                    "content": _PROBLEM,
                 },
             },
         },

@@ -5,6 +5,8 @@ import json
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import pytest
+
 import nipath
 from nipath.cli import demo_request
 from tests.service.conftest import make_client
@@ -76,6 +78,28 @@ def test_multipart_svg_and_json_maps(client):
     )
     assert r.status_code == 200
     assert r.json()["summary"]["robots"] == len(DEMO["robots"])
+
+
+def test_multipart_without_request_part_names_the_missing_part(client):
+    r = client.post("/plan", files={"map": ("map.json", json.dumps(DEMO["map"]))})
+    assert r.status_code == 422
+    assert r.json()["detail"].startswith("request: the 'request' part is missing")
+    assert r.json()["errors"][0]["location"] == "request"
+
+
+@pytest.mark.parametrize(
+    ("accept", "status"),
+    [("image/svg+xml", 406), ("application/geo+json", 406), ("application/*", 200), (None, 200)],
+)
+def test_vda5050_route_honours_accept(client, accept, status):
+    headers = {"Accept": accept} if accept else {}
+    r = client.post("/plan/vda5050", json=DEMO, headers=headers)
+    assert r.status_code == status, r.text
+    if status == 406:
+        assert r.json()["acceptable"] == ["application/json"]
+    else:
+        assert r.headers["content-type"].startswith("application/json")
+        assert r.json()["orders"]
 
 
 def test_svg_picture(client):
