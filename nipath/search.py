@@ -8,7 +8,7 @@ consistent) and settles far fewer nodes than Dijkstra from the source.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,12 +18,19 @@ from nipath.visibility import VisibilityGraph
 
 __all__ = ["Adjacency", "independent_paths", "shortest_path"]
 
+#: The adjacency built last (see :meth:`Adjacency.of`).  Only ever a hint: a graph is
+#: extended from it after checking that it is a prefix of the new graph.
+_LAST: dict[str, Adjacency] = {}
+
 
 @dataclass(frozen=True)
 class Adjacency:
     """CSR adjacency of an undirected graph, both directions, with edge ids.
 
-    Build it with :meth:`of`.
+    Build it with :meth:`of`.  Row ``v`` lists, in this order, the edges ``(v, w)``
+    (``v`` first in ``edges``) by edge id, then the edges ``(w, v)`` by edge id: the
+    order a stable sort of both directions by source node gives, on which the
+    tie-breaking of the search depends.
     """
 
     coords: Coords
@@ -34,6 +41,12 @@ class Adjacency:
     #: Robot endpoint nodes are ``n_corners .. n_base - 1``.
     n_corners: int
     n_base: int
+    #: Per node, how many row entries come from its edges listed first (``(v, w)``).
+    forward: IntArray | None = field(default=None, repr=False, compare=False)
+    #: The graph this was built from (edges, raw weights, quantum), to extend it.
+    _source: tuple[IntArray, FloatArray, float] | None = field(
+        default=None, repr=False, compare=False
+    )
 
     @classmethod
     def of(
@@ -54,29 +67,118 @@ class Adjacency:
         Returns
         -------
         Adjacency
+
+        Notes
+        -----
+        A lanes roadmap only ever appends nodes and edges, and its adjacency is
+        rebuilt after every accepted corridor.  The last adjacency built is kept
+        (:data:`_LAST`); when ``graph`` is that graph with nodes and edges appended
+        (checked element by element, so a stale entry can only miss), the new rows
+        are merged into the old ones in linear time instead of sorting every edge
+        again.  The result is the same arrays either way.
         """
         n = len(graph.coords)
+        nb = n if n_base is None else n_base
+        last = _LAST.get("adjacency")
+        if last is not None:
+            grown = last._extended(graph, nb, quantum)
+            if grown is not None:
+                _LAST["adjacency"] = grown
+                return grown
+        out = cls._build(graph, nb, quantum)
+        _LAST["adjacency"] = out
+        return out
+
+    @classmethod
+    def _build(cls, graph: VisibilityGraph, n_base: int, quantum: float) -> Adjacency:
+        n = len(graph.coords)
         m = len(graph.edges)
-        a = np.concatenate([graph.edges[:, 0], graph.edges[:, 1]])
-        b = np.concatenate([graph.edges[:, 1], graph.edges[:, 0]])
+        edges = np.asarray(graph.edges, dtype=np.int64).reshape(-1, 2)
+        a = np.concatenate([edges[:, 0], edges[:, 1]])
+        b = np.concatenate([edges[:, 1], edges[:, 0]])
         ids = np.concatenate([np.arange(m), np.arange(m)])
         # A stable sort by source node: deterministic, and cheaper than a full lexsort.
         order = np.argsort(a, kind="stable")
         a, b, ids = a[order], b[order], ids[order]
         indptr = np.zeros(n + 1, dtype=np.int64)
-        np.add.at(indptr, a + 1, 1)
-        indptr = np.cumsum(indptr)
-        weights = np.asarray(graph.weights, dtype=float)
-        if quantum > 0:
-            weights = np.round(weights / quantum) * quantum
+        indptr[1:] = np.cumsum(np.bincount(a, minlength=n))
+        raw = np.asarray(graph.weights, dtype=float)
         return cls(
             np.ascontiguousarray(graph.coords, dtype=float),
-            np.ascontiguousarray(weights),
+            np.ascontiguousarray(_quantise(raw, quantum)),
             indptr,
             b.astype(np.int64),
             ids.astype(np.int64),
             graph.n_corners,
-            n if n_base is None else n_base,
+            n_base,
+            np.bincount(edges[:, 0], minlength=n).astype(np.int64),
+            (edges, raw, quantum),
+        )
+
+    def _extended(self, graph: VisibilityGraph, n_base: int, quantum: float) -> Adjacency | None:
+        """Return the adjacency of ``graph`` if it is this one's graph grown, else None."""
+        if self._source is None or self.forward is None:
+            return None
+        old_edges, old_raw, old_quantum = self._source
+        n0, m0 = len(self.coords), len(old_edges)
+        n, m = len(graph.coords), len(graph.edges)
+        edges = np.asarray(graph.edges).reshape(-1, 2)
+        raw = np.asarray(graph.weights, dtype=float)
+        if (
+            quantum != old_quantum
+            or n_base != self.n_base
+            or graph.n_corners != self.n_corners
+            or n < n0
+            or m < m0
+            or len(raw) != m
+            or not np.array_equal(edges[:m0], old_edges)
+            or not np.array_equal(raw[:m0], old_raw)
+            or not np.array_equal(np.asarray(graph.coords)[:n0], self.coords)
+        ):
+            return None
+        edges = edges.astype(np.int64)
+        if m == m0 and n == n0:
+            return self
+        new = edges[m0:]
+        fwd_new = np.bincount(new[:, 0], minlength=n)
+        rev_new = np.bincount(new[:, 1], minlength=n)
+        fwd_old = np.zeros(n, dtype=np.int64)
+        fwd_old[:n0] = self.forward
+        old_len = np.zeros(n, dtype=np.int64)
+        old_len[:n0] = np.diff(self.indptr)
+        indptr = np.zeros(n + 1, dtype=np.int64)
+        indptr[1:] = np.cumsum(old_len + fwd_new + rev_new)
+        total = int(indptr[-1])
+        nbr = np.empty(total, dtype=np.int64)
+        eid = np.empty(total, dtype=np.int64)
+        # Old entries keep their place in the row, the reverse part moved past the new
+        # forward entries.
+        rows = np.repeat(np.arange(n0), np.diff(self.indptr))
+        pos = np.arange(len(self.nbr)) - self.indptr[:-1][rows]
+        at = indptr[rows] + pos + np.where(pos >= fwd_old[rows], fwd_new[rows], 0)
+        nbr[at] = self.nbr
+        eid[at] = self.eid
+        new_ids = np.arange(m0, m, dtype=np.int64)
+        for src, dst, skip in (
+            (new[:, 0], new[:, 1], fwd_old),
+            (new[:, 1], new[:, 0], fwd_old + fwd_new + (old_len - fwd_old)),
+        ):
+            order = np.argsort(src, kind="stable")
+            s = src[order]
+            first = np.searchsorted(s, s, side="left")
+            at = indptr[s] + skip[s] + np.arange(len(s)) - first
+            nbr[at] = dst[order]
+            eid[at] = new_ids[order]
+        return Adjacency(
+            np.ascontiguousarray(graph.coords, dtype=float),
+            np.ascontiguousarray(np.concatenate([self.weights, _quantise(raw[m0:], quantum)])),
+            indptr,
+            nbr,
+            eid,
+            self.n_corners,
+            n_base,
+            fwd_old + fwd_new,
+            (edges, raw, quantum),
         )
 
     def edge_ids(self, nodes: IntArray) -> IntArray:
@@ -177,3 +279,10 @@ def independent_paths(graph: VisibilityGraph) -> list[IntArray | None]:
     return [
         adj.path(graph.source_node(k), graph.destination_node(k), usable) for k in range(robots)
     ]
+
+
+def _quantise(weights: FloatArray, quantum: float) -> FloatArray:
+    """Round ``weights`` to multiples of ``quantum`` (unchanged when it is 0)."""
+    if quantum > 0:
+        return np.round(weights / quantum) * quantum  # type: ignore[no-any-return]
+    return weights
