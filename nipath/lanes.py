@@ -207,6 +207,12 @@ class Roadmap:
         self._tol = tolerance
         self._bounds = bounds
         self._union: BaseGeometry | None = None
+        #: Rings of corridors and of their union already cleaned (see
+        #: ``obstacles_from_geometry``): most of the union is unchanged by a corridor.
+        self._pieces: dict[bytes, Coords] = {}
+        #: Every edge's bounding box (x0, y0, x1, y1), kept as edges are appended, so
+        #: that finding the edges near a new corridor reads no coordinates.
+        self._box = _boxes(self.coords, self.edges)
         self.added_nodes = 0
         self.added_edges = 0
 
@@ -249,28 +255,30 @@ class Roadmap:
             max(float(hi[0]), ux1),
             max(float(hi[1]), uy1),
         )
-        new_set = ObstacleSet(obstacles_from_geometry(added, tolerance=tol), tol, extent)
+        memo = self._pieces
+        new_set = ObstacleSet(obstacles_from_geometry(added, tolerance=tol, memo=memo), tol, extent)
         # 1. Edges that enter the new material, and nodes inside it, are gone for good.
         x0, y0, x1, y1 = added.bounds
-        a, b = self.coords[self.edges[:, 0]], self.coords[self.edges[:, 1]]
-        near = (
-            self.alive
-            & (np.minimum(a[:, 0], b[:, 0]) <= x1)
-            & (np.maximum(a[:, 0], b[:, 0]) >= x0)
-            & (np.minimum(a[:, 1], b[:, 1]) <= y1)
-            & (np.maximum(a[:, 1], b[:, 1]) >= y0)
-        )
+        box = self._box
+        near = self.alive & (box[:, 0] <= x1) & (box[:, 2] >= x0)
+        near &= (box[:, 1] <= y1) & (box[:, 3] >= y0)
         cand = np.flatnonzero(near)
         if len(cand):
             e = self.edges[cand]
             hit = new_set.blocked(self.coords[e[:, 0]], self.coords[e[:, 1]])
             self.alive[cand[hit]] = False
-        live = np.flatnonzero(self.node_alive)
-        inside = new_set.inside(self.coords[live])
+        # A node strictly inside the new material lies inside its bounding box.
+        c = self.coords
+        live = np.flatnonzero(
+            self.node_alive & (c[:, 0] >= x0) & (c[:, 0] <= x1) & (c[:, 1] >= y0) & (c[:, 1] <= y1)
+        )
+        inside = new_set.inside(c[live])
         self.node_alive[live[inside]] = False
         # Overlapping pieces must be one obstacle for the even-odd test: keep the union.
         self._union = added if self._union is None else self._union.union(added)
-        lanes = ObstacleSet(obstacles_from_geometry(self._union, tolerance=tol), tol, extent)
+        lanes = ObstacleSet(
+            obstacles_from_geometry(self._union, tolerance=tol, memo=memo), tol, extent
+        )
         # 2. The new convex corners in free space become nodes.
         edges = new_set.edges
         corner = np.flatnonzero(edges.convex)
@@ -310,7 +318,9 @@ class Roadmap:
     def _append(self, lo: IntArray, hi: IntArray) -> None:
         if not len(lo):
             return
-        self.edges = np.concatenate([self.edges, np.stack([lo, hi], axis=1)])
+        pairs = np.stack([lo, hi], axis=1)
+        self.edges = np.concatenate([self.edges, pairs])
+        self._box = np.concatenate([self._box, _boxes(self.coords, pairs)])
         w: FloatArray = np.hypot(*(self.coords[hi] - self.coords[lo]).T)
         self.weights = np.concatenate([self.weights, w])
         own = np.full(len(lo), -1, dtype=np.int64)
@@ -320,3 +330,9 @@ class Roadmap:
         self.owner = np.concatenate([self.owner, own.astype(np.int64)])
         self.alive = np.concatenate([self.alive, np.ones(len(lo), dtype=bool)])
         self.added_edges += len(lo)
+
+
+def _boxes(coords: Coords, edges: IntArray) -> FloatArray:
+    """Return the bounding box ``(x0, y0, x1, y1)`` of every edge."""
+    a, b = coords[edges[:, 0]], coords[edges[:, 1]]
+    return np.concatenate([np.minimum(a, b), np.maximum(a, b)], axis=1)

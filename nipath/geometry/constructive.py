@@ -60,8 +60,9 @@ def _clean_ring(coords: FloatArray, *, tolerance: float) -> Coords:
         pts = pts[:-1]
     changed = True
     while changed and len(pts) > 3:
-        prev = np.roll(pts, 1, axis=0)
-        nxt = np.roll(pts, -1, axis=0)
+        # np.roll by slicing: the same arrays without its per-call overhead.
+        prev = np.concatenate((pts[-1:], pts[:-1]))
+        nxt = np.concatenate((pts[1:], pts[:1]))
         base = np.hypot(*(nxt - prev).T)
         dist = np.abs(cross(pts - prev, nxt - prev)) / np.where(base > 0, base, 1.0)
         keep = dist > tolerance
@@ -78,7 +79,8 @@ def _signed_area(ring: FloatArray) -> float:
     # raw coordinates cancel catastrophically and the sign (the orientation) is lost.
     local = ring - ring[0]
     x, y = local[:, 0], local[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    x1, y1 = np.concatenate((x[1:], x[:1])), np.concatenate((y[1:], y[:1]))
+    return 0.5 * float(np.sum(x * y1 - x1 * y))
 
 
 def merge_obstacles(
@@ -143,6 +145,7 @@ def obstacles_from_geometry(
     tolerance: float,
     sources: list[Polygon] | None = None,
     walls: BaseGeometry | None = None,
+    memo: dict[bytes, Coords] | None = None,
 ) -> tuple[MergedObstacle, ...]:
     """Split a polygonal geometry into oriented, cleaned :class:`MergedObstacle` pieces.
 
@@ -156,6 +159,12 @@ def obstacles_from_geometry(
         The input polygons, to record which make up each piece.
     walls : shapely geometry, optional
         The outside of the bounds, to flag the piece that contains it.
+    memo : dict, optional
+        Rings already cleaned, by their exact oriented coordinates and whether they
+        are an outer ring; read and filled.  Ignored with ``sources`` or
+        ``walls``.  The lanes roadmap splits a growing union after every corridor, and
+        GEOS hands back most of its rings (the holes between corridors, the pieces the
+        corridor did not touch) unchanged.
 
     Returns
     -------
@@ -173,11 +182,25 @@ def obstacles_from_geometry(
         return ()
     parts = list(getattr(geom, "geoms", [geom]))
     tree = shapely.STRtree(sources) if sources else None
+    if sources or walls is not None:
+        memo = None
     result: list[MergedObstacle] = []
     for part in parts:
         part = shapely.geometry.polygon.orient(part, sign=1.0)
         members = sorted(int(i) for i in tree.query(part, predicate="intersects")) if tree else []
         is_walls = walls is not None and bool(part.intersects(walls))
+        if memo is not None:
+            # Without walls the rings keep their order, and each ring's result depends
+            # on its oriented coordinates (and whether it is the outer one) only.
+            fixed = []
+            for k, (key, xy) in enumerate(_oriented_rings(part)):
+                ring = memo.get(key)
+                if ring is None:
+                    ring = _fix_orientation(_clean_ring(xy, tolerance=tolerance), k == 0)
+                    memo[key] = ring
+                fixed.append(ring)
+            result.append(MergedObstacle(tuple(fixed), tuple(members), is_walls))
+            continue
         rings = [_clean_ring(np.asarray(part.exterior.coords), tolerance=tolerance)]
         holes = [_clean_ring(np.asarray(h.coords), tolerance=tolerance) for h in part.interiors]
         if is_walls:
@@ -185,14 +208,24 @@ def obstacles_from_geometry(
             holes.sort(key=lambda h: -abs(_signed_area(h)))
         rings += holes
         # shapely's orient() guarantees the orientation; re-check after cleaning anyway.
-        fixed = []
-        for k, ring in enumerate(rings):
-            area = _signed_area(ring)
-            want_positive = k == 0
-            fixed.append(ring if (area > 0) == want_positive else ring[::-1].copy())
+        fixed = [_fix_orientation(ring, k == 0) for k, ring in enumerate(rings)]
         result.append(MergedObstacle(tuple(fixed), tuple(members), is_walls))
     result.sort(key=lambda m: (not m.walls, m.sources[0] if m.sources else -1))
     return tuple(result)
+
+
+def _fix_orientation(ring: Coords, outer: bool) -> Coords:
+    """Return ``ring`` counter-clockwise if ``outer``, else clockwise."""
+    return ring if (_signed_area(ring) > 0) == outer else ring[::-1].copy()
+
+
+def _oriented_rings(part: BaseGeometry) -> list[tuple[bytes, FloatArray]]:
+    """Per ring of a polygon (outer first): a key (role, exact coordinates) and its points."""
+    rings = shapely.get_rings(part)
+    sizes = shapely.get_num_coordinates(rings)
+    xy = shapely.get_coordinates(rings)
+    cut = np.cumsum(sizes)[:-1]
+    return [((b"o" if k == 0 else b"h") + c.tobytes(), c) for k, c in enumerate(np.split(xy, cut))]
 
 
 def _join_contacts(union: BaseGeometry, tolerance: float) -> BaseGeometry:
