@@ -51,6 +51,10 @@ _G1_ANGLE = 1e-7
 _EPS = 2.0**-52
 #: Relative agreement required of reported lengths and radii.
 _REPORT_REL = 1e-6
+#: Nodes of the lower of the two Gauss-Legendre rules that measure arcs, and how
+#: closely (relative) the two must agree before the adaptive rule is not needed.
+_GAUSS_NODES = 24
+_GAUSS_AGREE = 1e-11
 
 
 @dataclass(frozen=True, slots=True)
@@ -120,6 +124,49 @@ def _quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
             )
             total += val
     return total
+
+
+def _gauss(n: int) -> tuple[FloatArray, FloatArray]:
+    """Gauss-Legendre nodes and weights on [0, 1]."""
+    x, w = np.polynomial.legendre.leggauss(n)  # type: ignore[no-untyped-call]
+    return (x + 1.0) / 2.0, w / 2.0
+
+
+#: Two Gauss-Legendre rules for the arcs' lengths (see :func:`_quad_lengths`).
+_GAUSS = (_gauss(_GAUSS_NODES), _gauss(2 * _GAUSS_NODES))
+
+
+def _quad_lengths(ctrl: FloatArray) -> FloatArray:
+    """Lengths of the quadratic arcs ``ctrl[k]`` (``(k, 3, 2)``), all at once.
+
+    The speed ``|B'(t)|`` is the root of a quadratic in ``t``, smooth on each side of
+    its minimum: each side is integrated by Gauss-Legendre rules of two orders, and an
+    arc on which they disagree by more than :data:`_GAUSS_AGREE` (relative) is
+    integrated again by :func:`_quad_length` (adaptive QUADPACK), so the accuracy
+    never falls below that of the adaptive rule; only the time does.
+    """
+    p0, p1, p2 = ctrl[:, 0], ctrl[:, 1], ctrl[:, 2]
+    d0, d1 = 2 * (p1 - p0), 2 * (p2 - p1)
+    dd = d1 - d0
+    den = np.einsum("ij,ij->i", dd, dd)
+    raw = -np.einsum("ij,ij->i", d0, dd) / np.where(den > 0, den, 1.0)
+    cut = np.where(den > 0, np.clip(raw, 0.0, 1.0), 0.0)
+    est = []
+    for t, w in _GAUSS:
+        total = np.zeros(len(ctrl))
+        for lo, hi in ((np.zeros_like(cut), cut), (cut, np.ones_like(cut))):
+            # Nodes mapped onto [lo, hi] per arc: (k, n).
+            tt = lo[:, None] + (hi - lo)[:, None] * t[None, :]
+            vx = (1 - tt) * d0[:, None, 0] + tt * d1[:, None, 0]
+            vy = (1 - tt) * d0[:, None, 1] + tt * d1[:, None, 1]
+            total += (hi - lo) * (np.hypot(vx, vy) @ w)
+        est.append(total)
+    coarse, fine = est
+    out: FloatArray = fine
+    doubt = ~(np.abs(fine - coarse) <= _GAUSS_AGREE * np.abs(fine))
+    for k in np.flatnonzero(doubt):
+        out[k] = _quad_length(*ctrl[k])
+    return out
 
 
 def _sub(ctrl: FloatArray, t0: float, t1: float) -> FloatArray:
@@ -296,11 +343,11 @@ def _check_path(
                     f"between segments[{k}] and [{k + 1}]",
                 )
             )
-    arcs = [_del_min_radius(*c) for c in pieces if len(c) == 3]
+    quads = [c for c in pieces if len(c) == 3]
+    arcs = [_del_min_radius(*c) for c in quads]
     rmin = min((r for r, _ in arcs), default=math.inf)
     props = feat.get("properties") or {}
     if prob.options.smoothing is Smoothing.CURVATURE:
-        quads = [c for c in pieces if len(c) == 3]
         for k, ((r, apex), c) in enumerate(zip(arcs, quads, strict=True)):
             # Demand the radius net of this formula's own rounding error.  The stored
             # control points are exact; the legs p0 - p1 and p2 - p1 come out of a
@@ -317,7 +364,8 @@ def _check_path(
         reported is not None and abs(reported - rmin) > _REPORT_REL * max(rmin, 1.0)
     ):
         out.append(Violation(rid, "report", f"min_turn_radius {reported} but it is {rmin:.9g}"))
-    length = math.fsum(math.dist(c[0], c[1]) if len(c) == 2 else _quad_length(*c) for c in pieces)
+    arc_lengths = iter(_quad_lengths(np.array(quads)).tolist() if quads else [])
+    length = math.fsum(math.dist(c[0], c[1]) if len(c) == 2 else next(arc_lengths) for c in pieces)
     rl = props.get("length")
     if not isinstance(rl, int | float) or abs(rl - length) > _REPORT_REL * max(length, 1.0):
         out.append(Violation(rid, "report", f"length {rl} but it is {length:.9g}"))
@@ -428,7 +476,7 @@ def _check_standing(
             if j != i and not (j in waves and waves[j] == w)
         ]
         if spots:
-            targets[i] = shapely.MultiPoint(spots)
+            targets[i] = shapely.multipoints(np.asarray(spots, dtype=float))
     if not targets:
         return []
     tol = prob.tolerance

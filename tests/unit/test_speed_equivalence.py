@@ -1,0 +1,56 @@
+"""Faster paths give the same answers as the straightforward ones they replace."""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pytest
+import shapely
+
+from nipath.geometry import obstacles_from_geometry
+
+verify_module = importlib.import_module("nipath.verify")
+
+
+def _rings(pieces):  # type: ignore[no-untyped-def]
+    return [[r.tolist() for r in p.rings] for p in pieces]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_cleaned_rings_from_the_memo_are_the_fresh_ones(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    memo: dict[bytes, np.ndarray] = {}
+    union = None
+    for _ in range(12):
+        # Corridor-like shapes that overlap, enclose holes and stand apart.
+        a, b = rng.uniform(0, 100, 2), rng.uniform(0, 100, 2)
+        shape = shapely.LineString([a, (a + b) / 2 + rng.normal(0, 10, 2), b]).buffer(
+            rng.uniform(1, 6), quad_segs=2
+        )
+        union = shape if union is None else union.union(shape)
+        fresh = obstacles_from_geometry(union, tolerance=1e-9)
+        cached = obstacles_from_geometry(union, tolerance=1e-9, memo=memo)
+        assert _rings(cached) == _rings(fresh)
+        assert [p.sources for p in cached] == [p.sources for p in fresh]
+    assert memo
+
+
+def test_arc_lengths_agree_with_adaptive_quadrature() -> None:
+    rng = np.random.default_rng(0)
+    arcs = rng.uniform(-100, 100, (300, 3, 2))
+    # Degenerate ones too: a straight arc, a fold back, a cusp, a zero leg.
+    odd = np.array(
+        [
+            [[0, 0], [1, 0], [2, 0]],
+            [[0, 0], [5, 0], [4, 0]],
+            [[0, 0], [1, 1e-12], [0, 0]],
+            [[0, 0], [0, 0], [1, 1]],
+            [[0, 0], [1, 0], [0.5, 1e-9]],
+        ],
+        dtype=float,
+    )
+    arcs = np.concatenate([arcs, odd])
+    fast = verify_module._quad_lengths(arcs)
+    slow = np.array([verify_module._quad_length(*c) for c in arcs])
+    assert np.allclose(fast, slow, rtol=1e-10, atol=0.0)
