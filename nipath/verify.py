@@ -178,19 +178,38 @@ def _sub(ctrl: FloatArray, t0: float, t1: float) -> FloatArray:
     return np.array([at(t0, t0), at(t0, t1), at(t1, t1)])
 
 
-def _chords_of(robot: int, ctrl: FloatArray) -> list[_Chord]:
-    if len(ctrl) == 2:
-        return [_Chord(robot, ctrl, 0.0)]
-    ts = np.linspace(0.0, 1.0, _CHORDS + 1)
-    u, v = ts[:-1, None], ts[1:, None]
-    p0, p1, p2 = ctrl
+def _chords_of(robot: int, pieces: list[FloatArray]) -> list[_Chord]:
+    """Return the chords of a path: one per line, :data:`_CHORDS` per arc, in order.
 
-    def at(a: FloatArray, b: FloatArray) -> FloatArray:
-        return (1 - a) * (1 - b) * p0 + ((1 - a) * b + a * (1 - b)) * p1 + a * b * p2  # type: ignore[no-any-return]
+    Every arc of the path is cut in one vectorised step (the same arithmetic, element
+    by element, as cutting each arc alone).
+    """
+    quads = [c for c in pieces if len(c) == 3]
+    subs_of: list[FloatArray] = []
+    errs_of: list[float] = []
+    if quads:
+        ctrl = np.array(quads)
+        ts = np.linspace(0.0, 1.0, _CHORDS + 1)
+        u, v = ts[None, :-1, None], ts[None, 1:, None]
+        p0, p1, p2 = ctrl[:, None, 0], ctrl[:, None, 1], ctrl[:, None, 2]
 
-    subs = np.stack([at(u, u), at(u, v), at(v, v)], axis=1)
-    errs = np.hypot(*(subs[:, 0] - 2 * subs[:, 1] + subs[:, 2]).T) / 4.0
-    return [_Chord(robot, sub, float(e)) for sub, e in zip(subs, errs, strict=True)]
+        def at(a: FloatArray, b: FloatArray) -> FloatArray:
+            return (1 - a) * (1 - b) * p0 + ((1 - a) * b + a * (1 - b)) * p1 + a * b * p2  # type: ignore[no-any-return]
+
+        subs = np.stack([at(u, u), at(u, v), at(v, v)], axis=2)  # (arcs, chords, 3, 2)
+        bend = subs[:, :, 0] - 2 * subs[:, :, 1] + subs[:, :, 2]
+        errs = np.hypot(bend[..., 0], bend[..., 1]) / 4.0
+        subs_of = list(subs.reshape(-1, 3, 2))
+        errs_of = errs.reshape(-1).tolist()
+    out: list[_Chord] = []
+    k = 0
+    for c in pieces:
+        if len(c) == 2:
+            out.append(_Chord(robot, c, 0.0))
+            continue
+        out += [_Chord(robot, subs_of[j], errs_of[j]) for j in range(k, k + _CHORDS)]
+        k += _CHORDS
+    return out
 
 
 def _split_err(ch: _Chord) -> _Chord:
@@ -204,6 +223,14 @@ def _halves(ch: _Chord) -> list[_Chord]:
         _split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.0, 0.5), 0.0)),
         _split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.5, 1.0), 0.0)),
     ]
+
+
+def _lines(chords: list[_Chord]) -> Any:
+    """Return the chords as shapely lines (end points gathered in two flat arrays)."""
+    ends = np.empty((len(chords), 2, 2))
+    ends[:, 0] = [c.ctrl[0] for c in chords]
+    ends[:, 1] = [c.ctrl[-1] for c in chords]
+    return shapely.linestrings(ends)
 
 
 def _line(ch: _Chord) -> Any:
@@ -286,7 +313,7 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
         paths[i] = parsed
         bad += _check_path(rid, robot.source, robot.destination, parsed, feat, prob, radius)
     # The chords of every path, built once for the three checks below.
-    chords = {i: [ch for c in ps for ch in _chords_of(i, c)] for i, ps in paths.items()}
+    chords = {i: _chords_of(i, ps) for i, ps in paths.items()}
     bad += _check_obstacles(prob, paths, chords)
     for wave in sorted(set(waves.values())):
         bad += _check_separation(prob, {i: p for i, p in paths.items() if waves[i] == wave}, chords)
@@ -398,14 +425,17 @@ def _check_obstacles(
         core, reach = region.buffer(-tol.separation, join_style="mitre"), 0.0
     if core.is_empty:
         return []
-    shapely.prepare(core)
+    parts = shapely.get_parts(core)
+    tree = shapely.STRtree(parts)
     pending = [ch for i in paths for ch in chords[i]]
     failed: set[int] = set()
     for _ in range(_MAX_SPLITS + 1):
         pending = [c for c in pending if c.robot not in failed]
         if not pending or len(pending) > _MAX_PENDING:
             break
-        d = shapely.distance(core, shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in pending]))
+        lines = _lines(pending)
+        reach_of = np.array([c.err for c in pending]) + reach
+        d = _distance_within(tree, parts, lines, reach_of, tol.separation)
         nxt: list[_Chord] = []
         for ch, dist in zip(pending, d, strict=True):
             if dist > ch.err + reach:
@@ -426,6 +456,27 @@ def _check_obstacles(
     return [Violation(prob.robots[i].id, "obstacle", what) for i in sorted(failed)]
 
 
+def _distance_within(
+    tree: shapely.STRtree, parts: Any, lines: Any, reach: FloatArray, slack: float
+) -> FloatArray:
+    """GEOS distance from each line to the nearest of ``parts``, where that is near.
+
+    Equals ``shapely.distance(union of parts, line)`` wherever that is at most
+    ``reach`` (a distance to a collection is the least distance to its parts); a line
+    with no part within ``reach`` (and some slack, so that rounding in the index
+    query cannot hide one) gets infinity, which is just as far for the caller.
+    """
+    out = np.full(len(lines), np.inf)
+    # Candidates by boxes grown by the reach (the index's own dwithin predicate would
+    # compute each distance twice).
+    grow = reach * (1.0 + 1e-6) + slack
+    x0, y0, x1, y1 = shapely.bounds(lines).T
+    qi, ti = tree.query(shapely.box(x0 - grow, y0 - grow, x1 + grow, y1 + grow))
+    if len(qi):
+        np.minimum.at(out, qi, shapely.distance(parts[ti], lines[qi]))
+    return out
+
+
 def _clear(chords: list[_Chord], targets: dict[int, Any], reach: float, tol_sep: float) -> set[int]:
     """Robots one of whose chords cannot be certified farther than ``reach`` from its target.
 
@@ -442,7 +493,7 @@ def _clear(chords: list[_Chord], targets: dict[int, Any], reach: float, tol_sep:
         geoms = [targets[c.robot] for c in pending]
         d = shapely.distance(
             np.array(geoms, dtype=object),
-            shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in pending]),
+            _lines(pending),
         )
         nxt: list[_Chord] = []
         for ch, dist in zip(pending, d, strict=True):
@@ -499,14 +550,15 @@ def _check_separation(
     # must simply not share a point.
     gap = prob.options.separation + tol.separation
     chords = [ch for i in paths for ch in all_chords[i]]
-    lines = shapely.linestrings([[c.ctrl[0], c.ctrl[-1]] for c in chords])
+    lines = _lines(chords)
     tree = shapely.STRtree(lines)
     emax = max(c.err for c in chords)
     qi, ti = tree.query(lines, predicate="dwithin", distance=gap + 2 * emax)
+    # Each pair once, and never a path with itself (most of what the index returns).
+    robot = np.array([c.robot for c in chords])
+    keep = (qi < ti) & (robot[qi] != robot[ti])
     pairs = [
-        (chords[a], chords[b])
-        for a, b in zip(qi.tolist(), ti.tolist(), strict=True)
-        if a < b and chords[a].robot != chords[b].robot
+        (chords[a], chords[b]) for a, b in zip(qi[keep].tolist(), ti[keep].tolist(), strict=True)
     ]
     failed: set[tuple[int, int]] = set()
 
@@ -518,8 +570,8 @@ def _check_separation(
         if not pairs or len(pairs) > _MAX_PENDING:
             break
         d = shapely.distance(
-            shapely.linestrings([[a.ctrl[0], a.ctrl[-1]] for a, _ in pairs]),
-            shapely.linestrings([[b.ctrl[0], b.ctrl[-1]] for _, b in pairs]),
+            _lines([a for a, _ in pairs]),
+            _lines([b for _, b in pairs]),
         )
         nxt = []
         for (a, b), dist in zip(pairs, d, strict=True):

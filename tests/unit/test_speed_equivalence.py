@@ -54,3 +54,21 @@ def test_arc_lengths_agree_with_adaptive_quadrature() -> None:
     fast = verify_module._quad_lengths(arcs)
     slow = np.array([verify_module._quad_length(*c) for c in arcs])
     assert np.allclose(fast, slow, rtol=1e-10, atol=0.0)
+
+
+def test_indexed_distance_is_the_distance_to_the_union_where_it_matters() -> None:
+    rng = np.random.default_rng(2)
+    polys = [shapely.Point(rng.uniform(0, 100, 2)).buffer(rng.uniform(1, 5), 2) for _ in range(30)]
+    region = shapely.unary_union(polys)
+    parts = shapely.get_parts(region)
+    tree = shapely.STRtree(parts)
+    a, b = rng.uniform(0, 100, (500, 2)), rng.uniform(0, 100, (500, 2))
+    b = a + (b - a) * rng.uniform(0, 0.2, (500, 1))
+    lines = shapely.linestrings(np.stack([a, b], axis=1))
+    reach = rng.uniform(0, 3, 500)
+    got = verify_module._distance_within(tree, parts, lines, reach, 1e-9)
+    want = shapely.distance(region, lines)
+    near = want <= reach
+    assert near.any() and (~near).any()
+    assert np.array_equal(got[near], want[near])
+    assert np.all(got[~near] > reach[~near])
