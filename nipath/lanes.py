@@ -245,9 +245,12 @@ class Roadmap:
             return
         tol = self._tol.linear
         added = shapely.unary_union(shapes)
+        # Overlapping pieces must be one obstacle for the even-odd test: keep the union
+        # (computed once: its bounds are needed first).
+        union = added if self._union is None else self._union.union(added)
         # Every query segment starts and ends at a node or a new corner: the grids must
         # cover all of them (a segment's cell walk starts in the cell of its start).
-        ux0, uy0, ux1, uy1 = (self._union or added).union(added).bounds
+        ux0, uy0, ux1, uy1 = union.bounds
         lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
         extent = (
             min(float(lo[0]), ux0),
@@ -274,8 +277,7 @@ class Roadmap:
         )
         inside = new_set.inside(c[live])
         self.node_alive[live[inside]] = False
-        # Overlapping pieces must be one obstacle for the even-odd test: keep the union.
-        self._union = added if self._union is None else self._union.union(added)
+        self._union = union
         lanes = ObstacleSet(
             obstacles_from_geometry(self._union, tolerance=tol, memo=memo), tol, extent
         )
