@@ -253,10 +253,11 @@ def round_corners(
         _through_endpoint(circles[-1], circles[-2], points, delta)
     # Each fix either merges two circles or moves one off an endpoint for good.
 
+    memo: _Links = {}
     for _ in range(_MAX_MERGES):
-        bad = _first_bad(circles)
+        bad = _first_bad(circles, memo)
         if bad is None:
-            return _assemble(circles, tolerance)
+            return _assemble(circles, tolerance, memo)
         kind, i = bad
         if kind == "link":
             # No tangent from circle i to circle i + 1: only two turning circles of the
@@ -280,13 +281,30 @@ def round_corners(
     return Misfit(0)
 
 
-def _links(circles: list[_Circle]) -> list[tuple[FloatArray, FloatArray, FloatArray] | None]:
-    return [_tangent(a, b) for a, b in itertools.pairwise(circles)]
+_Link = tuple[FloatArray, FloatArray, FloatArray] | None
+#: Tangents already found in one :func:`round_corners` call, by both circles' values.
+_Links = dict[tuple[bytes, float, float, bytes, float, float], _Link]
 
 
-def _first_bad(circles: list[_Circle]) -> tuple[str, int] | None:
+def _links(circles: list[_Circle], memo: _Links) -> list[_Link]:
+    """Return the tangent of every consecutive pair of circles (None where there is none).
+
+    A merge changes one or two circles, and every link is asked for again after it:
+    ``memo`` keeps the tangents of pairs whose circles are unchanged (a tangent is a
+    function of the two circles' centres, radii and senses, nothing else).
+    """
+    out = []
+    for a, b in itertools.pairwise(circles):
+        key = (a.centre.tobytes(), a.radius, a.turn, b.centre.tobytes(), b.radius, b.turn)
+        if key not in memo:
+            memo[key] = _tangent(a, b)
+        out.append(memo[key])
+    return out
+
+
+def _first_bad(circles: list[_Circle], memo: _Links) -> tuple[str, int] | None:
     """Find the first link without a tangent, else the first backward-running arc."""
-    links = _links(circles)
+    links = _links(circles, memo)
     for i, link in enumerate(links):
         if link is None:
             return ("link", i)
@@ -304,8 +322,8 @@ def _mergeable(circles: list[_Circle], i: int, j: int) -> bool:
     return i in inner and j in inner and circles[i].turn == circles[j].turn
 
 
-def _assemble(circles: list[_Circle], tolerance: Tolerance) -> Smoothed:
-    links = _links(circles)
+def _assemble(circles: list[_Circle], tolerance: Tolerance, memo: _Links) -> Smoothed:
+    links = _links(circles, memo)
     pieces: list[Piece] = []
     halves: list[tuple[int, int]] = []
     cursor = circles[0].centre
