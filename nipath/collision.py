@@ -27,11 +27,8 @@ from nipath.geometry import (
     boundary_segments,
     erode,
     point_segment_distance,
-    quad_chord_error,
-    quad_points,
     segment_distance,
 )
-from nipath.pieces import steps_for
 from nipath.problem import Problem
 from nipath.smoothing import Smoothed
 
@@ -104,50 +101,69 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     Returns
     -------
     Samples
+
+    Notes
+    -----
+    Every piece is cut at once, with the arithmetic of :func:`~nipath.pieces.steps_for`,
+    ``numpy.linspace`` and :func:`~nipath.geometry.quad_points` element by element
+    (so the samples are those of cutting each piece alone); a line's samples are its
+    own two points.
     """
-    pts, errs, edges, owners, t0s, t1s = [], [], [], [], [], []
-    ctrl, ctrl_sample = [], []
-    count = 0
-    for k, (piece, (first, second)) in enumerate(zip(smoothed.pieces, smoothed.edges, strict=True)):
-        ctrl.append(piece.points)
-        ctrl_sample.append(np.full(len(piece.points), count))
-        n = steps_for(piece, chord_error)
-        count += n
-        owners.append(np.full(n, k))
-        grid = np.linspace(0.0, 1.0, n + 1)
-        t0s.append(grid[:-1])
-        t1s.append(grid[1:])
-        if piece.kind == "line":
-            pts.append(piece.points)
-            errs.append(np.zeros(1))
-            edges.append(np.array([first]))
-            continue
-        c = piece.points
-        p = quad_points(c[0], c[1], c[2], grid)
-        pts.append(p)
-        errs.append(np.full(n, quad_chord_error(c[0], c[1], c[2], n)))
-        edges.append(np.where(np.arange(n) < n // 2, first, second))
-    a = np.concatenate([p[:-1] for p in pts])
-    b = np.concatenate([p[1:] for p in pts])
+    pieces = smoothed.pieces
+    line = np.array([p.kind == "line" for p in pieces])
+    # Every piece as a quadratic (a line's middle control point is its midpoint).
     quads = np.array(
         [
             p.points
             if p.kind == "quadratic"
             else np.array([p.points[0], p.points.mean(axis=0), p.points[1]])
-            for p in smoothed.pieces
+            for p in pieces
         ]
     )
+    bend = quads[:, 0] - 2.0 * quads[:, 1] + quads[:, 2]
+    size = np.hypot(bend[:, 0], bend[:, 1])
+    # steps_for: the even number of steps, at least 2, within the chord error.
+    steps = np.maximum(2, np.ceil(np.sqrt(size / 4.0 / chord_error))).astype(np.int64)
+    steps = np.where(line, 1, steps + steps % 2)
+    first = np.concatenate([[0], np.cumsum(steps)[:-1]])
+    owner = np.repeat(np.arange(len(pieces)), steps)
+    j = np.arange(len(owner)) - first[owner]
+    n = steps[owner]
+    # numpy.linspace(0, 1, n + 1): k * (1 / n), its last value exactly 1.
+    step = 1.0 / n.astype(float)
+    t0 = j.astype(float) * step
+    t1 = np.where(j + 1 == n, 1.0, (j + 1).astype(float) * step)
+    c = quads[owner]
+    a = _quad_at(c, t0)
+    b = _quad_at(c, t1)
+    on_line = line[owner]
+    a[on_line] = c[on_line, 0]
+    b[on_line] = c[on_line, 2]
+    nf = steps.astype(float)
+    errs = np.where(line, 0.0, size / (4.0 * nf * nf))[owner]
+    halves = [(first_edge, second_edge) for first_edge, second_edge in smoothed.edges]
+    edge_of = np.array(halves, dtype=np.int64).reshape(-1, 2)
+    edge = np.where(on_line | (j < n // 2), edge_of[owner, 0], edge_of[owner, 1])
+    ctrl = [p.points for p in pieces]
+    ctrl_sample = np.repeat(first, [len(p.points) for p in pieces])
     return Samples(
         a,
         b,
-        np.concatenate(errs),
-        np.concatenate(edges).astype(np.int64),
+        errs,
+        edge.astype(np.int64),
         np.concatenate(ctrl),
-        np.concatenate(ctrl_sample).astype(np.int64),
-        quads[np.concatenate(owners)],
-        np.concatenate(t0s),
-        np.concatenate(t1s),
+        ctrl_sample.astype(np.int64),
+        c,
+        t0,
+        t1,
     )
+
+
+def _quad_at(c: FloatArray, t: FloatArray) -> Coords:
+    """Evaluate quadratics ``c`` (k, 3, 2) at ``t`` (k,), as ``quad_points`` does."""
+    t = t[:, None]
+    s = 1.0 - t
+    return s * s * c[:, 0] + 2.0 * s * t * c[:, 1] + t * t * c[:, 2]  # type: ignore[no-any-return]
 
 
 #: Pieces per split of a doubtful sample segment, and how often it may be split.

@@ -72,3 +72,52 @@ def test_indexed_distance_is_the_distance_to_the_union_where_it_matters() -> Non
     assert near.any() and (~near).any()
     assert np.array_equal(got[near], want[near])
     assert np.all(got[~near] > reach[~near])
+
+
+def _samples_piece_by_piece(smoothed, chord_error):  # type: ignore[no-untyped-def]
+    """The per-piece sampling that sample_smoothed vectorises (its former code)."""
+    from nipath.geometry import quad_chord_error, quad_points
+    from nipath.pieces import steps_for
+
+    pts, errs, edges, t0s, t1s = [], [], [], [], []
+    for piece, (first, second) in zip(smoothed.pieces, smoothed.edges, strict=True):
+        n = steps_for(piece, chord_error)
+        grid = np.linspace(0.0, 1.0, n + 1)
+        t0s.append(grid[:-1])
+        t1s.append(grid[1:])
+        if piece.kind == "line":
+            pts.append(piece.points)
+            errs.append(np.zeros(1))
+            edges.append(np.array([first]))
+            continue
+        c = piece.points
+        pts.append(quad_points(c[0], c[1], c[2], grid))
+        errs.append(np.full(n, quad_chord_error(c[0], c[1], c[2], n)))
+        edges.append(np.where(np.arange(n) < n // 2, first, second))
+    return {
+        "a": np.concatenate([p[:-1] for p in pts]),
+        "b": np.concatenate([p[1:] for p in pts]),
+        "err": np.concatenate(errs),
+        "edge": np.concatenate(edges),
+        "t0": np.concatenate(t0s),
+        "t1": np.concatenate(t1s),
+    }
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_vectorised_sampling_is_the_piece_by_piece_sampling(seed: int) -> None:
+    from nipath.collision import sample_smoothed
+    from nipath.geometry import Tolerance
+    from nipath.rounding import round_corners
+    from nipath.smoothing import Smoothed
+
+    rng = np.random.default_rng(seed)
+    ref = np.cumsum(rng.uniform(-40, 40, (6, 2)), axis=0)
+    smoothed = round_corners(ref, turning_radius=3.0, tolerance=Tolerance(400.0))
+    if not isinstance(smoothed, Smoothed):
+        pytest.skip("no fit")
+    for chord in (1e-3, 0.05, 2.0):
+        got = sample_smoothed(smoothed, chord)
+        want = _samples_piece_by_piece(smoothed, chord)
+        for name, value in want.items():
+            assert np.array_equal(getattr(got, name), value), name
