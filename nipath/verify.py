@@ -35,6 +35,7 @@ from scipy.integrate import quad
 from shapely.geometry import Polygon
 
 from nipath._types import FloatArray
+from nipath.geometry import Tolerance
 from nipath.io import load_problem
 from nipath.problem import Problem, Smoothing
 
@@ -346,46 +347,52 @@ def _check_path(
                 rid, "endpoint", f"ends at {pieces[-1][-1].tolist()}, not at {list(destination)}"
             )
         )
-    for k, ctrl in enumerate(pieces):
-        t0, t1 = _tangents(ctrl)
-        if np.hypot(*t0) <= tol.snap or np.hypot(*t1) <= tol.snap:
-            out.append(Violation(rid, "degenerate", f"segments[{k}] has a zero-length tangent"))
-            return out
-    for k in range(len(pieces) - 1):
-        a, b = pieces[k], pieces[k + 1]
-        gap = math.dist(a[-1], b[0])
-        if gap > tol.linear:
-            out.append(Violation(rid, "gap", f"segments[{k}] and [{k + 1}] are {gap:.3g} apart"))
-        u, v = _tangents(a)[1], _tangents(b)[0]
-        ang = math.atan2(abs(float(u[0] * v[1] - u[1] * v[0])), float(u @ v))
-        # A direction taken from two stored points is only known to the rounding of
-        # those points over their distance: far from the origin that is the floor.
-        noise = 8.0 * tol.rounding / min(float(np.hypot(*u)), float(np.hypot(*v)))
-        if ang > _G1_ANGLE + noise and radius > 0:
-            out.append(
-                Violation(
-                    rid,
-                    "kink",
-                    f"the tangent turns by {math.degrees(ang):.4g} deg "
-                    f"between segments[{k}] and [{k + 1}]",
-                )
-            )
+    # Every piece's first and last tangent, as _tangents gives them, side by side.
+    heads = np.array([c[1] - c[0] for c in pieces])
+    tails = np.array([c[-1] - c[-2] for c in pieces])
+    head_len = np.hypot(heads[:, 0], heads[:, 1])
+    tail_len = np.hypot(tails[:, 0], tails[:, 1])
+    flat = np.flatnonzero((head_len <= tol.snap) | (tail_len <= tol.snap))
+    if len(flat):
+        out.append(Violation(rid, "degenerate", f"segments[{flat[0]}] has a zero-length tangent"))
+        return out
+    if len(pieces) > 1:
+        # Joints that pass by a wide margin (half the allowance, far above the
+        # rounding of this vectorised arithmetic) need no closer look; every other
+        # joint is judged by the exact scalar test below.
+        step = np.array([c[0] for c in pieces[1:]]) - np.array([c[-1] for c in pieces[:-1]])
+        gap = np.hypot(step[:, 0], step[:, 1])
+        u, v = tails[:-1], heads[1:]
+        ang = np.arctan2(
+            np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]), u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1]
+        )
+        noise = 8.0 * tol.rounding / np.minimum(tail_len[:-1], head_len[1:])
+        sure = (gap <= 0.5 * tol.linear) & ((ang <= 0.5 * (_G1_ANGLE + noise)) | (radius <= 0))
+        for k in np.flatnonzero(~sure).tolist():
+            out += _check_joint(rid, k, pieces[k], pieces[k + 1], tol, radius)
     quads = [c for c in pieces if len(c) == 3]
     arcs = [_del_min_radius(*c) for c in quads]
     rmin = min((r for r, _ in arcs), default=math.inf)
     props = feat.get("properties") or {}
-    if prob.options.smoothing is Smoothing.CURVATURE:
-        for k, ((r, apex), c) in enumerate(zip(arcs, quads, strict=True)):
-            # Demand the radius net of this formula's own rounding error.  The stored
-            # control points are exact; the legs p0 - p1 and p2 - p1 come out of a
-            # correctly rounded subtraction, so the error lives at the legs' scale, and
-            # the apex offset (cubed) and the area (squared) inherit it.
-            legs = float(np.hypot(*(c[0] - c[1])) + np.hypot(*(c[2] - c[1])))
-            doubt = 16.0 * _EPS * legs / apex if apex > 0 else 0.0
-            if r * (1.0 - doubt) < radius * (1.0 - tol.curvature):
-                out.append(
-                    Violation(rid, "curvature", f"arc {k} turns with radius {r:.9g} < {radius:g}")
-                )
+    if prob.options.smoothing is Smoothing.CURVATURE and quads:
+        # Demand the radius net of this formula's own rounding error.  The stored
+        # control points are exact; the legs p0 - p1 and p2 - p1 come out of a
+        # correctly rounded subtraction, so the error lives at the legs' scale, and
+        # the apex offset (cubed) and the area (squared) inherit it.  (All arcs at
+        # once, with the arithmetic of one arc at a time.)
+        q = np.array(quads)
+        rho = np.array([r for r, _ in arcs])
+        apex = np.array([a for _, a in arcs])
+        ends = q[:, 0] - q[:, 1], q[:, 2] - q[:, 1]
+        legs = np.hypot(ends[0][:, 0], ends[0][:, 1]) + np.hypot(ends[1][:, 0], ends[1][:, 1])
+        doubt = np.zeros(len(q))
+        bent = apex > 0
+        doubt[bent] = 16.0 * _EPS * legs[bent] / apex[bent]
+        for k in np.flatnonzero(rho * (1.0 - doubt) < radius * (1.0 - tol.curvature)).tolist():
+            r = float(rho[k])
+            out.append(
+                Violation(rid, "curvature", f"arc {k} turns with radius {r:.9g} < {radius:g}")
+            )
     reported = props.get("min_turn_radius")
     if (reported is None) != math.isinf(rmin) or (
         reported is not None and abs(reported - rmin) > _REPORT_REL * max(rmin, 1.0)
@@ -406,6 +413,31 @@ def _check_path(
             or (pts[:, 1] > y1).any()
         ):
             out.append(Violation(rid, "bounds", "leaves map.bounds"))
+    return out
+
+
+def _check_joint(
+    rid: str, k: int, a: FloatArray, b: FloatArray, tol: Tolerance, radius: float
+) -> list[Violation]:
+    """Check the joint of pieces ``k`` and ``k + 1``: no gap and, when ``R > 0``, no kink."""
+    out = []
+    gap = math.dist(a[-1], b[0])
+    if gap > tol.linear:
+        out.append(Violation(rid, "gap", f"segments[{k}] and [{k + 1}] are {gap:.3g} apart"))
+    u, v = _tangents(a)[1], _tangents(b)[0]
+    ang = math.atan2(abs(float(u[0] * v[1] - u[1] * v[0])), float(u @ v))
+    # A direction taken from two stored points is only known to the rounding of
+    # those points over their distance: far from the origin that is the floor.
+    noise = 8.0 * tol.rounding / min(float(np.hypot(*u)), float(np.hypot(*v)))
+    if ang > _G1_ANGLE + noise and radius > 0:
+        out.append(
+            Violation(
+                rid,
+                "kink",
+                f"the tangent turns by {math.degrees(ang):.4g} deg "
+                f"between segments[{k}] and [{k + 1}]",
+            )
+        )
     return out
 
 
