@@ -84,6 +84,8 @@ class _Chord:
     robot: int
     ctrl: FloatArray  # (2, 2) line or (3, 2) quadratic sub-arc
     err: float
+    #: Where the chord's shapely line is in the table all checks share (-1: none).
+    line: int = -1
 
 
 def _del_min_radius(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> tuple[float, float]:
@@ -226,12 +228,28 @@ def _halves(ch: _Chord) -> list[_Chord]:
     ]
 
 
-def _lines(chords: list[_Chord]) -> Any:
-    """Return the chords as shapely lines (end points gathered in two flat arrays)."""
-    ends = np.empty((len(chords), 2, 2))
-    ends[:, 0] = [c.ctrl[0] for c in chords]
-    ends[:, 1] = [c.ctrl[-1] for c in chords]
-    return shapely.linestrings(ends)
+def _lines(chords: list[_Chord], table: Any) -> Any:
+    """Return the chords as shapely lines: from ``table`` where built, else built now."""
+    idx = np.array([c.line for c in chords], dtype=np.int64)
+    out = np.empty(len(chords), dtype=object)
+    have = idx >= 0
+    out[have] = table[idx[have]]
+    todo = np.flatnonzero(~have)
+    if len(todo):
+        ends = np.empty((len(todo), 2, 2))
+        ends[:, 0] = [chords[k].ctrl[0] for k in todo]
+        ends[:, 1] = [chords[k].ctrl[-1] for k in todo]
+        out[todo] = shapely.linestrings(ends)
+    return out
+
+
+def _line_table(chords: dict[int, list[_Chord]]) -> Any:
+    """Build the shapely line of every chord once, for the three checks to share."""
+    every = [ch for cs in chords.values() for ch in cs]
+    table = _lines(every, np.empty(0, dtype=object))
+    for k, ch in enumerate(every):
+        ch.line = k
+    return table
 
 
 def _line(ch: _Chord) -> Any:
@@ -315,10 +333,12 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
         bad += _check_path(rid, robot.source, robot.destination, parsed, feat, prob, radius)
     # The chords of every path, built once for the three checks below.
     chords = {i: _chords_of(i, ps) for i, ps in paths.items()}
-    bad += _check_obstacles(prob, paths, chords)
+    table = _line_table(chords)
+    bad += _check_obstacles(prob, paths, chords, table)
     for wave in sorted(set(waves.values())):
-        bad += _check_separation(prob, {i: p for i, p in paths.items() if waves[i] == wave}, chords)
-    bad += _check_standing(prob, paths, waves, chords)
+        in_wave = {i: p for i, p in paths.items() if waves[i] == wave}
+        bad += _check_separation(prob, in_wave, chords, table)
+    bad += _check_standing(prob, paths, waves, chords, table)
     return Verdict(tuple(bad))
 
 
@@ -442,7 +462,7 @@ def _check_joint(
 
 
 def _check_obstacles(
-    prob: Problem, paths: dict[int, list[FloatArray]], chords: dict[int, list[_Chord]]
+    prob: Problem, paths: dict[int, list[FloatArray]], chords: dict[int, list[_Chord]], table: Any
 ) -> list[Violation]:
     if not prob.obstacles or not paths:
         return []
@@ -465,7 +485,7 @@ def _check_obstacles(
         pending = [c for c in pending if c.robot not in failed]
         if not pending or len(pending) > _MAX_PENDING:
             break
-        lines = _lines(pending)
+        lines = _lines(pending, table)
         reach_of = np.array([c.err for c in pending]) + reach
         d = _distance_within(tree, parts, lines, reach_of, tol.separation)
         nxt: list[_Chord] = []
@@ -509,7 +529,9 @@ def _distance_within(
     return out
 
 
-def _clear(chords: list[_Chord], targets: dict[int, Any], reach: float, tol_sep: float) -> set[int]:
+def _clear(
+    chords: list[_Chord], targets: dict[int, Any], reach: float, tol_sep: float, table: Any
+) -> set[int]:
     """Robots one of whose chords cannot be certified farther than ``reach`` from its target.
 
     ``targets[robot]`` is a shapely geometry; a chord whose distance exceeds its error
@@ -525,7 +547,7 @@ def _clear(chords: list[_Chord], targets: dict[int, Any], reach: float, tol_sep:
         geoms = [targets[c.robot] for c in pending]
         d = shapely.distance(
             np.array(geoms, dtype=object),
-            _lines(pending),
+            _lines(pending, table),
         )
         nxt: list[_Chord] = []
         for ch, dist in zip(pending, d, strict=True):
@@ -544,6 +566,7 @@ def _check_standing(
     paths: dict[int, list[FloatArray]],
     waves: dict[int, int],
     chords: dict[int, list[_Chord]],
+    table: Any,
 ) -> list[Violation]:
     """No path comes near a robot standing still while it drives.
 
@@ -565,7 +588,7 @@ def _check_standing(
     tol = prob.tolerance
     every = [ch for i in paths for ch in chords[i]]
     gap = prob.options.separation + tol.separation
-    failed = _clear(every, targets, gap, tol.separation)
+    failed = _clear(every, targets, gap, tol.separation, table)
     return [
         Violation(robots[i].id, "standing", "comes within the separation of a robot standing still")
         for i in sorted(failed)
@@ -573,7 +596,10 @@ def _check_standing(
 
 
 def _check_separation(
-    prob: Problem, paths: dict[int, list[FloatArray]], all_chords: dict[int, list[_Chord]]
+    prob: Problem,
+    paths: dict[int, list[FloatArray]],
+    all_chords: dict[int, list[_Chord]],
+    table: Any,
 ) -> list[Violation]:
     if len(paths) < 2:
         return []
@@ -582,7 +608,7 @@ def _check_separation(
     # must simply not share a point.
     gap = prob.options.separation + tol.separation
     chords = [ch for i in paths for ch in all_chords[i]]
-    lines = _lines(chords)
+    lines = _lines(chords, table)
     tree = shapely.STRtree(lines)
     emax = max(c.err for c in chords)
     qi, ti = tree.query(lines, predicate="dwithin", distance=gap + 2 * emax)
@@ -602,8 +628,8 @@ def _check_separation(
         if not pairs or len(pairs) > _MAX_PENDING:
             break
         d = shapely.distance(
-            _lines([a for a, _ in pairs]),
-            _lines([b for _, b in pairs]),
+            _lines([a for a, _ in pairs], table),
+            _lines([b for _, b in pairs], table),
         )
         nxt = []
         for (a, b), dist in zip(pairs, d, strict=True):
