@@ -9,7 +9,7 @@ from typing import Literal
 import numpy as np
 
 from nipath._types import Coords, FloatArray
-from nipath.geometry import quad_chord_error, quad_length, quad_points
+from nipath.geometry import quad_chord_error, quad_length
 
 __all__ = ["Piece", "path_length", "sample_path", "steps_for"]
 
@@ -103,12 +103,26 @@ def sample_path(pieces: tuple[Piece, ...], chord_error: float) -> Coords:
     >>> sample_path((Piece("line", np.array([[0., 0.], [1., 0.]])),), 0.1).tolist()
     [[0.0, 0.0], [1.0, 0.0]]
     """
-    out = [pieces[0].start[None, :]]
-    for p in pieces:
-        n = steps_for(p, chord_error)
-        if p.kind == "line":
-            out.append(p.points[1:])
-        else:
-            c = p.points
-            out.append(quad_points(c[0], c[1], c[2], np.arange(1, n + 1) / n))
-    return np.concatenate(out)
+    # Every piece at once, with the arithmetic of steps_for and quad_points element by
+    # element (the points are those of sampling each piece alone); a line's sample is
+    # its own end point.
+    line = np.array([p.kind == "line" for p in pieces])
+    ctrl = np.array(
+        [
+            p.points if p.kind == "quadratic" else np.array([p.points[0], p.points[1], p.points[1]])
+            for p in pieces
+        ]
+    )
+    bend = ctrl[:, 0] - 2.0 * ctrl[:, 1] + ctrl[:, 2]
+    size = np.hypot(bend[:, 0], bend[:, 1])
+    steps = np.maximum(2, np.ceil(np.sqrt(size / 4.0 / chord_error))).astype(np.int64)
+    steps = np.where(line, 1, steps + steps % 2)
+    owner = np.repeat(np.arange(len(pieces)), steps)
+    k = np.arange(len(owner)) - np.concatenate([[0], np.cumsum(steps)[:-1]])[owner] + 1
+    t = (k / steps[owner])[:, None]
+    c = ctrl[owner]
+    s = 1.0 - t
+    pts = s * s * c[:, 0] + 2.0 * s * t * c[:, 1] + t * t * c[:, 2]
+    on_line = line[owner]
+    pts[on_line] = c[on_line, 2]
+    return np.concatenate([pieces[0].start[None, :], pts])

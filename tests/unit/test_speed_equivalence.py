@@ -121,3 +121,27 @@ def test_vectorised_sampling_is_the_piece_by_piece_sampling(seed: int) -> None:
         want = _samples_piece_by_piece(smoothed, chord)
         for name, value in want.items():
             assert np.array_equal(getattr(got, name), value), name
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_vectorised_path_sampling_is_the_piece_by_piece_one(seed: int) -> None:
+    from nipath.geometry import Tolerance, quad_points
+    from nipath.pieces import sample_path, steps_for
+    from nipath.rounding import round_corners
+    from nipath.smoothing import Smoothed
+
+    rng = np.random.default_rng(seed)
+    ref = np.cumsum(rng.uniform(-40, 40, (6, 2)), axis=0)
+    smoothed = round_corners(ref, turning_radius=3.0, tolerance=Tolerance(400.0))
+    if not isinstance(smoothed, Smoothed):
+        pytest.skip("no fit")
+    for chord in (1e-3, 0.05, 2.0):
+        want = [smoothed.pieces[0].start[None, :]]
+        for p in smoothed.pieces:
+            n = steps_for(p, chord)
+            if p.kind == "line":
+                want.append(p.points[1:])
+            else:
+                c = p.points
+                want.append(quad_points(c[0], c[1], c[2], np.arange(1, n + 1) / n))
+        assert np.array_equal(sample_path(smoothed.pieces, chord), np.concatenate(want))
