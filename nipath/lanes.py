@@ -135,9 +135,9 @@ def corridor(
     ]
     shape = shapely.unary_union([shape, *discs])
     if len(keep_out):
-        band = line.buffer((spacing + err) / _CHORD, quad_segs=_QUAD_SEGS)
         near = keep_out[shapely.dwithin(shape, shapely.points(keep_out), 2.0 * spacing)]
         if len(near):
+            band = line.buffer((spacing + err) / _CHORD, quad_segs=_QUAD_SEGS)
             # Cut a pocket round each nearby endpoint, but only outside the true band.
             pocket = 2.0 * (err + simp) + tolerance.margin
             holes = shapely.unary_union([shapely.Point(p).buffer(pocket + spacing) for p in near])
