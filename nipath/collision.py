@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -28,6 +29,7 @@ from nipath.geometry import (
     erode,
     point_segment_distance,
     segment_distance,
+    segment_lines,
 )
 from nipath.problem import Problem
 from nipath.smoothing import Smoothed
@@ -194,6 +196,8 @@ class CollisionChecker:
             [xy for r in problem.robots for xy in (r.source, r.destination)], dtype=float
         )
         self._owner = np.repeat(np.arange(len(problem.robots)), 2)
+        #: The sample segments being checked and their lines (see ``_lines``).
+        self._query: tuple[Coords, Coords, Any] | None = None
         self._reset()
 
     def fresh(self, standing: Coords, owner: IntArray) -> CollisionChecker:
@@ -242,10 +246,14 @@ class CollisionChecker:
         int or None
         """
         hits: list[int] = []
+        # The three checks ask about the same sample segments first: build their
+        # lines once (split parts are built by the index as they come).
+        self._query = (samples.a, samples.b, None)
         for near in (self._near_obstacles, self._near_paths, self._near_endpoints(robot)):
             hit = self._confirm(samples, near)
             if hit is not None:
                 hits.append(hit)
+        self._query = None
         if self._bounds is not None:
             x0, y0, x1, y1 = self._bounds
             c = samples.ctrl
@@ -275,8 +283,19 @@ class CollisionChecker:
             a, b, err = sub[:, 0], sub[:, 2], _err(sub)
         return int(parent.min())
 
+    def _lines(self, a: Coords, b: Coords) -> Any:
+        """Return the lines of the samples being checked, when ``a``, ``b`` are them."""
+        query = self._query
+        if query is None or query[0] is not a or query[1] is not b:
+            return None
+        lines = query[2]
+        if lines is None:
+            lines = segment_lines(a, b)
+            self._query = (a, b, lines)
+        return lines
+
     def _near_obstacles(self, a: Coords, b: Coords, err: FloatArray) -> IntArray:
-        q, t = self._obstacles.within(a, b, float(err.max(initial=0.0)))
+        q, t = self._obstacles.within(a, b, float(err.max(initial=0.0)), self._lines(a, b))
         if not len(q):
             return q
         d = segment_distance(a[q], b[q], self._oa[t], self._ob[t])
@@ -284,7 +303,7 @@ class CollisionChecker:
 
     def _near_paths(self, a: Coords, b: Coords, err: FloatArray) -> IntArray:
         reach = self._sep + float(err.max(initial=0.0)) + float(self._ae.max(initial=0.0))
-        q, t = self._accepted.within(a, b, reach + self._slack)
+        q, t = self._accepted.within(a, b, reach + self._slack, self._lines(a, b))
         if not len(q):
             return q
         d = segment_distance(a[q], b[q], self._aa[t], self._ab[t])
@@ -297,7 +316,7 @@ class CollisionChecker:
             if self._standing is None:
                 return np.zeros(0, dtype=np.int64)
             reach = self._sep + float(err.max(initial=0.0)) + self._slack
-            q, t = self._standing.within(a, b, reach)
+            q, t = self._standing.within(a, b, reach, self._lines(a, b))
             keep = ~mine[t]
             q, t = q[keep], t[keep]
             if not len(q):

@@ -19,7 +19,7 @@ from nipath.geometry.constructive import (
     merge_obstacles,
     obstacles_from_geometry,
 )
-from nipath.geometry.index import PointIndex, SegmentIndex
+from nipath.geometry.index import PointIndex, SegmentIndex, segment_lines
 from nipath.geometry.measurement import cross, point_segment_distance, segment_distance
 from nipath.geometry.tolerance import Tolerance
 
@@ -45,4 +45,5 @@ __all__ = [
     "quad_min_radius",
     "quad_points",
     "segment_distance",
+    "segment_lines",
 ]
