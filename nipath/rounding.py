@@ -138,7 +138,8 @@ def _enclosing(a: _Circle, b: _Circle, points: Coords, rho: float, delta: float)
     """One circle (radius >= rho) that contains the corners of ``a`` and ``b`` with margin."""
     covers = a.covers + b.covers
     centre = (a.centre * len(a.covers) + b.centre * len(b.covers)) / len(covers)
-    reach = float(np.max(np.hypot(*(points[covers] - centre).T)))
+    gap = points[covers] - centre
+    reach = float(np.hypot(gap[:, 0], gap[:, 1]).max())
     return _Circle(centre, max(rho, reach + delta), a.turn, covers)
 
 
@@ -180,15 +181,16 @@ def _through_endpoint(end: _Circle, circle: _Circle, points: Coords, delta: floa
         need = (float((v - s) @ (v - s)) - delta * delta) / (2.0 * (reach - delta))
         radius = max(radius, need)
     centre = s + radius * w
-    if np.all(np.hypot(*(corners - centre).T) <= radius - delta * 0.999):
+    off = corners - centre
+    if (np.hypot(off[:, 0], off[:, 1]) <= radius - delta * 0.999).all():
         circle.centre, circle.radius = centre, radius
         return True
     return False
 
 
 def _covered(circle: _Circle, corners: Coords, delta: float) -> bool:
-    d = np.hypot(*(corners - circle.centre).T)
-    return bool(np.all(d <= circle.radius - delta))
+    off = corners - circle.centre
+    return bool((np.hypot(off[:, 0], off[:, 1]) <= circle.radius - delta).all())
 
 
 def round_corners(
