@@ -278,7 +278,10 @@ class _Wave:
         rm = self.roadmap
         g = VisibilityGraph(rm.coords, rm.edges, rm.weights, rm.owner, rm.n_corners)
         if self._adjacency is None or self._adjacency_edges != len(rm.edges):
-            self._adjacency = Adjacency.of(g, n_base=rm.n_base, quantum=self._quantum)
+            # The roadmap only grows: the last adjacency is extended, not rebuilt.
+            self._adjacency = Adjacency.of(
+                g, n_base=rm.n_base, quantum=self._quantum, previous=self._adjacency
+            )
             self._adjacency_edges = len(rm.edges)
         return g, rm.alive, self._adjacency
 

@@ -18,10 +18,6 @@ from nipath.visibility import VisibilityGraph
 
 __all__ = ["Adjacency", "independent_paths", "shortest_path"]
 
-#: The adjacency built last (see :meth:`Adjacency.of`).  Only ever a hint: a graph is
-#: extended from it after checking that it is a prefix of the new graph.
-_LAST: dict[str, Adjacency] = {}
-
 
 @dataclass(frozen=True)
 class Adjacency:
@@ -50,7 +46,11 @@ class Adjacency:
 
     @classmethod
     def of(
-        cls, graph: VisibilityGraph, n_base: int | None = None, quantum: float = 0.0
+        cls,
+        graph: VisibilityGraph,
+        n_base: int | None = None,
+        quantum: float = 0.0,
+        previous: Adjacency | None = None,
     ) -> Adjacency:
         """Return the adjacency of ``graph``.
 
@@ -63,6 +63,9 @@ class Adjacency:
             Edge weights are rounded to multiples of this (the linear tolerance), so
             that two routes equally long up to rounding noise tie exactly, and the tie
             goes the same way wherever the map lies.
+        previous : Adjacency, optional
+            An adjacency of an earlier state of the same growing graph (a lanes
+            roadmap, which only ever appends nodes and edges).
 
         Returns
         -------
@@ -70,24 +73,18 @@ class Adjacency:
 
         Notes
         -----
-        A lanes roadmap only ever appends nodes and edges, and its adjacency is
-        rebuilt after every accepted corridor.  The last adjacency built is kept
-        (:data:`_LAST`); when ``graph`` is that graph with nodes and edges appended
-        (checked element by element, so a stale entry can only miss), the new rows
-        are merged into the old ones in linear time instead of sorting every edge
+        When ``graph`` is ``previous``'s graph with nodes and edges appended (checked
+        element by element, so a wrong ``previous`` only costs a full build), the new
+        rows are merged into the old ones in linear time instead of sorting every edge
         again.  The result is the same arrays either way.
         """
         n = len(graph.coords)
         nb = n if n_base is None else n_base
-        last = _LAST.get("adjacency")
-        if last is not None:
-            grown = last._extended(graph, nb, quantum)
+        if previous is not None:
+            grown = previous._extended(graph, nb, quantum)
             if grown is not None:
-                _LAST["adjacency"] = grown
                 return grown
-        out = cls._build(graph, nb, quantum)
-        _LAST["adjacency"] = out
-        return out
+        return cls._build(graph, nb, quantum)
 
     @classmethod
     def _build(cls, graph: VisibilityGraph, n_base: int, quantum: float) -> Adjacency:

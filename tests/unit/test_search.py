@@ -40,6 +40,7 @@ def test_grown_adjacency_equals_a_fresh_one(seed: int) -> None:
         grown = adj._extended(g, 30, 1e-3)
         assert grown is not None
         _same(grown, Adjacency._build(g, 30, 1e-3))
+        _same(Adjacency.of(g, 30, 1e-3, previous=adj), grown)
         adj = grown
 
 
@@ -52,7 +53,10 @@ def test_a_graph_that_is_not_grown_is_built_afresh() -> None:
     assert adj._extended(g, adj.n_base, 0.0) is None
     fewer = VisibilityGraph(g.coords, g.edges[:-1], g.weights[:-1], g.owner[:-1], g.n_corners)
     assert adj._extended(fewer, adj.n_base, 1e-3) is None
-    _same(Adjacency.of(fewer, quantum=1e-3), Adjacency._build(fewer, len(g.coords), 1e-3))
+    _same(
+        Adjacency.of(fewer, quantum=1e-3, previous=adj),
+        Adjacency._build(fewer, len(g.coords), 1e-3),
+    )
     path = shortest_path(
         Adjacency.of(fewer, quantum=1e-3), 0, 1, usable=np.ones(len(fewer.edges), bool)
     )
