@@ -33,6 +33,14 @@ __all__ = ["EdgeGrid", "warm_up"]
 _CELLS_PER_EDGE = 2.0
 #: Most points a segment may be cut into at vertices lying on it.
 _MAX_CUTS = 64
+#: Angular bins round a source in the occlusion cull of :func:`_cross_edges`: more
+#: bins, narrower ones that a single edge can span far away, but more work per source.
+_BINS = 512
+#: Side of the cull's flood cells, in grid cells.
+_FLOOD = 2
+#: From how many candidate points on the cull pays for its flood (random convex floors:
+#: even at about 1300 nodes, 30% slower at 500, 15% faster at 2500).
+_CULL_MIN_POINTS = 1500
 
 
 @njit(cache=True)
@@ -419,6 +427,8 @@ class EdgeGrid:
         v: Coords,
         v_prev: Coords,
         v_next: Coords,
+        *,
+        cull: bool | None = None,
     ) -> tuple[IntArray, IntArray]:
         """Return every visible pair ``(i, j)`` of ``u[i]``, ``v[j]`` tangent at both ends.
 
@@ -427,13 +437,20 @@ class EdgeGrid:
         u, u_prev, u_next, v, v_prev, v_next : (k, 2) ndarray of float
             Points and their ring neighbours (NaN for a point that is no corner).  Pass
             the same array as ``u`` and ``v`` for the pairs of one set (``i < j`` only).
+        cull : bool, optional
+            Skip the pairs that obstacle edges near ``u[i]`` certainly hide, before the
+            exact test (the same result; ``False`` tries every pair, the tests'
+            reference).  By default only from ``_CULL_MIN_POINTS`` points ``v`` on,
+            below which trying every pair is cheaper.
 
         Returns
         -------
         i, j : (k,) ndarray of int
         """
         c = np.ascontiguousarray
-        rest = (*_grid_args(self), u is v)
+        if cull is None:
+            cull = len(v) >= _CULL_MIN_POINTS
+        rest = (*_grid_args(self), u is v, cull)
         return _cross_edges(c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *rest)
 
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
@@ -457,6 +474,182 @@ class EdgeGrid:
         )  # fmt: skip
 
 
+@njit(cache=True, inline="always")
+def _pair_tangent(
+    i: int,
+    j: int,
+    pu: FloatArray,
+    pu_prev: FloatArray,
+    pu_next: FloatArray,
+    pv: FloatArray,
+    pv_prev: FloatArray,
+    pv_next: FloatArray,
+    tol: float,
+) -> bool:
+    """Tell whether pu[i] and pv[j] are apart and their segment is tangent at both ends."""
+    ux, uy = pu[i, 0], pu[i, 1]
+    vx, vy = pv[j, 0], pv[j, 1]
+    ld = math.hypot(vx - ux, vy - uy)
+    if ld <= tol:
+        return False
+    if not math.isnan(pu_prev[i, 0]) and not _tangent_at(
+        ux, uy, vx, vy, pu_prev[i, 0], pu_prev[i, 1], pu_next[i, 0], pu_next[i, 1], ld, tol
+    ):
+        return False
+    if not math.isnan(pv_prev[j, 0]) and not _tangent_at(
+        vx, vy, ux, uy, pv_prev[j, 0], pv_prev[j, 1], pv_next[j, 0], pv_next[j, 1], ld, tol
+    ):
+        return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _pseudo(dx: float, dy: float) -> float:
+    """Return the diamond angle of (dx, dy) in [0, 4), increasing counter-clockwise from +x.
+
+    Cheaper than ``atan2``; its derivative by the true angle lies in [1/2, 1], so a gap
+    of g in it is a gap of at least g radians.
+    """
+    s = abs(dx) + abs(dy)
+    if s <= 0.0:
+        return 0.0
+    t = dx / s
+    return 1.0 - t if dy >= 0.0 else 3.0 + t
+
+
+@njit(cache=True, inline="always")
+def _bin(dx: float, dy: float) -> int:
+    """Return the angular bin of (dx, dy): bin k covers diamond angles [k, k + 1) 4 / bins."""
+    k = math.floor(_pseudo(dx, dy) * (_BINS / 4.0))
+    if k < 0:
+        return 0
+    if k >= _BINS:
+        return _BINS - 1
+    return k
+
+
+@njit(cache=True)
+def _occlude(
+    px: float,
+    py: float,
+    ax: float,
+    ay: float,
+    bx: float,
+    by: float,
+    marg: float,
+    block: FloatArray,
+) -> bool:
+    """Lower ``block`` over the bins that edge ab, seen from p, certainly hides.
+
+    A ray from p whose direction lies strictly inside ab's angular interval (by a slack
+    that keeps a and b farther than ``4 marg`` from the ray's line) crosses ab at a
+    point x with ``|px| <= max(|pa|, |pb|)``.  A point q on that ray farther than the
+    returned distance lies, by similar triangles, farther than ``4 marg`` beyond ab's
+    line, while p lies farther than ``4 marg`` before it: segment pq properly crosses
+    ab beyond the tolerance, so :func:`_segment_blocked` finds the crossing and says
+    blocked.  ``marg`` is the tolerance plus a bound on the rounding of those signed
+    distances, so the conclusion holds for the computed values, not only the exact
+    ones.  Returns whether some bin was lowered.
+    """
+    qax, qay = ax - px, ay - py
+    qbx, qby = bx - px, by - py
+    cr = qax * qby - qay * qbx
+    # Only edges facing p (p off the material side, on their right): a ray from free
+    # space that leaves the material through a back edge entered it through a nearer
+    # front edge, which hides the same bins sooner.
+    if cr >= 0.0:
+        return False
+    el = math.hypot(bx - ax, by - ay)
+    # Distance of p from ab's line; edges through p (its own sides) or nearly so hide
+    # nothing certain.
+    d_p = -cr / el
+    if d_p <= 4.0 * marg:
+        return False
+    ra, rb = math.sqrt(qax * qax + qay * qay), math.sqrt(qbx * qbx + qby * qby)
+    # From b counter-clockwise to a (less than a half turn).  A diamond-angle slack of g
+    # is a true one of at least g radians, and |pa| sin(g) >= (2 / pi) 4 marg > 2 marg:
+    # a and b stay off every ray of the bins kept.
+    far = max(ra, rb) * (1.0 + 4.0 * marg / d_p) + 2.0 * marg
+    slack = 4.0 * marg / min(ra, rb)
+    return _lower(_pseudo(qbx, qby), _pseudo(qax, qay), slack, far, block)
+
+
+@njit(cache=True)
+def _lower(lo: float, hi: float, slack: float, value: float, block: FloatArray) -> bool:
+    """Lower to ``value`` the bins wholly inside diamond angles [lo + slack, hi - slack].
+
+    The interval runs counter-clockwise from ``lo`` (in [0, 4), or that plus 4) and is
+    shorter than a half turn; 1e-9 more slack covers the rounding of the angles and of
+    the bin boundaries.  Returns whether some bin was lowered.
+    """
+    if hi < lo:
+        hi += 4.0  # the interval wraps round +x
+    slack += 1e-9
+    scale = _BINS / 4.0
+    k0 = math.ceil((lo + slack) * scale)
+    k1 = math.floor((hi - slack) * scale) - 1
+    lowered = False
+    for k in range(k0, k1 + 1):
+        kk = k % _BINS
+        if value < block[kk]:
+            block[kk] = value
+            lowered = True
+    return lowered
+
+
+@njit(cache=True)
+def _cell_hidden(
+    px: float,
+    py: float,
+    cx0: float,
+    cy0: float,
+    cx1: float,
+    cy1: float,
+    marg: float,
+    block: FloatArray,
+) -> bool:
+    """Whether every point of box [cx0, cx1] x [cy0, cy1] lies beyond its bin's distance.
+
+    The box's angular interval seen from p (outside it) runs between two of its corners,
+    picked by where p lies; it is widened by a bin on each side against rounding, and
+    the box's nearest distance is lowered by ``marg``.
+    """
+    if px < cx0:
+        if py < cy0:
+            lx, ly, hx, hy = cx1, cy0, cx0, cy1
+        elif py > cy1:
+            lx, ly, hx, hy = cx0, cy0, cx1, cy1
+        else:
+            lx, ly, hx, hy = cx0, cy0, cx0, cy1
+    elif px > cx1:
+        if py < cy0:
+            lx, ly, hx, hy = cx1, cy1, cx0, cy0
+        elif py > cy1:
+            lx, ly, hx, hy = cx0, cy1, cx1, cy0
+        else:
+            lx, ly, hx, hy = cx1, cy1, cx1, cy0
+    elif py < cy0:
+        lx, ly, hx, hy = cx1, cy0, cx0, cy0
+    elif py > cy1:
+        lx, ly, hx, hy = cx0, cy1, cx1, cy1
+    else:
+        return False  # p is in the box
+    ex, ey = max(cx0 - px, px - cx1, 0.0), max(cy0 - py, py - cy1, 0.0)
+    near = math.sqrt(ex * ex + ey * ey) - marg
+    lo = _pseudo(lx - px, ly - py)
+    hi = _pseudo(hx - px, hy - py)
+    if hi < lo:
+        hi += 4.0
+    scale = _BINS / 4.0
+    k0 = math.floor(lo * scale) - 1
+    k1 = math.floor(hi * scale) + 1
+    for k in range(k0, k1 + 1):
+        kk = k % _BINS
+        if block[kk] >= near:
+            return False
+    return True
+
+
 @njit(cache=True)
 def _cross_edges(
     pu: FloatArray,
@@ -478,6 +671,7 @@ def _cross_edges(
     ny: int,
     tol: float,
     same: bool,
+    cull: bool,
 ) -> tuple[IntArray, IntArray]:
     """Find every pair (u in pu, v in pv) tangent at both ends and visible.
 
@@ -485,8 +679,20 @@ def _cross_edges(
     ``tol`` are left out.  With ``same`` (pu is pv) each pair is tried once, j > i.
     Tangency, visibility and the output share one loop, so no candidate array is built
     and memory stays linear in the points.
+
+    With ``cull`` (issue 9: most pairs are hidden far behind obstacles), each source u
+    floods blocks of grid cells from its own, nearest first, and keeps per angular bin
+    a distance beyond which the obstacle edges met so far certainly hide everything
+    (:func:`_occlude`; 0 where no partner can be tangent at a corner u).  A point
+    farther than its bin's distance is skipped, the others take the exact tests
+    unchanged, and the flood stops at cells wholly hidden (:func:`_cell_hidden`), so
+    the work per source follows what it sees, not the map.  Only pairs the exact
+    tests reject are skipped, so the output is the same, in the same order (each
+    source's partners are sorted).  Sources outside the grid take the plain loop;
+    partners outside it are always tried.  Memory stays linear.
     """
     m = ax.shape[0]
+    nu, nv = pu.shape[0], pv.shape[0]
     seen = np.full(m, -1, dtype=np.int64)
     seen_ray = np.full(m, -1, dtype=np.int64)
     tickets = np.zeros(2, dtype=np.int64)
@@ -495,56 +701,175 @@ def _cross_edges(
     oi = np.empty(cap, dtype=np.int64)
     oj = np.empty(cap, dtype=np.int64)
     k = 0
-    for i in range(pu.shape[0]):
-        ux, uy = pu[i, 0], pu[i, 1]
-        u_corner = not math.isnan(pu_prev[i, 0])
-        for j in range(i + 1 if same else 0, pv.shape[0]):
-            vx, vy = pv[j, 0], pv[j, 1]
-            ld = math.hypot(vx - ux, vy - uy)
-            if ld <= tol:
+    xa, ya = x0, y0
+    xb, yb = x0 + nx * h, y0 + ny * h
+    cull = cull and m > 0
+    # The flood cells: blocks of _FLOOD x _FLOOD grid cells, so that each holds a few
+    # points and a dozen edges (the grid's own cells are too small to pay for a visit).
+    hf = h * _FLOOD
+    fnx, fny = (nx + _FLOOD - 1) // _FLOOD, (ny + _FLOOD - 1) // _FLOOD
+    # The points of pv inside the grid, bucketed by flood cell (CSR); the others (only
+    # lanes corners can lie outside) are always tested.  Empty when not culling.
+    ncell = fnx * fny if cull else 0
+    nb = nv if cull else 0
+    cell_of = np.full(nb, -1, dtype=np.int64)
+    count = np.zeros(ncell + 1, dtype=np.int64)
+    outside = np.empty(nb, dtype=np.int64)
+    n_out = 0
+    for j in range(nb):
+        qx, qy = pv[j, 0], pv[j, 1]
+        if xa <= qx <= xb and ya <= qy <= yb:
+            c = _cell(qy, y0, hf, fny) * fnx + _cell(qx, x0, hf, fnx)
+            cell_of[j] = c
+            count[c + 1] += 1
+        else:
+            outside[n_out] = j
+            n_out += 1
+    pstart = np.cumsum(count)
+    fill = pstart[:-1].copy()
+    pitems = np.empty(nb - n_out, dtype=np.int64)
+    for j in range(nb):
+        c = cell_of[j]
+        if c >= 0:
+            pitems[fill[c]] = j
+            fill[c] += 1
+    # The rounding of the kernel's signed distances (and of the cells' boxes) stays far
+    # below 1e-11 of the largest coordinate.
+    marg = tol + 1e-11 * max(abs(xa), abs(ya), abs(xb), abs(yb))
+    block = np.empty(_BINS, dtype=np.float64)
+    edge_seen = np.full(m if cull else 0, -1, dtype=np.int64)
+    cell_seen = np.full(ncell, -1, dtype=np.int64)
+    queue = np.empty(ncell, dtype=np.int64)
+    for i in range(nu):
+        px, py = pu[i, 0], pu[i, 1]
+        k_first = k
+        if not cull or not (xa <= px <= xb and ya <= py <= yb):
+            u_corner = not math.isnan(pu_prev[i, 0])
+            for j in range(i + 1 if same else 0, nv):
+                vx, vy = pv[j, 0], pv[j, 1]
+                ld = math.hypot(vx - px, vy - py)
+                if ld <= tol:
+                    continue
+                if u_corner and not _tangent_at(
+                    px, py, vx, vy, pu_prev[i, 0], pu_prev[i, 1], pu_next[i, 0], pu_next[i, 1],
+                    ld, tol,
+                ):  # fmt: skip
+                    continue
+                if not math.isnan(pv_prev[j, 0]) and not _tangent_at(
+                    vx, vy, px, py, pv_prev[j, 0], pv_prev[j, 1], pv_next[j, 0], pv_next[j, 1],
+                    ld, tol,
+                ):  # fmt: skip
+                    continue
+                if m and _segment_blocked(
+                    px, py, vx, vy, ax, ay, bx, by, start, items,
+                    x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts,
+                ):  # fmt: skip
+                    continue
+                if k == cap:
+                    oi, oj, cap = _grow(oi, oj, k)
+                oi[k] = i
+                oj[k] = j
+                k += 1
+            continue
+        block[:] = math.inf
+        if not math.isnan(pu_prev[i, 0]):
+            # A line from a corner strictly inside the angle its ring neighbours make
+            # there, or inside the opposite angle, separates them: no partner in those
+            # bins is tangent at u (by the same slack as in _occlude), so their
+            # distance is 0 and the flood leaves them alone.
+            rx, ry = pu_prev[i, 0] - px, pu_prev[i, 1] - py
+            sx, sy = pu_next[i, 0] - px, pu_next[i, 1] - py
+            lr, ls = math.sqrt(rx * rx + ry * ry), math.sqrt(sx * sx + sy * sy)
+            turn = sx * ry - sy * rx
+            # (Only where the angle's sign is certain.)
+            if min(lr, ls) > 4.0 * marg and abs(turn) > 1e-6 * lr * ls:
+                slack = 4.0 * marg / min(lr, ls)
+                if turn > 0.0:
+                    lo, hi = _pseudo(sx, sy), _pseudo(rx, ry)
+                else:
+                    lo, hi = _pseudo(rx, ry), _pseudo(sx, sy)
+                _lower(lo, hi, slack, 0.0, block)
+                _lower(lo + 2.0, hi + 2.0, slack, 0.0, block)
+        # Flood the flood cells from p's through side neighbours, nearest first, and
+        # stop at cells wholly hidden.  The unhidden set is star-shaped from p and only
+        # shrinks; the closed cells met by the ray to an unhidden point are unhidden and
+        # side neighbours in a row (through a vertex it meets all four round it), so the
+        # flood reaches that point: every point skipped is certainly hidden.
+        c0 = _cell(py, y0, hf, fny) * fnx + _cell(px, x0, hf, fnx)
+        cell_seen[c0] = i
+        queue[0] = c0
+        head, tail = 0, 1
+        while head < tail:
+            c = queue[head]
+            head += 1
+            fi, fj = c % fnx, c // fnx
+            cx0, cy0 = x0 + fi * hf, y0 + fj * hf
+            if _cell_hidden(px, py, cx0, cy0, cx0 + hf, cy0 + hf, marg, block):
                 continue
-            if u_corner and not _tangent_at(
-                ux, uy, vx, vy, pu_prev[i, 0], pu_prev[i, 1], pu_next[i, 0], pu_next[i, 1], ld, tol
-            ):
+            # The cell's edges first, so that they already hide the cell's own points.
+            for gj in range(fj * _FLOOD, min(fj * _FLOOD + _FLOOD, ny)):
+                for gi in range(fi * _FLOOD, min(fi * _FLOOD + _FLOOD, nx)):
+                    g = gj * nx + gi
+                    for q in range(start[g], start[g + 1]):
+                        e = items[q]
+                        if edge_seen[e] != i:
+                            edge_seen[e] = i
+                            _occlude(px, py, ax[e], ay[e], bx[e], by[e], marg, block)
+            for q in range(pstart[c], pstart[c + 1]):
+                j = pitems[q]
+                if same and j <= i:
+                    continue
+                # The cheap tangency tests first, then the cull, then the exact test.
+                if not _pair_tangent(i, j, pu, pu_prev, pu_next, pv, pv_prev, pv_next, tol):
+                    continue
+                dx, dy = pv[j, 0] - px, pv[j, 1] - py
+                bb = block[_bin(dx, dy)]
+                if dx * dx + dy * dy > bb * bb:
+                    continue  # certainly hidden: the exact test would say blocked
+                if not _segment_blocked(
+                    px, py, pv[j, 0], pv[j, 1], ax, ay, bx, by, start, items,
+                    x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts,
+                ):  # fmt: skip
+                    if k == cap:
+                        oi, oj, cap = _grow(oi, oj, k)
+                    oi[k] = i
+                    oj[k] = j
+                    k += 1
+            for d in (c - 1, c + 1, c - fnx, c + fnx):
+                if (d == c - 1 and fi == 0) or (d == c + 1 and fi == fnx - 1):
+                    continue
+                if 0 <= d < ncell and cell_seen[d] != i:
+                    cell_seen[d] = i
+                    queue[tail] = d
+                    tail += 1
+        for q in range(n_out):
+            j = outside[q]
+            if same and j <= i:
                 continue
-            if not math.isnan(pv_prev[j, 0]) and not _tangent_at(
-                vx, vy, ux, uy, pv_prev[j, 0], pv_prev[j, 1], pv_next[j, 0], pv_next[j, 1], ld, tol
-            ):
-                continue
-            if m and _segment_blocked(
-                ux,
-                uy,
-                vx,
-                vy,
-                ax,
-                ay,
-                bx,
-                by,
-                start,
-                items,
-                x0,
-                y0,
-                h,
-                nx,
-                ny,
-                tol,
-                seen,
-                seen_ray,
-                tickets,
-                cuts,
-            ):
-                continue
-            if k == cap:
-                cap *= 2
-                oi2 = np.empty(cap, dtype=np.int64)
-                oj2 = np.empty(cap, dtype=np.int64)
-                oi2[:k] = oi[:k]
-                oj2[:k] = oj[:k]
-                oi, oj = oi2, oj2
-            oi[k] = i
-            oj[k] = j
-            k += 1
+            if _pair_tangent(
+                i, j, pu, pu_prev, pu_next, pv, pv_prev, pv_next, tol
+            ) and not _segment_blocked(
+                px, py, pv[j, 0], pv[j, 1], ax, ay, bx, by, start, items,
+                x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts,
+            ):  # fmt: skip
+                if k == cap:
+                    oi, oj, cap = _grow(oi, oj, k)
+                oi[k] = i
+                oj[k] = j
+                k += 1
+        # The flood visits partners out of index order: sort them as the plain loop has.
+        oj[k_first:k] = np.sort(oj[k_first:k])
     return oi[:k], oj[:k]
+
+
+@njit(cache=True)
+def _grow(oi: IntArray, oj: IntArray, k: int) -> tuple[IntArray, IntArray, int]:
+    cap = 2 * oi.shape[0]
+    oi2 = np.empty(cap, dtype=np.int64)
+    oj2 = np.empty(cap, dtype=np.int64)
+    oi2[:k] = oi[:k]
+    oj2[:k] = oj[:k]
+    return oi2, oj2, cap
 
 
 def _grid_args(g: EdgeGrid) -> tuple[Any, ...]:

@@ -276,6 +276,8 @@ class ObstacleSet:
         v: Coords,
         v_prev: Coords,
         v_next: Coords,
+        *,
+        cull: bool | None = None,
     ) -> tuple[IntArray, IntArray]:
         """Return the visible pairs ``(i, j)`` of ``u[i]``, ``v[j]``, tangent at both ends.
 
@@ -284,6 +286,9 @@ class ObstacleSet:
         u, u_prev, u_next, v, v_prev, v_next : (k, 2) ndarray of float
             Points and their ring neighbours (NaN for a point that is no corner).  Pass
             the same array as ``u`` and ``v`` for the pairs of one set (``i < j`` only).
+        cull : bool, optional
+            Whether the kernel skips the pairs it finds certainly hidden before the exact
+            test (:meth:`nipath.kernels.EdgeGrid.cross_edges`; the same result).
 
         Returns
         -------
@@ -300,7 +305,7 @@ class ObstacleSet:
                 u[i], u_prev[i], u_next[i], v[j], v_prev[j], v_next[j], self.tolerance
             )
             return i[ok].astype(np.int64), j[ok].astype(np.int64)
-        return self._grid.cross_edges(u, u_prev, u_next, v, v_prev, v_next)
+        return self._grid.cross_edges(u, u_prev, u_next, v, v_prev, v_next, cull=cull)
 
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of some obstacle.
