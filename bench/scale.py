@@ -8,6 +8,9 @@ least-squares slope of log(time) over log(obstacles) from 100 obstacles up.  Run
 
     python bench/scale.py [--sizes 50 100 200 400 800 1600] [--floors random aisles]
 
+``--graph-only`` times the visibility graph alone (best of ``--repeat`` builds, a fresh
+process per size) and prints its growth exponent, in a few minutes.
+
 Needs the bench extra: pip install -e '.[bench]'.
 """
 
@@ -69,6 +72,56 @@ def one(kind: str, n: int, strategies: list[str]) -> dict:
     return out
 
 
+def graph_one(kind: str, n: int, repeat: int) -> dict:
+    """Time the visibility graph alone, best of ``repeat`` builds (in this process)."""
+    import nipath
+    from nipath.io import load_problem
+    from nipath.visibility import build_visibility_graph
+
+    nipath.warm_up()
+    p = load_problem(floor(kind, n))
+    s = np.array([r.source for r in p.robots])
+    d = np.array([r.destination for r in p.robots])
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        g = build_visibility_graph(p.merged, s, d, bounds=p.inner_bounds, tolerance=p.tolerance)
+        times.append(time.perf_counter() - t)
+    return {
+        "kind": kind,
+        "obstacles": n,
+        "nodes": len(g.coords),
+        "edges": len(g.edges),
+        "graph_s": min(times),
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
+
+
+def graph_only(args: argparse.Namespace) -> int:
+    for kind in args.floors:
+        rows = []
+        for n in args.sizes:
+            row = run_child(["--graph-one", kind, str(n), "--repeat", str(args.repeat)], None)
+            assert row is not None
+            rows.append(row)
+            print(f"  {kind} {n}: {row['graph_s']:.3f} s", file=sys.stderr)
+        print(f"\n{kind} floors, visibility graph alone (best of {args.repeat}), same run:\n")
+        print("| obstacles | nodes | edges | graph | peak RSS |")
+        print("|---|---|---|---|---|")
+        for r in rows:
+            print(
+                f"| {r['obstacles']} | {r['nodes']} | {r['edges']} | {r['graph_s']:.3f} s "
+                f"| {r['peak_rss_mb']:.0f} MB |"
+            )
+        xs = [r["obstacles"] for r in rows]
+        print(
+            "\ngrowth exponent (slope of log time over log obstacles, 100 and up): "
+            f"graph {slope(xs, [r['graph_s'] for r in rows]):.2f}, "
+            f"edges {slope(xs, [r['edges'] for r in rows]):.2f}"
+        )
+    return 0
+
+
 def epf(kind: str, n: int) -> dict:
     """extremitypathfinder's prepare + N queries on the same map (in this process)."""
     from extremitypathfinder import PolygonEnvironment
@@ -119,9 +172,17 @@ def main() -> int:
     ap.add_argument("--floors", nargs="+", default=["random", "aisles"])
     ap.add_argument("--strategies", nargs="+", default=["thesis", "lanes"])
     ap.add_argument("--epf-cap", type=float, default=120.0, help="seconds for the peer")
+    ap.add_argument("--graph-only", action="store_true", help="time the graph alone")
+    ap.add_argument("--repeat", type=int, default=3, help="graph builds per size (best)")
     ap.add_argument("--one", nargs=2, metavar=("KIND", "N"), help=argparse.SUPPRESS)
     ap.add_argument("--epf-one", nargs=2, metavar=("KIND", "N"), help=argparse.SUPPRESS)
+    ap.add_argument("--graph-one", nargs=2, metavar=("KIND", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.graph_one:
+        print(json.dumps(graph_one(args.graph_one[0], int(args.graph_one[1]), args.repeat)))
+        return 0
+    if args.graph_only:
+        return graph_only(args)
     if args.one:
         print(json.dumps(one(args.one[0], int(args.one[1]), args.strategies)))
         return 0
