@@ -38,9 +38,9 @@ _MAX_CUTS = 64
 _BINS = 512
 #: Side of the cull's flood cells, in grid cells.
 _FLOOD = 2
-#: From how many candidate points on the cull pays for its flood (random convex floors:
-#: even at about 1300 nodes, 30% slower at 500, 15% faster at 2500).
-_CULL_MIN_POINTS = 1500
+#: From how many partners to try on a source's cull pays for its flood (random convex
+#: floors: the flood costs a source about as much as trying 1000 partners).
+_CULL_MIN_POINTS = 1000
 
 
 @njit(cache=True)
@@ -440,17 +440,16 @@ class EdgeGrid:
         cull : bool, optional
             Skip the pairs that obstacle edges near ``u[i]`` certainly hide, before the
             exact test (the same result; ``False`` tries every pair, the tests'
-            reference).  By default only from ``_CULL_MIN_POINTS`` points ``v`` on,
-            below which trying every pair is cheaper.
+            reference).  By default only for sources with at least
+            ``_CULL_MIN_POINTS`` partners to try, below which trying them all is cheaper.
 
         Returns
         -------
         i, j : (k,) ndarray of int
         """
         c = np.ascontiguousarray
-        if cull is None:
-            cull = len(v) >= _CULL_MIN_POINTS
-        rest = (*_grid_args(self), u is v, cull)
+        least = _CULL_MIN_POINTS if cull is None else 0 if cull else len(v) + 1
+        rest = (*_grid_args(self), u is v, least)
         return _cross_edges(c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *rest)
 
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
@@ -671,7 +670,7 @@ def _cross_edges(
     ny: int,
     tol: float,
     same: bool,
-    cull: bool,
+    cull_min: int,
 ) -> tuple[IntArray, IntArray]:
     """Find every pair (u in pu, v in pv) tangent at both ends and visible.
 
@@ -680,16 +679,17 @@ def _cross_edges(
     Tangency, visibility and the output share one loop, so no candidate array is built
     and memory stays linear in the points.
 
-    With ``cull`` (issue 9: most pairs are hidden far behind obstacles), each source u
-    floods blocks of grid cells from its own, nearest first, and keeps per angular bin
-    a distance beyond which the obstacle edges met so far certainly hide everything
-    (:func:`_occlude`; 0 where no partner can be tangent at a corner u).  A point
-    farther than its bin's distance is skipped, the others take the exact tests
-    unchanged, and the flood stops at cells wholly hidden (:func:`_cell_hidden`), so
-    the work per source follows what it sees, not the map.  Only pairs the exact
-    tests reject are skipped, so the output is the same, in the same order (each
-    source's partners are sorted).  Sources outside the grid take the plain loop;
-    partners outside it are always tried.  Memory stays linear.
+    A source with at least ``cull_min`` partners to try (issue 9: most pairs are
+    hidden far behind obstacles) floods blocks of grid cells from its own, nearest
+    first, and keeps per angular bin a distance beyond which the obstacle edges met so
+    far certainly hide everything (:func:`_occlude`; 0 where no partner can be tangent
+    at a corner u).  A point farther than its bin's distance is skipped, the others
+    take the exact tests unchanged, and the flood stops at cells wholly hidden
+    (:func:`_cell_hidden`), so the work per source follows what it sees, not the map.
+    Only pairs the exact tests reject are skipped, so the output is the same, in the
+    same order (each source's partners are sorted).  Other sources, and sources outside
+    the grid, take the plain loop; partners outside it are always tried.  Memory stays
+    linear.
     """
     m = ax.shape[0]
     nu, nv = pu.shape[0], pv.shape[0]
@@ -703,7 +703,8 @@ def _cross_edges(
     k = 0
     xa, ya = x0, y0
     xb, yb = x0 + nx * h, y0 + ny * h
-    cull = cull and m > 0
+    # Below cull_min partners, trying them all costs less than the flood.
+    cull = m > 0 and (nv - 1 if same else nv) >= cull_min
     # The flood cells: blocks of _FLOOD x _FLOOD grid cells, so that each holds a few
     # points and a dozen edges (the grid's own cells are too small to pay for a visit).
     hf = h * _FLOOD
@@ -743,7 +744,8 @@ def _cross_edges(
     for i in range(nu):
         px, py = pu[i, 0], pu[i, 1]
         k_first = k
-        if not cull or not (xa <= px <= xb and ya <= py <= yb):
+        many = (nv - i - 1 if same else nv) >= cull_min
+        if not cull or not many or not (xa <= px <= xb and ya <= py <= yb):
             u_corner = not math.isnan(pu_prev[i, 0])
             for j in range(i + 1 if same else 0, nv):
                 vx, vy = pv[j, 0], pv[j, 1]
