@@ -35,7 +35,7 @@ _CELLS_PER_EDGE = 2.0
 _MAX_CUTS = 64
 #: Angular bins round a source in the occlusion cull of :func:`_cross_edges`: more
 #: bins, narrower ones that a single edge can span far away, but more work per source.
-_BINS = 512
+_BINS = 1024
 #: Side of the cull's flood cells, in grid cells.
 _FLOOD = 2
 #: From how many partners to try on a source's cull pays for its flood (random convex
