@@ -15,6 +15,13 @@ vertices and is blocked iff the midpoint of some piece lies inside the material,
 farther than the tolerance from its boundary.  Rings are oriented with the material on
 the left, and inside-ness is the even-odd rule over all rings (merged obstacles never
 overlap, so the union's interior is exactly that).
+
+Most of a big floor's pairs are hidden far behind obstacles, so the pair loop
+(:func:`_cross_edges`) culls them first: each source floods the grid from its own cell
+and skips the partners that the obstacle edges it has met certainly hide (a proper
+crossing beyond the tolerance, with margins for rounding), and the flood stops where
+everything is hidden.  Only pairs the exact test would reject are skipped, so the edges
+are the same, and the work per source follows what it sees instead of the map.
 """
 
 from __future__ import annotations

@@ -393,9 +393,11 @@ def build_visibility_graph(
 
     Notes
     -----
-    Candidate generation is O(c^2 + r c) vectorised (``c`` convex corners, ``r``
-    robots); each candidate is then tested against the edges of the obstacles whose
-    bounding boxes it meets.
+    Corner pairs and endpoint-corner pairs are enumerated, tested for tangency and
+    for visibility in one compiled loop (:meth:`nipath.kernels.EdgeGrid.cross_edges`):
+    O(c^2 + r c) pairs (``c`` convex corners, ``r`` robots) on small maps, and on big
+    ones each node tries only the nodes that obstacle edges near it do not certainly
+    hide (the same edges; random convex floors grow as obstacles^1.4).
 
     Examples
     --------
