@@ -103,7 +103,15 @@ def test_verifier_rejects_an_arc_tighter_than_r(body):
     i, k = arcs[0]
     segs = out["features"][i]["properties"]["segments"]
     p0, p1, p2 = (np.array(p) for p in segs[k]["points"])
-    q0, q2 = p1 + 0.5 * (p0 - p1), p1 + 0.5 * (p2 - p1)  # same tangents, half the legs
+    # Shrinking both legs by f about p1 scales the arc, and every radius on it, by f:
+    # pick f so that the arc turns at half the turning radius at its tightest (an arc
+    # of a shared circle can be far wider than R, so halving the legs is not enough).
+    t = np.linspace(0.0, 1.0, 2001)[:, None]
+    d1 = 2 * ((1 - t) * (p1 - p0) + t * (p2 - p1))
+    d2 = 2 * (p2 - 2 * p1 + p0)
+    radius = np.min(np.hypot(*d1.T) ** 3 / abs(d1[:, 0] * d2[1] - d1[:, 1] * d2[0]))
+    f = min(0.5, 0.5 * body["turning_radius"] / radius)
+    q0, q2 = p1 + f * (p0 - p1), p1 + f * (p2 - p1)  # same tangents, shorter legs
     segs[k : k + 1] = [
         {"type": "line", "points": [p0.tolist(), q0.tolist()]},
         {"type": "quadratic", "points": [q0.tolist(), p1.tolist(), q2.tolist()]},
