@@ -20,6 +20,7 @@ Why it is built this way:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from shapely.geometry.base import BaseGeometry
@@ -74,55 +75,48 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
     -------
     ObstacleEdges
     """
-    a: list[Coords] = []
-    b: list[Coords] = []
-    prev: list[Coords] = []
-    poly: list[IntArray] = []
-    start: list[int] = []
-    count: list[int] = []
-    total = 0
-    for p, ob in enumerate(obstacles):
-        start.append(total)
-        n = 0
-        for ring in ob.rings:
-            a.append(ring)
-            b.append(np.roll(ring, -1, axis=0))
-            prev.append(np.roll(ring, 1, axis=0))
-            poly.append(np.full(len(ring), p))
-            n += len(ring)
-        count.append(n)
-        total += n
-    if not a:
+    rings = [ring for ob in obstacles for ring in ob.rings]
+    if not rings:
         z = np.zeros((0, 2))
         zi = np.zeros(0, dtype=np.int64)
         return ObstacleEdges(
             z, z, zi, zi, zi, z, np.zeros(0, dtype=bool), z, z, np.zeros(0), np.zeros((0, 1, 2))
         )
-    ea, eb, ep = np.concatenate(a), np.concatenate(b), np.concatenate(prev)
+    # One concatenation and index arithmetic instead of two np.roll per ring: a union
+    # of corridors has dozens of rings, and it is flattened once per accepted path.
+    ring_len = np.array([len(r) for r in rings], dtype=np.int64)
+    ring_start = np.cumsum(ring_len) - ring_len
+    ring_end = ring_start + ring_len - 1
+    ea = np.concatenate(rings)
+    k = np.arange(len(ea))
+    nxt = k + 1
+    nxt[ring_end] = ring_start
+    prv = k - 1
+    prv[ring_start] = ring_end
+    eb, ep = ea[nxt], ea[prv]
+    per_ob = np.array([len(ob.rings) for ob in obstacles], dtype=np.int64)
+    poly = np.repeat(np.repeat(np.arange(len(obstacles), dtype=np.int64), per_ob), ring_len)
+    count = np.bincount(poly, minlength=len(obstacles)).astype(np.int64)
+    start = np.cumsum(count) - count
     base = np.hypot(*(eb - ep).T)
     turn = cross(ea - ep, eb - ea) / np.where(base > 0, base, 1.0)
     f = eb - ea
     normal = np.stack([-f[:, 1], f[:, 0]], axis=1) / np.hypot(f[:, 0], f[:, 1])[:, None]
-    outer = [ob.rings[0] for ob in obstacles]
-    centre = np.array([(o.min(axis=0) + o.max(axis=0)) / 2 for o in outer])
-    radius = np.array([np.max(np.hypot(*(o - c).T)) for o, c in zip(outer, centre, strict=True)])
-    width = max(count)
-    padded = np.empty((len(obstacles), width, 2))
-    for p, (lo, n) in enumerate(zip(start, count, strict=True)):
-        padded[p, :n] = ea[lo : lo + n]
-        padded[p, n:] = ea[lo + n - 1]
+    # Each obstacle's outer ring is its first ring.
+    outer = np.cumsum(per_ob) - per_ob
+    o_start, o_len = ring_start[outer], ring_len[outer]
+    centre = (np.minimum.reduceat(ea, o_start) + np.maximum.reduceat(ea, o_start)) / 2
+    o_poly = np.repeat(np.arange(len(obstacles)), o_len)
+    o_first = np.cumsum(o_len) - o_len
+    o_pts = ea[np.repeat(o_start - o_first, o_len) + np.arange(int(o_len.sum()))]
+    dist = np.hypot(*(o_pts - centre[o_poly]).T)
+    radius = np.maximum.reduceat(dist, o_first)
+    # Pad every obstacle's corners to one length by repeating its last corner.
+    width = int(count.max())
+    col = np.minimum(np.arange(width)[None, :], count[:, None] - 1)
+    padded = ea[start[:, None] + col]
     return ObstacleEdges(
-        ea,
-        eb,
-        np.concatenate(poly).astype(np.int64),
-        np.array(start, dtype=np.int64),
-        np.array(count, dtype=np.int64),
-        ep,
-        turn > tolerance,
-        normal,
-        centre,
-        radius,
-        padded,
+        ea, eb, poly, start, count, ep, turn > tolerance, normal, centre, radius, padded
     )
 
 
@@ -259,14 +253,26 @@ class ObstacleSet:
         self.obstacles = obstacles
         self.tolerance = tolerance
         self.edges = obstacle_edges(obstacles, tolerance=tolerance)
-        self._region = Region(obstacles)
-        self._boxes = EnvelopeIndex(obstacles)
-        self._grid: EdgeGrid | None = None
-        if obstacles:
-            if extent is None:
-                lo, hi = self.edges.a.min(axis=0), self.edges.a.max(axis=0)
-                extent = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
-            self._grid = EdgeGrid(self.edges.a, self.edges.b, tolerance, extent)
+        if obstacles and extent is None:
+            lo, hi = self.edges.a.min(axis=0), self.edges.a.max(axis=0)
+            extent = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+        self._extent = extent
+
+    # The region, the envelope index and the grid are built on first use: the lanes
+    # make two sets per accepted corridor and ask each only some of the questions.
+    @cached_property
+    def _region(self) -> Region:
+        return Region(self.obstacles)
+
+    @cached_property
+    def _boxes(self) -> EnvelopeIndex:
+        return EnvelopeIndex(self.obstacles)
+
+    @cached_property
+    def _grid(self) -> EdgeGrid | None:
+        if not self.obstacles or self._extent is None:
+            return None
+        return EdgeGrid(self.edges.a, self.edges.b, self.tolerance, self._extent)
 
     def cross_edges(
         self,
