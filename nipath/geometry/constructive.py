@@ -74,6 +74,36 @@ def _clean_ring(coords: FloatArray, *, tolerance: float) -> Coords:
     return pts
 
 
+def _settled(rings: list[FloatArray], *, tolerance: float) -> list[bool]:
+    """Tell which closed rings :func:`_clean_ring` returns as they are, less the closing point.
+
+    The first pass of its loop for all rings at once: the same element-wise arithmetic,
+    so the same verdicts, without its per-ring overhead (a union of corridors hands
+    back dozens of rings, and most have nothing to drop).  A ring whose closing point
+    is not a repeat of its first is reported unsettled and left to the loop.
+    """
+    if not rings:
+        return []
+    closed = [len(r) > 1 and np.array_equal(r[0], r[-1]) for r in rings]
+    pts = [r[:-1] for r in rings]
+    size = np.array([len(p) for p in pts], dtype=np.int64)
+    start = np.cumsum(size) - size
+    xy = np.concatenate(pts)
+    k = np.arange(len(xy))
+    nxt_i, prev_i = k + 1, k - 1
+    nxt_i[start + size - 1] = start
+    prev_i[start] = start + size - 1
+    prev, nxt = xy[prev_i], xy[nxt_i]
+    base = np.hypot(*(nxt - prev).T)
+    dist = np.abs(cross(xy - prev, nxt - prev)) / np.where(base > 0, base, 1.0)
+    ring = np.repeat(np.arange(len(pts)), size)
+    bad = np.bincount(ring[~(dist > tolerance)], minlength=len(pts))
+    return [
+        c and (n <= 3 or b == 0)
+        for c, n, b in zip(closed, size.tolist(), bad.tolist(), strict=True)
+    ]
+
+
 def _signed_area(ring: FloatArray) -> float:
     # Relative to the first vertex: far from the origin the shoelace products of the
     # raw coordinates cancel catastrophically and the sign (the orientation) is lost.
@@ -192,11 +222,16 @@ def obstacles_from_geometry(
         if memo is not None:
             # Without walls the rings keep their order, and each ring's result depends
             # on its oriented coordinates (and whether it is the outer one) only.
+            rings_of = _oriented_rings(part)
+            missing = [xy for key, xy in rings_of if key not in memo]
+            settled = iter(_settled(missing, tolerance=tolerance))
             fixed = []
-            for k, (key, xy) in enumerate(_oriented_rings(part)):
+            for k, (key, xy) in enumerate(rings_of):
                 ring = memo.get(key)
                 if ring is None:
-                    ring = _fix_orientation(_clean_ring(xy, tolerance=tolerance), k == 0)
+                    # A ring with nothing to drop is cleaned in the batched first pass.
+                    clean = xy[:-1] if next(settled) else _clean_ring(xy, tolerance=tolerance)
+                    ring = _fix_orientation(clean, k == 0)
                     memo[key] = ring
                 fixed.append(ring)
             result.append(MergedObstacle(tuple(fixed), tuple(members), is_walls))
@@ -409,12 +444,29 @@ class Region:
     """
 
     def __init__(self, obstacles: tuple[MergedObstacle, ...]) -> None:
-        polys = [Polygon(ob.rings[0], ob.rings[1:]) for ob in obstacles]
-        self._geom = shapely.MultiPolygon(polys) if polys else None
-        if self._geom is not None:
-            shapely.prepare(self._geom)
+        self._geom: BaseGeometry | None = None
+        self._boundary: BaseGeometry | None = None
+        if not obstacles:
+            return
+        # All rings in one call (the same closed rings as Polygon(shell, holes) makes):
+        # the lanes build a region for every corridor and for the union of them all.
+        rings = [ring for ob in obstacles for ring in ob.rings]
+        size = np.array([len(r) for r in rings], dtype=np.int64)
+        per_ob = [len(ob.rings) for ob in obstacles]
+        lr = shapely.linearrings(
+            np.concatenate(rings), indices=np.repeat(np.arange(len(rings)), size)
+        )
+        polys = shapely.polygons(lr, indices=np.repeat(np.arange(len(obstacles)), per_ob))
+        self._geom = shapely.multipolygons(polys)
+        shapely.prepare(self._geom)
+
+    def _edge(self) -> BaseGeometry:
+        # The boundary only matters for points inside: many queries have none.
+        if self._boundary is None:
+            assert self._geom is not None  # noqa: S101 - only asked with obstacles
             self._boundary = self._geom.boundary
             shapely.prepare(self._boundary)
+        return self._boundary
 
     @property
     def geometry(self) -> BaseGeometry | None:
@@ -439,7 +491,7 @@ class Region:
         inside = shapely.contains_xy(self._geom, points[:, 0], points[:, 1])
         idx = np.flatnonzero(inside)
         if len(idx):
-            d = shapely.distance(self._boundary, shapely.points(points[idx]))
+            d = shapely.distance(self._edge(), shapely.points(points[idx]))
             out[idx] = d > tolerance
         return out
 
