@@ -278,15 +278,18 @@ class Roadmap:
         inside = new_set.inside(c[live])
         self.node_alive[live[inside]] = False
         self._union = union
+        # 2. The new convex corners in free space become nodes.  The cheap tests go
+        #    first, and the union's obstacles are split only if some corner is left.
+        edges = new_set.edges
+        corner = np.flatnonzero(edges.convex)
+        corner = corner[self._in_bounds(edges.a[corner])]
+        corner = corner[~self._static.inside(edges.a[corner])]
+        if not len(corner):
+            return
         lanes = ObstacleSet(
             obstacles_from_geometry(self._union, tolerance=tol, memo=memo), tol, extent
         )
-        # 2. The new convex corners in free space become nodes.
-        edges = new_set.edges
-        corner = np.flatnonzero(edges.convex)
-        pts = edges.a[corner]
-        ok = ~self._static.inside(pts) & ~lanes.inside(pts) & self._in_bounds(pts)
-        corner = corner[ok]
+        corner = corner[~lanes.inside(edges.a[corner])]
         if not len(corner):
             return
         first = len(self.coords)
