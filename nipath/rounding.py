@@ -87,8 +87,13 @@ def _tangent(a: _Circle, b: _Circle) -> tuple[FloatArray, FloatArray, FloatArray
     Returns ``(start, end, direction)``, or None when no such tangent exists (one
     circle inside the other, or an S-turn between overlapping circles).
     """
-    d = b.centre - a.centre
-    dist = float(np.hypot(d[0], d[1]))
+    # Plain floats, not 2-vectors: the merge loop asks for hundreds of tangents per
+    # path, and numpy's per-call overhead was most of their cost (the arithmetic is
+    # the same, operation for operation, so the results are the same to the bit).
+    ax, ay = a.centre.tolist()
+    bx, by = b.centre.tolist()
+    dx, dy = bx - ax, by - ay
+    dist = float(np.hypot(dx, dy))
     k = b.turn * b.radius - a.turn * a.radius
     for point, circle in ((a, b), (b, a)):
         # An endpoint on a circle (see _through_endpoint): the path starts or ends on
@@ -100,11 +105,14 @@ def _tangent(a: _Circle, b: _Circle) -> tuple[FloatArray, FloatArray, FloatArray
                 return point.centre.copy(), point.centre.copy(), u
     if dist <= abs(k) or dist == 0.0:
         return None
-    psi = math.atan2(d[1], d[0])
+    psi = math.atan2(dy, dx)
     theta = psi - math.asin(k / dist)
-    u = np.array([math.cos(theta), math.sin(theta)])
-    n = _left(u)
-    return a.centre - a.turn * a.radius * n, b.centre - b.turn * b.radius * n, u
+    ux, uy = math.cos(theta), math.sin(theta)
+    # n = left(u) = (-uy, ux); each end is centre - turn * radius * n.
+    sa, sb = a.turn * a.radius, b.turn * b.radius
+    start = np.array([ax - sa * -uy, ay - sa * ux])
+    end = np.array([bx - sb * -uy, by - sb * ux])
+    return start, end, np.array([ux, uy])
 
 
 def _turn_angle(turn: float, u_in: FloatArray, u_out: FloatArray) -> float:
@@ -117,18 +125,22 @@ def _arc_pieces(circle: _Circle, start: FloatArray, end: FloatArray, angle: floa
     """Quadratic pieces along ``circle`` from ``start`` turning ``angle`` to ``end``."""
     k = max(1, math.ceil(angle / MAX_PIECE_TURN - 1e-12))
     beta = angle / k
-    c, r = circle.centre, circle.radius
-    t0 = math.atan2(start[1] - c[1], start[0] - c[0])
+    cx, cy = circle.centre.tolist()
+    r = circle.radius
+    t0 = math.atan2(start[1] - cy, start[0] - cx)
+    # Points from plain floats (the same operations as centre + r * (cos, sin) on
+    # 2-vectors, so the same bits, without numpy's per-call overhead).
+    q = r / math.cos(beta / 2.0)
     pieces = []
     prev = start
     for j in range(k):
         mid = t0 + circle.turn * beta * (j + 0.5)
-        ctrl = c + (r / math.cos(beta / 2.0)) * np.array([math.cos(mid), math.sin(mid)])
+        ctrl = np.array([cx + q * math.cos(mid), cy + q * math.sin(mid)])
         if j == k - 1:
             nxt = end
         else:
             th = t0 + circle.turn * beta * (j + 1)
-            nxt = c + r * np.array([math.cos(th), math.sin(th)])
+            nxt = np.array([cx + r * math.cos(th), cy + r * math.sin(th)])
         pieces.append(Piece("quadratic", np.array([prev, ctrl, nxt])))
         prev = nxt
     return pieces
