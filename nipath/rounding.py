@@ -201,8 +201,11 @@ def _through_endpoint(end: _Circle, circle: _Circle, points: Coords, delta: floa
 
 
 def _covered(circle: _Circle, corners: Coords, delta: float) -> bool:
-    off = corners - circle.centre
-    return bool((np.hypot(off[:, 0], off[:, 1]) <= circle.radius - delta).all())
+    # Usually one or two corners: a loop over plain floats (np.hypot on scalars is the
+    # same function as on arrays) costs less than four array operations.
+    cx, cy = circle.centre.tolist()
+    limit = circle.radius - delta
+    return all(float(np.hypot(x - cx, y - cy)) <= limit for x, y in corners.tolist())
 
 
 def round_corners(
