@@ -70,10 +70,6 @@ class _Circle:
     covers: list[int] = field(default_factory=list)
 
 
-def _unit(v: FloatArray) -> FloatArray:
-    return v / float(np.hypot(v[0], v[1]))
-
-
 def _left(u: FloatArray) -> FloatArray:
     return np.array([-u[1], u[0]])
 
@@ -244,14 +240,21 @@ def round_corners(
     phi = deflections(points)
     seg = points[1:] - points[:-1]
     units = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
+    # Every corner's turn sense and first circle centre at once (the same element-wise
+    # operations as per corner; straight-on corners are skipped below, so their 0 / 0
+    # is never used).
+    u_in, u_out = units[:-1], units[1:]
+    turns = np.where(u_in[:, 0] * u_out[:, 1] - u_in[:, 1] * u_out[:, 0] > 0, 1.0, -1.0).tolist()
+    bend = u_out - u_in
+    with np.errstate(invalid="ignore", divide="ignore"):
+        inward = bend / np.hypot(bend[:, 0], bend[:, 1])[:, None]
+    centres = points[1:m] + (rho - delta) * inward
     circles: list[_Circle] = [_Circle(points[0].copy(), 0.0, 1.0, [0])]
     for k in range(1, m):
         if phi[k - 1] <= tolerance.angle:
             continue
-        u_in, u_out = units[k - 1], units[k]
-        turn = 1.0 if u_in[0] * u_out[1] - u_in[1] * u_out[0] > 0 else -1.0
-        inward = _unit(u_out - u_in)
-        circle = _Circle(points[k] + (rho - delta) * inward, rho, turn, [k])
+        turn = turns[k - 1]
+        circle = _Circle(centres[k - 1], rho, turn, [k])
         last = circles[-1]
         if len(circles) > 1 and last.turn == turn:
             if _covered(last, points[[k]], delta):
