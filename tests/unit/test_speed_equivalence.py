@@ -104,9 +104,8 @@ def _samples_piece_by_piece(smoothed, chord_error):  # type: ignore[no-untyped-d
     }
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_vectorised_sampling_is_the_piece_by_piece_sampling(seed: int) -> None:
-    from nipath.collision import sample_smoothed
+def _random_smoothed(seed: int):  # type: ignore[no-untyped-def]
+    """A random five-leg reference path with its corners rounded (skip if none fits)."""
     from nipath.geometry import Tolerance
     from nipath.rounding import round_corners
     from nipath.smoothing import Smoothed
@@ -116,6 +115,14 @@ def test_vectorised_sampling_is_the_piece_by_piece_sampling(seed: int) -> None:
     smoothed = round_corners(ref, turning_radius=3.0, tolerance=Tolerance(400.0))
     if not isinstance(smoothed, Smoothed):
         pytest.skip("no fit")
+    return smoothed
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_vectorised_sampling_is_the_piece_by_piece_sampling(seed: int) -> None:
+    from nipath.collision import sample_smoothed
+
+    smoothed = _random_smoothed(seed)
     for chord in (1e-3, 0.05, 2.0):
         got = sample_smoothed(smoothed, chord)
         want = _samples_piece_by_piece(smoothed, chord)
@@ -125,16 +132,10 @@ def test_vectorised_sampling_is_the_piece_by_piece_sampling(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", range(6))
 def test_vectorised_path_sampling_is_the_piece_by_piece_one(seed: int) -> None:
-    from nipath.geometry import Tolerance, quad_points
+    from nipath.geometry import quad_points
     from nipath.pieces import sample_path, steps_for
-    from nipath.rounding import round_corners
-    from nipath.smoothing import Smoothed
 
-    rng = np.random.default_rng(seed)
-    ref = np.cumsum(rng.uniform(-40, 40, (6, 2)), axis=0)
-    smoothed = round_corners(ref, turning_radius=3.0, tolerance=Tolerance(400.0))
-    if not isinstance(smoothed, Smoothed):
-        pytest.skip("no fit")
+    smoothed = _random_smoothed(seed)
     for chord in (1e-3, 0.05, 2.0):
         want = [smoothed.pieces[0].start[None, :]]
         for p in smoothed.pieces:
