@@ -486,13 +486,23 @@ def _endpoint_inside(
     robots: tuple[Robot, ...], obstacles: Iterable[MergedObstacle], tol: Tolerance
 ) -> tuple[str, XY, MergedObstacle] | None:
     """Return the first robot endpoint strictly inside one of ``obstacles``, if any."""
+    ends: list[tuple[str, XY]] = [
+        (f"robots[{i}].{key}", getattr(robot, key))
+        for i, robot in enumerate(robots)
+        for key in ("source", "destination")
+    ]
+    pts = np.array([xy for _, xy in ends], dtype=float).reshape(-1, 2)
     for ob in obstacles:
-        region = Region((ob,))
-        for i, robot in enumerate(robots):
-            for key in ("source", "destination"):
-                xy: XY = getattr(robot, key)
-                if region.strictly_contains(np.array([xy]), tolerance=tol.linear)[0]:
-                    return f"robots[{i}].{key}", xy, ob
+        # Only endpoints inside the outer ring's box can be inside: on a floor of
+        # a thousand racks this skips nearly every (obstacle, endpoint) pair.
+        lo, hi = ob.rings[0].min(axis=0), ob.rings[0].max(axis=0)
+        near = np.flatnonzero(np.all((pts >= lo) & (pts <= hi), axis=1))
+        if not len(near):
+            continue
+        inside = Region((ob,)).strictly_contains(pts[near], tolerance=tol.linear)
+        if inside.any():
+            where, xy = ends[int(near[int(np.argmax(inside))])]
+            return where, xy, ob
     return None
 
 
