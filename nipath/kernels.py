@@ -215,8 +215,14 @@ def _segment_blocked(
     seen_ray: IntArray,
     tickets: IntArray,
     cuts: FloatArray,
+    stop: BoolArray,
 ) -> bool:
-    """Whether segment pq meets the interior of the material (see the module docstring)."""
+    """Whether segment pq meets the interior of the material (see the module docstring).
+
+    With a non-empty ``stop`` (one flag per edge), a segment whose open interior
+    passes a flagged edge's start vertex counts as blocked too: the graph then keeps
+    the two shorter edges through that vertex instead of the long one.
+    """
     dx, dy = qx - px, qy - py
     length = math.hypot(dx, dy)
     if length <= tol:
@@ -262,9 +268,12 @@ def _segment_blocked(
                     return True
             if abs(oa) <= tol:
                 ta = (ax[e] - px) * dx / length + (ay[e] - py) * dy / length
-                if tol < ta < length - tol and ncut < _MAX_CUTS:
-                    cuts[ncut] = ta / length
-                    ncut += 1
+                if tol < ta < length - tol:
+                    if stop.shape[0] and stop[e]:
+                        return True
+                    if ncut < _MAX_CUTS:
+                        cuts[ncut] = ta / length
+                        ncut += 1
         if i == i_end and j == j_end:
             break
         if t_max_x < t_max_y:
@@ -357,6 +366,7 @@ def _blocked_many(
             seen_ray,
             tickets,
             cuts,
+            np.zeros(0, dtype=np.bool_),
         )
     return out
 
@@ -436,6 +446,7 @@ class EdgeGrid:
         v_next: Coords,
         *,
         cull: bool | None = None,
+        stop: BoolArray | None = None,
     ) -> tuple[IntArray, IntArray]:
         """Return every visible pair ``(i, j)`` of ``u[i]``, ``v[j]`` tangent at both ends.
 
@@ -449,6 +460,10 @@ class EdgeGrid:
             exact test (the same result; ``False`` tries every pair, the tests'
             reference).  By default only for sources with at least
             ``_CULL_MIN_POINTS`` partners to try, below which trying them all is cheaper.
+        stop : (m,) ndarray of bool, optional
+            One flag per grid edge: a pair whose open segment passes a flagged edge's
+            start vertex (a graph node) is left out, since the two pairs through that
+            vertex make the same way.
 
         Returns
         -------
@@ -456,7 +471,8 @@ class EdgeGrid:
         """
         c = np.ascontiguousarray
         least = _CULL_MIN_POINTS if cull is None else 0 if cull else len(v) + 1
-        rest = (*_grid_args(self), u is v, least)
+        flags = np.zeros(0, dtype=np.bool_) if stop is None else c(stop, dtype=np.bool_)
+        rest = (*_grid_args(self), u is v, least, flags)
         return _cross_edges(c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *rest)
 
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
@@ -678,6 +694,7 @@ def _cross_edges(
     tol: float,
     same: bool,
     cull_min: int,
+    stop: BoolArray,
 ) -> tuple[IntArray, IntArray]:
     """Find every pair (u in pu, v in pv) tangent at both ends and visible.
 
@@ -771,7 +788,7 @@ def _cross_edges(
                     continue
                 if m and _segment_blocked(
                     px, py, vx, vy, ax, ay, bx, by, start, items,
-                    x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts,
+                    x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts, stop,
                 ):  # fmt: skip
                     continue
                 if k == cap:
@@ -837,7 +854,7 @@ def _cross_edges(
                     continue  # certainly hidden: the exact test would say blocked
                 if not _segment_blocked(
                     px, py, pv[j, 0], pv[j, 1], ax, ay, bx, by, start, items,
-                    x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts,
+                    x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts, stop,
                 ):  # fmt: skip
                     if k == cap:
                         oi, oj, cap = _grow(oi, oj, k)
@@ -859,7 +876,7 @@ def _cross_edges(
                 i, j, pu, pu_prev, pu_next, pv, pv_prev, pv_next, tol
             ) and not _segment_blocked(
                 px, py, pv[j, 0], pv[j, 1], ax, ay, bx, by, start, items,
-                x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts,
+                x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts, stop,
             ):  # fmt: skip
                 if k == cap:
                     oi, oj, cap = _grow(oi, oj, k)
@@ -902,6 +919,7 @@ def warm_up() -> None:
     prev, nxt = np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0)
     grid.cross_edges(sq, prev, nxt, sq, prev, nxt)
     grid.cross_edges(sq[:1] - 1.0, nan, nan, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
+    grid.cross_edges(sq, prev, nxt, sq, prev, nxt, stop=np.ones(4, dtype=bool))
 
 
 @njit(cache=True)

@@ -213,6 +213,10 @@ class Roadmap:
         #: Every edge's bounding box (x0, y0, x1, y1), kept as edges are appended, so
         #: that finding the edges near a new corridor reads no coordinates.
         self._box = _boxes(self.coords, self.edges)
+        # The map's corners that are nodes: a new edge through one of them is left
+        # out, as in the map's graph (the two edges through the corner make the way).
+        se = static.edges
+        self._stop = se.convex & self._in_bounds(se.a)
         self.added_nodes = 0
         self.added_edges = 0
 
@@ -304,7 +308,13 @@ class Roadmap:
         live = np.flatnonzero(self.node_alive)
         c = self.coords
         qi, qj = self._static.cross_edges(
-            c[new], self.prev[new], self.next[new], c[live], self.prev[live], self.next[live]
+            c[new],
+            self.prev[new],
+            self.next[new],
+            c[live],
+            self.prev[live],
+            self.next[live],
+            stop=self._stop,
         )
         i, j = new[qi], live[qj]
         keep = (j != i) & ~((j >= first) & (j < i))  # new-new pairs once

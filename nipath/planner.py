@@ -160,10 +160,18 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     timer.start("visibility_graph")
     sources = np.array([r.source for r in robots], dtype=float)
     destinations = np.array([r.destination for r in robots], dtype=float)
+    lanes = opts.strategy is Strategy.LANES
+    # The thesis's graph keeps every visible pair, since its Stage I deletes the edges
+    # that touch a path; the lanes need only one edge between corners in a row.
     graph = build_visibility_graph(
-        problem.merged, sources, destinations, bounds=problem.inner_bounds, tolerance=tol
+        problem.merged,
+        sources,
+        destinations,
+        bounds=problem.inner_bounds,
+        tolerance=tol,
+        through_nodes=not lanes,
     )
-    static = ObstacleSet(problem.merged, tol.linear) if opts.strategy is Strategy.LANES else None
+    static = ObstacleSet(problem.merged, tol.linear) if lanes else None
     timer.start("order")
     spacing = lane_spacing(opts.separation, tol)
     if opts.order is Order.SHORTEST_FIRST:

@@ -284,6 +284,7 @@ class ObstacleSet:
         v_next: Coords,
         *,
         cull: bool | None = None,
+        stop: BoolArray | None = None,
     ) -> tuple[IntArray, IntArray]:
         """Return the visible pairs ``(i, j)`` of ``u[i]``, ``v[j]``, tangent at both ends.
 
@@ -295,6 +296,9 @@ class ObstacleSet:
         cull : bool, optional
             Whether the kernel skips the pairs it finds certainly hidden before the exact
             test (:meth:`nipath.kernels.EdgeGrid.cross_edges`; the same result).
+        stop : (m,) ndarray of bool, optional
+            One flag per edge of :attr:`edges`: leave out a pair whose open segment
+            passes a flagged edge's start vertex.
 
         Returns
         -------
@@ -311,7 +315,7 @@ class ObstacleSet:
                 u[i], u_prev[i], u_next[i], v[j], v_prev[j], v_next[j], self.tolerance
             )
             return i[ok].astype(np.int64), j[ok].astype(np.int64)
-        return self._grid.cross_edges(u, u_prev, u_next, v, v_prev, v_next, cull=cull)
+        return self._grid.cross_edges(u, u_prev, u_next, v, v_prev, v_next, cull=cull, stop=stop)
 
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of some obstacle.
@@ -381,6 +385,7 @@ def build_visibility_graph(
     *,
     bounds: tuple[float, float, float, float] | None,
     tolerance: Tolerance,
+    through_nodes: bool = True,
 ) -> VisibilityGraph:
     """Build the reduced visibility graph of docs/design.md §2.2.
 
@@ -392,6 +397,11 @@ def build_visibility_graph(
     bounds : tuple of four float or None
         Corners outside the bounds are not nodes.
     tolerance : Tolerance
+    through_nodes : bool, default True
+        Whether an edge may pass through a third node (corners in a row along an
+        aisle).  ``False`` leaves such an edge out: the edges between consecutive
+        nodes make the same way, shortest-path lengths are the same, and a floor of
+        racks in rows has a third of the edges (the lanes strategy's graph).
 
     Returns
     -------
@@ -434,14 +444,15 @@ def build_visibility_graph(
     lo, hi = coords.min(axis=0), coords.max(axis=0)
     static = ObstacleSet(obstacles, tol, (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
     # Corner pairs: tangency and visibility in one compiled loop, memory linear.
-    ki, kj = static.cross_edges(cv, cp, cq, cv, cp, cq)
+    stop = None if through_nodes else keep
+    ki, kj = static.cross_edges(cv, cp, cq, cv, cp, cq, stop=stop)
     cand_i: list[IntArray] = []
     cand_j: list[IntArray] = []
     if nc:
         # Robot endpoints to corners: tangency at the corner end, then visibility, in
         # the same compiled loop.
         nan = np.full_like(robot_pts, np.nan)
-        pi, ci = static.cross_edges(robot_pts, nan, nan, cv, cp, cq)
+        pi, ci = static.cross_edges(robot_pts, nan, nan, cv, cp, cq, stop=stop)
         ki = np.concatenate([ki, ci])
         kj = np.concatenate([kj, nc + pi])
     own = np.arange(r)
