@@ -1,14 +1,16 @@
 """How nipath scales: random convex maps and aisles floors from 50 to 1600 obstacles.
 
 Robots = half the obstacles.  Each size runs in a fresh process, so that its peak RSS
-is its own: the visibility graph alone, then a whole plan with each strategy, and
-extremitypathfinder's prepare + N queries on the same map (random floors only; the
-peer is stopped after --epf-cap seconds).  The growth exponent of each stage is the
+is its own: the visibility graphs alone (the thesis's, with every visible pair, and the
+lanes', with no edge through a third node), then a whole plan with each strategy, and
+extremitypathfinder's prepare + N queries on the same map (the peer is stopped after
+--epf-cap seconds; it knows no robot radius, so on aisles floors it plans round the
+bare racks).  The growth exponent of each stage is the
 least-squares slope of log(time) over log(obstacles) from 100 obstacles up.  Run:
 
     python bench/scale.py [--sizes 50 100 200 400 800 1600] [--floors random aisles]
 
-``--graph-only`` times the visibility graph alone (best of ``--repeat`` builds, a fresh
+``--graph-only`` times the visibility graphs alone (best of ``--repeat`` builds, a fresh
 process per size) and prints its growth exponent, in a few minutes.
 
 Needs the bench extra: pip install -e '.[bench]'.
@@ -38,27 +40,41 @@ def floor(kind: str, n: int) -> dict:
     return aisles(n, n // 2, seed=0).request
 
 
+def _graphs(p, repeat: int = 1) -> dict:
+    """Time both graphs: the thesis's (every visible pair) and the lanes' (none through
+    a third node), best of ``repeat``."""
+    from nipath.visibility import build_visibility_graph
+
+    s = np.array([r.source for r in p.robots])
+    d = np.array([r.destination for r in p.robots])
+    out: dict = {}
+    for key, through in (("", True), ("lanes_", False)):
+        times = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            g = build_visibility_graph(
+                p.merged,
+                s,
+                d,
+                bounds=p.inner_bounds,
+                tolerance=p.tolerance,
+                through_nodes=through,
+            )
+            times.append(time.perf_counter() - t)
+        out |= {f"{key}nodes": len(g.coords), f"{key}edges": len(g.edges)}
+        out[f"{key}graph_s"] = min(times)
+    return out
+
+
 def one(kind: str, n: int, strategies: list[str]) -> dict:
     """Measure one size (in this process)."""
     import nipath
     from nipath.io import load_problem
-    from nipath.visibility import build_visibility_graph
 
     nipath.warm_up()
     request = floor(kind, n)
     p = load_problem(request)
-    s = np.array([r.source for r in p.robots])
-    d = np.array([r.destination for r in p.robots])
-    t = time.perf_counter()
-    g = build_visibility_graph(p.merged, s, d, bounds=p.inner_bounds, tolerance=p.tolerance)
-    out = {
-        "kind": kind,
-        "obstacles": n,
-        "robots": len(p.robots),
-        "nodes": len(g.coords),
-        "edges": len(g.edges),
-        "graph_s": time.perf_counter() - t,
-    }
+    out = {"kind": kind, "obstacles": n, "robots": len(p.robots), **_graphs(p)}
     for strategy in strategies:
         t = time.perf_counter()
         body = nipath.plan_json(dict(request, strategy=strategy))
@@ -73,28 +89,15 @@ def one(kind: str, n: int, strategies: list[str]) -> dict:
 
 
 def graph_one(kind: str, n: int, repeat: int) -> dict:
-    """Time the visibility graph alone, best of ``repeat`` builds (in this process)."""
+    """Time the visibility graphs alone, best of ``repeat`` builds (in this process)."""
     import nipath
     from nipath.io import load_problem
-    from nipath.visibility import build_visibility_graph
 
     nipath.warm_up()
     p = load_problem(floor(kind, n))
-    s = np.array([r.source for r in p.robots])
-    d = np.array([r.destination for r in p.robots])
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        g = build_visibility_graph(p.merged, s, d, bounds=p.inner_bounds, tolerance=p.tolerance)
-        times.append(time.perf_counter() - t)
-    return {
-        "kind": kind,
-        "obstacles": n,
-        "nodes": len(g.coords),
-        "edges": len(g.edges),
-        "graph_s": min(times),
-        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
-    }
+    out = {"kind": kind, "obstacles": n, **_graphs(p, repeat)}
+    out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return out
 
 
 def graph_only(args: argparse.Namespace) -> int:
@@ -105,20 +108,24 @@ def graph_only(args: argparse.Namespace) -> int:
             assert row is not None
             rows.append(row)
             print(f"  {kind} {n}: {row['graph_s']:.3f} s", file=sys.stderr)
-        print(f"\n{kind} floors, visibility graph alone (best of {args.repeat}), same run:\n")
-        print("| obstacles | nodes | edges | graph | peak RSS |")
-        print("|---|---|---|---|---|")
+        print(f"\n{kind} floors, visibility graphs alone (best of {args.repeat}), same run:\n")
+        print("| obstacles | nodes | edges | graph | lanes edges | lanes graph | peak RSS |")
+        print("|---|---|---|---|---|---|---|")
         for r in rows:
             print(
                 f"| {r['obstacles']} | {r['nodes']} | {r['edges']} | {r['graph_s']:.3f} s "
+                f"| {r['lanes_edges']} | {r['lanes_graph_s']:.3f} s "
                 f"| {r['peak_rss_mb']:.0f} MB |"
             )
         xs = [r["obstacles"] for r in rows]
-        print(
-            "\ngrowth exponent (slope of log time over log obstacles, 100 and up): "
-            f"graph {slope(xs, [r['graph_s'] for r in rows]):.2f}, "
-            f"edges {slope(xs, [r['edges'] for r in rows]):.2f}"
-        )
+        print("\ngrowth exponent (slope of log over log obstacles, 100 and up):\n")
+        print("| graph | time | edges |")
+        print("|---|---|---|")
+        for label, key in (("thesis (every visible pair)", ""), ("lanes", "lanes_")):
+            print(
+                f"| {label} | {slope(xs, [r[key + 'graph_s'] for r in rows]):.2f} "
+                f"| {slope(xs, [r[key + 'edges'] for r in rows]):.2f} |"
+            )
     return 0
 
 
@@ -194,12 +201,12 @@ def main() -> int:
         for n in args.sizes:
             row = run_child(["--one", kind, str(n), "--strategies", *args.strategies], None)
             assert row is not None
-            peer = run_child(["--epf-one", kind, str(n)], args.epf_cap) if kind == "random" else {}
+            peer = run_child(["--epf-one", kind, str(n)], args.epf_cap)
             row["epf_s"] = None if peer is None else peer.get("epf_s")
             rows.append(row)
             print(f"  {kind} {n}: done", file=sys.stderr)
         print(f"\n{kind} floors (robots = obstacles / 2), this machine, same run:\n")
-        head = ["obstacles", "nodes", "edges", "graph"]
+        head = ["obstacles", "nodes", "edges", "graph", "lanes edges", "lanes graph"]
         for st in args.strategies:
             head += [f"{st} plan", f"{st} planned"]
         head += ["epf prep+N", "lanes / epf", "peak RSS"]
@@ -207,11 +214,12 @@ def main() -> int:
         print("|" + "---|" * len(head))
         for r in rows:
             cells = [str(r["obstacles"]), str(r["nodes"]), str(r["edges"]), f"{r['graph_s']:.2f} s"]
+            cells += [str(r["lanes_edges"]), f"{r['lanes_graph_s']:.2f} s"]
             for st in args.strategies:
                 ok = "" if r[st]["verified"] else " (NOT verified)"
                 cells += [f"{r[st]['total_s']:.2f} s", f"{r[st]['planned']}/{r['robots']}{ok}"]
             if r["epf_s"] is None:
-                cells += [f"> {args.epf_cap:.0f} s" if kind == "random" else "-", "-"]
+                cells += [f"> {args.epf_cap:.0f} s", "-"]
             else:
                 lanes = r.get("lanes", r[args.strategies[-1]])["total_s"]
                 cells += [f"{r['epf_s']:.2f} s", f"{lanes / r['epf_s']:.2f}x"]
@@ -221,9 +229,11 @@ def main() -> int:
         print("\ngrowth exponent (slope of log time over log obstacles, 100 and up):\n")
         print("| stage | " + " | ".join(args.strategies) + " |")
         print("|---|" + "---|" * len(args.strategies))
+        # Each strategy builds its own graph: the thesis's keeps every visible pair.
+        alone = {"thesis": "graph_s", "lanes": "lanes_graph_s"}
         print(
             "| graph alone | "
-            + " | ".join(f"{slope(xs, [r['graph_s'] for r in rows]):.2f}" for _ in args.strategies)
+            + " | ".join(f"{slope(xs, [r[alone[st]] for r in rows]):.2f}" for st in args.strategies)
             + " |"
         )
         for stage in STAGES:
