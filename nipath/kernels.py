@@ -31,10 +31,14 @@ from typing import Any
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
 
-__all__ = ["EdgeGrid", "warm_up"]
+#: The screen's verdicts: 1 within, 0 beyond, 2 for an exact test.
+Int8Array = NDArray[np.int8]
+
+__all__ = ["EdgeGrid", "segments_within", "warm_up"]
 
 #: Grid cells per edge, on average: more cells, shorter walks, more memory.
 _CELLS_PER_EDGE = 2.0
@@ -905,6 +909,94 @@ def _grid_args(g: EdgeGrid) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
+@njit(cache=True, inline="always")
+def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    dx, dy = bx - ax, by - ay
+    ll = dx * dx + dy * dy
+    t = 0.0 if ll <= 0.0 else ((px - ax) * dx + (py - ay) * dy) / ll
+    t = min(1.0, max(0.0, t))
+    return math.hypot(ax + t * dx - px, ay + t * dy - py)
+
+
+@njit(cache=True)
+def _segments_within(
+    qa: FloatArray,
+    qb: FloatArray,
+    ta: FloatArray,
+    tb: FloatArray,
+    qi: IntArray,
+    ti: IntArray,
+    distance: float,
+    slack: float,
+) -> Any:
+    out = np.empty(qi.shape[0], dtype=np.int8)
+    for k in range(qi.shape[0]):
+        q, t = qi[k], ti[k]
+        ax, ay, bx, by = qa[q, 0], qa[q, 1], qb[q, 0], qb[q, 1]
+        cx, cy, dx, dy = ta[t, 0], ta[t, 1], tb[t, 0], tb[t, 1]
+        # A proper crossing: each segment's ends strictly on both sides of the other.
+        o1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+        o2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+        o3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+        o4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+        if ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)) and (
+            (o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0)
+        ):
+            d = 0.0
+        else:
+            d = min(
+                _point_segment(ax, ay, cx, cy, dx, dy),
+                _point_segment(bx, by, cx, cy, dx, dy),
+                _point_segment(cx, cy, ax, ay, bx, by),
+                _point_segment(dx, dy, ax, ay, bx, by),
+            )
+        out[k] = 1 if d <= distance - slack else 0 if d > distance + slack else 2
+    return out
+
+
+def segments_within(
+    qa: Coords,
+    qb: Coords,
+    ta: Coords,
+    tb: Coords,
+    qi: IntArray,
+    ti: IntArray,
+    distance: float,
+    slack: float,
+) -> Int8Array:
+    """Screen segment pairs by distance: 1 within, 0 beyond, 2 too close to call.
+
+    Parameters
+    ----------
+    qa, qb, ta, tb : (n, 2) ndarray of float
+        Query segments ``qa[q] qb[q]`` and indexed segments ``ta[t] tb[t]``.
+    qi, ti : (k,) ndarray of int
+        The pairs to screen.
+    distance : float
+        The bound (inclusive).
+    slack : float
+        More than the rounding error of a distance: pairs whose distance lies within
+        ``slack`` of the bound get 2, for an exact test to decide.
+
+    Returns
+    -------
+    (k,) ndarray of int8
+
+    Examples
+    --------
+    >>> a = np.array([[0., 0.]]); b = np.array([[1., 0.]])
+    >>> c = np.array([[0., 1.], [0., 3.], [0., 2.]]); d = np.array([[1., 1.], [1., 3.], [1., 2.]])
+    >>> segments_within(a, b, c, d, np.zeros(3, int), np.arange(3), 2.0, 1e-9).tolist()
+    [1, 0, 2]
+    """
+    c = np.ascontiguousarray
+    out: Int8Array = _segments_within(
+        c(qa, dtype=float), c(qb, dtype=float), c(ta, dtype=float), c(tb, dtype=float),
+        c(qi, dtype=np.int64), c(ti, dtype=np.int64), float(distance), float(slack),
+    )  # fmt: skip
+    return out
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel, so that no request pays for it.
 
@@ -920,6 +1012,7 @@ def warm_up() -> None:
     grid.cross_edges(sq, prev, nxt, sq, prev, nxt)
     grid.cross_edges(sq[:1] - 1.0, nan, nan, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
     grid.cross_edges(sq, prev, nxt, sq, prev, nxt, stop=np.ones(4, dtype=bool))
+    segments_within(sq, nxt, sq, prev, np.arange(4), np.arange(4), 0.5, 1e-9)
 
 
 @njit(cache=True)

@@ -8,6 +8,7 @@ import numpy as np
 import shapely
 
 from nipath._types import FloatArray, IntArray
+from nipath.kernels import segments_within
 
 __all__ = ["PointIndex", "SegmentIndex", "segment_lines"]
 
@@ -30,7 +31,12 @@ class SegmentIndex:
 
     def __init__(self, a: FloatArray, b: FloatArray) -> None:
         self.size = len(a)
-        self._tree = shapely.STRtree(shapely.linestrings(np.stack([a, b], axis=1)))
+        self._a = np.ascontiguousarray(a, dtype=float)
+        self._b = np.ascontiguousarray(b, dtype=float)
+        self._lines = shapely.linestrings(np.stack([a, b], axis=1)) if len(a) else None
+        self._tree = shapely.STRtree(self._lines if len(a) else [])
+        self._magnitude = float(np.abs(self._a).max(initial=0.0))
+        self._magnitude = max(self._magnitude, float(np.abs(self._b).max(initial=0.0)))
 
     def within(
         self, a: FloatArray, b: FloatArray, distance: float, lines: Any = None
@@ -52,7 +58,29 @@ class SegmentIndex:
         query, indexed : (k,) ndarray of int
             Sorted by query index, then indexed index.
         """
-        return _within(self._tree, self.size, a, b, distance, lines)
+        if self.size == 0 or len(a) == 0:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty
+        # The tree gives the pairs whose boxes, grown by ``distance``, meet; a compiled
+        # screen decides all but the pairs within rounding of the bound, which GEOS
+        # decides as before.  (Asking GEOS for every pair cost the thesis strategy most
+        # of its time on big floors: long graph edges have big boxes.)
+        lo, hi = np.minimum(a, b) - distance, np.maximum(a, b) + distance
+        qi, ti = self._tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+        magnitude = max(self._magnitude, float(np.abs(lo).max()), float(np.abs(hi).max()))
+        slack = 1e-9 * (1.0 + magnitude)
+        flag = segments_within(a, b, self._a, self._b, qi, ti, distance, slack)
+        unsure = np.flatnonzero(flag == 2)
+        if len(unsure) and self._lines is not None:
+            q = qi[unsure]
+            mine = lines[q] if lines is not None else segment_lines(a[q], b[q])
+            # GEOS fails on lines of subnormal length and answers False, as the tree does.
+            with np.errstate(invalid="ignore"):
+                flag[unsure] = shapely.dwithin(mine, self._lines[ti[unsure]], distance)
+        keep = flag == 1
+        qi, ti = qi[keep], ti[keep]
+        order = np.lexsort((ti, qi))
+        return qi[order].astype(np.int64), ti[order].astype(np.int64)
 
 
 class PointIndex:
