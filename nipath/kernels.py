@@ -38,7 +38,7 @@ from nipath._types import BoolArray, Coords, FloatArray, IntArray
 #: The screen's verdicts: 1 within, 0 beyond, 2 for an exact test.
 Int8Array = NDArray[np.int8]
 
-__all__ = ["EdgeGrid", "segments_within", "warm_up"]
+__all__ = ["EdgeGrid", "extend_rows", "segments_within", "warm_up"]
 
 #: Grid cells per edge, on average: more cells, shorter walks, more memory.
 _CELLS_PER_EDGE = 2.0
@@ -997,6 +997,109 @@ def segments_within(
     return out
 
 
+@njit(cache=True)
+def _extend_rows(
+    indptr_old: IntArray,
+    nbr_old: IntArray,
+    eid_old: IntArray,
+    fwd_old: IntArray,
+    n: int,
+    new_a: IntArray,
+    new_b: IntArray,
+    m0: int,
+) -> tuple[IntArray, IntArray, IntArray, IntArray]:
+    n0 = indptr_old.shape[0] - 1
+    fwd_new = np.zeros(n, dtype=np.int64)
+    rev_new = np.zeros(n, dtype=np.int64)
+    for k in range(new_a.shape[0]):
+        fwd_new[new_a[k]] += 1
+        rev_new[new_b[k]] += 1
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    for v in range(n):
+        old = indptr_old[v + 1] - indptr_old[v] if v < n0 else 0
+        indptr[v + 1] = indptr[v] + old + fwd_new[v] + rev_new[v]
+    total = indptr[n]
+    nbr = np.empty(total, dtype=np.int64)
+    eid = np.empty(total, dtype=np.int64)
+    fcur = np.empty(n, dtype=np.int64)
+    rcur = np.empty(n, dtype=np.int64)
+    fwd = np.zeros(n, dtype=np.int64)
+    for v in range(n):
+        base = indptr[v]
+        if v < n0:
+            s0, f = indptr_old[v], fwd_old[v]
+            length = indptr_old[v + 1] - s0
+            for t in range(f):
+                nbr[base + t] = nbr_old[s0 + t]
+                eid[base + t] = eid_old[s0 + t]
+            # The old reverse part moves past the new forward entries.
+            for t in range(f, length):
+                nbr[base + fwd_new[v] + t] = nbr_old[s0 + t]
+                eid[base + fwd_new[v] + t] = eid_old[s0 + t]
+            fcur[v] = base + f
+            rcur[v] = base + fwd_new[v] + length
+            fwd[v] = f + fwd_new[v]
+        else:
+            fcur[v] = base
+            rcur[v] = base + fwd_new[v]
+            fwd[v] = fwd_new[v]
+    # New edges in id order: each row gets them in the order a stable sort gives.
+    for k in range(new_a.shape[0]):
+        a, b = new_a[k], new_b[k]
+        nbr[fcur[a]] = b
+        eid[fcur[a]] = m0 + k
+        fcur[a] += 1
+        nbr[rcur[b]] = a
+        eid[rcur[b]] = m0 + k
+        rcur[b] += 1
+    return indptr, nbr, eid, fwd
+
+
+def extend_rows(
+    indptr: IntArray,
+    nbr: IntArray,
+    eid: IntArray,
+    forward: IntArray,
+    n: int,
+    new: IntArray,
+    first_id: int,
+) -> tuple[IntArray, IntArray, IntArray, IntArray]:
+    """Merge new edges into a CSR adjacency (the layout of :class:`nipath.search.Adjacency`).
+
+    Row ``v`` holds its forward entries (edges ``(v, w)``) by edge id, then its reverse
+    entries (edges ``(w, v)``) by edge id; the new edges, ids ``first_id ..``, go at
+    the end of each part, so the rows are those a stable sort of every edge gives.
+
+    Parameters
+    ----------
+    indptr, nbr, eid, forward : ndarray of int
+        The old rows, and the number of forward entries of each.
+    n : int
+        Nodes now (at least the old count).
+    new : (k, 2) ndarray of int
+        The new edges, in id order.
+    first_id : int
+
+    Returns
+    -------
+    indptr, nbr, eid, forward : ndarray of int
+
+    Examples
+    --------
+    >>> ip, nb, ei, fw = extend_rows(np.array([0, 1, 2]), np.array([1, 0]), np.array([0, 0]),
+    ...                              np.array([1, 0]), 3, np.array([[0, 2]]), 1)
+    >>> ip.tolist(), nb.tolist(), ei.tolist(), fw.tolist()
+    ([0, 2, 3, 4], [1, 2, 0, 0], [0, 1, 0, 1], [2, 0, 0])
+    """
+    c = np.ascontiguousarray
+    pairs = np.asarray(new, dtype=np.int64).reshape(-1, 2)
+    out: tuple[IntArray, IntArray, IntArray, IntArray] = _extend_rows(
+        c(indptr, dtype=np.int64), c(nbr, dtype=np.int64), c(eid, dtype=np.int64),
+        c(forward, dtype=np.int64), int(n), c(pairs[:, 0]), c(pairs[:, 1]), int(first_id),
+    )  # fmt: skip
+    return out
+
+
 def warm_up() -> None:
     """Compile (or load from the cache) every kernel, so that no request pays for it.
 
@@ -1013,6 +1116,9 @@ def warm_up() -> None:
     grid.cross_edges(sq[:1] - 1.0, nan, nan, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
     grid.cross_edges(sq, prev, nxt, sq, prev, nxt, stop=np.ones(4, dtype=bool))
     segments_within(sq, nxt, sq, prev, np.arange(4), np.arange(4), 0.5, 1e-9)
+    extend_rows(np.zeros(2, dtype=np.int64), np.zeros(0, dtype=np.int64),
+                np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64), 2,
+                np.array([[0, 1]]), 0)  # fmt: skip
 
 
 @njit(cache=True)

@@ -44,6 +44,8 @@ _SIMPLIFY_OF_SPACING = 0.05
 #: inside by ``1 - cos(pi / (4 q))``, so every radius is divided by that cosine.
 _QUAD_SEGS = 2
 _CHORD = float(np.cos(np.pi / (4 * _QUAD_SEGS)))
+#: Dead roadmap edges tolerated before they are dropped (and at least as many as live).
+_COMPACT_MIN = 4096
 
 
 def lane_spacing(separation: float, tolerance: Tolerance) -> float:
@@ -219,6 +221,8 @@ class Roadmap:
         self._stop = se.convex & self._in_bounds(se.a)
         self.added_nodes = 0
         self.added_edges = 0
+        #: Bumped whenever the edge arrays change, so a search knows its adjacency is stale.
+        self.version = 0
 
     def source_node(self, robot: int) -> int:
         """Return the node of robot ``robot``'s source."""
@@ -282,6 +286,7 @@ class Roadmap:
         inside = new_set.inside(c[live])
         self.node_alive[live[inside]] = False
         self._union = union
+        self._compact()
         # 2. The new convex corners in free space become nodes.  The cheap tests go
         #    first, and the union's obstacles are split only if some corner is left.
         edges = new_set.edges
@@ -302,6 +307,7 @@ class Roadmap:
         self.next = np.concatenate([self.next, edges.b[corner]])
         self.node_alive = np.concatenate([self.node_alive, np.ones(len(corner), dtype=bool)])
         self.added_nodes += len(corner)
+        self.version += 1
         # 3. Each new node gets an edge to every live node it sees (tangency and the
         #    map's obstacles in one compiled loop, then the lanes).
         new = np.arange(first, len(self.coords))
@@ -324,6 +330,28 @@ class Roadmap:
         lo, hi = np.minimum(i, j), np.maximum(i, j)
         self._append(lo, hi)
 
+    def _compact(self) -> None:
+        """Drop dead edges once they are the majority, keeping the live ones in order.
+
+        Corridors kill most of the edges ever made (800 robots on a small floor: 8 000
+        of 870 000 alive at the end), and every array here, the search's adjacency
+        and each search's scratch space grow with all of them.  The live edges keep
+        their order, so every search expands the same rows in the same order and
+        finds the same path; only edge ids change, which nobody keeps from one robot
+        to the next.
+        """
+        m = len(self.edges)
+        live = int(np.count_nonzero(self.alive))
+        if m - live <= max(_COMPACT_MIN, live):
+            return
+        keep = np.flatnonzero(self.alive)
+        self.edges = self.edges[keep]
+        self.weights = self.weights[keep]
+        self.owner = self.owner[keep]
+        self._box = self._box[keep]
+        self.alive = np.ones(len(keep), dtype=bool)
+        self.version += 1
+
     def _in_bounds(self, pts: Coords) -> BoolArray:
         if self._bounds is None:
             return np.ones(len(pts), dtype=bool)
@@ -345,6 +373,7 @@ class Roadmap:
         self.owner = np.concatenate([self.owner, own.astype(np.int64)])
         self.alive = np.concatenate([self.alive, np.ones(len(lo), dtype=bool)])
         self.added_edges += len(lo)
+        self.version += 1
 
 
 def _boxes(coords: Coords, edges: IntArray) -> FloatArray:

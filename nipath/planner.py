@@ -285,12 +285,13 @@ class _Wave:
             return self.graph, self.alive, self._adjacency
         rm = self.roadmap
         g = VisibilityGraph(rm.coords, rm.edges, rm.weights, rm.owner, rm.n_corners)
-        if self._adjacency is None or self._adjacency_edges != len(rm.edges):
-            # The roadmap only grows: the last adjacency is extended, not rebuilt.
+        if self._adjacency is None or self._adjacency_edges != rm.version:
+            # Between compactions the roadmap only grows: the last adjacency is
+            # extended, not rebuilt (Adjacency.of checks that it is a prefix).
             self._adjacency = Adjacency.of(
                 g, n_base=rm.n_base, quantum=self._quantum, previous=self._adjacency
             )
-            self._adjacency_edges = len(rm.edges)
+            self._adjacency_edges = rm.version
         return g, rm.alive, self._adjacency
 
     def accept(self, i: int, nodes: IntArray, smoothed: Smoothed, samples: Samples) -> None:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
-from nipath.kernels import astar
+from nipath.kernels import astar, extend_rows
 from nipath.visibility import VisibilityGraph
 
 __all__ = ["Adjacency", "independent_paths", "shortest_path"]
@@ -136,36 +136,10 @@ class Adjacency:
         edges = edges.astype(np.int64)
         if m == m0 and n == n0:
             return self
-        new = edges[m0:]
-        fwd_new = np.bincount(new[:, 0], minlength=n)
-        rev_new = np.bincount(new[:, 1], minlength=n)
-        fwd_old = np.zeros(n, dtype=np.int64)
-        fwd_old[:n0] = self.forward
-        old_len = np.zeros(n, dtype=np.int64)
-        old_len[:n0] = np.diff(self.indptr)
-        indptr = np.zeros(n + 1, dtype=np.int64)
-        indptr[1:] = np.cumsum(old_len + fwd_new + rev_new)
-        total = int(indptr[-1])
-        nbr = np.empty(total, dtype=np.int64)
-        eid = np.empty(total, dtype=np.int64)
-        # Old entries keep their place in the row, the reverse part moved past the new
-        # forward entries.
-        rows = np.repeat(np.arange(n0), np.diff(self.indptr))
-        pos = np.arange(len(self.nbr)) - self.indptr[:-1][rows]
-        at = indptr[rows] + pos + np.where(pos >= fwd_old[rows], fwd_new[rows], 0)
-        nbr[at] = self.nbr
-        eid[at] = self.eid
-        new_ids = np.arange(m0, m, dtype=np.int64)
-        for src, dst, skip in (
-            (new[:, 0], new[:, 1], fwd_old),
-            (new[:, 1], new[:, 0], fwd_old + fwd_new + (old_len - fwd_old)),
-        ):
-            order = np.argsort(src, kind="stable")
-            s = src[order]
-            first = np.searchsorted(s, s, side="left")
-            at = indptr[s] + skip[s] + np.arange(len(s)) - first
-            nbr[at] = dst[order]
-            eid[at] = new_ids[order]
+        # One compiled pass: the old rows copied round the new entries (linear time).
+        indptr, nbr, eid, forward = extend_rows(
+            self.indptr, self.nbr, self.eid, self.forward, n, edges[m0:], m0
+        )
         return Adjacency(
             np.ascontiguousarray(graph.coords, dtype=float),
             np.ascontiguousarray(np.concatenate([self.weights, _quantise(raw[m0:], quantum)])),
@@ -174,7 +148,7 @@ class Adjacency:
             eid,
             self.n_corners,
             n_base,
-            fwd_old + fwd_new,
+            forward,
             (edges, raw, quantum),
         )
 
