@@ -50,7 +50,7 @@ class Settings(BaseSettings):
     # (bench/limits.py, README "Limits the service keeps"); larger maps ran past it.
     max_obstacles: int = Field(1_600, ge=1)
     max_vertices: int = Field(10_000, ge=3)
-    max_robots: int = Field(400, ge=1)
+    max_robots: int = Field(800, ge=1)
     worker_memory: int = Field(
         0, ge=0, description="address-space cap of a worker in bytes (0: sized for the host)"
     )
