@@ -42,7 +42,9 @@ from nipath.problem import Problem, Smoothing
 __all__ = ["Verdict", "Violation", "verify"]
 
 #: Initial chords per arc, how often a doubtful chord may be halved, and how many
-#: doubtful chords may be pending at once before the rest are rejected unexamined.
+#: halves of doubtful chords may be pending at once before they are rejected
+#: unexamined.  The first round, every chord of the plan, is never cut short: a plan
+#: of 335 paths has more than 50 000 chords, and they were all rejected unexamined.
 _CHORDS = 8
 _MAX_SPLITS = 24
 _MAX_PENDING = 50_000
@@ -481,9 +483,9 @@ def _check_obstacles(
     tree = shapely.STRtree(parts)
     pending = [ch for i in paths for ch in chords[i]]
     failed: set[int] = set()
-    for _ in range(_MAX_SPLITS + 1):
+    for round_ in range(_MAX_SPLITS + 1):
         pending = [c for c in pending if c.robot not in failed]
-        if not pending or len(pending) > _MAX_PENDING:
+        if not pending or (round_ and len(pending) > _MAX_PENDING):
             break
         lines = _lines(pending, table)
         reach_of = np.array([c.err for c in pending]) + reach
@@ -540,9 +542,9 @@ def _clear(
     """
     failed: set[int] = set()
     pending = [c for c in chords if c.robot in targets]
-    for _ in range(_MAX_SPLITS + 1):
+    for round_ in range(_MAX_SPLITS + 1):
         pending = [c for c in pending if c.robot not in failed]
-        if not pending or len(pending) > _MAX_PENDING:
+        if not pending or (round_ and len(pending) > _MAX_PENDING):
             break
         geoms = [targets[c.robot] for c in pending]
         d = shapely.distance(
@@ -623,9 +625,9 @@ def _check_separation(
     def key(a: _Chord, b: _Chord) -> tuple[int, int]:
         return (min(a.robot, b.robot), max(a.robot, b.robot))
 
-    for _ in range(_MAX_SPLITS + 1):
+    for round_ in range(_MAX_SPLITS + 1):
         pairs = [(a, b) for a, b in pairs if key(a, b) not in failed]
-        if not pairs or len(pairs) > _MAX_PENDING:
+        if not pairs or (round_ and len(pairs) > _MAX_PENDING):
             break
         d = shapely.distance(
             _lines([a for a, _ in pairs], table),
