@@ -29,6 +29,8 @@ from nipath.vda5050 import to_vda5050
 __all__ = ["main"]
 
 EXIT_INPUT = 2
+#: The reader of stdout closed it early (128 + SIGPIPE, as a shell reports it).
+EXIT_PIPE = 141
 _DESCRIPTION = (
     "Plan non-intersecting, curvature-bounded paths for many robots among polygonal "
     "obstacles: plan a request, plan the bundled demo, serve the REST API and its viewer "
@@ -581,7 +583,8 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 2 on invalid input or a file that cannot be read or written.
+        0 on success, 2 on invalid input or a file that cannot be read or written,
+        141 when the reader of stdout closed it before the output was written.
     """
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["serve"]:
@@ -602,6 +605,12 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_INPUT
+    except BrokenPipeError:
+        # The reader went away (``| head``, ``| true``): nothing more to say to it, and
+        # no traceback.  Point stdout at devnull so the flush at exit cannot fail again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_PIPE
 
 
 if __name__ == "__main__":

@@ -200,7 +200,8 @@ def aisles(
         a cross-aisle 6 wide between every rack of a row.
     robots : int
         Each starts at a dock on the left wall and ends in front of a random shelf
-        face (a rack's long side), in an aisle.
+        face (a rack's long side), in an aisle, at one of four spots per face that are
+        at least a robot apart: about 4.5 per rack at most.
     seed : int, default 0
     turning_radius : float, default 1
     robot_radius : float, default 0.3
@@ -208,6 +209,11 @@ def aisles(
     Returns
     -------
     Floor
+
+    Raises
+    ------
+    ValueError
+        If fewer than ``robots`` destinations fit.
 
     Examples
     --------
@@ -249,6 +255,12 @@ def aisles(
         used.append((x, fy))
         out.append({"id": f"r{len(out)}", "source": docks[len(out)], "destination": [x, fy]})
         del i
+    if len(out) < robots:
+        # Four spots per shelf face, a robot apart: never hand back fewer than asked.
+        raise ValueError(
+            f"aisles({racks}, {robots}): only {len(out)} destinations fit at the shelf faces "
+            f"of {racks} racks; ask for at most {len(out)} robots or more racks"
+        )
     request = {
         "map": {"obstacles": obstacles, "bounds": [0.0, 0.0, width, height]},
         "robots": out,

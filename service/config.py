@@ -46,8 +46,9 @@ class Settings(BaseSettings):
     queue_size: int = Field(64, ge=1, description="plans that may wait for a worker")
     time_budget: float = Field(30.0, gt=0, description="seconds a plan may take")
     max_body_bytes: int = Field(8 * 1024 * 1024, ge=1024)
-    # Sizes today's planner finishes within the default 30 s budget on a 2-core host
-    # (bench/limits.py, README "Limits the service keeps"); larger maps ran past it.
+    # Sizes today's planner finishes well within the default 30 s budget on a 2-core
+    # host (bench/limits.py, README "Limits the service keeps"), with room left for a
+    # request near several limits at once.
     max_obstacles: int = Field(1_600, ge=1)
     max_vertices: int = Field(10_000, ge=3)
     max_robots: int = Field(800, ge=1)

@@ -79,6 +79,19 @@ def test_console_script_entry_point(request_file):
     assert json.loads(proc.stdout)["summary"]["robots"] == 6
 
 
+def test_a_reader_that_goes_away_gets_no_traceback(request_file):
+    # ``nipath plan req.json | true``: the pipe is closed before the plan is written.
+    exe = str(Path(sys.executable).parent / "nipath")
+    with subprocess.Popen(
+        [exe, "plan", str(request_file)], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    ) as proc:
+        assert proc.stdout is not None and proc.stderr is not None
+        proc.stdout.close()
+        err = proc.stderr.read()
+        assert proc.wait() == 141
+    assert b"Traceback" not in err and b"BrokenPipeError" not in err
+
+
 def test_bench_thesis_small_slice(tmp_path, capsys):
     code = main(
         [

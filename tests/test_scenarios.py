@@ -51,3 +51,11 @@ def test_power_law_fit_recovers_parameters():
     a, b, n = fit_power_law(xs, [80.98 * x**-0.399 for x in xs])
     assert (a, b, n) == (pytest.approx(80.98), pytest.approx(-0.399), 5)
     assert math.isnan(fit_power_law([4, 9], [0, 3])[0])
+
+
+def test_aisles_never_hands_back_fewer_robots_than_asked():
+    from nipath.scenarios import aisles
+
+    with pytest.raises(ValueError, match=r"only \d+ destinations fit"):
+        aisles(60, 500, seed=1)
+    assert len(aisles(60, 200, seed=1).request["robots"]) == 200
