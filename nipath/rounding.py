@@ -111,12 +111,6 @@ def _tangent(a: _Circle, b: _Circle) -> tuple[FloatArray, FloatArray, FloatArray
     return start, end, np.array([ux, uy])
 
 
-def _turn_angle(turn: float, u_in: FloatArray, u_out: FloatArray) -> float:
-    """Angle turned from heading ``u_in`` to ``u_out`` in the sense ``turn``, in [0, 2 pi)."""
-    a = math.atan2(u_out[1], u_out[0]) - math.atan2(u_in[1], u_in[0])
-    return (turn * a) % (2.0 * math.pi)
-
-
 def _arc_pieces(circle: _Circle, start: FloatArray, end: FloatArray, angle: float) -> list[Piece]:
     """Quadratic pieces along ``circle`` from ``start`` turning ``angle`` to ``end``."""
     k = max(1, math.ceil(angle / MAX_PIECE_TURN - 1e-12))
@@ -142,13 +136,20 @@ def _arc_pieces(circle: _Circle, start: FloatArray, end: FloatArray, angle: floa
     return pieces
 
 
-def _enclosing(a: _Circle, b: _Circle, points: Coords, rho: float, delta: float) -> _Circle:
+def _enclosing(
+    a: _Circle, b: _Circle, coords: list[list[float]], rho: float, delta: float
+) -> _Circle:
     """One circle (radius >= rho) that contains the corners of ``a`` and ``b`` with margin."""
     covers = a.covers + b.covers
-    centre = (a.centre * len(a.covers) + b.centre * len(b.covers)) / len(covers)
-    gap = points[covers] - centre
-    reach = float(np.hypot(gap[:, 0], gap[:, 1]).max())
-    return _Circle(centre, max(rho, reach + delta), a.turn, covers)
+    # Plain floats: the same element-wise operations as on 2-vectors, so the same bits.
+    ax, ay = a.centre.tolist()
+    bx, by = b.centre.tolist()
+    na, nb, n = len(a.covers), len(b.covers), len(covers)
+    cx, cy = (ax * na + bx * nb) / n, (ay * na + by * nb) / n
+    dists = [float(np.hypot(x - cx, y - cy)) for x, y in (coords[j] for j in covers)]
+    # As ndarray.max, a NaN distance makes the reach NaN.
+    reach = math.nan if any(math.isnan(d) for d in dists) else max(dists)
+    return _Circle(np.array([cx, cy]), max(rho, reach + delta), a.turn, covers)
 
 
 def _through_endpoint(end: _Circle, circle: _Circle, points: Coords, delta: float) -> bool:
@@ -196,12 +197,12 @@ def _through_endpoint(end: _Circle, circle: _Circle, points: Coords, delta: floa
     return False
 
 
-def _covered(circle: _Circle, corners: Coords, delta: float) -> bool:
+def _covered(circle: _Circle, corners: list[list[float]], delta: float) -> bool:
     # Usually one or two corners: a loop over plain floats (np.hypot on scalars is the
     # same function as on arrays) costs less than four array operations.
     cx, cy = circle.centre.tolist()
     limit = circle.radius - delta
-    return all(float(np.hypot(x - cx, y - cy)) <= limit for x, y in corners.tolist())
+    return all(float(np.hypot(x - cx, y - cy)) <= limit for x, y in corners)
 
 
 def round_corners(
@@ -249,6 +250,7 @@ def round_corners(
     with np.errstate(invalid="ignore", divide="ignore"):
         inward = bend / np.hypot(bend[:, 0], bend[:, 1])[:, None]
     centres = points[1:m] + (rho - delta) * inward
+    coords = points.tolist()
     circles: list[_Circle] = [_Circle(points[0].copy(), 0.0, 1.0, [0])]
     for k in range(1, m):
         if phi[k - 1] <= tolerance.angle:
@@ -257,13 +259,13 @@ def round_corners(
         circle = _Circle(centres[k - 1], rho, turn, [k])
         last = circles[-1]
         if len(circles) > 1 and last.turn == turn:
-            if _covered(last, points[[k]], delta):
+            if _covered(last, [coords[k]], delta):
                 last.covers.append(k)
                 continue
             while (
                 len(circles) > 1
                 and circles[-1].turn == turn
-                and _covered(circle, points[circles[-1].covers], delta)
+                and _covered(circle, [coords[j] for j in circles[-1].covers], delta)
             ):
                 circle.covers = circles.pop().covers + circle.covers
         circles.append(circle)
@@ -273,11 +275,17 @@ def round_corners(
         _through_endpoint(circles[-1], circles[-2], points, delta)
     # Each fix either merges two circles or moves one off an endpoint for good.
 
-    memo: _Links = {}
+    # The tangent of every consecutive pair, kept up to date as circles merge: a merge
+    # changes only the two links beside the new circle, so the others are not asked for
+    # again (a tangent is a function of its two circles' values, nothing else).
+    links = _links(circles)
+    headings = [_heading(link) for link in links]
+    # Arc angle of every turning circle, found when first needed (None until then).
+    angles: list[float | None] = [None] * len(circles)
     for _ in range(_MAX_MERGES):
-        bad = _first_bad(circles, memo)
+        bad = _first_bad(circles, links, headings, angles)
         if bad is None:
-            return _assemble(circles, tolerance, memo)
+            return _assemble(circles, tolerance, links, headings, angles)
         kind, i = bad
         if kind == "link":
             # No tangent from circle i to circle i + 1: only two turning circles of the
@@ -293,45 +301,64 @@ def round_corners(
             # An endpoint inside a (merged) circle: let the circle make room for it.
             end, ring = (circles[0], circles[1]) if i == 0 else (circles[-1], circles[-2])
             if i in (0, len(circles) - 2) and _through_endpoint(end, ring, points, delta):
+                # Only the two links of the moved circle change.
+                r = 1 if i == 0 else len(circles) - 2
+                for q in (r - 1, r):
+                    links[q] = _tangent(circles[q], circles[q + 1])
+                    headings[q] = _heading(links[q])
+                angles[r - 1] = angles[r] = angles[r + 1] = None
                 continue
         if j is None:
             return Misfit(blame)
         lo, hi = min(i, j), max(i, j)
-        circles[lo : hi + 1] = [_enclosing(circles[lo], circles[hi], points, rho, delta)]
+        merged = _enclosing(circles[lo], circles[hi], coords, rho, delta)
+        circles[lo : hi + 1] = [merged]
+        # Links lo - 1 .. hi become the two beside the merged circle (lo >= 1 and
+        # hi <= len - 2 before the merge: both are turning circles).
+        pair = [_tangent(circles[lo - 1], merged), _tangent(merged, circles[lo + 1])]
+        links[lo - 1 : hi + 1] = pair
+        headings[lo - 1 : hi + 1] = [_heading(link) for link in pair]
+        angles[lo : hi + 1] = [None]
+        angles[lo - 1] = angles[lo + 1] = None
     return Misfit(0)
 
 
 _Link = tuple[FloatArray, FloatArray, FloatArray] | None
-#: Tangents already found in one :func:`round_corners` call, by both circles' values.
-_Links = dict[tuple[bytes, float, float, bytes, float, float], _Link]
 
 
-def _links(circles: list[_Circle], memo: _Links) -> list[_Link]:
-    """Return the tangent of every consecutive pair of circles (None where there is none).
-
-    A merge changes one or two circles, and every link is asked for again after it:
-    ``memo`` keeps the tangents of pairs whose circles are unchanged (a tangent is a
-    function of the two circles' centres, radii and senses, nothing else).
-    """
-    out = []
-    for a, b in itertools.pairwise(circles):
-        key = (a.centre.tobytes(), a.radius, a.turn, b.centre.tobytes(), b.radius, b.turn)
-        if key not in memo:
-            memo[key] = _tangent(a, b)
-        out.append(memo[key])
-    return out
+def _heading(link: _Link) -> float:
+    """Return the direction angle of a link's tangent (0 for a missing link)."""
+    if link is None:
+        return 0.0
+    u = link[2]
+    return math.atan2(u[1], u[0])
 
 
-def _first_bad(circles: list[_Circle], memo: _Links) -> tuple[str, int] | None:
+def _links(circles: list[_Circle]) -> list[_Link]:
+    """Return the tangent of every consecutive pair of circles (None where there is none)."""
+    return [_tangent(a, b) for a, b in itertools.pairwise(circles)]
+
+
+def _arc_angle(
+    circles: list[_Circle], headings: list[float], angles: list[float | None], i: int
+) -> float:
+    """Return (and keep) the angle turned on circle ``i`` between its two links."""
+    angle = angles[i]
+    if angle is None:
+        # The turn from heading in to heading out in the circle's sense, in [0, 2 pi).
+        angle = (circles[i].turn * (headings[i] - headings[i - 1])) % (2.0 * math.pi)
+        angles[i] = angle
+    return angle
+
+
+def _first_bad(
+    circles: list[_Circle], links: list[_Link], headings: list[float], angles: list[float | None]
+) -> tuple[str, int] | None:
     """Find the first link without a tangent, else the first backward-running arc."""
-    links = _links(circles, memo)
-    for i, link in enumerate(links):
-        if link is None:
-            return ("link", i)
+    if None in links:
+        return ("link", links.index(None))
     for i in range(1, len(circles) - 1):
-        before, after = links[i - 1], links[i]
-        assert before is not None and after is not None  # noqa: S101 - checked above
-        if _turn_angle(circles[i].turn, before[2], after[2]) > _MAX_ARC:
+        if _arc_angle(circles, headings, angles, i) > _MAX_ARC:
             return ("arc", i)
     return None
 
@@ -342,19 +369,22 @@ def _mergeable(circles: list[_Circle], i: int, j: int) -> bool:
     return i in inner and j in inner and circles[i].turn == circles[j].turn
 
 
-def _assemble(circles: list[_Circle], tolerance: Tolerance, memo: _Links) -> Smoothed:
-    links = _links(circles, memo)
+def _assemble(
+    circles: list[_Circle],
+    tolerance: Tolerance,
+    links: list[_Link],
+    headings: list[float],
+    angles: list[float | None],
+) -> Smoothed:
     pieces: list[Piece] = []
     halves: list[tuple[int, int]] = []
     cursor = circles[0].centre
     for i, link in enumerate(links):
         assert link is not None  # noqa: S101 - _first_bad found none missing
-        start, end, u = link
+        start, end, _ = link
         circle = circles[i]
         if i > 0:
-            before = links[i - 1]
-            assert before is not None  # noqa: S101
-            angle = _turn_angle(circle.turn, before[2], u)
+            angle = _arc_angle(circles, headings, angles, i)
             if angle > _MIN_ARC:
                 arc = _arc_pieces(circle, cursor, start, angle)
                 # Blame the incoming reference edge for the first half of the turn and
