@@ -183,38 +183,70 @@ def _sub(ctrl: FloatArray, t0: float, t1: float) -> FloatArray:
     return np.array([at(t0, t0), at(t0, t1), at(t1, t1)])
 
 
-def _chords_of(robot: int, pieces: list[FloatArray]) -> list[_Chord]:
-    """Return the chords of a path: one per line, :data:`_CHORDS` per arc, in order.
+class _ChordSet:
+    """Every chord of every path, as arrays (one row a chord, in path order).
 
-    Every arc of the path is cut in one vectorised step (the same arithmetic, element
-    by element, as cutting each arc alone).
+    ``ctrl[k]`` is the chord's quadratic sub-arc, or for a line its two ends with the
+    last repeated (``ctrl[k, 0]`` and ``ctrl[k, -1]`` are the ends either way; a line
+    has error 0 and is never split).  ``table[k]`` is its shapely line, built once for
+    the three checks to share.  Chords are made objects (:class:`_Chord`) only when
+    they are split.
     """
-    quads = [c for c in pieces if len(c) == 3]
-    subs_of: list[FloatArray] = []
-    errs_of: list[float] = []
-    if quads:
-        ctrl = np.array(quads)
-        ts = np.linspace(0.0, 1.0, _CHORDS + 1)
-        u, v = ts[None, :-1, None], ts[None, 1:, None]
-        p0, p1, p2 = ctrl[:, None, 0], ctrl[:, None, 1], ctrl[:, None, 2]
 
-        def at(a: FloatArray, b: FloatArray) -> FloatArray:
-            return (1 - a) * (1 - b) * p0 + ((1 - a) * b + a * (1 - b)) * p1 + a * b * p2  # type: ignore[no-any-return]
+    __slots__ = ("ctrl", "err", "robot", "table")
 
-        subs = np.stack([at(u, u), at(u, v), at(v, v)], axis=2)  # (arcs, chords, 3, 2)
-        bend = subs[:, :, 0] - 2 * subs[:, :, 1] + subs[:, :, 2]
-        errs = np.hypot(bend[..., 0], bend[..., 1]) / 4.0
-        subs_of = list(subs.reshape(-1, 3, 2))
-        errs_of = errs.reshape(-1).tolist()
-    out: list[_Chord] = []
-    k = 0
-    for c in pieces:
-        if len(c) == 2:
-            out.append(_Chord(robot, c, 0.0))
-            continue
-        out += [_Chord(robot, subs_of[j], errs_of[j]) for j in range(k, k + _CHORDS)]
-        k += _CHORDS
-    return out
+    def __init__(self, paths: dict[int, list[FloatArray]]) -> None:
+        quads: list[FloatArray] = []
+        lines: list[FloatArray] = []
+        kinds: list[bool] = []
+        owner: list[int] = []
+        for i, pieces in paths.items():
+            for c in pieces:
+                if len(c) == 3:
+                    quads.append(c)
+                    kinds.append(True)
+                else:
+                    lines.append(c)
+                    kinds.append(False)
+                owner.append(i)
+        is_quad = np.array(kinds, dtype=bool)
+        per = np.where(is_quad, _CHORDS, 1).astype(np.int64)
+        n = int(per.sum())
+        first = np.cumsum(per) - per
+        self.robot = np.repeat(np.array(owner, dtype=np.int64), per)
+        self.ctrl = np.empty((n, 3, 2))
+        self.err = np.zeros(n)
+        if lines:
+            ln = np.array(lines)
+            pos = first[~is_quad]
+            self.ctrl[pos, 0] = ln[:, 0]
+            self.ctrl[pos, 1] = ln[:, 1]
+            self.ctrl[pos, 2] = ln[:, 1]
+        if quads:
+            # Every arc is cut in one vectorised step (the same arithmetic, element by
+            # element, as cutting each arc alone).
+            ctrl = np.array(quads)
+            ts = np.linspace(0.0, 1.0, _CHORDS + 1)
+            u, v = ts[None, :-1, None], ts[None, 1:, None]
+            p0, p1, p2 = ctrl[:, None, 0], ctrl[:, None, 1], ctrl[:, None, 2]
+
+            def at(a: FloatArray, b: FloatArray) -> FloatArray:
+                return (1 - a) * (1 - b) * p0 + ((1 - a) * b + a * (1 - b)) * p1 + a * b * p2  # type: ignore[no-any-return]
+
+            subs = np.stack([at(u, u), at(u, v), at(v, v)], axis=2)  # (arcs, chords, 3, 2)
+            bend = subs[:, :, 0] - 2 * subs[:, :, 1] + subs[:, :, 2]
+            errs = np.hypot(bend[..., 0], bend[..., 1]) / 4.0
+            pos = (first[is_quad][:, None] + np.arange(_CHORDS)[None, :]).reshape(-1)
+            self.ctrl[pos] = subs.reshape(-1, 3, 2)
+            self.err[pos] = errs.reshape(-1)
+        ends = np.empty((n, 2, 2))
+        ends[:, 0] = self.ctrl[:, 0]
+        ends[:, 1] = self.ctrl[:, -1]
+        self.table = shapely.linestrings(ends) if n else np.empty(0, dtype=object)
+
+    def chord(self, k: int) -> _Chord:
+        """Chord ``k`` as an object (for splitting)."""
+        return _Chord(int(self.robot[k]), self.ctrl[k], float(self.err[k]), k)
 
 
 def _split_err(ch: _Chord) -> _Chord:
@@ -243,15 +275,6 @@ def _lines(chords: list[_Chord], table: Any) -> Any:
         ends[:, 1] = [chords[k].ctrl[-1] for k in todo]
         out[todo] = shapely.linestrings(ends)
     return out
-
-
-def _line_table(chords: dict[int, list[_Chord]]) -> Any:
-    """Build the shapely line of every chord once, for the three checks to share."""
-    every = [ch for cs in chords.values() for ch in cs]
-    table = _lines(every, np.empty(0, dtype=object))
-    for k, ch in enumerate(every):
-        ch.line = k
-    return table
 
 
 def _line(ch: _Chord) -> Any:
@@ -334,13 +357,12 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
         paths[i] = parsed
         bad += _check_path(rid, robot.source, robot.destination, parsed, feat, prob, radius)
     # The chords of every path, built once for the three checks below.
-    chords = {i: _chords_of(i, ps) for i, ps in paths.items()}
-    table = _line_table(chords)
-    bad += _check_obstacles(prob, paths, chords, table)
+    chords = _ChordSet(paths)
+    bad += _check_obstacles(prob, paths, chords)
     for wave in sorted(set(waves.values())):
         in_wave = {i: p for i, p in paths.items() if waves[i] == wave}
-        bad += _check_separation(prob, in_wave, chords, table)
-    bad += _check_standing(prob, paths, waves, chords, table)
+        bad += _check_separation(prob, in_wave, chords)
+    bad += _check_standing(prob, paths, waves, chords)
     return Verdict(tuple(bad))
 
 
@@ -463,8 +485,27 @@ def _check_joint(
     return out
 
 
+def _first_round(
+    chords: _ChordSet, idx: Any, dist: FloatArray, reach: float, floor: float
+) -> tuple[set[int], list[_Chord]]:
+    """Run the first round of a check on rows ``idx`` of ``chords``, all at once.
+
+    A chord farther than its error plus ``reach`` is clear; a closer one whose error
+    is at most ``floor`` fails its robot, any other is halved.  Returns the failed
+    robots and the halves, in the order the chord-by-chord rounds would give them.
+    """
+    err = chords.err[idx]
+    close = ~(dist > err + reach)
+    low = err <= floor
+    failed = set(chords.robot[idx[close & low]].tolist())
+    nxt: list[_Chord] = []
+    for k in idx[close & ~low].tolist():
+        nxt += _halves(chords.chord(k))
+    return failed, nxt
+
+
 def _check_obstacles(
-    prob: Problem, paths: dict[int, list[FloatArray]], chords: dict[int, list[_Chord]], table: Any
+    prob: Problem, paths: dict[int, list[FloatArray]], chords: _ChordSet
 ) -> list[Violation]:
     if not prob.obstacles or not paths:
         return []
@@ -481,13 +522,15 @@ def _check_obstacles(
         return []
     parts = shapely.get_parts(core)
     tree = shapely.STRtree(parts)
-    pending = [ch for i in paths for ch in chords[i]]
-    failed: set[int] = set()
-    for round_ in range(_MAX_SPLITS + 1):
+    # The first round, every chord of every path, on the arrays at once.
+    idx = np.arange(len(chords.err))
+    d0 = _distance_within(tree, parts, chords.table, chords.err + reach, tol.separation)
+    failed, pending = _first_round(chords, idx, d0, reach, tol.separation / 4.0)
+    for _round in range(1, _MAX_SPLITS + 1):
         pending = [c for c in pending if c.robot not in failed]
-        if not pending or (round_ and len(pending) > _MAX_PENDING):
+        if not pending or len(pending) > _MAX_PENDING:
             break
-        lines = _lines(pending, table)
+        lines = _lines(pending, chords.table)
         reach_of = np.array([c.err for c in pending]) + reach
         d = _distance_within(tree, parts, lines, reach_of, tol.separation)
         nxt: list[_Chord] = []
@@ -531,25 +574,32 @@ def _distance_within(
     return out
 
 
-def _clear(
-    chords: list[_Chord], targets: dict[int, Any], reach: float, tol_sep: float, table: Any
-) -> set[int]:
+def _clear(chords: _ChordSet, targets: dict[int, Any], reach: float, tol_sep: float) -> set[int]:
     """Robots one of whose chords cannot be certified farther than ``reach`` from its target.
 
     ``targets[robot]`` is a shapely geometry; a chord whose distance exceeds its error
     plus ``reach`` is clear, a doubtful one is halved until it is, or until its error
     is below the tolerance (then it fails).
     """
-    failed: set[int] = set()
-    pending = [c for c in chords if c.robot in targets]
-    for round_ in range(_MAX_SPLITS + 1):
+    if not len(chords.err):
+        return set()
+    target_of = np.empty(int(chords.robot.max()) + 1, dtype=object)
+    for i, g in targets.items():
+        if i < len(target_of):
+            target_of[i] = g
+    idx = np.flatnonzero(np.isin(chords.robot, np.array(list(targets), dtype=np.int64)))
+    if not len(idx):
+        return set()
+    d0 = shapely.distance(target_of[chords.robot[idx]], chords.table[idx])
+    failed, pending = _first_round(chords, idx, d0, reach, tol_sep / 4.0)
+    for _round in range(1, _MAX_SPLITS + 1):
         pending = [c for c in pending if c.robot not in failed]
-        if not pending or (round_ and len(pending) > _MAX_PENDING):
+        if not pending or len(pending) > _MAX_PENDING:
             break
         geoms = [targets[c.robot] for c in pending]
         d = shapely.distance(
             np.array(geoms, dtype=object),
-            _lines(pending, table),
+            _lines(pending, chords.table),
         )
         nxt: list[_Chord] = []
         for ch, dist in zip(pending, d, strict=True):
@@ -567,8 +617,7 @@ def _check_standing(
     prob: Problem,
     paths: dict[int, list[FloatArray]],
     waves: dict[int, int],
-    chords: dict[int, list[_Chord]],
-    table: Any,
+    chords: _ChordSet,
 ) -> list[Violation]:
     """No path comes near a robot standing still while it drives.
 
@@ -576,21 +625,26 @@ def _check_standing(
     later waves and the discarded ones at their sources.
     """
     robots = prob.robots
+    src = np.array([r.source for r in robots], dtype=float).reshape(-1, 2)
+    dst = np.array([r.destination for r in robots], dtype=float).reshape(-1, 2)
+    wave_of = np.zeros(len(robots), dtype=np.int64)  # 0: not planned
+    for j, w in waves.items():
+        wave_of[j] = w
+    everyone = np.arange(len(robots))
     targets = {}
     for i, w in waves.items():
-        spots = [
-            r.destination if (j in waves and waves[j] < w) else r.source
-            for j, r in enumerate(robots)
-            if j != i and not (j in waves and waves[j] == w)
-        ]
-        if spots:
-            targets[i] = shapely.multipoints(np.asarray(spots, dtype=float))
+        # In robot order: every other robot not of this wave, at its destination if
+        # of an earlier wave, else at its source.
+        there = (wave_of != w) & (everyone != i)
+        if there.any():
+            done = (wave_of > 0) & (wave_of < w)
+            spots = np.where(done[:, None], dst, src)[there]
+            targets[i] = shapely.multipoints(spots)
     if not targets:
         return []
     tol = prob.tolerance
-    every = [ch for i in paths for ch in chords[i]]
     gap = prob.options.separation + tol.separation
-    failed = _clear(every, targets, gap, tol.separation, table)
+    failed = _clear(chords, targets, gap, tol.separation)
     return [
         Violation(robots[i].id, "standing", "comes within the separation of a robot standing still")
         for i in sorted(failed)
@@ -600,8 +654,7 @@ def _check_standing(
 def _check_separation(
     prob: Problem,
     paths: dict[int, list[FloatArray]],
-    all_chords: dict[int, list[_Chord]],
-    table: Any,
+    chords: _ChordSet,
 ) -> list[Violation]:
     if len(paths) < 2:
         return []
@@ -609,29 +662,50 @@ def _check_separation(
     # Footprints (disks of robot_radius) plus clearance must not meet; point robots
     # must simply not share a point.
     gap = prob.options.separation + tol.separation
-    chords = [ch for i in paths for ch in all_chords[i]]
-    lines = _lines(chords, table)
+    idx = np.flatnonzero(np.isin(chords.robot, np.array(list(paths), dtype=np.int64)))
+    lines = chords.table[idx]
+    robot = chords.robot[idx]
+    err = chords.err[idx]
     tree = shapely.STRtree(lines)
-    emax = max(c.err for c in chords)
-    qi, ti = tree.query(lines, predicate="dwithin", distance=gap + 2 * emax)
-    # Each pair once, and never a path with itself (most of what the index returns).
-    robot = np.array([c.robot for c in chords])
+    emax = float(err.max())
+    within = gap + 2 * emax
+    # Candidates by boxes grown a little more than ``within`` (a superset of what the
+    # index's dwithin predicate would test), then, for pairs of different paths only
+    # (most of what the index returns is a path with itself), the GEOS distance, kept
+    # where it is at most ``within``: exactly the pairs of the dwithin predicate.
+    x0, y0, x1, y1 = shapely.bounds(lines).T
+    scale = float(np.abs(chords.ctrl[idx]).max()) if len(idx) else 0.0
+    grow = within * (1.0 + 1e-6) + 1e-9 * (1.0 + scale)
+    qi, ti = tree.query(shapely.box(x0 - grow, y0 - grow, x1 + grow, y1 + grow))
     keep = (qi < ti) & (robot[qi] != robot[ti])
-    pairs = [
-        (chords[a], chords[b]) for a, b in zip(qi[keep].tolist(), ti[keep].tolist(), strict=True)
-    ]
+    qi, ti = qi[keep], ti[keep]
+    d0 = shapely.distance(lines[qi], lines[ti])
+    near = d0 <= within
+    qi, ti, d0 = qi[near], ti[near], d0[near]
     failed: set[tuple[int, int]] = set()
 
     def key(a: _Chord, b: _Chord) -> tuple[int, int]:
         return (min(a.robot, b.robot), max(a.robot, b.robot))
 
-    for round_ in range(_MAX_SPLITS + 1):
+    # The first round, every candidate pair, on the arrays at once.
+    ea, eb = err[qi], err[ti]
+    close = ~(d0 > gap + ea + eb)
+    low = ea + eb <= gap / 4.0
+    ra, rb = robot[qi], robot[ti]
+    lo, hi = np.minimum(ra, rb), np.maximum(ra, rb)
+    failed |= set(zip(lo[close & low].tolist(), hi[close & low].tolist(), strict=True))
+    pairs: list[tuple[_Chord, _Chord]] = []
+    for a, b in zip(qi[close & ~low].tolist(), ti[close & ~low].tolist(), strict=True):
+        ca, cb = chords.chord(int(idx[a])), chords.chord(int(idx[b]))
+        big, small = (ca, cb) if ca.err >= cb.err else (cb, ca)
+        pairs += [(h, small) for h in _halves(big)]
+    for _round in range(1, _MAX_SPLITS + 1):
         pairs = [(a, b) for a, b in pairs if key(a, b) not in failed]
-        if not pairs or (round_ and len(pairs) > _MAX_PENDING):
+        if not pairs or len(pairs) > _MAX_PENDING:
             break
         d = shapely.distance(
-            _lines([a for a, _ in pairs], table),
-            _lines([b for _, b in pairs], table),
+            _lines([a for a, _ in pairs], chords.table),
+            _lines([b for _, b in pairs], chords.table),
         )
         nxt = []
         for (a, b), dist in zip(pairs, d, strict=True):
