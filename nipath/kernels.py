@@ -42,6 +42,8 @@ __all__ = ["EdgeGrid", "extend_rows", "segments_within", "warm_up"]
 
 #: Grid cells per edge, on average: more cells, shorter walks, more memory.
 _CELLS_PER_EDGE = 2.0
+#: How near (times the tolerance) a node must lie to a segment's line to stop it.
+_STOP_OF_TOL = 2.0**-10
 #: Most points a segment may be cut into at vertices lying on it.
 _MAX_CUTS = 64
 #: Angular bins round a source in the occlusion cull of :func:`_cross_edges`: more
@@ -197,6 +199,34 @@ def _inside(
     return odd
 
 
+@njit(cache=True, inline="always")
+def _clean_pass(
+    px: float,
+    py: float,
+    nxn: float,
+    nyn: float,
+    rx: float,
+    ry: float,
+    sx: float,
+    sy: float,
+    tol: float,
+) -> bool:
+    """Whether a line (through p, unit normal n) passes a node with neighbours r, s cleanly.
+
+    Each neighbour lies on the line (within a quarter of the tolerance) or clearly off
+    it (beyond four tolerances), and those off it on one side: every line within
+    rounding of this one then finds the node tangent too, so the two shorter pairs
+    through it get the verdicts the long one would.  Slivers that merging leaves, with
+    a neighbour near the tolerance, are not passed through.
+    """
+    a = (rx - px) * nxn + (ry - py) * nyn
+    b = (sx - px) * nxn + (sy - py) * nyn
+    lo, hi = 0.25 * tol, 4.0 * tol
+    if lo < abs(a) < hi or lo < abs(b) < hi:
+        return False
+    return not ((a >= hi and b <= -hi) or (a <= -hi and b >= hi))
+
+
 @njit(cache=True)
 def _segment_blocked(
     px: float,
@@ -219,13 +249,14 @@ def _segment_blocked(
     seen_ray: IntArray,
     tickets: IntArray,
     cuts: FloatArray,
-    stop: BoolArray,
+    stop: FloatArray,
 ) -> bool:
     """Whether segment pq meets the interior of the material (see the module docstring).
 
-    With a non-empty ``stop`` (one flag per edge), a segment whose open interior
-    passes a flagged edge's start vertex counts as blocked too: the graph then keeps
-    the two shorter edges through that vertex instead of the long one.
+    With a non-empty ``stop`` (per edge, the ring vertex before its start; NaN where
+    the start is no graph node), a segment whose open interior passes a node cleanly
+    counts as blocked too: the graph then keeps the two shorter edges through that
+    node instead of the long one (:func:`_clean_pass`).
     """
     dx, dy = qx - px, qy - py
     length = math.hypot(dx, dy)
@@ -273,7 +304,16 @@ def _segment_blocked(
             if abs(oa) <= tol:
                 ta = (ax[e] - px) * dx / length + (ay[e] - py) * dy / length
                 if tol < ta < length - tol:
-                    if stop.shape[0] and stop[e]:
+                    # Only a node on the line itself (to rounding, far inside the
+                    # tolerance): the two shorter pairs then get the same verdicts as
+                    # this one.  A node merely within the tolerance, among the slivers
+                    # that merging leaves, can fail a tangency test this pair passes.
+                    if (
+                        stop.shape[0]
+                        and not math.isnan(stop[e, 0])
+                        and abs(oa) <= _STOP_OF_TOL * tol
+                        and _clean_pass(px, py, nxn, nyn, stop[e, 0], stop[e, 1], bx[e], by[e], tol)
+                    ):
                         return True
                     if ncut < _MAX_CUTS:
                         cuts[ncut] = ta / length
@@ -370,7 +410,7 @@ def _blocked_many(
             seen_ray,
             tickets,
             cuts,
-            np.zeros(0, dtype=np.bool_),
+            np.zeros((0, 2), dtype=np.float64),
         )
     return out
 
@@ -450,7 +490,7 @@ class EdgeGrid:
         v_next: Coords,
         *,
         cull: bool | None = None,
-        stop: BoolArray | None = None,
+        stop: Coords | None = None,
     ) -> tuple[IntArray, IntArray]:
         """Return every visible pair ``(i, j)`` of ``u[i]``, ``v[j]`` tangent at both ends.
 
@@ -464,10 +504,11 @@ class EdgeGrid:
             exact test (the same result; ``False`` tries every pair, the tests'
             reference).  By default only for sources with at least
             ``_CULL_MIN_POINTS`` partners to try, below which trying them all is cheaper.
-        stop : (m,) ndarray of bool, optional
-            One flag per grid edge: a pair whose open segment passes a flagged edge's
-            start vertex (a graph node) is left out, since the two pairs through that
-            vertex make the same way.
+        stop : (m, 2) ndarray of float, optional
+            Per grid edge, the ring vertex before its start where that start is a
+            graph node (NaN rows elsewhere): a pair whose open segment passes such a
+            node cleanly (on its line, both neighbours clearly on one side or on the
+            line) is left out, since the two pairs through that node make the same way.
 
         Returns
         -------
@@ -475,7 +516,7 @@ class EdgeGrid:
         """
         c = np.ascontiguousarray
         least = _CULL_MIN_POINTS if cull is None else 0 if cull else len(v) + 1
-        flags = np.zeros(0, dtype=np.bool_) if stop is None else c(stop, dtype=np.bool_)
+        flags = np.zeros((0, 2)) if stop is None else c(stop, dtype=np.float64).reshape(-1, 2)
         rest = (*_grid_args(self), u is v, least, flags)
         return _cross_edges(c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *rest)
 
@@ -698,7 +739,7 @@ def _cross_edges(
     tol: float,
     same: bool,
     cull_min: int,
-    stop: BoolArray,
+    stop: FloatArray,
 ) -> tuple[IntArray, IntArray]:
     """Find every pair (u in pu, v in pv) tangent at both ends and visible.
 
@@ -1114,7 +1155,7 @@ def warm_up() -> None:
     prev, nxt = np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0)
     grid.cross_edges(sq, prev, nxt, sq, prev, nxt)
     grid.cross_edges(sq[:1] - 1.0, nan, nan, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
-    grid.cross_edges(sq, prev, nxt, sq, prev, nxt, stop=np.ones(4, dtype=bool))
+    grid.cross_edges(sq, prev, nxt, sq, prev, nxt, stop=prev)
     segments_within(sq, nxt, sq, prev, np.arange(4), np.arange(4), 0.5, 1e-9)
     extend_rows(np.zeros(2, dtype=np.int64), np.zeros(0, dtype=np.int64),
                 np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64), 2,

@@ -297,8 +297,9 @@ class ObstacleSet:
             Whether the kernel skips the pairs it finds certainly hidden before the exact
             test (:meth:`nipath.kernels.EdgeGrid.cross_edges`; the same result).
         stop : (m,) ndarray of bool, optional
-            One flag per edge of :attr:`edges`: leave out a pair whose open segment
-            passes a flagged edge's start vertex.
+            One flag per edge of :attr:`edges`, where its start vertex is a graph node:
+            leave out a pair whose open segment passes such a node cleanly (on the
+            segment's line to rounding, its neighbours clearly on one side or on it).
 
         Returns
         -------
@@ -315,7 +316,12 @@ class ObstacleSet:
                 u[i], u_prev[i], u_next[i], v[j], v_prev[j], v_next[j], self.tolerance
             )
             return i[ok].astype(np.int64), j[ok].astype(np.int64)
-        return self._grid.cross_edges(u, u_prev, u_next, v, v_prev, v_next, cull=cull, stop=stop)
+        before = None
+        if stop is not None:
+            # The kernel tests how cleanly a segment passes a node: it needs the node's
+            # ring neighbours (the one after is its edge's end).
+            before = np.where(np.asarray(stop, dtype=bool)[:, None], self.edges.prev, np.nan)
+        return self._grid.cross_edges(u, u_prev, u_next, v, v_prev, v_next, cull=cull, stop=before)
 
     def blocked(self, u: Coords, v: Coords) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of some obstacle.

@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from nipath.geometry import MergedObstacle
 from nipath.geometry.tolerance import LINEAR_REL, Tolerance
 from nipath.io import load_problem
 from nipath.scenarios import aisles, random_pairs
@@ -71,7 +72,7 @@ def _check(full: VisibilityGraph, pruned: VisibilityGraph, tol: float) -> int:
     return len(have) - len(kept)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(lattice_floors())
 def test_pruned_graph_keeps_every_shortest_path_on_lattice_floors(floor):
     obstacles, tol, extra = floor
@@ -101,3 +102,32 @@ def test_pruned_graph_on_an_aisles_floor_drops_the_edges_along_rows(seed):
     dropped = _check(full, pruned, lin)
     # Corners in a row along the aisles: most of the full graph's edges pass a node.
     assert dropped > len(full.edges) / 2
+
+
+# Slivers that merging touching boxes leaves (found by hypothesis): a corner within the
+# tolerance of a long edge's line, with a neighbour near the tolerance from it, fails a
+# tangency test the long edge passes, so the long edge must be kept.
+SLIVERS = [
+    [
+        [[5.0, 9.0], [6.0, 9.0], [5.00000000625, 12.999999975], [5.5, 13.0], [6.0, 11.0],
+         [7.0, 15.0], [6.0, 19.0], [5.0, 15.0], [5.25, 14.0], [5.0, 14.0],
+         [4.999999975, 12.999999975], [5.0, 12.999999975]],
+        [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+    ],
+    [
+        [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+        [[0.0, 4.0], [0.0, 3.0], [1.0, 3.0], [1.0, 4.0]],
+        [[0.0, 7.0], [1.0, 7.0], [1.000000025, 11.0], [3.0, 11.0], [3.0, 12.0], [1.0, 12.0],
+         [0.999999975, 11.0], [0.0, 11.0]],
+    ],
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("rings", SLIVERS)
+def test_pruned_graph_keeps_the_long_edge_past_a_sliver(rings):
+    obstacles = tuple(
+        MergedObstacle((np.array(r, dtype=float),), (k,)) for k, r in enumerate(rings)
+    )
+    ends = np.zeros((2, 2))
+    full, pruned, lin = _graphs(obstacles, ends[:1], ends[1:], 2.5e-8)
+    _check(full, pruned, lin)
