@@ -906,10 +906,14 @@ def _cross_edges(
                     oi[k] = i
                     oj[k] = j
                     k += 1
-            for d in (c - 1, c + 1, c - fnx, c + fnx):
-                if (d == c - 1 and fi == 0) or (d == c + 1 and fi == fnx - 1):
+            # The four side neighbours by direction: with one column of flood cells,
+            # c + 1 is the cell above, and testing neighbours by value skipped it.
+            for di, dj in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+                ni, nj = fi + di, fj + dj
+                if ni < 0 or ni >= fnx or nj < 0 or nj >= fny:
                     continue
-                if 0 <= d < ncell and cell_seen[d] != i:
+                d = nj * fnx + ni
+                if cell_seen[d] != i:
                     cell_seen[d] = i
                     queue[tail] = d
                     tail += 1

@@ -112,3 +112,21 @@ def test_cull_matches_every_pair_round_regular_polygons(k, turn, seed):
     obstacles = merge_obstacles(polys, tolerance=1e-9 * 60)
     extra = rng.uniform((-5.0, -5.0), (55.0, 15.0), (8, 2))
     _check(obstacles, 1e-9 * 60, extra)
+
+
+def test_cull_floods_a_single_column_of_cells():
+    # A grid one flood cell wide: the cell above the source is c + 1, which the flood
+    # once took for the (missing) cell to the right and never entered.
+    sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    obstacles = merge_obstacles([sq], tolerance=2.5e-8)
+    edges = obstacle_edges(obstacles, tolerance=2.5e-8)
+    corner = np.flatnonzero(edges.convex)
+    cv, cp, cq = edges.a[corner], edges.prev[corner], edges.b[corner]
+    source = np.array([[0.0, -1.0]])
+    nan = np.full_like(source, np.nan)
+    (gi, gj), (wi, wj) = _both(
+        obstacles, 2.5e-8, source, nan, nan, cv, cp, cq, (0.0, -1.0, 1.0, 1.0)
+    )
+    assert len(wi) == 3
+    assert np.array_equal(gi, wi)
+    assert np.array_equal(gj, wj)
