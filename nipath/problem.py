@@ -301,14 +301,25 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
     for arr in obstacles:
         arr.setflags(write=False)
     _check_robots(robots, polys, bounds, tol, names)
-    merged = merge_obstacles(list(obstacles), tolerance=tol.linear, bounds=bounds)
-    _check_merged(robots, merged, tol, names)
-    if options.robot_radius > 0 or options.clearance > 0:
-        _check_footprints(robots, bounds, options, tol)
-    if options.robot_radius > 0:
-        grown = grow_obstacles(list(obstacles), options.robot_radius)
-        merged = merge_obstacles(grown, tolerance=tol.linear, bounds=_shrunk(bounds, options))
+    if options.robot_radius <= 0:
+        merged = merge_obstacles(list(obstacles), tolerance=tol.linear, bounds=bounds)
+        _check_merged(robots, merged, tol, names)
+        if options.clearance > 0:
+            _check_footprints(robots, bounds, options, tol)
+        return Problem(obstacles, merged, bounds, robots, options, tol)
+    grown = grow_obstacles(list(obstacles), options.robot_radius)
+    merged = merge_obstacles(grown, tolerance=tol.linear, bounds=_shrunk(bounds, options))
+    try:
         _check_grown(robots, merged, tol, names, options.robot_radius)
+    except InputError:
+        # The grown obstacles contain the bare ones, so an endpoint inside bare merged
+        # obstacles fails the grown test too: only then are the bare ones merged, to
+        # report what is wrong in the same order as always (bare first).
+        bare = merge_obstacles(list(obstacles), tolerance=tol.linear, bounds=bounds)
+        _check_merged(robots, bare, tol, names)
+        _check_footprints(robots, bounds, options, tol)
+        raise
+    _check_footprints(robots, bounds, options, tol)
     return Problem(obstacles, merged, bounds, robots, options, tol)
 
 

@@ -322,20 +322,26 @@ def grow_obstacles(obstacles: list[Coords], radius: float) -> list[Coords]:
     >>> bool(Polygon(grown).contains(shapely.Point(2.7071, 2.7071))), len(grown)
     (True, 4)
     """
-    out = []
-    for o in obstacles:
-        poly = Polygon(o)
-        r = radius
-        for _ in range(8):
-            g = poly.buffer(r, join_style="mitre", mitre_limit=_MITRE_LIMIT)
-            # GEOS may cut an arc into slightly longer chords than the quantum: measure
-            # how close the ring really comes and grow again until it keeps ``radius``.
-            reach = float(g.exterior.distance(poly))
-            if reach >= radius:
-                break
-            r *= radius / reach * (1 + 1e-12)
-        out.append(np.asarray(g.exterior.coords)[:-1])
-    return out
+    if not obstacles:
+        return []
+    polys = np.array([Polygon(o) for o in obstacles], dtype=object)
+    grown = np.empty(len(polys), dtype=object)
+    # All obstacles in one GEOS call per round (the same operations, element by
+    # element, as one call per obstacle).
+    todo = np.arange(len(polys))
+    r = np.full(len(polys), float(radius))
+    for _ in range(8):
+        g = shapely.buffer(polys[todo], r[todo], join_style="mitre", mitre_limit=_MITRE_LIMIT)
+        grown[todo] = g
+        # GEOS may cut an arc into slightly longer chords than the quantum: measure
+        # how close the ring really comes and grow again until it keeps ``radius``.
+        reach = shapely.distance(shapely.get_exterior_ring(g), polys[todo])
+        short = reach < radius
+        if not short.any():
+            break
+        todo = todo[short]
+        r[todo] *= radius / reach[short] * (1 + 1e-12)
+    return [np.asarray(shapely.get_coordinates(shapely.get_exterior_ring(g)))[:-1] for g in grown]
 
 
 def erode(obstacles: tuple[MergedObstacle, ...], distance: float) -> list[BaseGeometry]:

@@ -105,6 +105,35 @@ def test_overlapping_obstacles_are_merged_and_shared_edge_point_is_inside():
         make_problem(body)
 
 
+@pytest.mark.parametrize("radius", [0, 0.5])
+def test_errors_keep_their_order_with_a_footprint(radius):
+    # With a robot_radius the bare obstacles are merged only when the grown ones reject
+    # an endpoint; the more specific message must still win, as it did before.
+    body = copy.deepcopy(BASE)
+    body["robot_radius"] = radius
+    body["map"]["obstacles"].append([[20, 10], [30, 10], [30, 20], [20, 20]])
+    body["robots"][1]["source"] = [20, 15]  # on the shared edge of two touching squares
+    with pytest.raises(InputError, match="merged") as err:
+        make_problem(body)
+    assert err.value.location == "robots[1].source"
+    body["robots"][1]["source"] = [9.8, 15]  # outside the bare square, within the radius
+    if radius:
+        with pytest.raises(InputError, match=r"closer than robot_radius 0\.5") as err:
+            make_problem(body)
+        assert "map.obstacles[0]" in err.value.message
+    else:
+        make_problem(body)
+    # Two robots too close together, one of them also too close to an obstacle: the
+    # check that robots stand apart speaks before the grown-obstacle check.
+    body["robots"][0]["source"] = [9.8, 15.5]
+    if radius:
+        with pytest.raises(InputError, match="need 2 \\* robot_radius") as err:
+            make_problem(body)
+        assert err.value.location == "robots[1].source"
+    else:
+        make_problem(body)
+
+
 def test_point_on_boundary_is_allowed():
     make_problem(edited(("robots", 1, "source"), [10, 15]))
 
