@@ -46,6 +46,8 @@ _QUAD_SEGS = 2
 _CHORD = float(np.cos(np.pi / (4 * _QUAD_SEGS)))
 #: Dead roadmap edges tolerated before they are dropped (and at least as many as live).
 _COMPACT_MIN = 4096
+#: Corridors asked about one by one before they are merged into one obstacle set.
+_MERGE_EVERY = 8
 
 
 def lane_spacing(separation: float, tolerance: Tolerance) -> float:
@@ -208,7 +210,27 @@ class Roadmap:
         self._static = static
         self._tol = tolerance
         self._bounds = bounds
+        #: The material added so far: ``_merged`` (one set, of the union of what was
+        #: added before the last merge) and ``_recent`` (one set per call since).
+        #: A segment is blocked by the union iff it is blocked by one of them (up to
+        #: a segment running exactly along two touching pieces' shared boundary), so
+        #: the union's set is rebuilt only every :data:`_MERGE_EVERY` corridors.
         self._union: BaseGeometry | None = None
+        self._merged: ObstacleSet | None = None
+        self._recent: list[tuple[BaseGeometry, ObstacleSet]] = []
+        self._material_box: tuple[float, float, float, float] | None = None
+        #: Where every node lies (the map's bounds hold every node, so every set's grid
+        #: covers every query); None without bounds, where the union is rebuilt as the
+        #: roadmap's extent grows.
+        self._fixed_extent: tuple[float, float, float, float] | None = None
+        if bounds is not None:
+            lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
+            self._fixed_extent = (
+                min(float(lo[0]), bounds[0]),
+                min(float(lo[1]), bounds[1]),
+                max(float(hi[0]), bounds[2]),
+                max(float(hi[1]), bounds[3]),
+            )
         #: Rings of corridors and of their union already cleaned (see
         #: ``obstacles_from_geometry``): most of the union is unchanged by a corridor.
         self._pieces: dict[bytes, Coords] = {}
@@ -253,19 +275,19 @@ class Roadmap:
             return
         tol = self._tol.linear
         added = shapely.unary_union(shapes)
-        # Overlapping pieces must be one obstacle for the even-odd test: keep the union
-        # (computed once: its bounds are needed first).
-        union = added if self._union is None else self._union.union(added)
+        ax0, ay0, ax1, ay1 = added.bounds
+        before = self._material_box
+        if before is not None:
+            ax0, ay0 = min(ax0, before[0]), min(ay0, before[1])
+            ax1, ay1 = max(ax1, before[2]), max(ay1, before[3])
+        self._material_box = (ax0, ay0, ax1, ay1)
         # Every query segment starts and ends at a node or a new corner: the grids must
         # cover all of them (a segment's cell walk starts in the cell of its start).
-        ux0, uy0, ux1, uy1 = union.bounds
-        lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
-        extent = (
-            min(float(lo[0]), ux0),
-            min(float(lo[1]), uy0),
-            max(float(hi[0]), ux1),
-            max(float(hi[1]), uy1),
-        )
+        base = self._fixed_extent
+        if base is None:
+            lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
+            base = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+        extent = (min(base[0], ax0), min(base[1], ay0), max(base[2], ax1), max(base[3], ay1))
         memo = self._pieces
         new_set = ObstacleSet(obstacles_from_geometry(added, tolerance=tol, memo=memo), tol, extent)
         # 1. Edges that enter the new material, and nodes inside it, are gone for good.
@@ -285,20 +307,19 @@ class Roadmap:
         )
         inside = new_set.inside(c[live])
         self.node_alive[live[inside]] = False
-        self._union = union
         self._compact()
+        old = self._material_sets(extent)
+        self._recent.append((added, new_set))
         # 2. The new convex corners in free space become nodes.  The cheap tests go
-        #    first, and the union's obstacles are split only if some corner is left.
+        #    first.
         edges = new_set.edges
         corner = np.flatnonzero(edges.convex)
         corner = corner[self._in_bounds(edges.a[corner])]
         corner = corner[~self._static.inside(edges.a[corner])]
-        if not len(corner):
-            return
-        lanes = ObstacleSet(
-            obstacles_from_geometry(self._union, tolerance=tol, memo=memo), tol, extent
-        )
-        corner = corner[~lanes.inside(edges.a[corner])]
+        for done in old:
+            if not len(corner):
+                return
+            corner = corner[~done.inside(edges.a[corner])]
         if not len(corner):
             return
         first = len(self.coords)
@@ -325,10 +346,29 @@ class Roadmap:
         i, j = new[qi], live[qj]
         keep = (j != i) & ~((j >= first) & (j < i))  # new-new pairs once
         i, j = i[keep], j[keep]
-        visible = ~lanes.blocked(c[i], c[j])
-        i, j = i[visible], j[visible]
+        for done in (*old, new_set):
+            visible = ~done.blocked(c[i], c[j])
+            i, j = i[visible], j[visible]
         lo, hi = np.minimum(i, j), np.maximum(i, j)
         self._append(lo, hi)
+
+    def _material_sets(self, extent: tuple[float, float, float, float]) -> list[ObstacleSet]:
+        """Return the obstacle sets of the material added before this call.
+
+        They are merged into one first when there are many, or when their grids may
+        not cover ``extent`` (a map without bounds).
+        """
+        recent = self._recent
+        if recent and (len(recent) >= _MERGE_EVERY or self._fixed_extent is None):
+            # Overlapping pieces must be one obstacle for the even-odd test: the union.
+            geoms = [g for g, _ in recent]
+            union = shapely.unary_union(geoms if self._union is None else [self._union, *geoms])
+            self._union = union
+            pieces = obstacles_from_geometry(union, tolerance=self._tol.linear, memo=self._pieces)
+            self._merged = ObstacleSet(pieces, self._tol.linear, extent)
+            self._recent = []
+        out = [] if self._merged is None else [self._merged]
+        return out + [s for _, s in self._recent]
 
     def _compact(self) -> None:
         """Drop dead edges once they are the majority, keeping the live ones in order.
