@@ -10,6 +10,9 @@ least-squares slope of log(time) over log(obstacles) from 100 obstacles up.  Run
 
     python bench/scale.py [--sizes 50 100 200 400 800 1600] [--floors random aisles]
 
+``aisles`` floors have 8 racks per row, so they grow deeper only; ``--floors
+square-aisles`` grows them about as wide as deep (``sqrt(2.5 n)`` racks per row).
+
 ``--graph-only`` times the visibility graphs alone (best of ``--repeat`` builds, a fresh
 process per size) and prints its growth exponent, in a few minutes.
 
@@ -37,6 +40,12 @@ def floor(kind: str, n: int) -> dict:
 
     if kind == "random":
         return random_pairs(n, n // 2, seed=0, robot_radius=0.0).request
+    if kind == "square-aisles":
+        # About as many racks per row as rows of them (a rack is 5 times as long as
+        # it is deep, and rows are further apart): the block is about square.
+        return aisles(n, n // 2, seed=0, per_row=max(8, round(math.sqrt(2.5 * n)))).request
+    if kind != "aisles":
+        raise SystemExit(f"unknown floor {kind!r}: random, aisles or square-aisles")
     return aisles(n, n // 2, seed=0).request
 
 

@@ -190,6 +190,7 @@ def aisles(
     seed: int = 0,
     turning_radius: float = 1.0,
     robot_radius: float = 0.3,
+    per_row: int = 8,
 ) -> Floor:
     """Return a warehouse floor: rack rows with aisles, docks on the left wall.
 
@@ -205,6 +206,9 @@ def aisles(
     seed : int, default 0
     turning_radius : float, default 1
     robot_radius : float, default 0.3
+    per_row : int, default 8
+        Racks per row (the suites' floors have 8; ``bench/scale.py`` also grows floors
+        about as wide as they are deep).
 
     Returns
     -------
@@ -213,7 +217,7 @@ def aisles(
     Raises
     ------
     ValueError
-        If fewer than ``robots`` destinations fit.
+        If fewer than ``robots`` destinations fit, or ``per_row`` < 1.
 
     Examples
     --------
@@ -223,8 +227,10 @@ def aisles(
     >>> aisles(20, 24, seed=1).request == f.request
     True
     """
+    if per_row < 1:
+        raise ValueError(f"aisles: per_row must be at least 1, got {per_row}")
     rng = np.random.default_rng(seed)
-    per_row = min(8, racks)
+    per_row = min(per_row, racks)
     rows = -(-racks // per_row)
     w, d = _RACK
     width = 2 * _MARGIN + per_row * w + (per_row - 1) * _CROSS

@@ -59,3 +59,21 @@ def test_aisles_never_hands_back_fewer_robots_than_asked():
     with pytest.raises(ValueError, match=r"only \d+ destinations fit"):
         aisles(60, 500, seed=1)
     assert len(aisles(60, 200, seed=1).request["robots"]) == 200
+
+
+@pytest.mark.parametrize("per_row", [1, 5, 8, 13])
+def test_aisles_per_row_sets_the_width_of_the_rack_block(per_row):
+    floor = scenarios.aisles(26, 10, seed=2, per_row=per_row)
+    racks = floor.request["map"]["obstacles"]
+    rows = {r[0][1] for r in racks}
+    cols = {r[0][0] for r in racks}
+    assert len(racks) == 26
+    assert len(cols) == min(per_row, 26)
+    assert len(rows) == math.ceil(26 / per_row)
+    nipath.make_problem(floor.request)  # a valid request, docks and all
+
+
+def test_aisles_rejects_an_empty_row():
+    with pytest.raises(ValueError, match="per_row"):
+        scenarios.aisles(20, 10, per_row=0)
+    assert scenarios.aisles(20, 10).request == scenarios.aisles(20, 10, per_row=8).request
