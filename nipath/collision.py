@@ -189,7 +189,9 @@ class CollisionChecker:
         self._slack = 2.0 * tol.separation
         self._sep = separation
         ea, eb = boundary_segments(erode(problem.merged, tol.separation / 2.0))
-        self._obstacles = SegmentIndex(ea, eb)
+        # Grids, not STRtrees: many small queries per plan, where GEOS's per-query overhead
+        # dominated; the answers are the same.
+        self._obstacles = SegmentIndex(ea, eb, grid=True)
         self._oa, self._ob = ea, eb
         self._bounds = problem.inner_bounds
         self._endpoints = np.array(
@@ -224,11 +226,11 @@ class CollisionChecker:
 
     def _reset(self) -> None:
         pts = self._endpoints
-        self._standing = PointIndex(pts) if len(pts) else None
+        self._standing = PointIndex(pts, grid=True) if len(pts) else None
         self._acc_a: list[Coords] = []
         self._acc_b: list[Coords] = []
         self._acc_e: list[FloatArray] = []
-        self._accepted = SegmentIndex(np.zeros((0, 2)), np.zeros((0, 2)))
+        self._accepted = SegmentIndex(np.zeros((0, 2)), np.zeros((0, 2)), grid=True)
         self._aa = self._ab = np.zeros((0, 2))
         self._ae = np.zeros(0)
 
@@ -340,4 +342,4 @@ class CollisionChecker:
         self._aa = np.concatenate(self._acc_a)
         self._ab = np.concatenate(self._acc_b)
         self._ae = np.concatenate(self._acc_e)
-        self._accepted = SegmentIndex(self._aa, self._ab)
+        self._accepted = SegmentIndex(self._aa, self._ab, grid=True)

@@ -1,4 +1,12 @@
-"""A spatial index over straight segments (a thin layer over shapely's STRtree)."""
+"""Spatial indexes over straight segments and points.
+
+Candidates come from shapely's STRtree or, with ``grid=True``, from a compiled uniform
+grid (:class:`~nipath.geometry.grid.BoxGrid`) that gives exactly the STRtree's envelope
+pairs without a GEOS call per query: the collision checker's many small queries pay
+for it, the planner's few big ones over long graph edges keep the tree.  Either way a
+compiled screen decides the pairs clearly within or beyond the distance and GEOS the
+rest, so both give GEOS's answer.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +16,7 @@ import numpy as np
 import shapely
 
 from nipath._types import FloatArray, IntArray
+from nipath.geometry.grid import BoxGrid, points_within
 from nipath.kernels import segments_within
 
 __all__ = ["PointIndex", "SegmentIndex", "segment_lines"]
@@ -20,6 +29,10 @@ class SegmentIndex:
     ----------
     a, b : (n, 2) ndarray of float
         Segment endpoints.
+    grid : bool, optional
+        Find candidates with a compiled uniform grid instead of an STRtree: the same
+        answers, much less overhead per query, but long segments are listed in every
+        cell they cover (the grid is coarsened to bound that).
 
     Examples
     --------
@@ -29,12 +42,16 @@ class SegmentIndex:
     ([0], [0])
     """
 
-    def __init__(self, a: FloatArray, b: FloatArray) -> None:
+    def __init__(self, a: FloatArray, b: FloatArray, *, grid: bool = False) -> None:
         self.size = len(a)
         self._a = np.ascontiguousarray(a, dtype=float)
         self._b = np.ascontiguousarray(b, dtype=float)
-        self._lines = shapely.linestrings(np.stack([a, b], axis=1)) if len(a) else None
-        self._tree = shapely.STRtree(self._lines if len(a) else [])
+        self._grid: BoxGrid | None = None
+        self._lines_built: Any = None
+        if grid:
+            # The envelopes GEOS would take: exact minima and maxima of the ends.
+            self._grid = BoxGrid.build(np.minimum(self._a, self._b), np.maximum(self._a, self._b))
+        self._tree = shapely.STRtree(self._lines if len(a) and not grid else [])
         self._magnitude = float(np.abs(self._a).max(initial=0.0))
         self._magnitude = max(self._magnitude, float(np.abs(self._b).max(initial=0.0)))
 
@@ -66,12 +83,15 @@ class SegmentIndex:
         # decides as before.  (Asking GEOS for every pair cost the thesis strategy most
         # of its time on big floors: long graph edges have big boxes.)
         lo, hi = np.minimum(a, b) - distance, np.maximum(a, b) + distance
-        qi, ti = self._tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+        if self._grid is not None:
+            qi, ti = self._grid.query(lo, hi)
+        else:
+            qi, ti = self._tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
         magnitude = max(self._magnitude, float(np.abs(lo).max()), float(np.abs(hi).max()))
         slack = 1e-9 * (1.0 + magnitude)
         flag = segments_within(a, b, self._a, self._b, qi, ti, distance, slack)
         unsure = np.flatnonzero(flag == 2)
-        if len(unsure) and self._lines is not None:
+        if len(unsure):
             q = qi[unsure]
             mine = lines[q] if lines is not None else segment_lines(a[q], b[q])
             # GEOS fails on lines of subnormal length and answers False, as the tree does.
@@ -82,6 +102,13 @@ class SegmentIndex:
         order = np.lexsort((ti, qi))
         return qi[order].astype(np.int64), ti[order].astype(np.int64)
 
+    @property
+    def _lines(self) -> Any:
+        """The indexed segments as LineStrings, built when first needed."""
+        if self._lines_built is None and self.size:
+            self._lines_built = segment_lines(self._a, self._b)
+        return self._lines_built
+
 
 class PointIndex:
     """Find which indexed points come within a distance of query segments.
@@ -89,6 +116,10 @@ class PointIndex:
     Parameters
     ----------
     points : (n, 2) ndarray of float
+    grid : bool, optional
+        Find candidates with a compiled uniform grid and screen them with a compiled
+        distance, leaving GEOS only the queries with a pair too close to call (and
+        degenerate query segments): the same answers, much less overhead per query.
 
     Examples
     --------
@@ -98,10 +129,21 @@ class PointIndex:
     ([0], [0])
     """
 
-    def __init__(self, points: FloatArray) -> None:
+    def __init__(self, points: FloatArray, *, grid: bool = False) -> None:
         self.size = len(points)
-        # Points, not zero-length segments: GEOS does not index degenerate lines reliably.
-        self._tree = shapely.STRtree(shapely.points(points))
+        self._points = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
+        self._tree_built: shapely.STRtree | None = None
+        self._grid = BoxGrid.build(self._points, self._points) if grid else None
+        self._magnitude = float(np.abs(self._points).max(initial=0.0))
+
+    @property
+    def _tree(self) -> shapely.STRtree:
+        """The STRtree of the points, built when first needed."""
+        if self._tree_built is None:
+            # Points, not zero-length segments: GEOS does not index degenerate lines
+            # reliably.
+            self._tree_built = shapely.STRtree(shapely.points(self._points))
+        return self._tree_built
 
     def within(
         self, a: FloatArray, b: FloatArray, distance: float, lines: Any = None
@@ -121,7 +163,30 @@ class PointIndex:
         query, point : (k,) ndarray of int
             Sorted by query index, then point index.
         """
-        return _within(self._tree, self.size, a, b, distance, lines)
+        if self._grid is None or self.size == 0 or len(a) == 0:
+            return _within(self._tree, self.size, a, b, distance, lines)
+        # The candidates GEOS's dwithin query looks at (the query's envelope grown by
+        # the distance), screened; a query with any pair too close to call, or a
+        # degenerate segment, is asked of GEOS whole, so its answer is GEOS's own.
+        lo, hi = np.minimum(a, b) - distance, np.maximum(a, b) + distance
+        qi, ti = self._grid.query(lo, hi)
+        magnitude = max(self._magnitude, float(np.abs(lo).max()), float(np.abs(hi).max()))
+        slack = 1e-9 * (1.0 + magnitude)
+        flag = points_within(a, b, self._points, qi, ti, distance, slack)
+        keep = flag == 1
+        rows = np.unique(qi[flag == 2])
+        if len(rows):
+            doubtful = np.zeros(len(a), dtype=bool)
+            doubtful[rows] = True
+            keep &= ~doubtful[qi]
+            mine = lines[rows] if lines is not None else segment_lines(a[rows], b[rows])
+            r, t = self._tree.query(mine, predicate="dwithin", distance=distance)
+            qi = np.concatenate([qi[keep], rows[r]])
+            ti = np.concatenate([ti[keep], t])
+        else:
+            qi, ti = qi[keep], ti[keep]
+        order = np.lexsort((ti, qi))
+        return qi[order].astype(np.int64), ti[order].astype(np.int64)
 
 
 def segment_lines(a: FloatArray, b: FloatArray) -> Any:
