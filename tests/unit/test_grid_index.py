@@ -1,0 +1,195 @@
+"""The grid indexes (``grid=True``) must answer exactly as the STRtree ones did.
+
+The references below are the STRtree implementations as they were before the grid
+(the envelope query, the compiled screen and GEOS for the doubtful pairs; GEOS's own
+``dwithin`` query for points), kept here so that the grid is always checked against
+them, array for array.
+"""
+
+import numpy as np
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from nipath.geometry import PointIndex, SegmentIndex, segment_lines
+from nipath.geometry.grid import BoxGrid, points_within
+from nipath.kernels import segments_within
+
+
+def _segments_reference(c, d, a, b, distance):
+    """``SegmentIndex.within`` over an STRtree, as it was."""
+    if len(c) == 0 or len(a) == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty
+    tl = segment_lines(c, d)
+    tree = shapely.STRtree(tl)
+    lo, hi = np.minimum(a, b) - distance, np.maximum(a, b) + distance
+    qi, ti = tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+    magnitude = max(float(np.abs(c).max()), float(np.abs(d).max()))
+    magnitude = max(magnitude, float(np.abs(lo).max()), float(np.abs(hi).max()))
+    slack = 1e-9 * (1.0 + magnitude)
+    flag = segments_within(a, b, c, d, qi, ti, distance, slack)
+    unsure = np.flatnonzero(flag == 2)
+    if len(unsure):
+        q = qi[unsure]
+        with np.errstate(invalid="ignore"):
+            flag[unsure] = shapely.dwithin(segment_lines(a[q], b[q]), tl[ti[unsure]], distance)
+    keep = flag == 1
+    qi, ti = qi[keep], ti[keep]
+    order = np.lexsort((ti, qi))
+    return qi[order].astype(np.int64), ti[order].astype(np.int64)
+
+
+def _points_reference(p, a, b, distance):
+    """``PointIndex.within`` over an STRtree, as it was: GEOS's own query."""
+    if len(p) == 0 or len(a) == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty
+    tree = shapely.STRtree(shapely.points(p))
+    pairs = tree.query(segment_lines(a, b), predicate="dwithin", distance=distance)
+    order = np.lexsort((pairs[1], pairs[0]))
+    return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)
+
+
+#: Scales from tiny to huge (1e100: squared distances still do not overflow).
+_SCALES = [1.0, 1e-3, 1e4, 1e-12, 1e12, 1e100]
+
+
+@st.composite
+def cases(draw):
+    """Query segments, indexed segments and points, and a distance.
+
+    Coordinates come from a small pool of lattice or free values, so segments share
+    lines and ends, cross, touch and have zero length; some ends are offset by one
+    subnormal or tiny step; the distance is sometimes exactly one of the distances
+    between the items, so pairs sit exactly at the bound.
+    """
+    scale = draw(st.sampled_from(_SCALES))
+    lattice = draw(st.booleans())
+    if lattice:
+        pool = [float(v) for v in range(-4, 5)]
+    else:
+        pool = [draw(st.integers(-6_000_000, 6_000_000)) / 1e6 for _ in range(6)]
+
+    def coord():
+        v = draw(st.sampled_from(pool)) * scale
+        bump = draw(st.sampled_from([0.0, 0.0, 0.0, 5e-324, 1e-310, 1e-160, 1e-9 * scale]))
+        return v + bump
+
+    def points(n):
+        return np.array([[coord(), coord()] for _ in range(n)], dtype=float).reshape(-1, 2)
+
+    def segments(n):
+        a = points(n)
+        b = points(n)
+        # Some zero-length segments.
+        same = np.array([draw(st.booleans()) and draw(st.booleans()) for _ in range(n)])
+        if n:
+            b[same] = a[same]
+        return a, b
+
+    a, b = segments(draw(st.integers(0, 10)))
+    c, d = segments(draw(st.integers(0, 25)))
+    p = points(draw(st.integers(0, 25)))
+    kind = draw(st.sampled_from(["fixed", "fixed", "exact", "zero"]))
+    if kind == "zero":
+        distance = 0.0
+    elif kind == "exact" and len(a) and (len(c) or len(p)):
+        # Exactly the GEOS distance of one pair: that pair sits on the bound.
+        q = draw(st.integers(0, len(a) - 1))
+        if len(c) and (not len(p) or draw(st.booleans())):
+            t = draw(st.integers(0, len(c) - 1))
+            other = shapely.linestrings([[c[t], d[t]]])[0]
+        else:
+            t = draw(st.integers(0, len(p) - 1))
+            other = shapely.points(p[t])
+        with np.errstate(invalid="ignore"):
+            distance = float(shapely.distance(shapely.linestrings([[a[q], b[q]]])[0], other))
+        if not np.isfinite(distance):
+            distance = 1.0 * scale
+    else:
+        distance = draw(st.sampled_from([0.5, 1.0, 2.0, 3.7])) * scale
+    return a, b, c, d, p, distance
+
+
+@settings(max_examples=400, deadline=None)
+@given(cases())
+def test_grid_segment_index_answers_as_the_strtree(case):
+    a, b, c, d, _, distance = case
+    index = SegmentIndex(c, d, grid=True)
+    want = _segments_reference(c, d, a, b, distance)
+    got = index.within(a, b, distance)
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+    assert got[0].dtype == want[0].dtype == np.int64
+    # With the query lines given, the same answer; and the tree flavour agrees too.
+    if len(a):
+        got = index.within(a, b, distance, segment_lines(a, b))
+        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+    tree = SegmentIndex(c, d).within(a, b, distance)
+    assert np.array_equal(tree[0], want[0]) and np.array_equal(tree[1], want[1])
+
+
+@settings(max_examples=400, deadline=None)
+@given(cases())
+def test_grid_point_index_answers_as_geos(case):
+    a, b, _, _, p, distance = case
+    index = PointIndex(p, grid=True)
+    want = _points_reference(p, a, b, distance)
+    got = index.within(a, b, distance)
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+    assert got[0].dtype == want[0].dtype == np.int64
+    if len(a):
+        got = index.within(a, b, distance, segment_lines(a, b))
+        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+    tree = PointIndex(p).within(a, b, distance)
+    assert np.array_equal(tree[0], want[0]) and np.array_equal(tree[1], want[1])
+
+
+@st.composite
+def boxes(draw):
+    """Boxes (some of zero size, some huge, some sharing sides exactly)."""
+    scale = draw(st.sampled_from([*_SCALES, 1e300]))
+    pool = [float(v) * scale for v in range(-5, 6)] + [0.5 * scale, 1e-310]
+
+    def box_set(n):
+        x = np.array([[draw(st.sampled_from(pool)) for _ in range(4)] for _ in range(n)])
+        x = x.reshape(-1, 4)
+        lo = np.minimum(x[:, :2], x[:, 2:])
+        hi = np.maximum(x[:, :2], x[:, 2:])
+        return lo, hi
+
+    return box_set(draw(st.integers(0, 40))), box_set(draw(st.integers(0, 10)))
+
+
+@settings(max_examples=300, deadline=None)
+@given(boxes())
+def test_grid_query_gives_the_strtree_envelope_pairs(case):
+    (tlo, thi), (qlo, qhi) = case
+    got = BoxGrid.build(tlo, thi).query(qlo, qhi)
+    got_pairs = sorted(zip(got[0].tolist(), got[1].tolist(), strict=True))
+    assert len(got_pairs) == len(set(got_pairs))  # each pair once
+    tree = shapely.STRtree(shapely.box(tlo[:, 0], tlo[:, 1], thi[:, 0], thi[:, 1]))
+    qi, ti = tree.query(shapely.box(qlo[:, 0], qlo[:, 1], qhi[:, 0], qhi[:, 1]))
+    assert got_pairs == sorted(zip(qi.tolist(), ti.tolist(), strict=True))
+
+
+def test_long_items_keep_the_grid_small():
+    # Many items spanning the whole floor: the grid coarsens instead of listing each
+    # in every cell.
+    n = 2000
+    rng = np.random.default_rng(0)
+    lo = np.column_stack([np.zeros(n), rng.uniform(0, 1000, n)])
+    hi = np.column_stack([np.full(n, 1000.0), lo[:, 1] + 1.0])
+    grid = BoxGrid.build(lo, hi)
+    assert len(grid.items) <= 8 * n + 64
+    qi, ti = grid.query(np.array([[500.0, 500.0]]), np.array([[500.0, 500.0]]))
+    want = np.flatnonzero((lo[:, 1] <= 500.0) & (hi[:, 1] >= 500.0))
+    assert sorted(ti.tolist()) == want.tolist() and set(qi.tolist()) <= {0}
+
+
+def test_point_screen_leaves_degenerate_queries_to_geos():
+    a = np.array([[0.0, 0.0], [0.0, 0.0]])
+    b = np.array([[0.0, 0.0], [1e-310, 0.0]])
+    p = np.array([[0.0, 0.5]])
+    flag = points_within(a, b, p, np.array([0, 1]), np.array([0, 0]), 1.0, 1e-9)
+    assert flag.tolist() == [2, 2]
