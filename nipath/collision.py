@@ -16,7 +16,6 @@ from __future__ import annotations
 import copy
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -29,8 +28,8 @@ from nipath.geometry import (
     erode,
     point_segment_distance,
     segment_distance,
-    segment_lines,
 )
+from nipath.geometry.grid import screen_pairs
 from nipath.problem import Problem
 from nipath.smoothing import Smoothed
 
@@ -161,6 +160,38 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     )
 
 
+def _close(
+    q: IntArray,
+    t: IntArray,
+    bound: FloatArray,
+    a: Coords,
+    b: Coords,
+    ta: Coords,
+    tb: Coords | None,
+) -> IntArray:
+    """Return the sorted distinct ``q`` of the pairs whose numpy distance is within bound.
+
+    The distance is :func:`segment_distance` of sample segments ``a[q] b[q]`` and
+    segments ``ta[t] tb[t]``, or :func:`point_segment_distance` of points ``ta[t]``
+    (``tb`` None).  A compiled screen decides the pairs clearly within or beyond their
+    bound, and numpy the rest, so the answer is numpy's for every pair.
+    """
+    flag = screen_pairs(a, b, ta, tb, q, t, bound, _SCREEN_SLACK)
+    unsure = np.flatnonzero(flag == 2)
+    if len(unsure):
+        u, v = q[unsure], t[unsure]
+        if tb is None:
+            d = point_segment_distance(ta[v], a[u], b[u])
+        else:
+            d = segment_distance(a[u], b[u], ta[v], tb[v])
+        flag[unsure] = d <= bound[unsure]
+    return np.unique(q[flag == 1])  # type: ignore[no-any-return]
+
+
+#: Relative slack of the compiled distance screen (see :func:`screen_pairs`).
+_SCREEN_SLACK = 1e-9
+
+
 def _quad_at(c: FloatArray, t: FloatArray) -> Coords:
     """Evaluate quadratics ``c`` (k, 3, 2) at ``t`` (k,), as ``quad_points`` does."""
     t = t[:, None]
@@ -198,8 +229,6 @@ class CollisionChecker:
             [xy for r in problem.robots for xy in (r.source, r.destination)], dtype=float
         )
         self._owner = np.repeat(np.arange(len(problem.robots)), 2)
-        #: The sample segments being checked and their lines (see ``_lines``).
-        self._query: tuple[Coords, Coords, Any] | None = None
         self._reset()
 
     def fresh(self, standing: Coords, owner: IntArray) -> CollisionChecker:
@@ -248,14 +277,12 @@ class CollisionChecker:
         int or None
         """
         hits: list[int] = []
-        # The three checks ask about the same sample segments first: build their
-        # lines once (split parts are built by the index as they come).
-        self._query = (samples.a, samples.b, None)
+        # No query lines are built here: the grid indexes build them only for the few
+        # pairs GEOS must decide.
         for near in (self._near_obstacles, self._near_paths, self._near_endpoints(robot)):
             hit = self._confirm(samples, near)
             if hit is not None:
                 hits.append(hit)
-        self._query = None
         if self._bounds is not None:
             x0, y0, x1, y1 = self._bounds
             c = samples.ctrl
@@ -285,31 +312,19 @@ class CollisionChecker:
             a, b, err = sub[:, 0], sub[:, 2], _err(sub)
         return int(parent.min())
 
-    def _lines(self, a: Coords, b: Coords) -> Any:
-        """Return the lines of the samples being checked, when ``a``, ``b`` are them."""
-        query = self._query
-        if query is None or query[0] is not a or query[1] is not b:
-            return None
-        lines = query[2]
-        if lines is None:
-            lines = segment_lines(a, b)
-            self._query = (a, b, lines)
-        return lines
-
     def _near_obstacles(self, a: Coords, b: Coords, err: FloatArray) -> IntArray:
-        q, t = self._obstacles.within(a, b, float(err.max(initial=0.0)), self._lines(a, b))
+        q, t = self._obstacles.within(a, b, float(err.max(initial=0.0)))
         if not len(q):
             return q
-        d = segment_distance(a[q], b[q], self._oa[t], self._ob[t])
-        return np.unique(q[d <= err[q]])  # type: ignore[no-any-return]
+        return _close(q, t, err[q], a, b, self._oa, self._ob)
 
     def _near_paths(self, a: Coords, b: Coords, err: FloatArray) -> IntArray:
         reach = self._sep + float(err.max(initial=0.0)) + float(self._ae.max(initial=0.0))
-        q, t = self._accepted.within(a, b, reach + self._slack, self._lines(a, b))
+        q, t = self._accepted.within(a, b, reach + self._slack)
         if not len(q):
             return q
-        d = segment_distance(a[q], b[q], self._aa[t], self._ab[t])
-        return np.unique(q[d <= self._sep + err[q] + self._ae[t] + self._slack])  # type: ignore[no-any-return]
+        bound = self._sep + err[q] + self._ae[t] + self._slack
+        return _close(q, t, bound, a, b, self._aa, self._ab)
 
     def _near_endpoints(self, robot: int) -> _Near:
         mine = self._owner == robot
@@ -318,14 +333,13 @@ class CollisionChecker:
             if self._standing is None:
                 return np.zeros(0, dtype=np.int64)
             reach = self._sep + float(err.max(initial=0.0)) + self._slack
-            q, t = self._standing.within(a, b, reach, self._lines(a, b))
+            q, t = self._standing.within(a, b, reach)
             keep = ~mine[t]
             q, t = q[keep], t[keep]
             if not len(q):
                 return q  # type: ignore[no-any-return]
-            pts = self._endpoints[t]
-            d = point_segment_distance(pts, a[q], b[q])
-            return np.unique(q[d <= self._sep + err[q] + self._slack])  # type: ignore[no-any-return]
+            bound = self._sep + err[q] + self._slack
+            return _close(q, t, bound, a, b, self._endpoints, None)
 
         return near
 

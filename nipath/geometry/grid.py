@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from nipath._types import FloatArray, IntArray
 
-__all__ = ["BoxGrid", "points_within"]
+__all__ = ["BoxGrid", "points_within", "screen_pairs"]
 
 #: The most cells a grid has, whatever the number of items.
 _MAX_CELLS = 1 << 20
@@ -319,4 +319,167 @@ def points_within(
         float(distance),
         float(slack),
     )
+    return out
+
+
+#: Relative size under which an orientation is too near zero for its sign to be trusted
+#: (the crossing test below must agree with numpy's), and the products near underflow.
+_SIGN_OF_MAGNITUDE = 1e-12
+_TINY_PRODUCT = 1e-280
+
+
+@njit(cache=True)
+def _np_point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    # :func:`nipath.geometry.point_segment_distance`, operation for operation.
+    dx, dy = bx - ax, by - ay
+    dd = dx * dx + dy * dy
+    t = ((px - ax) * dx + (py - ay) * dy) / (dd if dd > 0 else 1.0)
+    t = t if math.isnan(t) else min(max(t, 0.0), 1.0)  # np.clip keeps NaN
+    return math.hypot(px - (ax + t * dx), py - (ay + t * dy))
+
+
+@njit(cache=True)
+def _sure_sign(u: float, v: float, w: float, z: float) -> bool:
+    """Whether ``u * v - w * z`` is far enough from zero for its sign to be exact."""
+    o = u * v - w * z
+    return abs(o) > _SIGN_OF_MAGNITUDE * (abs(u * v) + abs(w * z))
+
+
+@njit(cache=True)
+def _segment_pairs(
+    qa: FloatArray,
+    qb: FloatArray,
+    ta: FloatArray,
+    tb: FloatArray,
+    qi: IntArray,
+    ti: IntArray,
+    bound: FloatArray,
+    slack: float,
+) -> Any:
+    out = np.empty(qi.shape[0], dtype=np.int8)
+    for k in range(qi.shape[0]):
+        q, t = qi[k], ti[k]
+        p0x, p0y, p1x, p1y = qa[q, 0], qa[q, 1], qb[q, 0], qb[q, 1]
+        q0x, q0y, q1x, q1y = ta[t, 0], ta[t, 1], tb[t, 0], tb[t, 1]
+        # :func:`nipath.geometry.segment_distance`, operation for operation; a crossing
+        # whose orientations are too near zero to trust is left to numpy.
+        dpx, dpy = p1x - p0x, p1y - p0y
+        dqx, dqy = q1x - q0x, q1y - q0y
+        o1 = dpx * (q0y - p0y) - dpy * (q0x - p0x)
+        o2 = dpx * (q1y - p0y) - dpy * (q1x - p0x)
+        o3 = dqx * (p0y - q0y) - dqy * (p0x - q0x)
+        o4 = dqx * (p1y - q0y) - dqy * (p1x - q0x)
+        sure = (
+            _sure_sign(dpx, q0y - p0y, dpy, q0x - p0x)
+            and _sure_sign(dpx, q1y - p0y, dpy, q1x - p0x)
+            and _sure_sign(dqx, p0y - q0y, dqy, p0x - q0x)
+            and _sure_sign(dqx, p1y - q0y, dqy, p1x - q0x)
+            and abs(o1 * o2) > _TINY_PRODUCT
+            and abs(o3 * o4) > _TINY_PRODUCT
+        )
+        if (o1 * o2 < 0) and (o3 * o4 < 0):
+            d = 0.0
+        else:
+            d = min(
+                min(
+                    _np_point_segment(p0x, p0y, q0x, q0y, q1x, q1y),
+                    _np_point_segment(p1x, p1y, q0x, q0y, q1x, q1y),
+                ),
+                min(
+                    _np_point_segment(q0x, q0y, p0x, p0y, p1x, p1y),
+                    _np_point_segment(q1x, q1y, p0x, p0y, p1x, p1y),
+                ),
+            )
+        b = bound[k]
+        size = max(max(abs(p0x), abs(p0y)), max(abs(p1x), abs(p1y)))
+        size = max(size, max(max(abs(q0x), abs(q0y)), max(abs(q1x), abs(q1y))))
+        s = slack * (1.0 + size)
+        if not sure:
+            out[k] = 2
+        else:
+            # A NaN distance fails both tests: 2.
+            out[k] = 1 if d <= b - s else 0 if d > b + s else 2
+    return out
+
+
+@njit(cache=True)
+def _point_pairs(
+    qa: FloatArray,
+    qb: FloatArray,
+    pts: FloatArray,
+    qi: IntArray,
+    ti: IntArray,
+    bound: FloatArray,
+    slack: float,
+) -> Any:
+    out = np.empty(qi.shape[0], dtype=np.int8)
+    for k in range(qi.shape[0]):
+        q, t = qi[k], ti[k]
+        px, py, ax, ay, bx, by = pts[t, 0], pts[t, 1], qa[q, 0], qa[q, 1], qb[q, 0], qb[q, 1]
+        d = _np_point_segment(px, py, ax, ay, bx, by)
+        b = bound[k]
+        size = max(max(abs(px), abs(py)), max(max(abs(ax), abs(ay)), max(abs(bx), abs(by))))
+        s = slack * (1.0 + size)
+        out[k] = 1 if d <= b - s else 0 if d > b + s else 2
+    return out
+
+
+def screen_pairs(
+    qa: FloatArray,
+    qb: FloatArray,
+    ta: FloatArray,
+    tb: FloatArray | None,
+    qi: IntArray,
+    ti: IntArray,
+    bound: FloatArray,
+    slack: float,
+) -> NDArray[np.int8]:
+    """Screen pairs against per-pair bounds on numpy's distances: 1 within, 0 beyond, 2 unsure.
+
+    The distances are those of :func:`nipath.geometry.segment_distance` (``tb`` given:
+    segments ``ta[t] tb[t]``) or :func:`nipath.geometry.point_segment_distance`
+    (``tb`` None: points ``ta[t]``), computed the same way; pairs within ``slack`` of
+    their bound, and segment pairs whose crossing test is too near a tie, get 2, for
+    numpy to decide.  (The arithmetic is numpy's, so the distances should be its to the
+    bit; the slack only makes the answer independent of that.)
+
+    Parameters
+    ----------
+    qa, qb : (m, 2) ndarray of float
+        Query segments.
+    ta : (n, 2) ndarray of float
+    tb : (n, 2) ndarray of float or None
+    qi, ti : (k,) ndarray of int
+        The pairs.
+    bound : (k,) ndarray of float
+        Each pair's bound (inclusive).
+    slack : float
+        Relative: a pair's slack is ``slack * (1 + its largest coordinate)``, more than
+        the rounding error of its distance.
+
+    Returns
+    -------
+    (k,) ndarray of int8
+
+    Examples
+    --------
+    >>> a = np.array([[0., 0.]]); b = np.array([[1., 0.]])
+    >>> c = np.array([[0., 1.], [0., 3.]]); d = np.array([[1., 1.], [1., 3.]])
+    >>> pair = np.zeros(2, int), np.arange(2)
+    >>> screen_pairs(a, b, c, d, *pair, np.array([2., 2.]), 1e-9).tolist()
+    [1, 0]
+    >>> screen_pairs(a, b, c, None, *pair, np.array([1., 2.]), 1e-9).tolist()
+    [2, 0]
+    """
+    qa = np.ascontiguousarray(qa, dtype=float)
+    qb = np.ascontiguousarray(qb, dtype=float)
+    ta = np.ascontiguousarray(ta, dtype=float)
+    qi = np.ascontiguousarray(qi, dtype=np.int64)
+    ti = np.ascontiguousarray(ti, dtype=np.int64)
+    bound = np.ascontiguousarray(bound, dtype=float)
+    if tb is None:
+        out: NDArray[np.int8] = _point_pairs(qa, qb, ta, qi, ti, bound, float(slack))
+    else:
+        tb = np.ascontiguousarray(tb, dtype=float)
+        out = _segment_pairs(qa, qb, ta, tb, qi, ti, bound, float(slack))
     return out

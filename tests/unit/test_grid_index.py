@@ -11,8 +11,14 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nipath.geometry import PointIndex, SegmentIndex, segment_lines
-from nipath.geometry.grid import BoxGrid, points_within
+from nipath.geometry import (
+    PointIndex,
+    SegmentIndex,
+    point_segment_distance,
+    segment_distance,
+    segment_lines,
+)
+from nipath.geometry.grid import BoxGrid, points_within, screen_pairs
 from nipath.kernels import segments_within
 
 
@@ -193,3 +199,30 @@ def test_point_screen_leaves_degenerate_queries_to_geos():
     p = np.array([[0.0, 0.5]])
     flag = points_within(a, b, p, np.array([0, 1]), np.array([0, 0]), 1.0, 1e-9)
     assert flag.tolist() == [2, 2]
+
+
+def _decided_as_numpy(flag, d, bound):
+    """Every pair the screen decides (1 or 0) is decided as numpy's distance decides it."""
+    sure = flag != 2
+    assert np.array_equal(flag[sure] == 1, d[sure] <= bound[sure])
+
+
+@settings(max_examples=400, deadline=None)
+@given(cases(), st.sampled_from([0.0, 1e-9, -1e-9, 0.5, -0.5]))
+def test_distance_screen_agrees_with_numpy(case, offset):
+    a, b, c, d, p, distance = case
+    if len(a) == 0:
+        return
+    # Every pair, bounds at the numpy distance itself (ties), or a little off it.
+    qi, ti = np.meshgrid(np.arange(len(a)), np.arange(len(c)), indexing="ij")
+    qi, ti = qi.ravel(), ti.ravel()
+    with np.errstate(all="ignore"):
+        dist = segment_distance(a[qi], b[qi], c[ti], d[ti])
+    for bound in (dist + offset * dist, np.full(len(qi), distance)):
+        _decided_as_numpy(screen_pairs(a, b, c, d, qi, ti, bound, 1e-9), dist, bound)
+    qi, ti = np.meshgrid(np.arange(len(a)), np.arange(len(p)), indexing="ij")
+    qi, ti = qi.ravel(), ti.ravel()
+    with np.errstate(all="ignore"):
+        dist = point_segment_distance(p[ti], a[qi], b[qi])
+    for bound in (dist + offset * dist, np.full(len(qi), distance)):
+        _decided_as_numpy(screen_pairs(a, b, p, None, qi, ti, bound, 1e-9), dist, bound)
