@@ -339,6 +339,14 @@ def _np_point_segment(px: float, py: float, ax: float, ay: float, bx: float, by:
 
 
 @njit(cache=True)
+def _nan_min(u: float, v: float) -> float:
+    # ``np.minimum``: NaN wins.
+    if math.isnan(u) or math.isnan(v):
+        return math.nan
+    return min(u, v)
+
+
+@njit(cache=True)
 def _sure_sign(u: float, v: float, w: float, z: float) -> bool:
     """Whether ``u * v - w * z`` is far enough from zero for its sign to be exact."""
     o = u * v - w * z
@@ -377,28 +385,28 @@ def _segment_pairs(
             and abs(o1 * o2) > _TINY_PRODUCT
             and abs(o3 * o4) > _TINY_PRODUCT
         )
-        if (o1 * o2 < 0) and (o3 * o4 < 0):
-            d = 0.0
-        else:
-            d = min(
-                min(
-                    _np_point_segment(p0x, p0y, q0x, q0y, q1x, q1y),
-                    _np_point_segment(p1x, p1y, q0x, q0y, q1x, q1y),
-                ),
-                min(
-                    _np_point_segment(q0x, q0y, p0x, p0y, p1x, p1y),
-                    _np_point_segment(q1x, q1y, p0x, p0y, p1x, p1y),
-                ),
-            )
+        ends = _nan_min(
+            _nan_min(
+                _np_point_segment(p0x, p0y, q0x, q0y, q1x, q1y),
+                _np_point_segment(p1x, p1y, q0x, q0y, q1x, q1y),
+            ),
+            _nan_min(
+                _np_point_segment(q0x, q0y, p0x, p0y, p1x, p1y),
+                _np_point_segment(q1x, q1y, p0x, p0y, p1x, p1y),
+            ),
+        )
+        d = 0.0 if (o1 * o2 < 0) and (o3 * o4 < 0) else ends
         b = bound[k]
         size = max(max(abs(p0x), abs(p0y)), max(abs(p1x), abs(p1y)))
         size = max(size, max(max(abs(q0x), abs(q0y)), max(abs(q1x), abs(q1y))))
         s = slack * (1.0 + size)
-        if not sure:
-            out[k] = 2
-        else:
+        if sure:
             # A NaN distance fails both tests: 2.
             out[k] = 1 if d <= b - s else 0 if d > b + s else 2
+        else:
+            # Crossing or not, the distance is at most the ends' (collinear segments
+            # along each other are common: lanes, obstacle sides), so "within" holds.
+            out[k] = 1 if ends <= b - s else 2
     return out
 
 
