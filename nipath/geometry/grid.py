@@ -104,7 +104,7 @@ def _query(
     qlo: FloatArray,
     qhi: FloatArray,
 ) -> tuple[IntArray, IntArray]:
-    """Every pair ``(query, item)`` whose boxes meet (inclusive), each once."""
+    """Every pair ``(query, item)`` whose boxes meet (inclusive), each once, sorted."""
     m = qlo.shape[0]
     stamp = np.full(tlo.shape[0], -1, dtype=np.int64)
     cap = max(16, 4 * m)
@@ -112,6 +112,7 @@ def _query(
     ti = np.empty(cap, dtype=np.int64)
     k = 0
     for q in range(m):
+        first = k
         ax, ay, bx, by = qlo[q, 0], qlo[q, 1], qhi[q, 0], qhi[q, 1]
         i0, i1 = _cell(ax, x0, hx, nx), _cell(bx, x0, hx, nx)
         j0, j1 = _cell(ay, y0, hy, ny), _cell(by, y0, hy, ny)
@@ -135,6 +136,8 @@ def _query(
                         qi[k] = q
                         ti[k] = t
                         k += 1
+        if k - first > 1:
+            ti[first:k] = np.sort(ti[first:k])
     return qi[:k].copy(), ti[:k].copy()
 
 
@@ -212,7 +215,7 @@ class BoxGrid:
         Returns
         -------
         query, item : (k,) ndarray of int
-            Each pair once, in no particular order.
+            Each pair once, sorted by query, then item.
         """
         out: tuple[IntArray, IntArray] = _query(
             self.start,

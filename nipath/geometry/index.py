@@ -99,6 +99,8 @@ class SegmentIndex:
                 flag[unsure] = shapely.dwithin(mine, self._lines[ti[unsure]], distance)
         keep = flag == 1
         qi, ti = qi[keep], ti[keep]
+        if self._grid is not None:
+            return qi, ti  # the grid's pairs come sorted, as int64
         order = np.lexsort((ti, qi))
         return qi[order].astype(np.int64), ti[order].astype(np.int64)
 
@@ -183,10 +185,9 @@ class PointIndex:
             r, t = self._tree.query(mine, predicate="dwithin", distance=distance)
             qi = np.concatenate([qi[keep], rows[r]])
             ti = np.concatenate([ti[keep], t])
-        else:
-            qi, ti = qi[keep], ti[keep]
-        order = np.lexsort((ti, qi))
-        return qi[order].astype(np.int64), ti[order].astype(np.int64)
+            order = np.lexsort((ti, qi))
+            return qi[order].astype(np.int64), ti[order].astype(np.int64)
+        return qi[keep], ti[keep]  # the grid's pairs come sorted, as int64
 
 
 def segment_lines(a: FloatArray, b: FloatArray) -> Any:

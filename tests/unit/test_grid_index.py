@@ -172,8 +172,8 @@ def boxes(draw):
 def test_grid_query_gives_the_strtree_envelope_pairs(case):
     (tlo, thi), (qlo, qhi) = case
     got = BoxGrid.build(tlo, thi).query(qlo, qhi)
-    got_pairs = sorted(zip(got[0].tolist(), got[1].tolist(), strict=True))
-    assert len(got_pairs) == len(set(got_pairs))  # each pair once
+    got_pairs = list(zip(got[0].tolist(), got[1].tolist(), strict=True))
+    assert got_pairs == sorted(set(got_pairs))  # each pair once, sorted
     tree = shapely.STRtree(shapely.box(tlo[:, 0], tlo[:, 1], thi[:, 0], thi[:, 1]))
     qi, ti = tree.query(shapely.box(qlo[:, 0], qlo[:, 1], qhi[:, 0], qhi[:, 1]))
     assert got_pairs == sorted(zip(qi.tolist(), ti.tolist(), strict=True))
