@@ -29,7 +29,7 @@ from nipath.geometry import (
     point_segment_distance,
     segment_distance,
 )
-from nipath.geometry.grid import screen_pairs
+from nipath.geometry.grid import screen_pairs, split_quadratics
 from nipath.problem import Problem
 from nipath.smoothing import Smoothed
 
@@ -75,15 +75,6 @@ def _blossom(c: FloatArray, u: FloatArray, v: FloatArray) -> FloatArray:
     return (  # type: ignore[no-any-return]
         (1 - u) * (1 - v) * c[:, 0] + ((1 - u) * v + u * (1 - v)) * c[:, 1] + u * v * c[:, 2]
     )
-
-
-def _split(sub: FloatArray, parts: int) -> FloatArray:
-    """Split every sub-arc of ``sub`` (k, 3, 2) into ``parts`` equal-parameter pieces."""
-    k = len(sub)
-    c = np.repeat(sub, parts, axis=0)
-    j = np.tile(np.arange(parts, dtype=float), k)
-    u0, u1 = j / parts, (j + 1) / parts
-    return np.stack([_blossom(c, u0, u0), _blossom(c, u0, u1), _blossom(c, u1, u1)], axis=1)
 
 
 def _err(sub: FloatArray) -> FloatArray:
@@ -307,7 +298,7 @@ class CollisionChecker:
             if len(sure):
                 return int(parent[sure].min())
             doubtful = samples.sub(flagged) if sub is None else sub[flagged]
-            sub = _split(doubtful, _SPLIT_PARTS)
+            sub = split_quadratics(doubtful, _SPLIT_PARTS)
             parent = np.repeat(parent[flagged], _SPLIT_PARTS)
             a, b, err = sub[:, 0], sub[:, 2], _err(sub)
         return int(parent.min())

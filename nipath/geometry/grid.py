@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from nipath._types import FloatArray, IntArray
 
-__all__ = ["BoxGrid", "points_within", "screen_pairs"]
+__all__ = ["BoxGrid", "points_within", "screen_pairs", "split_quadratics"]
 
 #: The most cells a grid has, whatever the number of items.
 _MAX_CELLS = 1 << 20
@@ -493,4 +493,53 @@ def screen_pairs(
     else:
         tb = np.ascontiguousarray(tb, dtype=float)
         out = _segment_pairs(qa, qb, ta, tb, qi, ti, bound, float(slack))
+    return out
+
+
+@njit(cache=True)
+def _split_quadratics(sub: FloatArray, parts: int) -> Any:
+    k = sub.shape[0]
+    out = np.empty((k * parts, 3, 2), dtype=np.float64)
+    for r in range(k):
+        for j in range(parts):
+            # numpy's ``j / parts`` and ``(j + 1) / parts`` on float ``j``.
+            fj = float(j)
+            u0 = fj / parts
+            u1 = (fj + 1.0) / parts
+            row = r * parts + j
+            for e, (u, v) in enumerate(((u0, u0), (u0, u1), (u1, u1))):
+                # The polar form, operation for operation as ``collision._blossom``:
+                # ((1-u)(1-v) c0 + ((1-u) v + u (1-v)) c1) + u v c2, no reassociation.
+                w0 = (1.0 - u) * (1.0 - v)
+                w1 = (1.0 - u) * v + u * (1.0 - v)
+                w2 = u * v
+                for x in range(2):
+                    out[row, e, x] = w0 * sub[r, 0, x] + w1 * sub[r, 1, x] + w2 * sub[r, 2, x]
+    return out
+
+
+def split_quadratics(sub: FloatArray, parts: int) -> FloatArray:
+    """Split quadratic arcs into equal-parameter pieces, as numpy's polar form does.
+
+    Every arc ``sub[r]`` (control points, (3, 2)) gives ``parts`` arcs, pieces
+    ``j / parts .. (j + 1) / parts``, with the arithmetic of the checker's numpy
+    ``_split`` operation for operation (plain IEEE products and sums in the same
+    order, no fused multiply-adds), so the numbers are the same to the bit.
+
+    Parameters
+    ----------
+    sub : (k, 3, 2) ndarray of float
+    parts : int
+
+    Returns
+    -------
+    (k * parts, 3, 2) ndarray of float
+
+    Examples
+    --------
+    >>> arc = np.array([[[0., 0.], [1., 2.], [2., 0.]]])
+    >>> split_quadratics(arc, 2)[:, [0, 2]].tolist()
+    [[[0.0, 0.0], [1.0, 1.0]], [[1.0, 1.0], [2.0, 0.0]]]
+    """
+    out: FloatArray = _split_quadratics(np.ascontiguousarray(sub, dtype=float), int(parts))
     return out

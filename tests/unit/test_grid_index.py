@@ -11,6 +11,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from nipath.collision import _blossom
 from nipath.geometry import (
     PointIndex,
     SegmentIndex,
@@ -18,7 +19,7 @@ from nipath.geometry import (
     segment_distance,
     segment_lines,
 )
-from nipath.geometry.grid import BoxGrid, points_within, screen_pairs
+from nipath.geometry.grid import BoxGrid, points_within, screen_pairs, split_quadratics
 from nipath.kernels import segments_within
 
 
@@ -226,3 +227,27 @@ def test_distance_screen_agrees_with_numpy(case, offset):
         dist = point_segment_distance(p[ti], a[qi], b[qi])
     for bound in (dist + offset * dist, np.full(len(qi), distance)):
         _decided_as_numpy(screen_pairs(a, b, p, None, qi, ti, bound, 1e-9), dist, bound)
+
+
+def _split_reference(sub, parts):
+    """The checker's numpy split of sub-arcs, as it was."""
+    k = len(sub)
+    c = np.repeat(sub, parts, axis=0)
+    j = np.tile(np.arange(parts, dtype=float), k)
+    u0, u1 = j / parts, (j + 1) / parts
+    return np.stack([_blossom(c, u0, u0), _blossom(c, u0, u1), _blossom(c, u1, u1)], axis=1)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.integers(0, 6),
+    st.sampled_from([1, 2, 4, 7]),
+    st.sampled_from([1.0, 1e-3, 1e5, 1e-200, 1e100]),
+    st.integers(0, 2**32 - 1),
+)
+def test_split_is_numpys_to_the_bit(k, parts, scale, seed):
+    rng = np.random.default_rng(seed)
+    sub = rng.normal(size=(k, 3, 2)) * scale * 10 ** rng.uniform(-3, 3)
+    want = _split_reference(sub, parts)
+    got = split_quadratics(sub, parts)
+    assert got.shape == want.shape and got.tobytes() == want.tobytes()
