@@ -1164,6 +1164,14 @@ def warm_up() -> None:
     extend_rows(np.zeros(2, dtype=np.int64), np.zeros(0, dtype=np.int64),
                 np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64), 2,
                 np.array([[0, 1]]), 0)  # fmt: skip
+    # The search: two nodes, one edge.
+    astar(np.array([0, 1, 2]), np.array([1, 0]), np.zeros(2, dtype=np.int64), np.ones(1),
+          np.ones(1, dtype=np.bool_), sq[:2].copy(), 0, 1, 2, 2)  # fmt: skip
+    # The collision checker's grid kernels (imported here: nipath.geometry imports
+    # this module).
+    from nipath.geometry.grid import warm_up as warm_up_grid
+
+    warm_up_grid()
 
 
 @njit(cache=True)

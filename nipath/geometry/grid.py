@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from nipath._types import FloatArray, IntArray
 
-__all__ = ["BoxGrid", "points_within", "screen_pairs", "split_quadratics"]
+__all__ = ["BoxGrid", "points_within", "screen_pairs", "split_quadratics", "warm_up"]
 
 #: The most cells a grid has, whatever the number of items.
 _MAX_CELLS = 1 << 20
@@ -543,3 +543,20 @@ def split_quadratics(sub: FloatArray, parts: int) -> FloatArray:
     """
     out: FloatArray = _split_quadratics(np.ascontiguousarray(sub, dtype=float), int(parts))
     return out
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every kernel here, so no request pays for it.
+
+    Examples
+    --------
+    >>> warm_up()
+    """
+    a = np.array([[0.0, 0.0], [1.0, 1.0]])
+    b = np.array([[1.0, 0.0], [2.0, 1.0]])
+    q, t = BoxGrid.build(a, b).query(a - 0.5, b + 0.5)
+    points_within(a, b, a, q, t, 0.5, 1e-9)
+    bound = np.full(len(q), 0.5)
+    screen_pairs(a, b, a, b, q, t, bound, 1e-9)
+    screen_pairs(a, b, a, None, q, t, bound, 1e-9)
+    split_quadratics(np.array([[[0.0, 0.0], [1.0, 2.0], [2.0, 0.0]]]), 2)
