@@ -22,10 +22,11 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
+from shapely.geometry import Polygon
 
 from nipath._types import BoolArray, Coords, IntArray
 from nipath.collision import CollisionChecker, Samples, sample_smoothed
-from nipath.geometry import SegmentIndex, Tolerance
+from nipath.geometry import SegmentIndex, Tolerance, grow_obstacles, merge_obstacles
 from nipath.lanes import Roadmap, corridor, footprint, lane_spacing
 from nipath.pieces import Piece, path_length
 from nipath.priority import (
@@ -191,8 +192,20 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     while waiting:
         wave += 1
         arrived = {i for i, r in results.items() if r.planned}
+        timer.start("visibility_graph")
+        wave_graph = graph if lanes else _graph_round_standing(problem, graph, arrived)
         outcome = _plan_wave(
-            problem, graph, static, checker, arrived, waiting, rank, classes, wave, timer, stats
+            problem,
+            wave_graph,
+            static,
+            checker,
+            arrived,
+            waiting,
+            rank,
+            classes,
+            wave,
+            timer,
+            stats,
         )
         done = [i for i in waiting if outcome[i].planned]
         last = not opts.waves or not done
@@ -244,38 +257,13 @@ class _Wave:
             self.roadmap: Roadmap | None = Roadmap(
                 graph, static, problem.tolerance, problem.inner_bounds
             )
-            self._stand_still([robots[j].destination for j in sorted(arrived)], arrived)
+            self.roadmap.add_obstacles(_standing_footprints(problem, arrived))
         else:
             self.roadmap = None
             self.alive = np.ones(len(graph.edges), dtype=bool)
             self.index = SegmentIndex(
                 graph.coords[graph.edges[:, 0]], graph.coords[graph.edges[:, 1]]
             )
-
-    def _stand_still(self, spots: list[tuple[float, float]], arrived: set[int]) -> None:
-        """Robots that arrived in earlier waves are obstacles the graph goes round."""
-        if not spots or self.roadmap is None:
-            return
-        opts = self.problem.options
-        half = lane_spacing(opts.separation, self.problem.tolerance) * (1.0 + 1e-3)
-        half += self.problem.tolerance.margin
-        free = np.array(
-            [
-                xy
-                for j, r in enumerate(self.problem.robots)
-                if j not in arrived
-                for xy in (r.source, r.destination)
-            ],
-            dtype=float,
-        ).reshape(-1, 2)
-        shapes = []
-        for xy in spots:
-            # A square that would cover a point some robot still needs is left out:
-            # the collision check keeps paths off that robot all the same.
-            near = np.abs(free - np.array(xy)).max(axis=1) <= half if len(free) else []
-            if not np.any(near):
-                shapes.append(footprint(np.array(xy), half))
-        self.roadmap.add_obstacles(shapes)
 
     def search_graph(self) -> tuple[VisibilityGraph, BoolArray, Adjacency]:
         """Return the graph to search now, which of its edges are alive, its adjacency."""
@@ -327,6 +315,62 @@ class _Wave:
             material=self._material,
         )
         self.roadmap.add_corridor(shape)
+
+
+def _standing_footprints(problem: Problem, arrived: set[int]) -> list[Polygon]:
+    """Squares round the robots that arrived in earlier waves, obstacles for the graph.
+
+    A square that would cover a point some robot still needs is left out: the
+    collision check keeps paths off that robot all the same.
+    """
+    opts = problem.options
+    half = lane_spacing(opts.separation, problem.tolerance) * (1.0 + 1e-3)
+    half += problem.tolerance.margin
+    free = np.array(
+        [
+            xy
+            for j, r in enumerate(problem.robots)
+            if j not in arrived
+            for xy in (r.source, r.destination)
+        ],
+        dtype=float,
+    ).reshape(-1, 2)
+    shapes = []
+    for j in sorted(arrived):
+        xy = np.array(problem.robots[j].destination, dtype=float)
+        if len(free) and np.any(np.abs(free - xy).max(axis=1) <= half):
+            continue
+        shapes.append(footprint(xy, half))
+    return shapes
+
+
+def _graph_round_standing(
+    problem: Problem, graph: VisibilityGraph, arrived: set[int]
+) -> VisibilityGraph:
+    """Return the thesis strategy's graph for a wave, the robots standing as obstacles.
+
+    Wave 1 has nobody standing and keeps the map's graph, bit for bit.  In a later wave
+    the robots of earlier waves stand at their destinations: without nodes round them a
+    path that only had to swerve round one had nowhere to go (the check rejected the
+    straight line, and the robot was discarded though it plans alone).
+    """
+    squares = [np.asarray(f.exterior.coords)[:-1] for f in _standing_footprints(problem, arrived)]
+    if not squares:
+        return graph
+    opts = problem.options
+    tol = problem.tolerance
+    bare = list(problem.obstacles)
+    base = grow_obstacles(bare, opts.robot_radius) if opts.robot_radius > 0 else bare
+    merged = merge_obstacles(base + squares, tolerance=tol.linear, bounds=problem.inner_bounds)
+    robots = problem.robots
+    return build_visibility_graph(
+        merged,
+        np.array([r.source for r in robots], dtype=float),
+        np.array([r.destination for r in robots], dtype=float),
+        bounds=problem.inner_bounds,
+        tolerance=tol,
+        through_nodes=True,
+    )
 
 
 def _plan_wave(

@@ -165,3 +165,28 @@ def test_a_path_grazing_a_robot_standing_at_exactly_the_separation_is_not_return
     out = nipath.plan_json(body)
     assert out["summary"]["verified"], out["summary"]["violations"]
     assert "not_certified" not in {f["properties"]["reason"] for f in out["features"]}
+
+
+@pytest.mark.parametrize("strategy", ["thesis", "lanes"])
+def test_waves_go_round_a_robot_standing_near_the_straight_line(strategy):
+    # Found by a stress run: in wave 2 robot a stands at its destination, 0.3 from b's
+    # straight line.  The thesis graph had no node round it, so b was discarded with
+    # no_path although it plans alone and there is room all round.
+    body = {
+        "map": {"obstacles": [], "bounds": [0, 0, 100, 30]},
+        "robots": [
+            {"id": "a", "source": [2, 17], "destination": [95, 10]},
+            {"id": "b", "source": [2, 20], "destination": [98, 10]},
+        ],
+        "robot_radius": 0.3,
+        "strategy": strategy,
+        "waves": True,
+    }
+    out = nipath.plan_json(body)
+    props = {f["id"]: f["properties"] for f in out["features"]}
+    assert out["summary"]["verified"]
+    assert props["a"]["status"] == props["b"]["status"] == "planned", props
+    assert {props["a"]["wave"], props["b"]["wave"]} <= {1, 2}
+    if strategy == "thesis":
+        # Wave 1 is the thesis's, bit for bit: it plans only a.
+        assert (props["a"]["wave"], props["b"]["wave"]) == (1, 2)
