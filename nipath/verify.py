@@ -690,7 +690,10 @@ def _check_separation(
     # The first round, every candidate pair, on the arrays at once.
     ea, eb = err[qi], err[ti]
     close = ~(d0 > gap + ea + eb)
-    low = ea + eb <= gap / 4.0
+    # Too close to call once the errors are below a quarter of the tolerance, as for
+    # obstacles (a quarter of the gap itself gave up on curves up to 1.25 gap apart).
+    floor = tol.separation / 4.0
+    low = ea + eb <= floor
     ra, rb = robot[qi], robot[ti]
     lo, hi = np.minimum(ra, rb), np.maximum(ra, rb)
     failed |= set(zip(lo[close & low].tolist(), hi[close & low].tolist(), strict=True))
@@ -711,7 +714,7 @@ def _check_separation(
         for (a, b), dist in zip(pairs, d, strict=True):
             if dist > gap + a.err + b.err:
                 continue
-            if a.err + b.err <= gap / 4.0:
+            if a.err + b.err <= floor:
                 failed.add(key(a, b))
                 continue
             big, small = (a, b) if a.err >= b.err else (b, a)
