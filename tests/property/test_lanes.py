@@ -1,6 +1,7 @@
 """Lanes, orders and waves (issue 8): more robots planned, every plan certified."""
 
 import copy
+import math
 
 import orjson
 import pytest
@@ -119,25 +120,39 @@ def test_every_plan_verifies_in_every_strategy(body, strategy, waves):
     if not waves:
         assert all(f["properties"]["wave"] in (1, None) for f in feats)
     if waves:
-        # A robot left over was tried on a floor where nobody else drove: if it plans
-        # alone and its path keeps clear of every other robot's endpoint, it cannot be
-        # left over.
-        sep = 2 * body.get("robot_radius", 0) + body.get("clearance", 0)
+        # A robot left over was tried last on a floor where nobody else drove, every
+        # other robot standing: at its destination if planned, else at its source.  If
+        # it plans alone round those robots (drawn as obstacles a little larger than
+        # their disks) at its first attempt, and its path keeps clear of them, it cannot
+        # have been left over.
+        radius = body.get("robot_radius", 0)
+        sep = 2 * radius + body.get("clearance", 0)
+        planned = [f["properties"]["status"] == "planned" for f in feats]
         for i, f in enumerate(feats):
-            if f["properties"]["status"] == "planned":
+            if planned[i]:
                 continue
-            alone = dict(body, robots=[body["robots"][i]], waves=False)
-            solo = nipath.plan_json(alone)["features"][0]["properties"]
-            if solo["status"] != "planned" or solo["attempts"] > 1:
-                continue
-            others = [
-                p
+            standing = [
+                r["destination"] if planned[j] else r["source"]
                 for j, r in enumerate(body["robots"])
                 if j != i
-                for p in (r["source"], r["destination"])
             ]
+            alone = dict(body, robots=[body["robots"][i]], waves=False)
+            if sep > radius:
+                rc = (sep - radius) / math.cos(math.pi / 16) * 1.001
+                discs = [
+                    [[x + rc * math.cos(a * math.pi / 8), y + rc * math.sin(a * math.pi / 8)]
+                     for a in range(16)]
+                    for x, y in standing
+                ]  # fmt: skip
+                alone["map"] = dict(body["map"], obstacles=body["map"]["obstacles"] + discs)
+            try:
+                solo = nipath.plan_json(alone)["features"][0]["properties"]
+            except nipath.InputError:
+                continue  # a disc over its own endpoint: it could not leave
+            if solo["status"] != "planned" or solo["attempts"] > 1:
+                continue
             path = path_line(solo)
-            if all(path.distance(shapely.Point(p)) > sep + 1e-6 for p in others):
+            if all(path.distance(shapely.Point(p)) > sep + 1e-6 for p in standing):
                 raise AssertionError(f"robot {f['id']} plans alone but waves left it over")
 
 
