@@ -352,14 +352,95 @@ class Roadmap:
         lo, hi = np.minimum(i, j), np.maximum(i, j)
         self._append(lo, hi)
 
-    def _material_sets(self, extent: tuple[float, float, float, float]) -> list[ObstacleSet]:
+    def add_waypoints(self, points: Coords, robot: int) -> IntArray:
+        """Add free-space nodes whose edges only ``robot``'s searches may use.
+
+        Parameters
+        ----------
+        points : (k, 2) ndarray of float
+            Candidates; those outside the bounds or inside the map's obstacles or a
+            corridor are left out.
+        robot : int
+            Owner of every edge at the new nodes.
+
+        Returns
+        -------
+        (k',) ndarray of int
+            The new nodes (remove them with :meth:`drop_nodes`).
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        pts = pts[self._in_bounds(pts)]
+        if len(pts):
+            pts = pts[~self._static.inside(pts)]
+        lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
+        if len(pts):
+            lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
+        box = self._material_box or (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+        extent = (
+            min(float(lo[0]), box[0]),
+            min(float(lo[1]), box[1]),
+            max(float(hi[0]), box[2]),
+            max(float(hi[1]), box[3]),
+        )
+        if self._fixed_extent is None:
+            # Without bounds the grids must be drawn again to cover the new points.
+            sets = self._material_sets(extent, force=True)
+        else:
+            sets = self._material_sets(extent)
+        for done in sets:
+            if len(pts):
+                pts = pts[~done.inside(pts)]
+        if not len(pts):
+            return np.zeros(0, dtype=np.int64)
+        first = len(self.coords)
+        nan = np.full((len(pts), 2), np.nan)
+        self.coords = np.concatenate([self.coords, pts])
+        self.prev = np.concatenate([self.prev, nan])
+        self.next = np.concatenate([self.next, nan])
+        self.node_alive = np.concatenate([self.node_alive, np.ones(len(pts), dtype=bool)])
+        self.version += 1
+        new = np.arange(first, len(self.coords))
+        live = np.flatnonzero(self.node_alive)
+        c = self.coords
+        qi, qj = self._static.cross_edges(
+            c[new], self.prev[new], self.next[new], c[live], self.prev[live], self.next[live],
+            stop=self._stop,
+        )  # fmt: skip
+        i, j = new[qi], live[qj]
+        keep = (j != i) & ~((j >= first) & (j < i))
+        # Not to other robots' endpoints: no path of this robot may pass them.
+        other = (j >= self.n_corners) & (j < self.n_base) & ((j - self.n_corners) // 2 != robot)
+        i, j = i[keep & ~other], j[keep & ~other]
+        for done in sets:
+            visible = ~done.blocked(c[i], c[j])
+            i, j = i[visible], j[visible]
+        self._append(np.minimum(i, j), np.maximum(i, j), owner=robot)
+        return new
+
+    def drop_nodes(self, nodes: IntArray) -> None:
+        """Remove nodes and every edge at them for good."""
+        if not len(nodes):
+            return
+        self.node_alive[nodes] = False
+        self.alive &= ~np.isin(self.edges, nodes).any(axis=1)
+        self.version += 1
+
+    def _material_sets(
+        self, extent: tuple[float, float, float, float], *, force: bool = False
+    ) -> list[ObstacleSet]:
         """Return the obstacle sets of the material added before this call.
 
         They are merged into one first when there are many, or when their grids may
         not cover ``extent`` (a map without bounds).
         """
         recent = self._recent
-        if recent and (len(recent) >= _MERGE_EVERY or self._fixed_extent is None):
+        if force and self._union is not None and not recent:
+            # Only the merged set, drawn again over the new extent.
+            pieces = obstacles_from_geometry(
+                self._union, tolerance=self._tol.linear, memo=self._pieces
+            )
+            self._merged = ObstacleSet(pieces, self._tol.linear, extent)
+        if recent and (len(recent) >= _MERGE_EVERY or self._fixed_extent is None or force):
             # Overlapping pieces must be one obstacle for the even-odd test: the union.
             geoms = [g for g, _ in recent]
             union = shapely.unary_union(geoms if self._union is None else [self._union, *geoms])
@@ -398,7 +479,7 @@ class Roadmap:
         x0, y0, x1, y1 = self._bounds
         return (pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)
 
-    def _append(self, lo: IntArray, hi: IntArray) -> None:
+    def _append(self, lo: IntArray, hi: IntArray, owner: int | None = None) -> None:
         if not len(lo):
             return
         pairs = np.stack([lo, hi], axis=1)
@@ -406,8 +487,10 @@ class Roadmap:
         self._box = np.concatenate([self._box, _boxes(self.coords, pairs)])
         w: FloatArray = np.hypot(*(self.coords[hi] - self.coords[lo]).T)
         self.weights = np.concatenate([self.weights, w])
-        own = np.full(len(lo), -1, dtype=np.int64)
+        own = np.full(len(lo), -1 if owner is None else owner, dtype=np.int64)
         for end in (hi, lo):
+            if owner is not None:
+                break
             mine = (end >= self.n_corners) & (end < self.n_base)
             own = np.where(mine, (end - self.n_corners) // 2, own)
         self.owner = np.concatenate([self.owner, own.astype(np.int64)])

@@ -47,6 +47,11 @@ __all__ = ["Plan", "Reason", "RobotPlan", "plan"]
 
 Clock = Callable[[], float]
 
+#: Waypoints offered to a robot whose every route turned too sharply (lanes): this many
+#: directions round each endpoint, at these multiples of the turning radius.
+_WAYPOINT_DIRECTIONS = 8
+_WAYPOINT_RINGS = (2.0, 4.0)
+
 
 class Reason(StrEnum):
     """Why a robot was discarded."""
@@ -265,6 +270,69 @@ class _Wave:
                 graph.coords[graph.edges[:, 0]], graph.coords[graph.edges[:, 1]]
             )
 
+    def add_waypoints(self, i: int) -> IntArray:
+        """Add free-space nodes round robot ``i``'s endpoints, for its searches only.
+
+        Rings of :data:`_WAYPOINT_DIRECTIONS` points at :data:`_WAYPOINT_RINGS` times
+        the turning radius from each endpoint: a path can leave or reach an endpoint
+        next to an obstacle along a wide loop, where the corners next to it leave no
+        room for the arc.  They lie in the bounds, or without bounds within four times
+        the scene's size of it (obstacles and endpoints).  None without a roadmap (the
+        thesis strategy) or a radius.
+        """
+        rm = self.roadmap
+        r = self.problem.options.turning_radius
+        if rm is None or r <= 0:
+            return np.zeros(0, dtype=np.int64)
+        robot = self.problem.robots[i]
+        turn = 2 * np.pi * np.arange(_WAYPOINT_DIRECTIONS) / _WAYPOINT_DIRECTIONS
+        ring = np.stack([np.cos(turn), np.sin(turn)], axis=1)
+        pts = np.concatenate(
+            [np.array(p) + k * r * ring for p in (robot.source, robot.destination)
+             for k in _WAYPOINT_RINGS]
+        )  # fmt: skip
+        # Not where the collision check would reject any path through them.
+        others = np.array(
+            [
+                xy
+                for j, o in enumerate(self.problem.robots)
+                if j != i
+                for xy in (o.source, o.destination)
+            ],
+            dtype=float,
+        ).reshape(-1, 2)
+        if self.problem.inner_bounds is None:
+            # Without bounds, no farther out than four times the scene's size: a robot
+            # is not sent on a loop far off the map to make its turning radius.
+            scene = np.concatenate(
+                [*self.problem.obstacles]
+                + [np.array([r.source, r.destination]) for r in self.problem.robots]
+            )
+            lo, hi = scene.min(axis=0), scene.max(axis=0)
+            pad = 4.0 * float((hi - lo).max())
+            inside = np.all((pts >= lo - pad) & (pts <= hi + pad), axis=1)
+            pts = pts[inside]
+        sep = lane_spacing(self.problem.options.separation, self.problem.tolerance)
+        if len(others):
+            d = np.hypot(*(pts[:, None, :] - others[None, :, :]).transpose(2, 0, 1)).min(axis=1)
+            pts = pts[d > 2 * sep]
+        return rm.add_waypoints(pts, i)
+
+    def widen(
+        self, usable: BoolArray, i: int
+    ) -> tuple[VisibilityGraph, BoolArray, Adjacency, BoolArray]:
+        """Return the graph to search after waypoints, and ``usable`` grown to match."""
+        graph, alive, adjacency = self.search_graph()
+        grown = alive[len(usable) :] & (
+            (graph.owner[len(usable) :] == -1) | (graph.owner[len(usable) :] == i)
+        )
+        return graph, alive, adjacency, np.concatenate([usable, grown])
+
+    def drop_waypoints(self, nodes: IntArray | None) -> None:
+        """Remove a robot's waypoints once its attempts are over."""
+        if nodes is not None and len(nodes) and self.roadmap is not None:
+            self.roadmap.drop_nodes(nodes)
+
     def search_graph(self) -> tuple[VisibilityGraph, BoolArray, Adjacency]:
         """Return the graph to search now, which of its edges are alive, its adjacency."""
         if self.roadmap is None:
@@ -441,12 +509,24 @@ def _plan_one(
     def discard(why: Reason) -> RobotPlan:
         return RobotPlan(robot, rank, success_class, budget, attempts, None, reference, None, why)
 
+    waypoints: IntArray | None = None
+    misfits = 0
     while attempts < budget:
         attempts += 1
         timer.start("search")
         stats["searches"] += 1
         nodes = shortest_path(adjacency, src, dst, usable=usable)
+        if nodes is None and misfits and waypoints is None:
+            # Routes turned too sharply at the corners next to an endpoint: offer wide
+            # loops through free space round both endpoints (lanes only).
+            timer.start("lanes")
+            waypoints = state.add_waypoints(i)
+            if len(waypoints):
+                graph, alive, adjacency, usable = state.widen(usable, i)
+                timer.start("search")
+                nodes = shortest_path(adjacency, src, dst, usable=usable)
         if nodes is None:
+            state.drop_waypoints(waypoints)
             # A robot whose every route failed only because its arcs did not fit is
             # held back by its turning radius, not by the map.
             return discard(
@@ -457,6 +537,7 @@ def _plan_one(
         timer.start("smoothing")
         smoothed = smooth_reference(reference, opts, tol)
         if isinstance(smoothed, Misfit):
+            misfits += 1
             usable[path_edges[smoothed.edge]] = False
             continue
         samples = sample_smoothed(smoothed, tol.sample)
@@ -469,6 +550,7 @@ def _plan_one(
             continue
         timer.start("lanes")
         state.accept(i, nodes, smoothed, samples)
+        state.drop_waypoints(waypoints)
         return RobotPlan(
             robot,
             rank,
@@ -481,4 +563,5 @@ def _plan_one(
             None,
             wave,
         )
+    state.drop_waypoints(waypoints)
     return discard(Reason.TURNING_RADIUS if misfits_only else Reason.ATTEMPTS_EXHAUSTED)
