@@ -428,7 +428,9 @@ def _graph_round_standing(
     opts = problem.options
     tol = problem.tolerance
     bare = list(problem.obstacles)
-    base = grow_obstacles(bare, opts.robot_radius) if opts.robot_radius > 0 else bare
+    ends = np.array([xy for r in problem.robots for xy in (r.source, r.destination)])
+    # As make_problem grows them (the same corners rounded where an endpoint needs it).
+    base = grow_obstacles(bare, opts.robot_radius, keep_out=ends) if opts.robot_radius > 0 else bare
     merged = merge_obstacles(base + squares, tolerance=tol.linear, bounds=problem.inner_bounds)
     robots = problem.robots
     return build_visibility_graph(

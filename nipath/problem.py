@@ -307,7 +307,7 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         if options.clearance > 0:
             _check_footprints(robots, bounds, options, tol)
         return Problem(obstacles, merged, bounds, robots, options, tol)
-    grown = grow_obstacles(list(obstacles), options.robot_radius)
+    grown = grow_obstacles(list(obstacles), options.robot_radius, keep_out=_endpoints(robots))
     merged = merge_obstacles(grown, tolerance=tol.linear, bounds=_shrunk(bounds, options))
     try:
         _check_grown(robots, merged, tol, names, options.robot_radius)
@@ -445,6 +445,11 @@ def _check_footprints(
                     f"{list(xy)} is {d[c]:.6g} from {ends[c][1]}; robots "
                     f"need 2 * robot_radius + clearance = {sep:g} between them",
                 )
+
+
+def _endpoints(robots: tuple[Robot, ...]) -> Coords:
+    """Every robot's source and destination, as an (n, 2) array."""
+    return np.array([xy for r in robots for xy in (r.source, r.destination)], dtype=float)
 
 
 def _check_grown(

@@ -6,8 +6,10 @@ talk to shapely, so that the engine underneath stays swappable.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import shapely
@@ -293,13 +295,20 @@ def _join_contacts(union: BaseGeometry, tolerance: float) -> BaseGeometry:
 _MITRE_LIMIT = 2.0
 
 
-def grow_obstacles(obstacles: list[Coords], radius: float) -> list[Coords]:
+def grow_obstacles(
+    obstacles: list[Coords], radius: float, *, keep_out: Coords | None = None
+) -> list[Coords]:
     """Return each obstacle grown by ``radius`` (Minkowski sum with a disk), conservatively.
 
     Parameters
     ----------
     obstacles : list of (k, 2) ndarray
     radius : float
+    keep_out : (m, 2) ndarray of float, optional
+        Points farther than ``radius`` from every obstacle (robots' endpoints) that must
+        stay outside the grown ones: an obstacle whose mitred corner would cover one is
+        grown with round corners instead, circumscribed (so it still contains the
+        round sum), with as many vertices as it takes, up to 64 a quarter circle.
 
     Returns
     -------
@@ -341,7 +350,41 @@ def grow_obstacles(obstacles: list[Coords], radius: float) -> list[Coords]:
             break
         todo = todo[short]
         r[todo] *= radius / reach[short] * (1 + 1e-12)
+    if keep_out is not None and len(keep_out):
+        _round_where_needed(polys, grown, np.asarray(keep_out, dtype=float), radius)
     return [np.asarray(shapely.get_coordinates(shapely.get_exterior_ring(g)))[:-1] for g in grown]
+
+
+def _round_where_needed(polys: Any, grown: Any, points: Coords, radius: float) -> None:
+    """Re-grow, with round corners, the obstacles whose mitre covers a point it must not.
+
+    A point farther than ``radius`` from the bare obstacle lies outside the round sum,
+    but may lie in a mitred (or bevelled) corner's wedge: a robot may stand there, and
+    the mitre would refuse it.  The round buffer of radius ``radius / cos(pi / (4 q))``
+    has its chords at ``radius`` at least, so it contains the round sum and, for ``q``
+    large enough, leaves the point out.
+    """
+    pts = shapely.points(points)
+    tree = shapely.STRtree(pts)
+    for k in range(len(grown)):
+        hit = tree.query(grown[k], predicate="contains_properly")
+        if not len(hit):
+            continue
+        far = hit[shapely.distance(polys[k], pts[hit]) > radius]
+        if not len(far):
+            continue
+        for q in (4, 8, 16, 32, 64):
+            r = radius / math.cos(math.pi / (4 * q))
+            g = polys[k]
+            for _ in range(8):
+                g = polys[k].buffer(r, quad_segs=q)
+                reach = float(shapely.distance(shapely.get_exterior_ring(g), polys[k]))
+                if reach >= radius:
+                    break
+                r *= radius / reach * (1 + 1e-12)
+            if not shapely.contains_properly(g, pts[far]).any():
+                break
+        grown[k] = g
 
 
 def erode(obstacles: tuple[MergedObstacle, ...], distance: float) -> list[BaseGeometry]:

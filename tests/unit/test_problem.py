@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+import nipath
 from nipath import InputError, make_problem
 
 BASE = {
@@ -155,3 +156,45 @@ def test_totality_arbitrary_input_is_a_problem_or_an_input_error(junk):
             make_problem(body)
         except InputError:
             pass
+
+
+@pytest.mark.parametrize(
+    ("obstacle", "source", "radius"),
+    [
+        # A square rack: the source 1.84 off its corner, along the diagonal.
+        ([[10, 10], [20, 10], [20, 20], [10, 20]], [8.7, 8.7], 1.5),
+        # A thin triangle: its bevelled tip reaches far past the round sum.
+        ([[65.47, 67.13], [60.21, 67.5], [57.03, 61.9]], [55, 60], 1.5),
+    ],
+)
+def test_an_endpoint_off_an_obstacle_corner_by_more_than_the_radius_is_valid(
+    obstacle, source, radius
+):
+    # Found by a stress run: the grown obstacle's mitred corner covered the endpoint
+    # and the request was refused ("closer than robot_radius"), though the robot's
+    # disk clears the obstacle.  That corner is now grown round where it must be.
+    from shapely.geometry import Point, Polygon
+
+    assert Polygon(obstacle).distance(Point(source)) > radius
+    body = {
+        "map": {"obstacles": [obstacle], "bounds": [0, 0, 100, 100]},
+        "robots": [{"id": "r", "source": source, "destination": [90, 90]}],
+        "robot_radius": radius,
+    }
+    p = make_problem(body)
+    grown = [Polygon(m.rings[0]) for m in p.merged if not m.walls]
+    # Still conservative: every point nearer than the radius to the obstacle is inside.
+    ring = Polygon(obstacle).buffer(radius * (1 - 1e-9), quad_segs=64).exterior
+    for t in range(0, 1000, 7):
+        assert any(g.covers(ring.interpolate(t / 1000, normalized=True)) for g in grown)
+    assert not any(g.contains(Point(source)) for g in grown)
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"] and out["summary"]["planned"] == 1
+    # Nearer than the radius is refused as before.
+    near = Polygon(obstacle).exterior.interpolate(Polygon(obstacle).exterior.project(Point(source)))
+    toward = [near.x + (source[0] - near.x) * 0.9, near.y + (source[1] - near.y) * 0.9]
+    body["robots"][0]["source"] = (
+        toward if Polygon(obstacle).distance(Point(toward)) < radius else [near.x, near.y]
+    )
+    with pytest.raises(InputError, match="closer than robot_radius"):
+        make_problem(body)
