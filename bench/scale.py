@@ -3,10 +3,11 @@
 Robots = half the obstacles.  Each size runs in a fresh process, so that its peak RSS
 is its own: the visibility graphs alone (the thesis's, with every visible pair, and the
 lanes', with no edge through a third node), then a whole plan with each strategy, and
-extremitypathfinder's prepare + N queries on the same map (the peer is stopped after
---epf-cap seconds; it knows no robot radius, so on aisles floors it plans round the
-bare racks).  The growth exponent of each stage is the
-least-squares slope of log(time) over log(obstacles) from 100 obstacles up.  Run:
+extremitypathfinder's prepare + N queries on the same map (best of 3 runs up to 200
+obstacles, for both, one run above; the peer is stopped after --epf-cap seconds; it
+knows no robot radius, so on aisles floors it plans round the bare racks).  The growth
+exponent of each stage is the least-squares slope of log(time) over log(obstacles)
+from 100 obstacles up.  Run:
 
     python bench/scale.py [--sizes 50 100 200 400 800 1600] [--floors random aisles]
 
@@ -85,10 +86,13 @@ def one(kind: str, n: int, strategies: list[str]) -> dict:
     p = load_problem(request)
     out = {"kind": kind, "obstacles": n, "robots": len(p.robots), **_graphs(p)}
     for strategy in strategies:
-        t = time.perf_counter()
-        body = nipath.plan_json(dict(request, strategy=strategy))
+        best = math.inf
+        for _ in range(_repeats(n)):
+            t = time.perf_counter()
+            body = nipath.plan_json(dict(request, strategy=strategy))
+            best = min(best, time.perf_counter() - t)
         out[strategy] = {
-            "total_s": time.perf_counter() - t,
+            "total_s": best,
             "planned": body["summary"]["planned"],
             "verified": body["summary"]["verified"],
             "ms": body["summary"]["timings_ms"],
@@ -151,13 +155,22 @@ def epf(kind: str, n: int) -> dict:
         a = np.array(o, dtype=float)
         area = 0.5 * np.sum(a[:, 0] * np.roll(a[:, 1], -1) - np.roll(a[:, 0], -1) * a[:, 1])
         holes.append(a[::-1] if area > 0 else a)
-    t = time.perf_counter()
-    env = PolygonEnvironment()
-    env.store([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], holes, validate=False)
-    env.prepare()
-    for r in request["robots"]:
-        env.find_shortest_path(tuple(r["source"]), tuple(r["destination"]))
-    return {"epf_s": time.perf_counter() - t}
+    best = math.inf
+    for _ in range(_repeats(n)):
+        t = time.perf_counter()
+        env = PolygonEnvironment()
+        env.store([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], holes, validate=False)
+        env.prepare()
+        for r in request["robots"]:
+            env.find_shortest_path(tuple(r["source"]), tuple(r["destination"]))
+        best = min(best, time.perf_counter() - t)
+    return {"epf_s": best}
+
+
+def _repeats(n: int) -> int:
+    """Runs per measurement: the best of 3 up to 200 obstacles (a plan of 0.1 s is
+    mostly noise once), one run above; the same for nipath and the peer."""
+    return 3 if n <= 200 else 1
 
 
 def run_child(args: list[str], timeout: float | None) -> dict | None:
