@@ -47,8 +47,9 @@ __all__ = ["Plan", "Reason", "RobotPlan", "plan"]
 
 Clock = Callable[[], float]
 
-#: Waypoints offered to a robot whose every route turned too sharply (lanes): this many
-#: directions round each endpoint, at these multiples of the turning radius.
+#: Waypoints offered to a robot whose routes ran out after one turned too sharply
+#: (lanes): this many directions round each endpoint, at these multiples of the
+#: turning radius.
 _WAYPOINT_DIRECTIONS = 8
 _WAYPOINT_RINGS = (2.0, 4.0)
 
@@ -519,8 +520,9 @@ def _plan_one(
         stats["searches"] += 1
         nodes = shortest_path(adjacency, src, dst, usable=usable)
         if nodes is None and misfits and waypoints is None:
-            # Routes turned too sharply at the corners next to an endpoint: offer wide
-            # loops through free space round both endpoints (lanes only).
+            # A route turned too sharply (typically at a corner next to an endpoint,
+            # where the arc has no room): offer wide loops through free space round
+            # both endpoints before giving up (lanes only).
             timer.start("lanes")
             waypoints = state.add_waypoints(i)
             if len(waypoints):
