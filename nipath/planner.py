@@ -26,7 +26,7 @@ from shapely.geometry import Polygon
 
 from nipath._types import BoolArray, Coords, IntArray
 from nipath.collision import CollisionChecker, Samples, sample_smoothed
-from nipath.geometry import SegmentIndex, Tolerance, grow_obstacles, merge_obstacles
+from nipath.geometry import SegmentIndex, Tolerance, merge_obstacles
 from nipath.lanes import Roadmap, corridor, footprint, lane_spacing
 from nipath.pieces import Piece, path_length
 from nipath.priority import (
@@ -426,13 +426,10 @@ def _graph_round_standing(
     squares = [np.asarray(f.exterior.coords)[:-1] for f in _standing_footprints(problem, arrived)]
     if not squares:
         return graph
-    opts = problem.options
     tol = problem.tolerance
-    bare = list(problem.obstacles)
-    ends = np.array([xy for r in problem.robots for xy in (r.source, r.destination)])
-    # As make_problem grows them (the same corners rounded where an endpoint needs it).
-    base = grow_obstacles(bare, opts.robot_radius, keep_out=ends) if opts.robot_radius > 0 else bare
-    merged = merge_obstacles(base + squares, tolerance=tol.linear, bounds=problem.inner_bounds)
+    merged = merge_obstacles(
+        [*problem.grown, *squares], tolerance=tol.linear, bounds=problem.inner_bounds
+    )
     robots = problem.robots
     return build_visibility_graph(
         merged,

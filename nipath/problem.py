@@ -140,6 +140,10 @@ class Problem:
         In request order.
     options : Options
     tolerance : Tolerance
+    grown : tuple of (k, 2) ndarray
+        The obstacles grown by the robot radius, before merging (the obstacles as given
+        when it is 0): what ``merged`` merges, for a planner that adds obstacles of its
+        own (robots standing) and merges again.
     """
 
     obstacles: tuple[Coords, ...]
@@ -148,6 +152,7 @@ class Problem:
     robots: tuple[Robot, ...]
     options: Options
     tolerance: Tolerance = field(repr=False)
+    grown: tuple[Coords, ...] = field(default=(), repr=False)
 
     @property
     def inner_bounds(self) -> tuple[float, float, float, float] | None:
@@ -306,7 +311,7 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         _check_merged(robots, merged, tol, names)
         if options.clearance > 0:
             _check_footprints(robots, bounds, options, tol)
-        return Problem(obstacles, merged, bounds, robots, options, tol)
+        return Problem(obstacles, merged, bounds, robots, options, tol, obstacles)
     grown = grow_obstacles(list(obstacles), options.robot_radius, keep_out=_endpoints(robots))
     merged = merge_obstacles(grown, tolerance=tol.linear, bounds=_shrunk(bounds, options))
     try:
@@ -320,7 +325,7 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         _check_footprints(robots, bounds, options, tol)
         raise
     _check_footprints(robots, bounds, options, tol)
-    return Problem(obstacles, merged, bounds, robots, options, tol)
+    return Problem(obstacles, merged, bounds, robots, options, tol, tuple(grown))
 
 
 def _tolerance(coords: Coords, options: Options) -> Tolerance:
