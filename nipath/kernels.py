@@ -38,7 +38,7 @@ from nipath._types import BoolArray, Coords, FloatArray, IntArray
 #: The screen's verdicts: 1 within, 0 beyond, 2 for an exact test.
 Int8Array = NDArray[np.int8]
 
-__all__ = ["EdgeGrid", "extend_rows", "segments_within", "warm_up"]
+__all__ = ["EdgeGrid", "extend_rows", "path_edges", "segments_within", "warm_up"]
 
 #: Grid cells per edge, on average: more cells, shorter walks, more memory.
 _CELLS_PER_EDGE = 2.0
@@ -1167,6 +1167,8 @@ def warm_up() -> None:
     # The search: two nodes, one edge.
     astar(np.array([0, 1, 2]), np.array([1, 0]), np.zeros(2, dtype=np.int64), np.ones(1),
           np.ones(1, dtype=np.bool_), sq[:2].copy(), 0, 1, 2, 2)  # fmt: skip
+    path_edges(np.array([0, 1, 2]), np.array([1, 0]), np.zeros(2, dtype=np.int64),
+               np.array([0, 1]))  # fmt: skip
     # The collision checker's grid kernels (imported here: nipath.geometry imports
     # this module).
     from nipath.geometry.grid import warm_up as warm_up_grid
@@ -1271,4 +1273,21 @@ def astar(
     for k in range(count - 1, -1, -1):
         out[k] = v
         v = pred[v]
+    return out
+
+
+@njit(cache=True)
+def path_edges(indptr: IntArray, nbr: IntArray, eid: IntArray, nodes: IntArray) -> IntArray:
+    """Return the id of the edge between each pair of consecutive ``nodes``.
+
+    The first entry of ``nodes[k]``'s CSR row that leads to ``nodes[k + 1]`` gives the
+    id; -1 where there is none (no such edge).
+    """
+    out = np.full(max(nodes.shape[0] - 1, 0), -1, dtype=np.int64)
+    for k in range(out.shape[0]):
+        a, b = nodes[k], nodes[k + 1]
+        for r in range(indptr[a], indptr[a + 1]):
+            if nbr[r] == b:
+                out[k] = eid[r]
+                break
     return out

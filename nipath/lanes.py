@@ -401,6 +401,11 @@ class Roadmap:
         self.version += 1
         new = np.arange(first, len(self.coords))
         live = np.flatnonzero(self.node_alive)
+        # Not to other robots' endpoints: no path of this robot may pass them (left out
+        # before the visibility tests, which cost the most).
+        other = (live >= self.n_corners) & (live < self.n_base)
+        other &= (live - self.n_corners) // 2 != robot
+        live = live[~other]
         c = self.coords
         qi, qj = self._static.cross_edges(
             c[new], self.prev[new], self.next[new], c[live], self.prev[live], self.next[live],
@@ -408,9 +413,7 @@ class Roadmap:
         )  # fmt: skip
         i, j = new[qi], live[qj]
         keep = (j != i) & ~((j >= first) & (j < i))
-        # Not to other robots' endpoints: no path of this robot may pass them.
-        other = (j >= self.n_corners) & (j < self.n_base) & ((j - self.n_corners) // 2 != robot)
-        i, j = i[keep & ~other], j[keep & ~other]
+        i, j = i[keep], j[keep]
         for done in sets:
             visible = ~done.blocked(c[i], c[j])
             i, j = i[visible], j[visible]

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
-from nipath.kernels import astar, extend_rows
+from nipath.kernels import astar, extend_rows, path_edges
 from nipath.visibility import VisibilityGraph
 
 __all__ = ["Adjacency", "independent_paths", "shortest_path"]
@@ -163,13 +163,15 @@ class Adjacency:
         Returns
         -------
         (k - 1,) ndarray of int
+
+        Raises
+        ------
+        ValueError
+            If two consecutive nodes have no edge between them.
         """
-        out = np.empty(max(len(nodes) - 1, 0), dtype=np.int64)
-        for k in range(len(out)):
-            a, b = int(nodes[k]), int(nodes[k + 1])
-            row = slice(self.indptr[a], self.indptr[a + 1])
-            # With parallel edges (none are made) the first in the row would win.
-            out[k] = self.eid[row][np.flatnonzero(self.nbr[row] == b)[0]]
+        out = path_edges(self.indptr, self.nbr, self.eid, np.asarray(nodes, dtype=np.int64))
+        if (out < 0).any():
+            raise ValueError("edge_ids: consecutive nodes without an edge between them")
         return out
 
     def path(self, source: int, target: int, usable: BoolArray) -> IntArray | None:

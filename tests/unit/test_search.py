@@ -61,3 +61,34 @@ def test_a_graph_that_is_not_grown_is_built_afresh() -> None:
         Adjacency.of(fewer, quantum=1e-3), 0, 1, usable=np.ones(len(fewer.edges), bool)
     )
     assert path is None or (path[0], path[-1]) == (0, 1)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_edge_ids_name_the_edges_of_a_path(seed: int) -> None:
+    # Parallel edges (the random graph makes some) resolve to the first in the row, as
+    # the search's own rows list them; every id joins the two nodes it is asked for.
+    rng = np.random.default_rng(seed)
+    g = _graph(rng, 30, 90)
+    adj = Adjacency.of(g)
+    walk = [int(rng.integers(30))]
+    for _ in range(12):
+        row = slice(adj.indptr[walk[-1]], adj.indptr[walk[-1] + 1])
+        if row.start == row.stop:
+            break
+        walk.append(int(adj.nbr[row][int(rng.integers(row.stop - row.start))]))
+    ids = adj.edge_ids(np.array(walk))
+    assert len(ids) == len(walk) - 1
+    for k, e in enumerate(ids):
+        assert sorted(g.edges[e].tolist()) == sorted(walk[k : k + 2])
+        row = slice(adj.indptr[walk[k]], adj.indptr[walk[k] + 1])
+        assert e == adj.eid[row][np.flatnonzero(adj.nbr[row] == walk[k + 1])[0]]
+
+
+def test_edge_ids_refuse_nodes_without_an_edge() -> None:
+    coords = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])
+    g = VisibilityGraph(coords, np.array([[0, 1]]), np.array([1.0]), np.array([-1]), 3)
+    adj = Adjacency.of(g)
+    assert adj.edge_ids(np.array([0, 1])).tolist() == [0]
+    assert adj.edge_ids(np.array([1])).tolist() == []
+    with pytest.raises(ValueError, match="without an edge"):
+        adj.edge_ids(np.array([0, 1, 2]))
