@@ -281,13 +281,7 @@ class Roadmap:
             ax0, ay0 = min(ax0, before[0]), min(ay0, before[1])
             ax1, ay1 = max(ax1, before[2]), max(ay1, before[3])
         self._material_box = (ax0, ay0, ax1, ay1)
-        # Every query segment starts and ends at a node or a new corner: the grids must
-        # cover all of them (a segment's cell walk starts in the cell of its start).
-        base = self._fixed_extent
-        if base is None:
-            lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
-            base = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
-        extent = (min(base[0], ax0), min(base[1], ay0), max(base[2], ax1), max(base[3], ay1))
+        extent = self._extent()
         memo = self._pieces
         new_set = ObstacleSet(obstacles_from_geometry(added, tolerance=tol, memo=memo), tol, extent)
         # 1. Edges that enter the new material, and nodes inside it, are gone for good.
@@ -372,16 +366,7 @@ class Roadmap:
         pts = pts[self._in_bounds(pts)]
         if len(pts):
             pts = pts[~self._static.inside(pts)]
-        lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
-        if len(pts):
-            lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
-        box = self._material_box or (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
-        extent = (
-            min(float(lo[0]), box[0]),
-            min(float(lo[1]), box[1]),
-            max(float(hi[0]), box[2]),
-            max(float(hi[1]), box[3]),
-        )
+        extent = self._extent(pts)
         if self._fixed_extent is None:
             # Without bounds the grids must be drawn again to cover the new points.
             sets = self._material_sets(extent, force=True)
@@ -453,6 +438,25 @@ class Roadmap:
             self._recent = []
         out = [] if self._merged is None else [self._merged]
         return out + [s for _, s in self._recent]
+
+    def _extent(self, points: Coords | None = None) -> tuple[float, float, float, float]:
+        """Return a box round every node, the material added and ``points``.
+
+        Every query segment starts and ends at one of them, and an obstacle set's grid
+        must cover its queries (a segment's cell walk starts in the cell of its start).
+        With bounds, the box of the map's nodes and bounds holds every node there can
+        be.
+        """
+        box = self._fixed_extent
+        if box is None:
+            lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
+            if points is not None and len(points):
+                lo, hi = np.minimum(lo, points.min(axis=0)), np.maximum(hi, points.max(axis=0))
+            box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+        m = self._material_box
+        if m is None:
+            return box
+        return (min(box[0], m[0]), min(box[1], m[1]), max(box[2], m[2]), max(box[3], m[3]))
 
     def _compact(self) -> None:
         """Drop dead edges once they are the majority, keeping the live ones in order.
