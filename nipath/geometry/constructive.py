@@ -334,22 +334,8 @@ def grow_obstacles(
     if not obstacles:
         return []
     polys = np.array([Polygon(o) for o in obstacles], dtype=object)
-    grown = np.empty(len(polys), dtype=object)
-    # All obstacles in one GEOS call per round (the same operations, element by
-    # element, as one call per obstacle).
-    todo = np.arange(len(polys))
-    r = np.full(len(polys), float(radius))
-    for _ in range(8):
-        g = shapely.buffer(polys[todo], r[todo], join_style="mitre", mitre_limit=_MITRE_LIMIT)
-        grown[todo] = g
-        # GEOS may cut an arc into slightly longer chords than the quantum: measure
-        # how close the ring really comes and grow again until it keeps ``radius``.
-        reach = shapely.distance(shapely.get_exterior_ring(g), polys[todo])
-        short = reach < radius
-        if not short.any():
-            break
-        todo = todo[short]
-        r[todo] *= radius / reach[short] * (1 + 1e-12)
+    start = np.full(len(polys), float(radius))
+    grown = _buffer_keeping(polys, start, radius, join_style="mitre", mitre_limit=_MITRE_LIMIT)
     if keep_out is not None and len(keep_out):
         _round_where_needed(polys, grown, np.asarray(keep_out, dtype=float), radius)
     return [np.asarray(shapely.get_coordinates(shapely.get_exterior_ring(g)))[:-1] for g in grown]
@@ -374,17 +360,34 @@ def _round_where_needed(polys: Any, grown: Any, points: Coords, radius: float) -
         if not len(far):
             continue
         for q in (4, 8, 16, 32, 64):
-            r = radius / math.cos(math.pi / (4 * q))
-            g = polys[k]
-            for _ in range(8):
-                g = polys[k].buffer(r, quad_segs=q)
-                reach = float(shapely.distance(shapely.get_exterior_ring(g), polys[k]))
-                if reach >= radius:
-                    break
-                r *= radius / reach * (1 + 1e-12)
+            start = np.array([radius / math.cos(math.pi / (4 * q))])
+            g = _buffer_keeping(polys[k : k + 1], start, radius, quad_segs=q)[0]
             if not shapely.contains_properly(g, pts[far]).any():
                 break
         grown[k] = g
+
+
+def _buffer_keeping(polys: Any, start: FloatArray, radius: float, **style: Any) -> Any:
+    """Buffer each polygon by ``start`` or more, until its ring keeps ``radius`` from it.
+
+    GEOS may cut an arc into slightly longer chords than its quantum: how close each
+    ring really comes is measured, and the short ones are grown again (8 rounds at
+    most).  All polygons go in one GEOS call per round, the same operations element
+    by element as one call per polygon.
+    """
+    grown = np.empty(len(polys), dtype=object)
+    todo = np.arange(len(polys))
+    r = np.array(start, dtype=float)
+    for _ in range(8):
+        g = shapely.buffer(polys[todo], r[todo], **style)
+        grown[todo] = g
+        reach = shapely.distance(shapely.get_exterior_ring(g), polys[todo])
+        short = reach < radius
+        if not short.any():
+            break
+        todo = todo[short]
+        r[todo] *= radius / reach[short] * (1 + 1e-12)
+    return grown
 
 
 def erode(obstacles: tuple[MergedObstacle, ...], distance: float) -> list[BaseGeometry]:
