@@ -102,16 +102,18 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     own two points.
     """
     pieces = smoothed.pieces
-    line = np.array([p.kind == "line" for p in pieces])
-    # Every piece as a quadratic (a line's middle control point is its midpoint).
-    quads = np.array(
-        [
-            p.points
-            if p.kind == "quadratic"
-            else np.array([p.points[0], p.points.mean(axis=0), p.points[1]])
-            for p in pieces
-        ]
-    )
+    line = np.fromiter((p.kind == "line" for p in pieces), dtype=bool, count=len(pieces))
+    # Every piece as a quadratic (a line's middle control point is its midpoint, as
+    # ``mean`` makes it: the sum of the two, halved).  One array operation per kind,
+    # not three per piece: paths have dozens of pieces and are sampled per attempt.
+    quads = np.empty((len(pieces), 3, 2))
+    lines, arcs = np.flatnonzero(line), np.flatnonzero(~line)
+    if len(arcs):
+        quads[arcs] = np.stack([pieces[k].points for k in arcs])
+    if len(lines):
+        ends = np.stack([pieces[k].points for k in lines])
+        quads[lines, 0], quads[lines, 2] = ends[:, 0], ends[:, 1]
+        quads[lines, 1] = (ends[:, 0] + ends[:, 1]) / 2.0
     bend = quads[:, 0] - 2.0 * quads[:, 1] + quads[:, 2]
     size = np.hypot(bend[:, 0], bend[:, 1])
     # steps_for: the even number of steps, at least 2, within the chord error.
@@ -133,17 +135,15 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     b[on_line] = c[on_line, 2]
     nf = steps.astype(float)
     errs = np.where(line, 0.0, size / (4.0 * nf * nf))[owner]
-    halves = [(first_edge, second_edge) for first_edge, second_edge in smoothed.edges]
-    edge_of = np.array(halves, dtype=np.int64).reshape(-1, 2)
+    edge_of = np.array(smoothed.edges, dtype=np.int64).reshape(-1, 2)
     edge = np.where(on_line | (j < n // 2), edge_of[owner, 0], edge_of[owner, 1])
-    ctrl = [p.points for p in pieces]
-    ctrl_sample = np.repeat(first, [len(p.points) for p in pieces])
+    ctrl_sample = np.repeat(first, np.where(line, 2, 3))
     return Samples(
         a,
         b,
         errs,
         edge.astype(np.int64),
-        np.concatenate(ctrl),
+        np.concatenate([p.points for p in pieces]),
         ctrl_sample.astype(np.int64),
         c,
         t0,
