@@ -29,7 +29,7 @@ from nipath.geometry import (
     point_segment_distance,
     segment_distance,
 )
-from nipath.geometry.grid import screen_pairs, split_quadratics
+from nipath.geometry.grid import cut_quadratics, screen_pairs, split_quadratics
 from nipath.problem import Problem
 from nipath.smoothing import Smoothed
 
@@ -120,29 +120,16 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     steps = np.maximum(2, np.ceil(np.sqrt(size / 4.0 / chord_error))).astype(np.int64)
     steps = np.where(line, 1, steps + steps % 2)
     first = np.concatenate([[0], np.cumsum(steps)[:-1]])
-    owner = np.repeat(np.arange(len(pieces)), steps)
-    j = np.arange(len(owner)) - first[owner]
-    n = steps[owner]
-    # numpy.linspace(0, 1, n + 1): k * (1 / n), its last value exactly 1.
-    step = 1.0 / n.astype(float)
-    t0 = j.astype(float) * step
-    t1 = np.where(j + 1 == n, 1.0, (j + 1).astype(float) * step)
-    c = quads[owner]
-    a = _quad_at(c, t0)
-    b = _quad_at(c, t1)
-    on_line = line[owner]
-    a[on_line] = c[on_line, 0]
-    b[on_line] = c[on_line, 2]
     nf = steps.astype(float)
-    errs = np.where(line, 0.0, size / (4.0 * nf * nf))[owner]
+    err_of = np.where(line, 0.0, size / (4.0 * nf * nf))
     edge_of = np.array(smoothed.edges, dtype=np.int64).reshape(-1, 2)
-    edge = np.where(on_line | (j < n // 2), edge_of[owner, 0], edge_of[owner, 1])
+    a, b, errs, edge, c, t0, t1 = cut_quadratics(quads, line, steps, first, err_of, edge_of)
     ctrl_sample = np.repeat(first, np.where(line, 2, 3))
     return Samples(
         a,
         b,
         errs,
-        edge.astype(np.int64),
+        edge,
         np.concatenate([p.points for p in pieces]),
         ctrl_sample.astype(np.int64),
         c,

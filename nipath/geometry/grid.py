@@ -12,6 +12,10 @@ envelope test.  The cells only prune: cell numbers are a monotone function of th
 coordinate (``floor((x - x0) / h)``, rounding included, then clamped), so two boxes that
 overlap share the cell of the overlap's low corner, and no overlapping pair is missed.
 An item in several cells is reported once (a stamp per item).
+
+The checker's other compiled loops live here too: cutting a path's pieces into sample
+segments and splitting doubtful ones, both bit for bit the numpy arithmetic they
+replaced.
 """
 
 from __future__ import annotations
@@ -24,9 +28,16 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from nipath._types import FloatArray, IntArray
+from nipath._types import BoolArray, Coords, FloatArray, IntArray
 
-__all__ = ["BoxGrid", "points_within", "screen_pairs", "split_quadratics", "warm_up"]
+__all__ = [
+    "BoxGrid",
+    "cut_quadratics",
+    "points_within",
+    "screen_pairs",
+    "split_quadratics",
+    "warm_up",
+]
 
 #: The most cells a grid has, whatever the number of items.
 _MAX_CELLS = 1 << 20
@@ -518,6 +529,67 @@ def _split_quadratics(sub: FloatArray, parts: int) -> Any:
     return out
 
 
+@njit(cache=True)
+def cut_quadratics(
+    quads: FloatArray,
+    line: BoolArray,
+    steps: IntArray,
+    first: IntArray,
+    err_of: FloatArray,
+    edge_of: IntArray,
+) -> tuple[Coords, Coords, FloatArray, IntArray, FloatArray, FloatArray, FloatArray]:
+    """Cut pieces into sample segments, for :func:`nipath.collision.sample_smoothed`.
+
+    Piece ``p`` (control points ``quads[p]``, a line's middle one its midpoint) gives
+    ``steps[p]`` samples from index ``first[p]``, at the parameters of
+    ``numpy.linspace(0, 1, n + 1)`` (``k * (1 / n)``, the last exactly 1), evaluated
+    as ``s s q0 + 2 s t q1 + t t q2`` in that order (plain IEEE operations, no fused
+    multiply-adds): the bits of the array version this replaced.  A line's sample is
+    its own two points.  Every sample carries its piece's chord error ``err_of[p]``
+    and control points, and the reference edge it follows: ``edge_of[p, 0]`` for a
+    line and an arc's first half, ``edge_of[p, 1]`` for the rest.
+
+    Returns
+    -------
+    a, b : (k, 2) ndarray of float
+        Sample segment ends.
+    err : (k,) ndarray of float
+    edge : (k,) ndarray of int
+    piece : (k, 3, 2) ndarray of float
+    t0, t1 : (k,) ndarray of float
+        Parameter range of each sample on its piece.
+    """
+    total = first[-1] + steps[-1] if steps.shape[0] else 0
+    a = np.empty((total, 2))
+    b = np.empty((total, 2))
+    errs = np.empty(total)
+    edge = np.empty(total, dtype=np.int64)
+    c = np.empty((total, 3, 2))
+    t0 = np.empty(total)
+    t1 = np.empty(total)
+    for p in range(steps.shape[0]):
+        n = steps[p]
+        step = 1.0 / float(n)
+        for j in range(n):
+            k = first[p] + j
+            u = float(j) * step
+            v = 1.0 if j + 1 == n else float(j + 1) * step
+            t0[k], t1[k] = u, v
+            errs[k] = err_of[p]
+            edge[k] = edge_of[p, 0] if line[p] or j < n // 2 else edge_of[p, 1]
+            for d in range(2):
+                q0, q1, q2 = quads[p, 0, d], quads[p, 1, d], quads[p, 2, d]
+                c[k, 0, d], c[k, 1, d], c[k, 2, d] = q0, q1, q2
+                if line[p]:
+                    a[k, d], b[k, d] = q0, q2
+                    continue
+                s = 1.0 - u
+                a[k, d] = s * s * q0 + 2.0 * s * u * q1 + u * u * q2
+                s = 1.0 - v
+                b[k, d] = s * s * q0 + 2.0 * s * v * q1 + v * v * q2
+    return a, b, errs, edge, c, t0, t1
+
+
 def split_quadratics(sub: FloatArray, parts: int) -> FloatArray:
     """Split quadratic arcs into equal-parameter pieces, as numpy's polar form does.
 
@@ -560,3 +632,7 @@ def warm_up() -> None:
     screen_pairs(a, b, a, b, q, t, bound, 1e-9)
     screen_pairs(a, b, a, None, q, t, bound, 1e-9)
     split_quadratics(np.array([[[0.0, 0.0], [1.0, 2.0], [2.0, 0.0]]]), 2)
+    quad = np.array([[[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]], [[1.0, 0.0], [2.0, 0.0], [2.0, 1.0]]])
+    one = np.ones(2, dtype=np.int64)
+    cut_quadratics(quad, np.array([True, False]), 2 * one, np.array([0, 2]), np.zeros(2),
+                   np.zeros((2, 2), dtype=np.int64))  # fmt: skip

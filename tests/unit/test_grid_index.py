@@ -1,5 +1,7 @@
 """The grid indexes (``grid=True``) must answer exactly as the STRtree ones did.
 
+So must the compiled splitting and sampling of quadratics answer as numpy did.
+
 The references below are the STRtree implementations as they were before the grid
 (the envelope query, the compiled screen and GEOS for the doubtful pairs; GEOS's own
 ``dwithin`` query for points), kept here so that the grid is always checked against
@@ -11,7 +13,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nipath.collision import _blossom
+from nipath.collision import _blossom, sample_smoothed
 from nipath.geometry import (
     PointIndex,
     SegmentIndex,
@@ -21,6 +23,8 @@ from nipath.geometry import (
 )
 from nipath.geometry.grid import BoxGrid, points_within, screen_pairs, split_quadratics
 from nipath.kernels import segments_within
+from nipath.pieces import Piece
+from nipath.smoothing import Smoothed
 
 
 def _segments_reference(c, d, a, b, distance):
@@ -251,3 +255,67 @@ def test_split_is_numpys_to_the_bit(k, parts, scale, seed):
     want = _split_reference(sub, parts)
     got = split_quadratics(sub, parts)
     assert got.shape == want.shape and got.tobytes() == want.tobytes()
+
+
+def _sample_reference(pieces, edges, chord_error):
+    """``sample_smoothed`` as it was in numpy: (a, b, err, edge, piece, t0, t1)."""
+
+    def quad_at(c, t):
+        t = t[:, None]
+        s = 1.0 - t
+        return s * s * c[:, 0] + 2.0 * s * t * c[:, 1] + t * t * c[:, 2]
+
+    line = np.array([p.kind == "line" for p in pieces])
+    quads = np.array(
+        [
+            p.points
+            if p.kind == "quadratic"
+            else np.array([p.points[0], p.points.mean(axis=0), p.points[1]])
+            for p in pieces
+        ]
+    )
+    bend = quads[:, 0] - 2.0 * quads[:, 1] + quads[:, 2]
+    size = np.hypot(bend[:, 0], bend[:, 1])
+    steps = np.maximum(2, np.ceil(np.sqrt(size / 4.0 / chord_error))).astype(np.int64)
+    steps = np.where(line, 1, steps + steps % 2)
+    first = np.concatenate([[0], np.cumsum(steps)[:-1]])
+    owner = np.repeat(np.arange(len(pieces)), steps)
+    j = np.arange(len(owner)) - first[owner]
+    n = steps[owner]
+    step = 1.0 / n.astype(float)
+    t0 = j.astype(float) * step
+    t1 = np.where(j + 1 == n, 1.0, (j + 1).astype(float) * step)
+    c = quads[owner]
+    a, b = quad_at(c, t0), quad_at(c, t1)
+    on_line = line[owner]
+    a[on_line] = c[on_line, 0]
+    b[on_line] = c[on_line, 2]
+    nf = steps.astype(float)
+    errs = np.where(line, 0.0, size / (4.0 * nf * nf))[owner]
+    edge_of = np.array(edges, dtype=np.int64).reshape(-1, 2)
+    edge = np.where(on_line | (j < n // 2), edge_of[owner, 0], edge_of[owner, 1])
+    return a, b, errs, edge, c, t0, t1
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.integers(1, 12),
+    st.sampled_from([1.0, 1e-3, 1e5, 1e-100, 1e100]),
+    st.floats(1e-4, 1.0),
+    st.integers(0, 2**32 - 1),
+)
+def test_sampling_is_numpys_to_the_bit(k, scale, chord, seed):
+    rng = np.random.default_rng(seed)
+    off = rng.uniform(-1e4, 1e4, 2) * scale
+    pieces = tuple(
+        Piece("line", rng.normal(size=(2, 2)) * scale + off)
+        if rng.random() < 0.4
+        else Piece("quadratic", rng.normal(size=(3, 2)) * scale + off)
+        for _ in range(k)
+    )
+    edges = tuple((int(e), int(e) + int(rng.integers(0, 2))) for e in rng.integers(0, 9, k))
+    got = sample_smoothed(Smoothed(pieces, edges, None), chord * scale)
+    want = _sample_reference(pieces, edges, chord * scale)
+    for name, w in zip(("a", "b", "err", "edge", "piece", "t0", "t1"), want, strict=True):
+        g = getattr(got, name)
+        assert g.dtype == w.dtype and g.shape == w.shape and g.tobytes() == w.tobytes(), name
