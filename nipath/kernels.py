@@ -380,6 +380,7 @@ def _blocked_many(
     nx: int,
     ny: int,
     tol: float,
+    box: FloatArray,
 ) -> BoolArray:
     k = ux.shape[0]
     m = ax.shape[0]
@@ -389,6 +390,16 @@ def _blocked_many(
     tickets = np.zeros(2, dtype=np.int64)
     cuts = np.empty(_MAX_CUTS + 2, dtype=np.float64)
     for s in range(k):
+        # A segment whose box misses the material's (grown by twice the tolerance)
+        # meets no edge and lies outside; the grid spans the whole floor even for one
+        # corridor's set, so the walk is skipped, not merely empty.
+        if (
+            min(ux[s], vx[s]) > box[2]
+            or max(ux[s], vx[s]) < box[0]
+            or min(uy[s], vy[s]) > box[3]
+            or max(uy[s], vy[s]) < box[1]
+        ):
+            continue
         out[s] = _segment_blocked(
             ux[s],
             uy[s],
@@ -475,6 +486,11 @@ class EdgeGrid:
         self._ny = max(1, min(2048, math.ceil(hgt / h)))
         self._h = max(w / self._nx, hgt / self._ny)
         self._x0, self._y0 = x0, y0
+        # The material's box, grown as the cells file the edges (2 tolerances).
+        pad = 2.0 * tolerance
+        lo = np.minimum(a.min(axis=0), b.min(axis=0)) if len(a) else np.zeros(2)
+        hi = np.maximum(a.max(axis=0), b.max(axis=0)) if len(a) else np.zeros(2)
+        self._box = np.array([lo[0] - pad, lo[1] - pad, hi[0] + pad, hi[1] + pad])
         self._start, self._items = _build(
             self._ax, self._ay, self._bx, self._by,
             x0, y0, self._h, self._nx, self._ny, 2.0 * tolerance,
@@ -537,7 +553,7 @@ class EdgeGrid:
             np.ascontiguousarray(u[:, 0]), np.ascontiguousarray(u[:, 1]),
             np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]),
             self._ax, self._ay, self._bx, self._by, self._start, self._items,
-            self._x0, self._y0, self._h, self._nx, self._ny, self.tolerance,
+            self._x0, self._y0, self._h, self._nx, self._ny, self.tolerance, self._box,
         )  # fmt: skip
 
 

@@ -156,3 +156,28 @@ def test_the_compiled_kernel_agrees_with_the_vectorised_reference(seed):
     keep = np.hypot(*(pts[i] - pts[j]).T) > 1e-6
     u, v = pts[i[keep]], pts[j[keep]]
     assert (obstacles.blocked(u, v) == obstacles.blocked_numpy(u, v)).all()
+
+
+@settings(max_examples=40)
+@given(st.integers(0, 10_000))
+def test_a_small_set_on_a_wide_floor_answers_as_the_reference(seed):
+    """A corridor's own set: a little material, a grid over the whole floor.  Segments
+    that pass its box, cross it, end on it or lie far off are judged as numpy does
+    (the kernel skips the walk of those whose box misses the material's)."""
+    from nipath.visibility import ObstacleSet
+
+    rng = np.random.default_rng(seed)
+    c = rng.uniform(40, 60, 2)
+    blob = shapely.Point(c).buffer(rng.uniform(1, 5), quad_segs=3)
+    blob = blob.union(shapely.box(*(c - rng.uniform(0, 3, 2)), *(c + rng.uniform(0, 3, 2))))
+    merged = merge_obstacles([np.asarray(blob.exterior.coords)[:-1]], tolerance=1e-9 * 100)
+    obstacles = ObstacleSet(merged, 1e-7, (0.0, 0.0, 100.0, 100.0))
+    ring = np.concatenate([r for ob in merged for r in ob.rings])
+    near = c + rng.uniform(-8, 8, (40, 2))
+    pts = np.concatenate([ring, near, rng.uniform(0, 100, (40, 2))])
+    i, j = rng.integers(0, len(pts), 500), rng.integers(0, len(pts), 500)
+    keep = np.hypot(*(pts[i] - pts[j]).T) > 1e-6
+    u, v = pts[i[keep]], pts[j[keep]]
+    got = obstacles.blocked(u, v)
+    assert (got == obstacles.blocked_numpy(u, v)).all()
+    assert got.any() and not got.all()
