@@ -22,6 +22,8 @@ an earlier path.  Here the path itself is the obstacle:
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
@@ -39,11 +41,18 @@ LANE_GAP_REL = 1e-3
 #: Chord error of the path's samples and the corridor's simplification, times the spacing.
 _SAMPLE_OF_SPACING = 0.02
 _SIMPLIFY_OF_SPACING = 0.05
-#: Vertices per quarter circle of the corridor's round parts: few, so that a corridor
-#: adds few graph nodes.  A buffer's vertices lie on its circles and its chords cut
-#: inside by ``1 - cos(pi / (4 q))``, so every radius is divided by that cosine.
+#: Vertices per quarter circle of the end discs: few, so that a corridor adds few
+#: graph nodes.
 _QUAD_SEGS = 2
-_CHORD = float(np.cos(np.pi / (4 * _QUAD_SEGS)))
+_END_CHORD = float(np.cos(np.pi / (4 * _QUAD_SEGS)))
+#: How far a corridor's mitred corner may reach, in buffer radii, before GEOS cuts it
+#: square (still outside the round join it replaces: the cut is that far out).
+_MITRE_LIMIT = 2.0
+#: Chord error of the samples that bound the true band where a pocket is cut, times
+#: the spacing: an endpoint farther than ``(1 + this) s`` from the path stays outside.
+_BAND_OF_SPACING = 1e-3
+#: Vertices per quarter circle of that band's round ends (they stay out of the graph).
+_BAND_QUAD_SEGS = 32
 #: Dead roadmap edges tolerated before they are dropped (and at least as many as live).
 _COMPACT_MIN = 4096
 #: Corridors asked about one by one before they are merged into one obstacle set.
@@ -117,9 +126,13 @@ def corridor(
     pts = sample_path(pieces, err)
     line = LineString(pts) if len(pts) > 1 else shapely.Point(pts[0])
     # Douglas-Peucker moves the boundary by at most ``simp``, so buffering that much
-    # further first keeps the whole (s + err)-band inside.
+    # further first keeps the whole (s + err)-band inside.  Mitred joins and square
+    # caps lie outside the round ones, so the radius needs no allowance for chords
+    # cutting inside circles (which made a corridor 16 % wider than the spacing along
+    # its straight runs, and swallowed endpoints there a robot could leave from).
+    reach = spacing + err + simp
     shape: BaseGeometry = line.buffer(
-        (spacing + err + simp) / _CHORD, quad_segs=_QUAD_SEGS
+        reach, cap_style="flat", join_style="mitre", mitre_limit=_MITRE_LIMIT
     ).simplify(simp)
     ends = np.array([pts[0], pts[-1]])
     if len(keep_out):
@@ -134,14 +147,33 @@ def corridor(
         room = shapely.distance(material, shapely.points(ends)) - 2.0 * spacing
         gap = np.minimum(gap, room + 2.0 * spacing)
     radii = np.clip(np.minimum(cap, gap - 2.0 * spacing), spacing, None)
-    discs = [
-        shapely.Point(e).buffer(r, quad_segs=_QUAD_SEGS) for e, r in zip(ends, radii, strict=True)
-    ]
-    shape = shapely.unary_union([shape, *discs])
+    # The discs' chords cut inside their circles by cos(pi / (4 q)): no smaller than
+    # that radius over the cosine, a disc holds the band's round end.
+    radii = np.maximum(radii, reach / _END_CHORD)
+    band = shape
+    shape = _with_ends(band, ends, radii)
+    if len(keep_out) and (radii > reach / _END_CHORD).any() and _encloses(shape, keep_out):
+        # A wide end disc that closes the path's own loop would shut another robot's
+        # endpoint in (the way round the end, which the disc is for, is then no way
+        # out): the ends keep only what the band needs.
+        shape = _with_ends(band, ends, np.full(2, reach / _END_CHORD))
     if len(keep_out):
         near = keep_out[shapely.dwithin(shape, shapely.points(keep_out), 2.0 * spacing)]
         if len(near):
-            band = line.buffer((spacing + err) / _CHORD, quad_segs=_QUAD_SEGS)
+            # The true band from finer samples, so that only endpoints within
+            # ``(1 + _BAND_OF_SPACING) s`` of the path are left in it.
+            fine = _BAND_OF_SPACING * spacing
+            tight = sample_path(pieces, fine)
+            trace = LineString(tight) if len(tight) > 1 else shapely.Point(tight[0])
+            band = trace.buffer(
+                spacing + fine, cap_style="flat", join_style="mitre", mitre_limit=_MITRE_LIMIT
+            )
+            # Round ends, circumscribed: a square end would reach 1.4 s out.
+            wide = (spacing + fine) / math.cos(math.pi / (4 * _BAND_QUAD_SEGS))
+            tips = [tight[0], tight[-1]]
+            band = shapely.unary_union(
+                [band, *(shapely.Point(t).buffer(wide, quad_segs=_BAND_QUAD_SEGS) for t in tips)]
+            )
             # Cut a pocket round each nearby endpoint, but only outside the true band.
             pocket = 2.0 * (err + simp) + tolerance.margin
             holes = shapely.unary_union([shapely.Point(p).buffer(pocket + spacing) for p in near])
@@ -149,6 +181,22 @@ def corridor(
     parts = list(getattr(shape, "geoms", [shape]))
     main = max(parts, key=lambda g: g.area)
     return Polygon(main.exterior)
+
+
+def _with_ends(band: BaseGeometry, ends: Coords, radii: FloatArray) -> BaseGeometry:
+    """Return ``band`` with a disc of each radius round each end."""
+    discs = [
+        shapely.Point(e).buffer(r, quad_segs=_QUAD_SEGS) for e, r in zip(ends, radii, strict=True)
+    ]
+    return shapely.unary_union([band, *discs])
+
+
+def _encloses(shape: BaseGeometry, points: Coords) -> bool:
+    """Whether some point lies in a hole of ``shape`` (room it closes round)."""
+    holes = [Polygon(ring) for part in getattr(shape, "geoms", [shape]) for ring in part.interiors]
+    if not holes:
+        return False
+    return bool(shapely.contains_xy(shapely.unary_union(holes), points[:, 0], points[:, 1]).any())
 
 
 def footprint(centre: Coords, spacing: float) -> Polygon:

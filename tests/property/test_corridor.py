@@ -1,0 +1,119 @@
+"""A corridor holds the whole spacing band of its path and never swallows an endpoint.
+
+The band is what later paths may not enter; an endpoint farther from the path than the
+spacing must stay outside, or its robot has no way out (stress run 2: an endpoint 2.1
+from a path with spacing 2 was swallowed by a corridor 2.3 wide, and two robots on an
+empty floor came back one `no_path`).
+"""
+
+import math
+
+import numpy as np
+import shapely
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+import nipath
+from nipath.geometry import Tolerance
+from nipath.lanes import corridor
+from nipath.pieces import sample_path
+from nipath.rounding import round_corners
+from nipath.smoothing import Misfit
+
+TOL = Tolerance(100.0)
+
+
+@st.composite
+def paths(draw):
+    """A smoothed path: a random polyline rounded with a random turning radius."""
+    n = draw(st.integers(2, 6))
+    pts = np.array(
+        [[draw(st.floats(-40, 40)), draw(st.floats(-40, 40))] for _ in range(n)], dtype=float
+    )
+    steps = np.hypot(*np.diff(pts, axis=0).T)
+    assume((steps >= 1.0).all() and math.dist(pts[0], pts[-1]) >= 1.0)
+    radius = draw(st.sampled_from([0.5, 1.0, 3.0]))
+    rounded = round_corners(pts, turning_radius=radius, tolerance=TOL)
+    if isinstance(rounded, Misfit):
+        rounded = round_corners(pts[[0, -1]], turning_radius=radius, tolerance=TOL)
+    assert not isinstance(rounded, Misfit)
+    return rounded.pieces
+
+
+def _trace(pieces, err):
+    pts = sample_path(pieces, err)
+    return shapely.LineString(pts) if len(pts) > 1 else shapely.Point(pts[0])
+
+
+@settings(max_examples=150, deadline=None)
+@given(paths(), st.sampled_from([0.2, 0.6, 2.0]), st.sampled_from([0.0, 1.0, 3.0]), st.data())
+def test_the_corridor_holds_the_band_and_leaves_endpoints_out(pieces, spacing, turn, data):
+    fine = _trace(pieces, 1e-5 * spacing)
+    seed = data.draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    # Endpoints just beyond the band (from 1.003 s out) and anywhere near the path.
+    lo, hi = np.array(fine.bounds[:2]) - 3 * spacing, np.array(fine.bounds[2:]) + 3 * spacing
+    cand = rng.uniform(lo, hi, (400, 2))
+    d = shapely.distance(fine, shapely.points(cand))
+    others = cand[d > 1.003 * spacing + 1e-5 * spacing][:12]
+    shape = corridor(pieces, spacing=spacing, cap=turn + spacing, keep_out=others, tolerance=TOL)
+    assert shape.is_valid and not shape.interiors
+    # Every point within the spacing of the exact path (its dense samples, and discs
+    # round them at the spacing) is covered.
+    on = np.asarray(fine.coords) if fine.geom_type == "LineString" else np.array([fine.coords[0]])
+    ang = np.linspace(0, 2 * math.pi, 24, endpoint=False)
+    ring = on[:, None, :] + spacing * np.stack([np.cos(ang), np.sin(ang)], axis=1)[None]
+    probe = shapely.points(ring.reshape(-1, 2))
+    gap = shapely.distance(shape, probe)
+    assert gap.max() <= 1e-9 * (1 + spacing), f"band point {gap.max():.3g} outside"
+    # And no other robot's endpoint is inside, unless the path closes round it: where
+    # the path comes back within 2.4 s of itself the corridor (up to 1.16 s wide, see
+    # corridor()) may close the gap, and the room behind is the corridor's.
+    if len(others):
+        loop = fine.buffer(1.2 * spacing, quad_segs=32)
+        filled = shapely.unary_union(
+            [shapely.Polygon(g.exterior) for g in getattr(loop, "geoms", [loop])]
+        )
+        free = ~shapely.contains_xy(filled, others[:, 0], others[:, 1])
+        free &= shapely.distance(fine, shapely.points(others)) > 1.003 * spacing
+        inside = shapely.contains_xy(shape, others[:, 0], others[:, 1]) & free
+        assert not inside.any(), others[inside]
+
+
+def test_two_robots_on_an_empty_floor_both_plan():
+    # b starts 2.1 from a's path, with a spacing of 2: it must go round a's end.
+    body = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "a", "source": [0, 0], "destination": [20, 0]},
+            {"id": "b", "source": [5, -2.1], "destination": [10, 30]},
+        ],
+        "robot_radius": 1,
+    }
+    out = nipath.plan_json(body)
+    assert out["summary"]["planned"] == 2 and out["summary"]["verified"]
+    side = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "a", "source": [10, 30], "destination": [5, -2.1]},
+            {"id": "b", "source": [0, 0], "destination": [20, 0]},
+        ],
+        "robot_radius": 0.5,
+        "clearance": 1,
+    }
+    out = nipath.plan_json(side)
+    assert out["summary"]["planned"] == 2 and out["summary"]["verified"]
+
+
+def test_a_wide_end_disc_does_not_shut_an_endpoint_in():
+    # The path runs round three sides of a triangle and ends 1.5 from where it started:
+    # an end disc of R + s there would close the triangle round (-2.07, -0.84).
+    poly = np.array([[0.0, 0.0], [-4.0, 0.35], [0.0, -4.0], [2.0, -0.2], [0.0, 2.0]])
+    rounded = round_corners(poly, turning_radius=1.0, tolerance=TOL)
+    assert not isinstance(rounded, Misfit)
+    others = np.array([[-2.067, -0.843], [-1.294, 1.622], [2.763, -0.186], [-5.55, 0.984]])
+    shape = corridor(rounded.pieces, spacing=0.6, cap=1.6, keep_out=others, tolerance=TOL)
+    assert not shapely.contains_xy(shape, others[:, 0], others[:, 1]).any()
+    # With nobody inside, the ends keep their wide discs.
+    wide = corridor(rounded.pieces, spacing=0.6, cap=1.6, keep_out=others[1:], tolerance=TOL)
+    assert wide.area > shape.area
