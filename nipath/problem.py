@@ -48,6 +48,11 @@ MIN_EXTENT = 1e-100
 #: A positive turning radius, robot radius or clearance below this fraction of the
 #: map's extent is refused: it would be lost in the tolerances.
 MIN_RADIUS_REL = 1e-6
+#: A turning radius, robot radius or clearance over this many times the extent of the
+#: map's own geometry is refused: the tolerances follow the largest length in the
+#: problem, and past this they would swallow the obstacles (a straight line through a
+#: rack, certified).  No turn of such a radius fits on the map anyway.
+MAX_RADIUS_RATIO = 1e3
 _TOP_LEVEL_KEYS = {
     "map",
     "robots",
@@ -330,8 +335,17 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
 
 def _tolerance(coords: Coords, options: Options) -> Tolerance:
     """Tolerances from the extent of everything the problem mentions (not its magnitude)."""
-    extent = float(np.max(np.ptp(coords, axis=0)))
-    extent = max(extent, options.robot_radius, options.clearance, options.turning_radius)
+    drawn = float(np.max(np.ptp(coords, axis=0)))
+    if drawn >= MIN_EXTENT:
+        for key in ("turning_radius", "robot_radius", "clearance"):
+            value = getattr(options, key)
+            if value > MAX_RADIUS_RATIO * drawn:
+                raise InputError(
+                    key,
+                    f"{value:g} is over {MAX_RADIUS_RATIO:g} times the extent of the map "
+                    f"and robots ({drawn:.6g}): nothing of that size fits on this map",
+                )
+    extent = max(drawn, options.robot_radius, options.clearance, options.turning_radius)
     magnitude = float(np.max(np.abs(coords)))
     if extent < MIN_EXTENT:
         raise InputError("map", f"the map's extent {extent:g} is too small for float geometry")

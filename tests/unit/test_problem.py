@@ -198,3 +198,41 @@ def test_an_endpoint_off_an_obstacle_corner_by_more_than_the_radius_is_valid(
     )
     with pytest.raises(InputError, match="closer than robot_radius"):
         make_problem(body)
+
+
+RACK = {
+    "map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]]},
+    "robots": [{"id": "a", "source": [0, 0], "destination": [10, 0]}],
+}
+
+
+@pytest.mark.parametrize(
+    "key, value",
+    [
+        ("clearance", 2e9),
+        ("turning_radius", 1e10),
+        ("robot_radius", 1e20),
+        ("turning_radius", 1.7e308),
+    ],
+)
+def test_a_size_far_beyond_the_map_is_refused_by_name(key, value):
+    # The tolerances follow the largest length in the problem: such a size used to
+    # swallow the rack, and the straight line through it came back certified (or the
+    # robot's endpoints merged, reported as "equals the robot's own source").
+    with pytest.raises(InputError, match=rf"^{key}: .*over 1000 times the extent"):
+        nipath.plan_json(dict(RACK, **{key: value}))
+
+
+@pytest.mark.parametrize("radius", [20.0, 900.0, 10_000.0])
+def test_a_large_turning_radius_never_passes_through_the_rack(radius):
+    shapely = pytest.importorskip("shapely")
+    out = nipath.plan_json(dict(RACK, turning_radius=radius))
+    assert out["summary"]["verified"]
+    rack = shapely.Polygon(RACK["map"]["obstacles"][0])
+    for f in out["features"]:
+        if f["geometry"] is not None:
+            assert not shapely.LineString(f["geometry"]["coordinates"]).crosses(rack)
+            assert not shapely.LineString(f["geometry"]["coordinates"]).within(rack)
+    # With the way clear, the robot drives straight whatever its radius.
+    clear = dict(RACK, map={"obstacles": [[[4, 2], [6, 2], [6, 4], [4, 4]]]}, turning_radius=radius)
+    assert nipath.plan_json(clear)["summary"]["planned"] == 1
