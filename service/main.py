@@ -215,6 +215,10 @@ def _invalid(location: str, message: str, detail: str | None = None) -> Response
     )
 
 
+#: What a multipart request part's ``map`` may add to an uploaded SVG file.
+_SVG_OPTIONS = frozenset({"bounds", "units", "tolerance"})
+
+
 async def _read_request(request: Request, *, robots: bool = True) -> dict[str, Any] | Response:
     """Parse a JSON or multipart body into the request dict (or an error response).
 
@@ -254,13 +258,36 @@ async def _read_request(request: Request, *, robots: bool = True) -> dict[str, A
         mtext = parts.get("map")
         if mtext is None:
             return _invalid("map", "the 'map' file part is missing", "missing")
+        given = data.get("map")
         if mtext.lstrip().startswith("{"):
+            if given is not None:
+                return _invalid(
+                    "request.map",
+                    "the map is given twice: in the 'map' file and in the 'request' part; "
+                    "leave it out of the 'request' part",
+                    "map given twice",
+                )
             try:
                 data["map"] = orjson.loads(mtext)
             except orjson.JSONDecodeError as err:
                 return _invalid("map", f"the map part is not JSON: {err}", str(err))
         else:
-            data["map"] = {"svg": mtext}
+            # An SVG file is the drawing; the request part's map may say what the SVG
+            # cannot (its bounds, units, tolerance), and nothing is dropped silently.
+            extra: dict[str, Any] = {}
+            if given is not None:
+                if not isinstance(given, dict):
+                    return _invalid("request.map", "must be an object", "not an object")
+                other = sorted(set(given) - _SVG_OPTIONS)
+                if other:
+                    return _invalid(
+                        f"request.map.{other[0]}",
+                        "the drawing comes from the 'map' file: beside an SVG file the "
+                        "request part's map may only give " + ", ".join(sorted(_SVG_OPTIONS)),
+                        "not allowed beside a map file",
+                    )
+                extra = dict(given)
+            data["map"] = {**extra, "svg": mtext}
     else:
         return problem(
             415,

@@ -238,3 +238,40 @@ def test_limits_apply_to_svg_maps_once_read():
         body = problem_of(c.post("/plan", json={"map": {"svg": two}, **SVG_ROBOTS}), 422)
         assert "NIPATH_MAX_OBSTACLES" in body["detail"]
         assert c.post("/plan", json={"map": {"svg": SVG_MAP}, **SVG_ROBOTS}).status_code == 200
+
+
+def test_multipart_svg_takes_bounds_and_units_from_the_request_part(client):
+    def post(map_extra, svg=SVG_MAP, name="floor.svg"):
+        body = dict(SVG_ROBOTS, map=map_extra) if map_extra is not None else SVG_ROBOTS
+        return client.post(
+            "/plan",
+            files={"map": (name, svg, "image/svg+xml"), "request": ("r.json", json.dumps(body))},
+        )
+
+    # Bounds that leave the destination (90, 30) outside: no longer silently dropped.
+    r = post({"bounds": [0, 0, 50, 60]})
+    assert r.status_code == 422, r.text
+    assert r.json()["errors"][0]["location"].startswith("robots[0].destination")
+    r = post({"bounds": [0, 0, 100, 60]})
+    assert r.status_code == 200 and r.json()["summary"]["planned"] == 1
+    # Units: a drawing 100 mm wide over a viewBox 200 wide.  In user units the shelf
+    # (y 40 .. 80) is off the robot's straight line at y = 30; in millimetres it is
+    # halved onto y 20 .. 40, across it, and the robot goes round.
+    mm = (
+        '<svg xmlns="http://www.w3.org/2000/svg" width="100mm" height="60mm" '
+        'viewBox="0 0 200 120"><rect x="80" y="40" width="40" height="40"/></svg>'
+    )
+
+    def turns(units):
+        r = post({"units": units, "bounds": [0, 0, 200, 120]}, svg=mm)
+        assert r.status_code == 200, r.text
+        return len(r.json()["features"][0]["properties"]["reference_path"]) - 2
+
+    assert turns("user") == 0 and turns("mm") > 0
+    # A drawing in both parts, or a JSON map file beside a request map, is refused.
+    r = post({"obstacles": []})
+    assert r.status_code == 422
+    assert r.json()["errors"][0]["location"] == "request.map.obstacles"
+    r = post({"bounds": [0, 0, 100, 60]}, svg=json.dumps(DEMO["map"]), name="map.json")
+    assert r.status_code == 422
+    assert "given twice" in r.json()["detail"]
