@@ -37,6 +37,7 @@ __all__ = [
     "Robot",
     "Smoothing",
     "Strategy",
+    "check_map",
     "make_problem",
 ]
 
@@ -290,16 +291,8 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         raise InputError("", "the request must be a JSON object")
     _unknown(request.keys(), _TOP_LEVEL_KEYS, "")
     options = _options(request)
-    map_ = request.get("map")
-    if not isinstance(map_, dict):
-        raise InputError("map", "is required: an object with 'obstacles' (and optional 'bounds')")
-    _unknown(map_.keys(), _MAP_KEYS, "map")
-    raw_obstacles = map_.get("obstacles", [])
-    if not isinstance(raw_obstacles, list):
-        raise InputError("map.obstacles", "must be a list of polygons")
-    names = obstacle_names or [f"map.obstacles[{i}]" for i in range(len(raw_obstacles))]
-    obstacles = tuple(_polygon(o, names[i]) for i, o in enumerate(raw_obstacles))
-    bounds = _bounds(map_["bounds"]) if map_.get("bounds") is not None else None
+    obstacles, bounds = check_map(request.get("map"), obstacle_names=obstacle_names)
+    names = obstacle_names or [f"map.obstacles[{i}]" for i in range(len(obstacles))]
     robots = _robots(request.get("robots"))
 
     coords = list(obstacles) + [np.array([r.source, r.destination]) for r in robots]
@@ -331,6 +324,54 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         raise
     _check_footprints(robots, bounds, options, tol)
     return Problem(obstacles, merged, bounds, robots, options, tol, tuple(grown))
+
+
+def check_map(
+    map_: Any, *, obstacle_names: list[str] | None = None
+) -> tuple[tuple[Coords, ...], tuple[float, float, float, float] | None]:
+    """Validate an obstacle map as :func:`make_problem` does, without robots.
+
+    Parameters
+    ----------
+    map_ : dict
+        ``{"obstacles": [...], "bounds": [...]}`` (SVG and GeoJSON maps are read into
+        this form by :func:`nipath.io.resolve_map`).
+    obstacle_names : list of str, optional
+        How to name each obstacle in errors (default ``map.obstacles[i]``).
+
+    Returns
+    -------
+    obstacles : tuple of (k, 2) ndarray
+        Each polygon without its closing point or repeated vertices.
+    bounds : tuple of four float or None
+
+    Raises
+    ------
+    InputError
+        For the first invalid part: a polygon with fewer than 3 distinct vertices, no
+        area or crossing edges, a coordinate that is not a finite number within
+        ``MAX_COORDINATE``, bad bounds, an unknown field.
+
+    Examples
+    --------
+    >>> obstacles, bounds = check_map({"obstacles": [[[0, 0], [2, 0], [1, 2], [0, 0]]]})
+    >>> obstacles[0].tolist(), bounds
+    ([[0.0, 0.0], [2.0, 0.0], [1.0, 2.0]], None)
+    >>> check_map({"obstacles": [[[0, 0], [2, 0], [1, 0]]]})
+    Traceback (most recent call last):
+    ...
+    nipath.errors.InputError: map.obstacles[0]: has zero area (its vertices are collinear)
+    """
+    if not isinstance(map_, dict):
+        raise InputError("map", "is required: an object with 'obstacles' (and optional 'bounds')")
+    _unknown(map_.keys(), _MAP_KEYS, "map")
+    raw_obstacles = map_.get("obstacles", [])
+    if not isinstance(raw_obstacles, list):
+        raise InputError("map.obstacles", "must be a list of polygons")
+    names = obstacle_names or [f"map.obstacles[{i}]" for i in range(len(raw_obstacles))]
+    obstacles = tuple(_polygon(o, names[i]) for i, o in enumerate(raw_obstacles))
+    bounds = _bounds(map_["bounds"]) if map_.get("bounds") is not None else None
+    return obstacles, bounds
 
 
 def _tolerance(coords: Coords, options: Options) -> Tolerance:

@@ -23,7 +23,7 @@ import numpy as np
 
 from nipath._types import FloatArray
 from nipath.io import load_problem, resolve_map
-from nipath.problem import Problem
+from nipath.problem import Problem, check_map
 
 __all__ = ["PALETTE", "REASON_TEXT", "map_outline", "reason_text", "render_svg"]
 
@@ -195,7 +195,8 @@ def map_outline(map_: dict[str, Any]) -> dict[str, Any]:
     Raises
     ------
     InputError
-        If the map cannot be read.
+        If the map cannot be read, or a plan would refuse it (see
+        :func:`nipath.problem.check_map`).
 
     Examples
     --------
@@ -204,11 +205,13 @@ def map_outline(map_: dict[str, Any]) -> dict[str, Any]:
     >>> out["y_up"], len(out["obstacles"])
     (False, 1)
     """
-    resolved, _ = resolve_map({"map": map_})
-    got = resolved["map"]
+    resolved, names = resolve_map({"map": map_})
+    # Validated as a plan's map is: what /plan refuses is refused here too, and each
+    # ring is the one the planner reads (no closing point, no repeated vertex).
+    obstacles, bounds = check_map(resolved["map"], obstacle_names=names)
     return {
-        "obstacles": [[[float(x), float(y)] for x, y, *_ in o] for o in got.get("obstacles", [])],
-        "bounds": got.get("bounds"),
+        "obstacles": [o.tolist() for o in obstacles],
+        "bounds": None if bounds is None else list(bounds),
         "y_up": not _is_svg_map({"map": map_}),
     }
 

@@ -250,6 +250,32 @@ def test_map_route_errors_name_the_place(client):
     assert r.json()["errors"][0]["detail"] == "unknown field; allowed: map"
 
 
+@pytest.mark.parametrize(
+    ("ring", "says"),
+    [
+        ([[0, 0], [2, 2], [2, 0], [0, 2]], "self-intersecting"),
+        ([[0, 0], [1, 1], [2, 2]], "zero area"),
+        ([[0, 0], [1e300, 0], [0, 1]], "too large"),
+    ],
+)
+def test_map_route_refuses_what_a_plan_refuses(client, ring, says):
+    body = {"map": {"obstacles": [[[5, 5], [6, 5], [6, 6]], ring]}}
+    r = client.post("/map", json=body)
+    assert r.status_code == 422, r.text
+    assert r.json()["errors"][0]["location"].startswith("map.obstacles[1]")
+    assert says in r.json()["detail"]
+    robots = [{"id": "a", "source": [10, 10], "destination": [12, 10]}]
+    plan = client.post("/plan", json={**body, "robots": robots})
+    assert plan.status_code == 422 and plan.json()["detail"] == r.json()["detail"]
+
+
+def test_map_route_answers_the_rings_the_planner_reads(client):
+    # A closing point and a repeated vertex are dropped, as the planner drops them.
+    ring = [[0, 0], [4, 0], [4, 0], [4, 3], [0, 3], [0, 0]]
+    out = client.post("/map", json={"map": {"obstacles": [ring]}}).json()
+    assert out["obstacles"] == [[[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]]
+
+
 # ----- the pages: served by the service itself, no CDN -----------------------------------
 
 
