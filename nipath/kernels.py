@@ -362,6 +362,10 @@ def _segment_blocked(
     return False
 
 
+#: No stop flags (every segment judged by the material alone).
+_NO_STOP = np.zeros((0, 2), dtype=np.float64)
+
+
 @njit(cache=True)
 def _blocked_many(
     ux: FloatArray,
@@ -381,6 +385,7 @@ def _blocked_many(
     ny: int,
     tol: float,
     box: FloatArray,
+    stop: FloatArray,
 ) -> BoolArray:
     k = ux.shape[0]
     m = ax.shape[0]
@@ -421,7 +426,7 @@ def _blocked_many(
             seen_ray,
             tickets,
             cuts,
-            np.zeros((0, 2), dtype=np.float64),
+            stop,
         )
     return out
 
@@ -536,12 +541,15 @@ class EdgeGrid:
         rest = (*_grid_args(self), u is v, least, flags)
         return _cross_edges(c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *rest)
 
-    def blocked(self, u: Coords, v: Coords) -> BoolArray:
+    def blocked(self, u: Coords, v: Coords, *, stop: Coords | None = None) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of the material.
 
         Parameters
         ----------
         u, v : (k, 2) ndarray of float
+        stop : (m, 2) ndarray of float, optional
+            As in :meth:`cross_edges`: a segment whose open interior passes cleanly
+            through a flagged edge's start (a graph node) counts as blocked too.
 
         Returns
         -------
@@ -554,6 +562,7 @@ class EdgeGrid:
             np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]),
             self._ax, self._ay, self._bx, self._by, self._start, self._items,
             self._x0, self._y0, self._h, self._nx, self._ny, self.tolerance, self._box,
+            _NO_STOP if stop is None else np.ascontiguousarray(stop, dtype=np.float64),
         )  # fmt: skip
 
 

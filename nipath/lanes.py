@@ -258,14 +258,17 @@ class Roadmap:
         self._static = static
         self._tol = tolerance
         self._bounds = bounds
-        #: The material added so far: ``_merged`` (one set, of the union of what was
-        #: added before the last merge) and ``_recent`` (one set per call since).
-        #: A segment is blocked by the union iff it is blocked by one of them (up to
-        #: a segment running exactly along two touching pieces' shared boundary), so
-        #: the union's set is rebuilt only every :data:`_MERGE_EVERY` corridors.
-        self._union: BaseGeometry | None = None
-        self._merged: ObstacleSet | None = None
-        self._recent: list[tuple[BaseGeometry, ObstacleSet]] = []
+        #: The material added so far, in levels: level 0 holds one set per call, and
+        #: every :data:`_MERGE_EVERY` sets of a level are merged into one set of the
+        #: next (their union, since overlapping pieces must be one obstacle for the
+        #: even-odd test), so each shape is merged a logarithmic number of times, not
+        #: once per merge (800 corridors: the whole union redrawn 100 times was most of
+        #: the plan).  A segment is blocked by the union iff it is blocked by one of
+        #: the sets (up to a segment running exactly along two touching pieces' shared
+        #: boundary).  Beside each set, per edge, whether its start is a node: a new
+        #: edge through such a node is left out, as through the map's corners
+        #: (``_stop``), since the two edges through the node make the same way.
+        self._levels: list[list[tuple[BaseGeometry, ObstacleSet, BoolArray]]] = [[]]
         self._material_box: tuple[float, float, float, float] | None = None
         #: Where every node lies (the map's bounds hold every node, so every set's grid
         #: covers every query); None without bounds, where the union is rebuilt as the
@@ -351,19 +354,22 @@ class Roadmap:
         self.node_alive[live[inside]] = False
         self._compact()
         old = self._material_sets(extent)
-        self._recent.append((added, new_set))
+        # Filled in below with the corners that become nodes.
+        own_stop = np.zeros(len(new_set.edges.a), dtype=bool)
+        self._levels[0].append((added, new_set, own_stop))
         # 2. The new convex corners in free space become nodes.  The cheap tests go
         #    first.
         edges = new_set.edges
         corner = np.flatnonzero(edges.convex)
         corner = corner[self._in_bounds(edges.a[corner])]
         corner = corner[~self._static.inside(edges.a[corner])]
-        for done in old:
+        for done, _ in old:
             if not len(corner):
                 return
             corner = corner[~done.inside(edges.a[corner])]
         if not len(corner):
             return
+        own_stop[corner] = True
         first = len(self.coords)
         self.coords = np.concatenate([self.coords, edges.a[corner]])
         self.prev = np.concatenate([self.prev, edges.prev[corner]])
@@ -375,6 +381,11 @@ class Roadmap:
         #    map's obstacles in one compiled loop, then the lanes).
         new = np.arange(first, len(self.coords))
         live = np.flatnonzero(self.node_alive)
+        # Not to the robots' endpoints: an edge there serves only that robot, and it is
+        # made when the robot's turn comes (connect_endpoints), round every corridor
+        # laid by then.  Made now, each new corner would see every robot still to come
+        # (n^2 edges on an open floor, nearly all of them killed by later corridors).
+        live = live[(live < self.n_corners) | (live >= self.n_base)]
         c = self.coords
         qi, qj = self._static.cross_edges(
             c[new],
@@ -388,11 +399,39 @@ class Roadmap:
         i, j = new[qi], live[qj]
         keep = (j != i) & ~((j >= first) & (j < i))  # new-new pairs once
         i, j = i[keep], j[keep]
-        for done in (*old, new_set):
-            visible = ~done.blocked(c[i], c[j])
+        for done, stop in (*old, (new_set, own_stop)):
+            visible = ~done.blocked(c[i], c[j], stop=stop)
             i, j = i[visible], j[visible]
         lo, hi = np.minimum(i, j), np.maximum(i, j)
         self._append(lo, hi)
+
+    def connect_endpoints(self, robot: int) -> None:
+        """Join ``robot``'s endpoints to every corner node they see, before its searches.
+
+        The edges :meth:`add_obstacles` leaves out: the same set it would have left
+        alive by now (an edge is alive iff it is tangent at its corner and visible past
+        the map and everything added so far), made once, when needed.
+
+        Parameters
+        ----------
+        robot : int
+        """
+        ends = np.array([self.source_node(robot), self.destination_node(robot)])
+        ends = ends[self.node_alive[ends]]
+        corners = np.flatnonzero(self.node_alive[self.n_base :]) + self.n_base
+        if not len(ends) or not len(corners):
+            return
+        c = self.coords
+        nan = np.full((len(ends), 2), np.nan)
+        qi, qj = self._static.cross_edges(
+            c[ends], nan, nan, c[corners], self.prev[corners], self.next[corners],
+            stop=self._stop,
+        )  # fmt: skip
+        i, j = ends[qi], corners[qj]
+        for done, stop in self._material_sets(self._extent()):
+            visible = ~done.blocked(c[i], c[j], stop=stop)
+            i, j = i[visible], j[visible]
+        self._append(np.minimum(i, j), np.maximum(i, j))
 
     def add_waypoints(self, points: Coords, robot: int) -> IntArray:
         """Add free-space nodes whose edges only ``robot``'s searches may use.
@@ -420,7 +459,7 @@ class Roadmap:
             sets = self._material_sets(extent, force=True)
         else:
             sets = self._material_sets(extent)
-        for done in sets:
+        for done, _ in sets:
             if len(pts):
                 pts = pts[~done.inside(pts)]
         if not len(pts):
@@ -447,8 +486,8 @@ class Roadmap:
         i, j = new[qi], live[qj]
         keep = (j != i) & ~((j >= first) & (j < i))
         i, j = i[keep], j[keep]
-        for done in sets:
-            visible = ~done.blocked(c[i], c[j])
+        for done, stop in sets:
+            visible = ~done.blocked(c[i], c[j], stop=stop)
             i, j = i[visible], j[visible]
         self._append(np.minimum(i, j), np.maximum(i, j), owner=robot)
         return new
@@ -463,29 +502,48 @@ class Roadmap:
 
     def _material_sets(
         self, extent: tuple[float, float, float, float], *, force: bool = False
-    ) -> list[ObstacleSet]:
-        """Return the obstacle sets of the material added before this call.
+    ) -> list[tuple[ObstacleSet, BoolArray]]:
+        """Return the obstacle sets of the material added before this call, with their stops.
 
-        They are merged into one first when there are many, or when their grids may
-        not cover ``extent`` (a map without bounds).
+        Full levels are merged first.  Without bounds (or with ``force``) everything is
+        merged into one set drawn over ``extent``, since the grids may not cover it.
+        Beside each set: per edge, whether its start is a live node.
         """
-        recent = self._recent
-        if force and self._union is not None and not recent:
-            # Only the merged set, drawn again over the new extent.
-            pieces = obstacles_from_geometry(
-                self._union, tolerance=self._tol.linear, memo=self._pieces
-            )
-            self._merged = ObstacleSet(pieces, self._tol.linear, extent)
-        if recent and (len(recent) >= _MERGE_EVERY or self._fixed_extent is None or force):
-            # Overlapping pieces must be one obstacle for the even-odd test: the union.
-            geoms = [g for g, _ in recent]
-            union = shapely.unary_union(geoms if self._union is None else [self._union, *geoms])
-            self._union = union
-            pieces = obstacles_from_geometry(union, tolerance=self._tol.linear, memo=self._pieces)
-            self._merged = ObstacleSet(pieces, self._tol.linear, extent)
-            self._recent = []
-        out = [] if self._merged is None else [self._merged]
-        return out + [s for _, s in self._recent]
+        levels = self._levels
+        if self._fixed_extent is None or force:
+            entries = [e for level in levels for e in level]
+            if entries and (force or len(entries) > 1 or levels[0]):
+                geoms = [g for g, _, _ in entries]
+                union = geoms[0] if len(geoms) == 1 else shapely.unary_union(geoms)
+                self._levels = [[], [self._merged_entry(union, extent)]]
+        else:
+            k = 0
+            while k < len(levels) and len(levels[k]) >= _MERGE_EVERY:
+                union = shapely.unary_union([g for g, _, _ in levels[k]])
+                levels[k] = []
+                if k + 1 == len(levels):
+                    levels.append([])
+                levels[k + 1].append(self._merged_entry(union, extent))
+                k += 1
+        # The largest sets first: they reject the most pairs.
+        return [(s, stop) for level in reversed(self._levels) for _, s, stop in level]
+
+    def _merged_entry(
+        self, union: BaseGeometry, extent: tuple[float, float, float, float]
+    ) -> tuple[BaseGeometry, ObstacleSet, BoolArray]:
+        pieces = obstacles_from_geometry(union, tolerance=self._tol.linear, memo=self._pieces)
+        merged = ObstacleSet(pieces, self._tol.linear, extent)
+        return union, merged, self._node_starts(merged)
+
+    def _node_starts(self, shapes: ObstacleSet) -> BoolArray:
+        """Per edge of ``shapes``: whether its start is a live corner node (same bits)."""
+        a = shapes.edges.a
+        nodes = np.flatnonzero(self.node_alive[self.n_base :]) + self.n_base
+        if not len(a) or not len(nodes):
+            return np.zeros(len(a), dtype=bool)
+        key = a[:, 0] + 1j * a[:, 1]
+        node = self.coords[nodes]
+        return np.isin(key, node[:, 0] + 1j * node[:, 1])
 
     def _extent(self, points: Coords | None = None) -> tuple[float, float, float, float]:
         """Return a box round every node, the material added and ``points``.

@@ -499,6 +499,9 @@ def _plan_one(
     tol = problem.tolerance
     robot = problem.robots[i]
     budget = attempt_budget(success_class, opts.max_attempts)
+    if state.roadmap is not None:
+        timer.start("lanes")
+        state.roadmap.connect_endpoints(i)
     graph, alive, adjacency = state.search_graph()
     usable = alive & ((graph.owner == -1) | (graph.owner == i))
     src, dst = graph.source_node(i), graph.destination_node(i)

@@ -323,12 +323,16 @@ class ObstacleSet:
             before = np.where(np.asarray(stop, dtype=bool)[:, None], self.edges.prev, np.nan)
         return self._grid.cross_edges(u, u_prev, u_next, v, v_prev, v_next, cull=cull, stop=before)
 
-    def blocked(self, u: Coords, v: Coords) -> BoolArray:
+    def blocked(self, u: Coords, v: Coords, *, stop: BoolArray | None = None) -> BoolArray:
         """Tell which segments ``u[k] v[k]`` meet the interior of some obstacle.
 
         Parameters
         ----------
         u, v : (k, 2) ndarray of float
+        stop : (m,) ndarray of bool, optional
+            As in :meth:`cross_edges`: a segment whose open interior passes cleanly
+            through the start vertex of a flagged edge (a graph node) counts as
+            blocked too.
 
         Returns
         -------
@@ -336,7 +340,10 @@ class ObstacleSet:
         """
         if self._grid is None:
             return np.zeros(len(u), dtype=bool)
-        return self._grid.blocked(u, v)
+        if stop is None or not np.any(stop):
+            return self._grid.blocked(u, v)
+        before = np.where(np.asarray(stop, dtype=bool)[:, None], self.edges.prev, np.nan)
+        return self._grid.blocked(u, v, stop=before)
 
     def blocked_numpy(self, u: Coords, v: Coords) -> BoolArray:
         """Run the same test vectorised over bounding-box pairs (the kernel's test oracle)."""

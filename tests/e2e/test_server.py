@@ -19,7 +19,8 @@ from tests.e2e.server import Server
 
 pytestmark = pytest.mark.slow
 
-SLOW = scenario("hexagon", 9, 1, 1, robots=80).request
+# About 1.5 s of planning here (a worker is killed 0.5 s in; 80 robots now take 0.4 s).
+SLOW = scenario("hexagon", 9, 1, 1, robots=200).request
 
 
 def without_timings(body):
