@@ -385,8 +385,20 @@ def _flatten(seg: Any, tol: float) -> FloatArray:
 
 
 def _rings(element: Any, tol: float) -> list[tuple[FloatArray, bool]]:
-    """Return the closed rings of a shape, each with whether it had curves."""
-    path = abs(Path(element))
+    """Return the closed rings of a shape, each with whether it had curves.
+
+    Curves are flattened in the element's own coordinates, within ``tol`` over the
+    transform's largest stretch, and the points mapped by the transform afterwards: an
+    affine map takes the polygon of a curve to the polygon of its image within ``tol``.
+    (Reified first, svgelements' arcs under a skew or a non-uniform scale after a
+    rotation lost up to 16 % of the drawn shape: stress run 2.)
+    """
+    path = Path(element)
+    m = path.transform
+    lin = np.array([[m.a, m.c], [m.b, m.d]], dtype=float)
+    off = np.array([m.e, m.f], dtype=float)
+    stretch = float(np.linalg.norm(lin, 2))
+    local_tol = tol / stretch if stretch > 0 and math.isfinite(stretch) else tol
     rings: list[tuple[FloatArray, bool]] = []
     current: list[Any] = []
     curved = False
@@ -395,7 +407,7 @@ def _rings(element: Any, tol: float) -> list[tuple[FloatArray, bool]]:
     def finish() -> None:
         nonlocal current, curved, closed
         if current:
-            pts = np.array(current, dtype=float)
+            pts = np.array(current, dtype=float) @ lin.T + off
             if not closed and math.dist(pts[0], pts[-1]) > tol * 1e-3:
                 raise InputError(
                     _WHERE,
@@ -419,7 +431,7 @@ def _rings(element: Any, tol: float) -> list[tuple[FloatArray, bool]]:
         elif isinstance(seg, CubicBezier | QuadraticBezier | Arc):
             if not current:
                 current = [(seg.start.x, seg.start.y)]
-            current.extend(map(tuple, _flatten(seg, tol)))
+            current.extend(map(tuple, _flatten(seg, local_tol)))
             curved = True
     finish()
     return rings
@@ -475,6 +487,12 @@ def _obstacle_rings(element: Any, tol: float, name: str) -> list[tuple[str, list
         if len(np.unique(ring, axis=0)) < 3:
             raise InputError(where, "is degenerate: fewer than 3 distinct points")
         if curved:
+            # Buffering an invalid ring keeps only some of it (a figure 8 lost a lobe):
+            # refused as a straight ring that crosses itself is.
+            if not shapely.LinearRing(ring).is_simple:
+                raise InputError(
+                    where, "is self-intersecting once its curves are flattened: split it"
+                )
             grown = Polygon(ring).buffer(tol, join_style="mitre")
             if grown.geom_type != "Polygon" or grown.is_empty:
                 raise InputError(where, "is degenerate after flattening its curves")
@@ -551,7 +569,7 @@ def load_svg_map(
         ppi = 96.0
     data = ET.tostring(root)
     try:
-        svg = SVG.parse(io.BytesIO(data), reify=True, ppi=ppi)
+        svg = SVG.parse(io.BytesIO(data), reify=False, ppi=ppi)
         elements = list(svg.elements())
     except Exception as err:  # svgelements raises many kinds on malformed input
         raise InputError(_WHERE, f"cannot be read: {type(err).__name__}: {err}") from err

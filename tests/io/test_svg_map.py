@@ -226,6 +226,54 @@ def test_cubic_and_arc_commands_are_contained():
     assert poly.area == pytest.approx(math.pi * 50, rel=0.02)
 
 
+def _affine(name):
+    """The 2 x 3 matrix of an SVG transform list (only what the tests below use)."""
+    out = np.eye(3)
+    for op, args in __import__("re").findall(r"(\w+)\(([^)]*)\)", name):
+        v = [float(x) for x in args.replace(",", " ").split()]
+        if op == "skewX":
+            m = np.array([[1, math.tan(math.radians(v[0])), 0], [0, 1, 0], [0, 0, 1]])
+        elif op == "skewY":
+            m = np.array([[1, 0, 0], [math.tan(math.radians(v[0])), 1, 0], [0, 0, 1]])
+        elif op == "scale":
+            m = np.diag([v[0], v[-1], 1.0])
+        elif op == "rotate":
+            c, s_ = math.cos(math.radians(v[0])), math.sin(math.radians(v[0]))
+            m = np.array([[c, -s_, 0], [s_, c, 0], [0, 0, 1]])
+        else:
+            raise AssertionError(op)
+        out = out @ m
+    return out
+
+
+@pytest.mark.parametrize(
+    "transform", ["skewX(40)", "skewY(30)", "scale(2,1) rotate(30)", "rotate(30) scale(2,1)"]
+)
+@pytest.mark.parametrize(
+    "shape",
+    [
+        '<circle cx="5" cy="0" r="2"',
+        '<ellipse cx="5" cy="0" rx="2" ry="2"',
+        '<path d="M 3,0 A 2,2 0 1,0 7,0 A 2,2 0 1,0 3,0 Z"',
+    ],
+)
+def test_curves_under_a_skew_or_stretch_contain_the_drawn_shape(shape, transform):
+    # svgelements' own arcs under such transforms lost up to 16 % of the shape, and a
+    # robot drove through the rest with the plan certified (stress run 2).
+    (ring,), _ = polys(doc(f'{shape} transform="{transform}"/>'), tolerance=0.01)
+    a = np.linspace(0, 2 * np.pi, 720, endpoint=False)
+    drawn = np.c_[5 + 2 * np.cos(a), 2 * np.sin(a), np.ones(len(a))] @ _affine(transform).T
+    poly = Polygon(ring).buffer(1e-9)
+    assert all(poly.contains(Point(p)) for p in drawn[:, :2])
+    assert Polygon(ring).area == pytest.approx(Polygon(drawn[:, :2]).area, rel=0.02)
+
+
+def test_a_curved_path_that_crosses_itself_is_refused():
+    # Buffered as it was, a figure 8 kept one lobe and a robot drove through the other.
+    with pytest.raises(InputError, match="self-intersecting"):
+        polys(doc('<path id="s" d="M0,0 Q 5,10 10,0 Q 15,-10 20,0 z"/>'))
+
+
 FIXTURES = {
     "translated layer": (
         '<g inkscape:groupmode="layer" transform="translate(40,20)">'
