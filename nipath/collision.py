@@ -33,7 +33,7 @@ from nipath.geometry.grid import cut_quadratics, screen_pairs, split_quadratics
 from nipath.problem import Problem
 from nipath.smoothing import Smoothed
 
-__all__ = ["CollisionChecker", "Samples", "sample_smoothed"]
+__all__ = ["CollisionChecker", "Samples", "least_gap", "sample_smoothed"]
 
 #: Which sample segments ``(a, b, err)`` come too close to something.
 _Near = Callable[[Coords, Coords, FloatArray], IntArray]
@@ -138,6 +138,36 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     )
 
 
+def least_gap(separation: float, tolerance: Tolerance) -> float:
+    """Return how near two paths, or a path and a robot standing still, may come.
+
+    The verifier's bound.
+
+    Parameters
+    ----------
+    separation : float
+        ``2 * robot_radius + clearance``.
+    tolerance : Tolerance
+
+    Returns
+    -------
+    float
+        The separation less the tolerance when it is positive (the separation itself,
+        to the tolerance); for point robots the tolerance, so that no two paths share
+        a point and none runs over another robot's endpoint.  The collision check keeps
+        half a tolerance more; endpoints are refused nearer each other than the
+        separation less a quarter (:func:`nipath.make_problem`).
+
+    Examples
+    --------
+    >>> least_gap(1.0, Tolerance(1.0)) < 1.0 < least_gap(1.0, Tolerance(1.0)) + 1e-8
+    True
+    """
+    if separation > 0:
+        return separation - tolerance.separation
+    return tolerance.separation
+
+
 def _close(
     q: IntArray,
     t: IntArray,
@@ -197,6 +227,12 @@ class CollisionChecker:
         tol: Tolerance = problem.tolerance
         self._slack = 2.0 * tol.separation
         self._sep = separation
+        # Another path, or a robot standing still, may be passed at the separation
+        # itself, to the tolerance: two endpoints exactly 2 r + c apart are valid
+        # input, and a path leaving one of them starts at that distance from the other
+        # (stress run 2: robots at docks 2 r apart were all discarded).  The verifier
+        # allows a whole tolerance less, the input a quarter (see ``least_gap``).
+        self._gap = least_gap(separation, tol) + tol.separation / 2.0
         ea, eb = boundary_segments(erode(problem.merged, tol.separation / 2.0))
         # Grids, not STRtrees: many small queries per plan, where GEOS's per-query overhead
         # dominated; the answers are the same.
@@ -297,11 +333,11 @@ class CollisionChecker:
         return _close(q, t, err[q], a, b, self._oa, self._ob)
 
     def _near_paths(self, a: Coords, b: Coords, err: FloatArray) -> IntArray:
-        reach = self._sep + float(err.max(initial=0.0)) + float(self._ae.max(initial=0.0))
+        reach = self._gap + float(err.max(initial=0.0)) + float(self._ae.max(initial=0.0))
         q, t = self._accepted.within(a, b, reach + self._slack)
         if not len(q):
             return q
-        bound = self._sep + err[q] + self._ae[t] + self._slack
+        bound = self._gap + err[q] + self._ae[t]
         return _close(q, t, bound, a, b, self._aa, self._ab)
 
     def _near_endpoints(self, robot: int) -> _Near:
@@ -310,13 +346,13 @@ class CollisionChecker:
         def near(a: Coords, b: Coords, err: FloatArray) -> IntArray:
             if self._standing is None:
                 return np.zeros(0, dtype=np.int64)
-            reach = self._sep + float(err.max(initial=0.0)) + self._slack
+            reach = self._gap + float(err.max(initial=0.0)) + self._slack
             q, t = self._standing.within(a, b, reach)
             keep = ~mine[t]
             q, t = q[keep], t[keep]
             if not len(q):
                 return q  # type: ignore[no-any-return]
-            bound = self._sep + err[q] + self._slack
+            bound = self._gap + err[q]
             return _close(q, t, bound, a, b, self._endpoints, None)
 
         return near

@@ -48,9 +48,13 @@ _END_CHORD = float(np.cos(np.pi / (4 * _QUAD_SEGS)))
 #: How far a corridor's mitred corner may reach, in buffer radii, before GEOS cuts it
 #: square (still outside the round join it replaces: the cut is that far out).
 _MITRE_LIMIT = 2.0
-#: Chord error of the samples that bound the true band where a pocket is cut, times
-#: the spacing: an endpoint farther than ``(1 + this) s`` from the path stays outside.
-_BAND_OF_SPACING = 1e-3
+#: Where a pocket is cut round an endpoint, the corridor keeps the band of radius
+#: ``(1 - _BAND_INSET) s`` round samples of the path within ``_BAND_OF_SPACING s``: it
+#: reaches less than ``s`` from the path, so an endpoint at the spacing itself (two
+#: robots may start exactly ``s`` apart) stays outside; the collision check judges the
+#: sliver left open.
+_BAND_INSET = 1e-3
+_BAND_OF_SPACING = 1e-4
 #: Vertices per quarter circle of that band's round ends (they stay out of the graph).
 _BAND_QUAD_SEGS = 32
 #: Dead roadmap edges tolerated before they are dropped (and at least as many as live).
@@ -160,16 +164,17 @@ def corridor(
     if len(keep_out):
         near = keep_out[shapely.dwithin(shape, shapely.points(keep_out), 2.0 * spacing)]
         if len(near):
-            # The true band from finer samples, so that only endpoints within
-            # ``(1 + _BAND_OF_SPACING) s`` of the path are left in it.
+            # The band from finer samples, a little inside the spacing: every endpoint
+            # (at least about s from the path, or the path was not accepted) is left out.
             fine = _BAND_OF_SPACING * spacing
+            inner = (1.0 - _BAND_INSET) * spacing
             tight = sample_path(pieces, fine)
             trace = LineString(tight) if len(tight) > 1 else shapely.Point(tight[0])
             band = trace.buffer(
-                spacing + fine, cap_style="flat", join_style="mitre", mitre_limit=_MITRE_LIMIT
+                inner, cap_style="flat", join_style="mitre", mitre_limit=_MITRE_LIMIT
             )
             # Round ends, circumscribed: a square end would reach 1.4 s out.
-            wide = (spacing + fine) / math.cos(math.pi / (4 * _BAND_QUAD_SEGS))
+            wide = inner / math.cos(math.pi / (4 * _BAND_QUAD_SEGS))
             tips = [tight[0], tight[-1]]
             band = shapely.unary_union(
                 [band, *(shapely.Point(t).buffer(wide, quad_segs=_BAND_QUAD_SEGS) for t in tips)]

@@ -498,7 +498,9 @@ def _check_footprints(
         if k == 0:
             continue
         d = np.hypot(*(pts[:k] - np.array(xy)).T)
-        for c in np.flatnonzero(d < sep - tol.linear):
+        # A quarter of a tolerance under the separation at most: the planner passes a
+        # robot standing still at the separation less half a tolerance.
+        for c in np.flatnonzero(d < sep - tol.separation / 4.0):
             if ends[c][2] != owner:
                 raise InputError(
                     where,

@@ -643,7 +643,11 @@ def _check_standing(
     if not targets:
         return []
     tol = prob.tolerance
-    gap = prob.options.separation + tol.separation
+    # The separation itself, to the tolerance: two endpoints exactly 2 r + c apart are
+    # valid, and a path leaving one starts at that distance from the other.  Point
+    # robots keep the tolerance from every endpoint, so no path runs over one.
+    sep = prob.options.separation
+    gap = sep - tol.separation if sep > 0 else tol.separation
     failed = _clear(chords, targets, gap, tol.separation)
     return [
         Violation(robots[i].id, "standing", "comes within the separation of a robot standing still")
@@ -659,9 +663,11 @@ def _check_separation(
     if len(paths) < 2:
         return []
     tol = prob.tolerance
-    # Footprints (disks of robot_radius) plus clearance must not meet; point robots
-    # must simply not share a point.
-    gap = prob.options.separation + tol.separation
+    # Footprints (disks of robot_radius) plus clearance must not overlap, to the
+    # tolerance (two robots may start exactly 2 r + c apart); point robots must simply
+    # not share a point.
+    sep = prob.options.separation
+    gap = sep - tol.separation if sep > 0 else tol.separation
     idx = np.flatnonzero(np.isin(chords.robot, np.array(list(paths), dtype=np.int64)))
     lines = chords.table[idx]
     robot = chords.robot[idx]

@@ -9,6 +9,7 @@ empty floor came back one `no_path`).
 import math
 
 import numpy as np
+import pytest
 import shapely
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
@@ -51,11 +52,12 @@ def test_the_corridor_holds_the_band_and_leaves_endpoints_out(pieces, spacing, t
     fine = _trace(pieces, 1e-5 * spacing)
     seed = data.draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
-    # Endpoints just beyond the band (from 1.003 s out) and anywhere near the path.
+    # Endpoints from the spacing itself out (two robots may start s apart), and
+    # anywhere near the path.
     lo, hi = np.array(fine.bounds[:2]) - 3 * spacing, np.array(fine.bounds[2:]) + 3 * spacing
     cand = rng.uniform(lo, hi, (400, 2))
     d = shapely.distance(fine, shapely.points(cand))
-    others = cand[d > 1.003 * spacing + 1e-5 * spacing][:12]
+    others = cand[d >= spacing * (1 + 1e-6)][:12]
     shape = corridor(pieces, spacing=spacing, cap=turn + spacing, keep_out=others, tolerance=TOL)
     assert shape.is_valid and not shape.interiors
     # Every point within the spacing of the exact path (its dense samples, and discs
@@ -63,8 +65,13 @@ def test_the_corridor_holds_the_band_and_leaves_endpoints_out(pieces, spacing, t
     on = np.asarray(fine.coords) if fine.geom_type == "LineString" else np.array([fine.coords[0]])
     ang = np.linspace(0, 2 * math.pi, 24, endpoint=False)
     ring = on[:, None, :] + spacing * np.stack([np.cos(ang), np.sin(ang)], axis=1)[None]
-    probe = shapely.points(ring.reshape(-1, 2))
-    gap = shapely.distance(shape, probe)
+    probe = ring.reshape(-1, 2)
+    # (Round another robot's endpoint the band's last thousandth is left open, so that
+    # an endpoint at the spacing itself stays out; the collision check judges there.)
+    if len(others):
+        near = np.hypot(*(probe[:, None, :] - others[None, :, :]).transpose(2, 0, 1)).min(1)
+        probe = probe[near > 1.2 * spacing]
+    gap = shapely.distance(shape, shapely.points(probe))
     assert gap.max() <= 1e-9 * (1 + spacing), f"band point {gap.max():.3g} outside"
     # And no other robot's endpoint is inside, unless the path closes round it: where
     # the path comes back within 2.4 s of itself the corridor (up to 1.16 s wide, see
@@ -75,7 +82,6 @@ def test_the_corridor_holds_the_band_and_leaves_endpoints_out(pieces, spacing, t
             [shapely.Polygon(g.exterior) for g in getattr(loop, "geoms", [loop])]
         )
         free = ~shapely.contains_xy(filled, others[:, 0], others[:, 1])
-        free &= shapely.distance(fine, shapely.points(others)) > 1.003 * spacing
         inside = shapely.contains_xy(shape, others[:, 0], others[:, 1]) & free
         assert not inside.any(), others[inside]
 
@@ -117,3 +123,34 @@ def test_a_wide_end_disc_does_not_shut_an_endpoint_in():
     # With nobody inside, the ends keep their wide discs.
     wide = corridor(rounded.pieces, spacing=0.6, cap=1.6, keep_out=others[1:], tolerance=TOL)
     assert wide.area > shape.area
+
+
+def test_robots_exactly_the_separation_apart_plan():
+    # Validation accepts endpoints 2 r + c apart; a path leaving one starts at exactly
+    # that distance from the other.  They used to be discarded, every one (stress run 2).
+    side = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "a", "source": [0, 0], "destination": [20, 0]},
+            {"id": "b", "source": [0, 2.0], "destination": [20.5, 2.0]},
+        ],
+        "robot_radius": 1,
+    }
+    out = nipath.plan_json(side)
+    assert out["summary"]["planned"] == 2 and out["summary"]["verified"]
+    # Three docks of robots of radius 0.5, 1.0 apart, off to shelves across the floor.
+    docks = {
+        "map": {"obstacles": [[[10, 2], [12, 2], [12, 4], [10, 4]]], "bounds": [-2, -2, 20, 8]},
+        "robots": [
+            {"id": f"r{k}", "source": [0, float(k)], "destination": [16, 1.5 * k]} for k in range(3)
+        ],
+        "robot_radius": 0.5,
+        "turning_radius": 1,
+        "waves": True,
+    }
+    out = nipath.plan_json(docks)
+    assert out["summary"]["planned"] == 3 and out["summary"]["verified"]
+    # Nearer than the separation (beyond the tolerance) stays an input error.
+    side["robots"][1]["source"] = [0, 1.9999]
+    with pytest.raises(nipath.InputError, match="need 2 \\* robot_radius"):
+        nipath.plan_json(side)

@@ -175,7 +175,8 @@ def test_bad_strategy_order_or_waves_is_an_input_error(field, value):
 
 
 def test_a_path_grazing_a_robot_standing_at_exactly_the_separation_is_not_returned():
-    # r0's straight line passes r1's source at exactly 2 * robot_radius: not allowed.
+    # r0's straight line passes r1's source at exactly 2 * robot_radius: allowed, to the
+    # tolerance, and the planner and the verifier must agree on it.
     body = request([], [((8, 3), (2, 3)), ((5, 2), (2, 8))], robot_radius=0.5, strategy="lanes")
     out = nipath.plan_json(body)
     assert out["summary"]["verified"], out["summary"]["violations"]
