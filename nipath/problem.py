@@ -158,7 +158,7 @@ class Problem:
     robots: tuple[Robot, ...]
     options: Options
     tolerance: Tolerance = field(repr=False)
-    grown: tuple[Coords, ...] = field(default=(), repr=False)
+    grown: tuple[Coords | Polygon, ...] = field(default=(), repr=False)
 
     @property
     def inner_bounds(self) -> tuple[float, float, float, float] | None:

@@ -116,7 +116,7 @@ def _signed_area(ring: FloatArray) -> float:
 
 
 def merge_obstacles(
-    obstacles: list[Coords] | tuple[Coords, ...],
+    obstacles: Sequence[Coords | Polygon],
     *,
     tolerance: float,
     bounds: tuple[float, float, float, float] | None = None,
@@ -125,8 +125,9 @@ def merge_obstacles(
 
     Parameters
     ----------
-    obstacles : sequence of (k, 2) ndarray
-        Simple polygons, any orientation, without closing points.
+    obstacles : sequence of (k, 2) ndarray or shapely Polygon
+        Simple polygons, any orientation, without closing points (or polygons with
+        holes, as :func:`grow_obstacles` makes of a room whose door the growth closes).
     tolerance : float
         Pieces closer than this count as touching (a corner on a corner, a vertex on an
         edge, a gap narrower than the tolerance): they are joined by a bridge no wider
@@ -156,7 +157,7 @@ def merge_obstacles(
     >>> len(walls), walls[0].walls, walls[0].sources, len(walls[0].rings)
     (1, True, (0,), 2)
     """
-    polys = [Polygon(o) for o in obstacles]
+    polys = [o if isinstance(o, Polygon) else Polygon(o) for o in obstacles]
     frame = None
     if bounds is not None:
         x0, y0, x1, y1 = bounds
@@ -297,7 +298,7 @@ _MITRE_LIMIT = 2.0
 
 def grow_obstacles(
     obstacles: list[Coords], radius: float, *, keep_out: Coords | None = None
-) -> list[Coords]:
+) -> list[Coords | Polygon]:
     """Return each obstacle grown by ``radius`` (Minkowski sum with a disk), conservatively.
 
     Parameters
@@ -312,8 +313,9 @@ def grow_obstacles(
 
     Returns
     -------
-    list of (m, 2) ndarray
-        Outer rings; each contains the true Minkowski sum.
+    list of (m, 2) ndarray or shapely Polygon
+        Outer rings; each contains the true Minkowski sum.  An obstacle whose growth
+        closes round free space comes back as a polygon with that hole.
 
     Notes
     -----
@@ -338,7 +340,14 @@ def grow_obstacles(
     grown = _buffer_keeping(polys, start, radius, join_style="mitre", mitre_limit=_MITRE_LIMIT)
     if keep_out is not None and len(keep_out):
         _round_where_needed(polys, grown, np.asarray(keep_out, dtype=float), radius)
-    return [np.asarray(shapely.get_coordinates(shapely.get_exterior_ring(g)))[:-1] for g in grown]
+    # A grown obstacle that closes round free space (a room whose door is narrower
+    # than the robot) keeps that room as a hole: robots may stand and drive in it.
+    return [
+        g
+        if shapely.get_num_interior_rings(g) > 0
+        else np.asarray(shapely.get_coordinates(shapely.get_exterior_ring(g)))[:-1]
+        for g in grown
+    ]
 
 
 def _round_where_needed(polys: Any, grown: Any, points: Coords, radius: float) -> None:
@@ -359,9 +368,16 @@ def _round_where_needed(polys: Any, grown: Any, points: Coords, radius: float) -
         far = hit[shapely.distance(polys[k], pts[hit]) > radius]
         if not len(far):
             continue
+        mitred = grown[k]
         for q in (4, 8, 16, 32, 64):
             start = np.array([radius / math.cos(math.pi / (4 * q))])
             g = _buffer_keeping(polys[k : k + 1], start, radius, quad_segs=q)[0]
+            # Round corners only: the circumscribed buffer's faces stand out by
+            # 1 / cos(pi / 4q) - 1 (2 % at q = 4) and refused endpoints just over the
+            # radius from a face; the mitred faces lie at the radius itself.
+            both = g.intersection(mitred)
+            if both.geom_type == "Polygon" and not both.is_empty:
+                g = both
             if not shapely.contains_properly(g, pts[far]).any():
                 break
         grown[k] = g

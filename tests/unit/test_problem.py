@@ -236,3 +236,43 @@ def test_a_large_turning_radius_never_passes_through_the_rack(radius):
     # With the way clear, the robot drives straight whatever its radius.
     clear = dict(RACK, map={"obstacles": [[[4, 2], [6, 2], [6, 4], [4, 4]]]}, turning_radius=radius)
     assert nipath.plan_json(clear)["summary"]["planned"] == 1
+
+
+def test_a_room_whose_door_the_robot_cannot_pass_keeps_its_inside():
+    # One C-shaped wall; the door (0.8) is narrower than the robot (1.0), so the grown
+    # wall closes round the room.  The room was filled in: a robot inside it was
+    # refused as "closer than robot_radius" to the wall (stress run 2).
+    body = {
+        "map": {
+            "obstacles": [
+                [[-6, -6], [6, -6], [6, 6], [0.4, 6], [0.4, 5], [5, 5], [5, -5], [-5, -5],
+                 [-5, 5], [-0.4, 5], [-0.4, 6], [-6, 6]]
+            ],
+            "bounds": [-10, -10, 10, 10],
+        },
+        "robots": [{"id": "r", "source": [-3, -3], "destination": [3, 2]}],
+        "robot_radius": 0.5,
+    }  # fmt: skip
+    out = nipath.plan_json(body)
+    assert out["summary"]["planned"] == 1 and out["summary"]["verified"]
+    # A robot outside cannot get in, and says so.
+    body["robots"] = [{"id": "r", "source": [-3, -3], "destination": [0, 8]}]
+    out = nipath.plan_json(body)
+    assert out["features"][0]["properties"]["reason"] == "no_path"
+
+
+def test_rounding_one_corner_leaves_the_faces_at_the_radius():
+    # Another robot in a corner's wedge makes the rack grow round corners; its faces
+    # stood out by 2 % of the radius and refused an endpoint 1.01 r from one.
+    rack = [[10, 10], [20, 10], [20, 14], [10, 14]]
+    body = {
+        "map": {"obstacles": [rack], "bounds": [0, 0, 40, 40]},
+        "robots": [
+            {"id": "a", "source": [15, 10 - 1.01], "destination": [35, 35]},
+            {"id": "b", "source": [9.2, 9.2], "destination": [35, 5]},
+        ],
+        "robot_radius": 1,
+    }
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"]
+    assert {f["properties"]["status"] for f in out["features"]} == {"planned"}
