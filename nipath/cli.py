@@ -453,6 +453,12 @@ def _serve(rest: list[str]) -> int:
     return 0  # pragma: no cover - execv does not return
 
 
+_OUTPUT_HELP = (
+    "write the response JSON to this file (stdout gets the table and summary line at a "
+    "terminal, the summary line piped)"
+)
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="nipath",
@@ -469,9 +475,7 @@ def _parser() -> argparse.ArgumentParser:
         "line; piped, or with --json: the response JSON.",
     )
     pl.add_argument("request", help="request JSON file, or - to read stdin")
-    pl.add_argument(
-        "-o", "--output", help="write the response JSON to this file (a summary line to stdout)"
-    )
+    pl.add_argument("-o", "--output", help=_OUTPUT_HELP)
     pl.add_argument(
         "--json", action="store_true", help="print the response JSON even at a terminal"
     )
@@ -485,9 +489,7 @@ def _parser() -> argparse.ArgumentParser:
         help="plan the bundled demo request",
         description="Plan the bundled demo warehouse (six robots). Output as for plan.",
     )
-    de.add_argument(
-        "-o", "--output", help="write the response JSON to this file (a summary line to stdout)"
-    )
+    de.add_argument("-o", "--output", help=_OUTPUT_HELP)
     de.add_argument(
         "--json", action="store_true", help="print the response JSON even at a terminal"
     )

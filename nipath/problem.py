@@ -42,6 +42,8 @@ __all__ = [
 ]
 
 DEFAULT_MAX_ATTEMPTS = 40
+#: The largest attempt budget (as the service's schema allows).
+MAX_ATTEMPTS = 10_000
 #: Largest accepted coordinate: squares of differences must stay far from overflow.
 MAX_COORDINATE = 1e100
 #: Smallest accepted extent of a map: tolerances below this would be subnormal.
@@ -419,8 +421,8 @@ def _options(request: dict[str, Any]) -> Options:
     attempts = request.get("max_attempts", DEFAULT_MAX_ATTEMPTS)
     if not isinstance(attempts, int) or isinstance(attempts, bool):
         raise InputError("max_attempts", f"must be an integer, got {_show(attempts)}")
-    if attempts < 1:
-        raise InputError("max_attempts", f"must be >= 1, got {attempts}")
+    if not 1 <= attempts <= MAX_ATTEMPTS:
+        raise InputError("max_attempts", f"must be from 1 to {MAX_ATTEMPTS}, got {_show(attempts)}")
     smoothing = request.get("smoothing", Smoothing.CURVATURE.value)
     try:
         mode = Smoothing(smoothing)

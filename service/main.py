@@ -404,7 +404,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         kind = {400: "bad-request", 404: "not-found", 405: "method-not-allowed"}.get(
             exc.status_code, "internal"
         )
-        return problem(exc.status_code, kind, str(exc.detail))
+        # Starlette puts the allowed methods of a 405 in ``Allow`` (RFC 9110 requires it).
+        headers = dict(exc.headers) if exc.headers else None
+        return problem(exc.status_code, kind, str(exc.detail), headers=headers)
 
     @app.exception_handler(Exception)
     async def _on_error(request: Request, exc: Exception) -> Response:

@@ -250,8 +250,9 @@ class PlanRequest(_Strict):
         None,
         description=(
             "The order robots are planned in. `shortest_first`: by straight-line length "
-            "(the thesis). `fewest_crossings`: robots whose straight or shortest paths "
-            "cross the fewest others first. Default (`null`): `shortest_first` under "
+            "(the thesis). `fewest_crossings`: first a greedy independent set of the "
+            "robots whose shortest paths on the map alone do not conflict (cross or come "
+            "closer than the spacing), the rest after. Default (`null`): `shortest_first` under "
             "both strategies, which plans the most robots on average on every measured suite."
         ),
     )

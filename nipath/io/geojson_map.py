@@ -57,6 +57,11 @@ def _check_size(
         raise InputError("map", f"has more than {max_vertices} vertices, the limit")
 
 
+#: Members a FeatureCollection map may have (``bbox``, ``name`` and ``crs`` as GIS tools
+#: write them; ``crs`` is not read: coordinates are map units).
+_COLLECTION_KEYS = frozenset({"type", "features", "bounds", "bbox", "name", "crs"})
+
+
 def load_geojson_map(
     collection: dict[str, Any],
     *,
@@ -97,6 +102,16 @@ def load_geojson_map(
     >>> names
     ["map.features[0] (id 'rack')"]
     """
+    # RFC 7946 allows foreign members; the ones that would mean a different map (or a
+    # typo for ``bounds``) are refused rather than ignored, since a rack given there
+    # would be driven through.
+    other = sorted(set(collection) - _COLLECTION_KEYS)
+    if other:
+        raise InputError(
+            f"map.{other[0]}",
+            "unknown member of the FeatureCollection; allowed: "
+            + ", ".join(sorted(_COLLECTION_KEYS)),
+        )
     features = collection.get("features")
     if not isinstance(features, list):
         raise InputError("map.features", "must be a list of GeoJSON features")

@@ -65,3 +65,21 @@ def test_unsupported_geometry_is_a_clear_error(geometry, words):
     with pytest.raises(InputError) as err:
         nipath.plan_json(body)
     assert words in str(err.value) and "map.features[0] (id 'f1')" in str(err.value)
+
+
+def test_a_foreign_member_that_would_be_another_map_is_refused():
+    # An "obstacles" member beside the features was ignored, and the path ran through
+    # the rack it gave; GIS tools' own members still pass.
+    body = {
+        "map": fc(feature({"type": "Polygon", "coordinates": SQUARE}), obstacles=[SQUARE[0]]),
+        "robots": ROBOTS,
+    }
+    with pytest.raises(InputError, match=r"^map\.obstacles: unknown member"):
+        nipath.plan_json(body)
+    body["map"] = fc(
+        feature({"type": "Polygon", "coordinates": SQUARE}),
+        name="floor 2",
+        bbox=[40, 20, 60, 40],
+        crs={"type": "name", "properties": {"name": "local"}},
+    )
+    assert nipath.plan_json(body)["summary"]["planned"] == 1

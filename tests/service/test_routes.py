@@ -275,3 +275,11 @@ def test_multipart_svg_takes_bounds_and_units_from_the_request_part(client):
     r = post({"bounds": [0, 0, 100, 60]}, svg=json.dumps(DEMO["map"]), name="map.json")
     assert r.status_code == 422
     assert "given twice" in r.json()["detail"]
+
+
+def test_a_wrong_method_is_a_405_that_says_what_is_allowed(client):
+    r = client.put("/plan", json=DEMO)
+    assert r.status_code == 405
+    assert "POST" in r.headers["allow"]
+    assert r.headers["content-type"] == "application/problem+json"
+    assert "GET" in client.post("/healthz").headers["allow"]

@@ -63,7 +63,7 @@ CASES = [
     (("map", "bounds"), [0, 0, 100], "map.bounds", "xmin, ymin"),
     (("turning_radius",), -1, "turning_radius", ">= 0"),
     (("turning_radius",), "big", "turning_radius", "number"),
-    (("max_attempts",), 0, "max_attempts", ">= 1"),
+    (("max_attempts",), 0, "max_attempts", "from 1 to 10000"),
     (("max_attempts",), 2.5, "max_attempts", "integer"),
     (("smoothing",), "g2", "smoothing", "one of"),
     (("turning_raduis",), 3, "turning_raduis", "unknown field"),
@@ -276,3 +276,9 @@ def test_rounding_one_corner_leaves_the_faces_at_the_radius():
     out = nipath.plan_json(body)
     assert out["summary"]["verified"]
     assert {f["properties"]["status"] for f in out["features"]} == {"planned"}
+
+
+@pytest.mark.parametrize("attempts", [0, 10_001, 10**9])
+def test_max_attempts_has_the_service_s_range(attempts):
+    with pytest.raises(InputError, match=r"^max_attempts: must be from 1 to 10000"):
+        nipath.plan_json(dict(RACK, max_attempts=attempts))
