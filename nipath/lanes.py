@@ -276,9 +276,12 @@ class Roadmap:
         self._levels: list[list[tuple[BaseGeometry, ObstacleSet, BoolArray]]] = [[]]
         self._material_box: tuple[float, float, float, float] | None = None
         #: Where every node lies (the map's bounds hold every node, so every set's grid
-        #: covers every query); None without bounds, where the union is rebuilt as the
-        #: roadmap's extent grows.
+        #: covers every query); None without bounds, where the grids span ``_open``, a
+        #: box half as large again as what they must cover, and are all drawn again
+        #: (``_regrid``) only when something falls outside it.
         self._fixed_extent: tuple[float, float, float, float] | None = None
+        self._open: tuple[float, float, float, float] | None = None
+        self._regrid = False
         if bounds is not None:
             lo, hi = self.coords.min(axis=0), self.coords.max(axis=0)
             self._fixed_extent = (
@@ -458,12 +461,7 @@ class Roadmap:
         pts = pts[self._in_bounds(pts)]
         if len(pts):
             pts = pts[~self._static.inside(pts)]
-        extent = self._extent(pts)
-        if self._fixed_extent is None:
-            # Without bounds the grids must be drawn again to cover the new points.
-            sets = self._material_sets(extent, force=True)
-        else:
-            sets = self._material_sets(extent)
+        sets = self._material_sets(self._extent(pts))
         for done, _ in sets:
             if len(pts):
                 pts = pts[~done.inside(pts)]
@@ -510,14 +508,15 @@ class Roadmap:
     ) -> list[tuple[ObstacleSet, BoolArray]]:
         """Return the obstacle sets of the material added before this call, with their stops.
 
-        Full levels are merged first.  Without bounds (or with ``force``) everything is
-        merged into one set drawn over ``extent``, since the grids may not cover it.
-        Beside each set: per edge, whether its start is a live node.
+        Full levels are merged first.  When the grids' extent has grown (a map without
+        bounds), or with ``force``, everything is merged into one set drawn over
+        ``extent``.  Beside each set: per edge, whether its start is a live node.
         """
         levels = self._levels
-        if self._fixed_extent is None or force:
+        if self._regrid or force:
+            self._regrid = False
             entries = [e for level in levels for e in level]
-            if entries and (force or len(entries) > 1 or levels[0]):
+            if entries:
                 geoms = [g for g, _, _ in entries]
                 union = geoms[0] if len(geoms) == 1 else shapely.unary_union(geoms)
                 self._levels = [[], [self._merged_entry(union, extent)]]
@@ -565,9 +564,20 @@ class Roadmap:
                 lo, hi = np.minimum(lo, points.min(axis=0)), np.maximum(hi, points.max(axis=0))
             box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
         m = self._material_box
-        if m is None:
+        if m is not None:
+            box = (min(box[0], m[0]), min(box[1], m[1]), max(box[2], m[2]), max(box[3], m[3]))
+        if self._fixed_extent is not None:
             return box
-        return (min(box[0], m[0]), min(box[1], m[1]), max(box[2], m[2]), max(box[3], m[3]))
+        # Without bounds: the open box, grown (and every grid drawn again) only when
+        # what must be covered leaves it.  Redrawing the union's grid on every call
+        # made a plan of many robots on an open floor quadratic.
+        o = self._open
+        if o is None or box[0] < o[0] or box[1] < o[1] or box[2] > o[2] or box[3] > o[3]:
+            pad = 0.5 * max(box[2] - box[0], box[3] - box[1], self._tol.linear)
+            o = (box[0] - pad, box[1] - pad, box[2] + pad, box[3] + pad)
+            self._regrid = self._open is not None
+            self._open = o
+        return o
 
     def _compact(self) -> None:
         """Drop dead edges once they are the majority, keeping the live ones in order.

@@ -156,6 +156,20 @@ def test_every_plan_verifies_in_every_strategy(body, strategy, waves):
                 raise AssertionError(f"robot {f['id']} plans alone but waves left it over")
 
 
+@settings(max_examples=100)
+@given(convex_scenes(max_robots=5, footprints=True), st.booleans())
+def test_every_plan_verifies_without_bounds(body, waves):
+    # Without bounds the roadmap's grids span a box that grows, and are drawn again,
+    # when corridors or waypoints leave it.
+    body = dict(body, waves=waves, map={"obstacles": body["map"]["obstacles"]})
+    try:
+        out = nipath.plan_json(body)
+    except nipath.InputError:
+        return  # (an endpoint on the old bounds may now be too near nothing: fine)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    assert "not_certified" not in {f["properties"]["reason"] for f in out["features"]}
+
+
 @settings(max_examples=10)
 @given(convex_scenes(max_robots=5), st.sampled_from(["lanes", "thesis"]), st.booleans())
 def test_same_request_same_bytes_in_every_strategy(body, strategy, waves):
