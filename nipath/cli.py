@@ -365,6 +365,8 @@ def trend_words(
     'yes: falls like the thesis'
     >>> trend_words(1, 3, -0.5, 8)
     'no: falls (b = -0.50) where the thesis is flat'
+    >>> trend_words(2, 1, 0.49, 8)
+    'no: rises (b = 0.49) where the thesis falls'
     >>> trend_words(1, 1, float("nan"), 1)
     'no trend: one grid size only (give two --k or more)'
     """
@@ -380,10 +382,13 @@ def trend_words(
             return "yes: falls like the thesis"
         if b < -0.41:
             return f"no: falls faster (b = {b:.2f})"
+        if b > 0:
+            return f"no: rises (b = {b:.2f}) where the thesis falls"
         return f"no: flatter (b = {b:.2f})"
-    # Crossing formations: the thesis's counts stay flat, whatever the grid.
+    # Crossing formations: the thesis's counts stay flat, whatever the grid.  Only the
+    # trend is judged; how many robots each case plans is in the tables.
     if abs(b) <= 0.1:
-        return "yes: flat like the thesis"
+        return "yes: flat like the thesis (the trend; the counts are above)"
     return f"no: {'falls' if b < 0 else 'rises'} (b = {b:.2f}) where the thesis is flat"
 
 

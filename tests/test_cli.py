@@ -217,7 +217,8 @@ def test_help_has_every_option_explained_and_no_markup(capsys):
     [
         (1, 1, -0.3, 8, False, "yes"),
         (2, 2, -0.8, 8, False, "no: falls faster"),
-        (1, 2, 0.05, 8, False, "no: flatter"),
+        (1, 2, -0.05, 8, False, "no: flatter"),
+        (1, 2, 0.05, 8, False, "no: rises"),
         (1, 3, 0.02, 8, False, "yes: flat"),
         (2, 4, -0.4, 8, False, "no: falls"),
         (1, 1, float("nan"), 1, False, "one grid size only"),
