@@ -22,8 +22,6 @@ an earlier path.  Here the path itself is the obstacle:
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
@@ -55,8 +53,8 @@ _MITRE_LIMIT = 2.0
 #: sliver left open.
 _BAND_INSET = 1e-3
 _BAND_OF_SPACING = 1e-4
-#: Vertices per quarter circle of that band's round ends (they stay out of the graph).
-_BAND_QUAD_SEGS = 32
+#: Vertices per quarter circle of that band's round ends.
+_BAND_QUAD_SEGS = 4
 #: Dead roadmap edges tolerated before they are dropped (and at least as many as live).
 _COMPACT_MIN = 4096
 #: Corridors asked about one by one before they are merged into one obstacle set.
@@ -173,15 +171,19 @@ def corridor(
             band = trace.buffer(
                 inner, cap_style="flat", join_style="mitre", mitre_limit=_MITRE_LIMIT
             )
-            # Round ends, circumscribed: a square end would reach 1.4 s out.
-            wide = inner / math.cos(math.pi / (4 * _BAND_QUAD_SEGS))
+            # Round ends (a square one would reach 1.4 s out), inscribed in the inner
+            # radius, with few vertices: where a pocket meets them they become the
+            # corridor's boundary, and every convex vertex there a graph node.
             tips = [tight[0], tight[-1]]
             band = shapely.unary_union(
-                [band, *(shapely.Point(t).buffer(wide, quad_segs=_BAND_QUAD_SEGS) for t in tips)]
+                [band, *(shapely.Point(t).buffer(inner, quad_segs=_BAND_QUAD_SEGS) for t in tips)]
             )
             # Cut a pocket round each nearby endpoint, but only outside the true band.
             pocket = 2.0 * (err + simp) + tolerance.margin
-            holes = shapely.unary_union([shapely.Point(p).buffer(pocket + spacing) for p in near])
+            # Few vertices: every convex one a pocket leaves becomes a graph node.
+            holes = shapely.unary_union(
+                [shapely.Point(p).buffer(pocket + spacing, quad_segs=_QUAD_SEGS) for p in near]
+            )
             shape = shape.difference(holes.difference(band))
     parts = list(getattr(shape, "geoms", [shape]))
     main = max(parts, key=lambda g: g.area)
