@@ -486,19 +486,25 @@ def _obstacle_rings(element: Any, tol: float, name: str) -> list[tuple[str, list
             ring = ring[:-1]
         if len(np.unique(ring, axis=0)) < 3:
             raise InputError(where, "is degenerate: fewer than 3 distinct points")
-        if curved:
-            # Buffering an invalid ring keeps only some of it (a figure 8 lost a lobe):
-            # refused as a straight ring that crosses itself is.
-            if not shapely.LinearRing(ring).is_simple:
-                raise InputError(
-                    where, "is self-intersecting once its curves are flattened: split it"
-                )
-            grown = Polygon(ring).buffer(tol, join_style="mitre")
-            if grown.geom_type != "Polygon" or grown.is_empty:
-                raise InputError(where, "is degenerate after flattening its curves")
-            ring = np.asarray(shapely.get_exterior_ring(grown).coords)[:-1]
-            _check_points(ring, where)
-        out.append((where, ring.tolist()))
+        if not curved:
+            out.append((where, ring.tolist()))
+            continue
+        # Everything the flattened ring encloses: the faces of its noded line work,
+        # united.  Buffering the ring as a polygon kept only some of a ring that
+        # touches or crosses itself (a figure 8 lost a lobe, and a robot drove through
+        # it, certified), and flattening makes such touches of a drawing that has none
+        # (a rounded rect whose radius is half its height).
+        closed = shapely.LineString(np.vstack([ring, ring[:1]]))
+        faces = list(shapely.polygonize([shapely.unary_union(closed)]).geoms)
+        region = shapely.unary_union(faces) if faces else Polygon()
+        grown = region.buffer(tol, join_style="mitre")
+        parts = [g for g in getattr(grown, "geoms", [grown]) if not g.is_empty]
+        if not parts:
+            raise InputError(where, "is degenerate after flattening its curves")
+        for j, part in enumerate(parts):
+            edge = np.asarray(shapely.get_exterior_ring(part).coords)[:-1]
+            _check_points(edge, where)
+            out.append((where + (f" part {j}" if len(parts) > 1 else ""), edge.tolist()))
     return out
 
 

@@ -5,6 +5,7 @@ import time
 
 import numpy as np
 import pytest
+import shapely
 from shapely.geometry import Point, Polygon
 
 import nipath
@@ -268,10 +269,37 @@ def test_curves_under_a_skew_or_stretch_contain_the_drawn_shape(shape, transform
     assert Polygon(ring).area == pytest.approx(Polygon(drawn[:, :2]).area, rel=0.02)
 
 
-def test_a_curved_path_that_crosses_itself_is_refused():
-    # Buffered as it was, a figure 8 kept one lobe and a robot drove through the other.
-    with pytest.raises(InputError, match="self-intersecting"):
-        polys(doc('<path id="s" d="M0,0 Q 5,10 10,0 Q 15,-10 20,0 z"/>'))
+def test_a_curved_path_that_crosses_itself_fills_both_lobes():
+    # Buffered as a polygon, a figure 8 kept one lobe and a robot drove through the
+    # other, certified (stress run 2).  Everything the path encloses is the obstacle.
+    text = doc('<path id="s" d="M0,0 Q 5,10 10,0 Q 15,-10 20,0 z"/>')
+    rings, _ = polys(text)
+    region = shapely.unary_union([Polygon(r) for r in rings])
+    for lobe in ((5, 2), (15, -2)):
+        assert region.contains(Point(lobe))
+    body = {
+        "map": {"svg": text, "bounds": [-10, -10, 30, 10]},
+        "robots": [{"id": "a", "source": [15, -8], "destination": [15, 8]}],
+    }
+    out = nipath.plan_json(body)
+    assert out["summary"]["planned"] == 1 and out["summary"]["verified"]
+    path = shapely.LineString(out["features"][0]["geometry"]["coordinates"])
+    assert not path.intersects(Point(15, -2).buffer(1))
+
+
+@pytest.mark.parametrize(
+    "shape",
+    [
+        # A rounded rect whose radius is just over half its height (clamped), and a
+        # circle of relative cubics: flattening makes them touch themselves.
+        '<rect x="-9.36755" y="10.3009" width="8.74318" height="0.589777" rx="0.3"/>',
+        '<path d="M 1,0.1 c 0,0.5523 -0.4477,1 -1,1 c -0.5523,0 -1,-0.4477 -1,-1 '
+        'c 0,-0.5523 0.4477,-1 1,-1 c 0.5523,0 1,0.4477 1,1 z"/>',
+    ],
+)
+def test_curved_shapes_that_flatten_onto_themselves_still_load(shape):
+    rings, _ = polys(doc(shape))
+    assert rings and all(Polygon(r).is_valid and Polygon(r).area > 0 for r in rings)
 
 
 FIXTURES = {
