@@ -17,6 +17,7 @@ their sources (every path keeps clear of every other robot's endpoints anyway).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -52,6 +53,9 @@ Clock = Callable[[], float]
 #: turning radius.
 _WAYPOINT_DIRECTIONS = 8
 _WAYPOINT_RINGS = (2.0, 4.0)
+#: Detour nodes round a robot standing in the way: a square's corners (its sides keep
+#: the separation), few, since each is joined to every node it sees.
+_DETOUR_DIRECTIONS = 4
 
 
 class Reason(StrEnum):
@@ -254,6 +258,8 @@ class _Wave:
                 standing += [r.source, r.destination]
                 owner += [j, j]
         self.checker = checker.fresh(np.array(standing, dtype=float), np.array(owner))
+        self._standing = np.array(standing, dtype=float).reshape(-1, 2)
+        self._standing_owner = np.array(owner, dtype=np.int64)
         self.graph = graph
         self._adjacency: Adjacency | None = None
         self._adjacency_edges = -1
@@ -317,6 +323,51 @@ class _Wave:
         if len(others):
             d = np.hypot(*(pts[:, None, :] - others[None, :, :]).transpose(2, 0, 1)).min(axis=1)
             pts = pts[d > 2 * sep]
+        return rm.add_waypoints(pts, i)
+
+    def blockers(self, samples: Samples, hit: int, i: int) -> Coords:
+        """Return the robots standing still (not robot ``i``) that sample ``hit`` comes near.
+
+        Those whose separation (with the sample's error and the checker's slack) the
+        sample enters: the collision check's reason, when it was a standing robot.
+        """
+        pts: Coords = self._standing[self._standing_owner != i]
+        if not len(pts):
+            return pts
+        a, b = samples.a[hit], samples.b[hit]
+        ab = b - a
+        ll = float(ab @ ab)
+        t = np.clip(((pts - a) @ ab) / ll, 0.0, 1.0) if ll > 0 else np.zeros(len(pts))
+        d = np.hypot(*(a + t[:, None] * ab - pts).T)
+        reach = self.problem.options.separation + float(samples.err[hit])
+        near: Coords = pts[d <= reach + 4.0 * self.problem.tolerance.separation]
+        return near
+
+    def add_detours(self, i: int, blockers: Coords) -> IntArray:
+        """Add free-space nodes round robots standing in robot ``i``'s way, for its searches.
+
+        The corners of a square round each, its sides just outside the separation
+        (and the turning radius beyond it), whose edges only robot ``i``
+        may use: on a floor with no corner near, a robot whose straight line passed a
+        neighbour's dock too close had no way round it (two robots on an empty floor,
+        each blocked by the other's start, were both discarded, waves or not).  None
+        without a roadmap (the thesis strategy keeps the thesis's graph).
+        """
+        rm = self.roadmap
+        if rm is None or not len(blockers):
+            return np.zeros(0, dtype=np.int64)
+        opts = self.problem.options
+        sep = lane_spacing(opts.separation, self.problem.tolerance)
+        rho = sep / math.cos(math.pi / _DETOUR_DIRECTIONS) * (1.0 + 1e-3)
+        rho += opts.turning_radius
+        turn = 2 * np.pi * (np.arange(_DETOUR_DIRECTIONS) + 0.5) / _DETOUR_DIRECTIONS
+        ring = rho * np.stack([np.cos(turn), np.sin(turn)], axis=1)
+        pts = (blockers[:, None, :] + ring[None, :, :]).reshape(-1, 2)
+        # Not where the collision check would reject any path through them.
+        others = self._standing[self._standing_owner != i]
+        if len(others):
+            d = np.hypot(*(pts[:, None, :] - others[None, :, :]).transpose(2, 0, 1)).min(axis=1)
+            pts = pts[d > sep * (1.0 + 1e-6)]
         return rm.add_waypoints(pts, i)
 
     def widen(
@@ -513,7 +564,14 @@ def _plan_one(
         return RobotPlan(robot, rank, success_class, budget, attempts, None, reference, None, why)
 
     waypoints: IntArray | None = None
+    detours: IntArray | None = None
+    blockers: list[Coords] = []
     misfits = 0
+
+    def drop_extra() -> None:
+        state.drop_waypoints(waypoints)
+        state.drop_waypoints(detours)
+
     while attempts < budget:
         attempts += 1
         timer.start("search")
@@ -529,8 +587,17 @@ def _plan_one(
                 graph, alive, adjacency, usable = state.widen(usable, i)
                 timer.start("search")
                 nodes = shortest_path(adjacency, src, dst, usable=usable)
+        if nodes is None and blockers and detours is None:
+            # Routes ran too near robots standing still, and none is left: offer nodes
+            # round those robots (lanes only).
+            timer.start("lanes")
+            detours = state.add_detours(i, np.unique(np.concatenate(blockers), axis=0))
+            if len(detours):
+                graph, alive, adjacency, usable = state.widen(usable, i)
+                timer.start("search")
+                nodes = shortest_path(adjacency, src, dst, usable=usable)
         if nodes is None:
-            state.drop_waypoints(waypoints)
+            drop_extra()
             # A robot whose every route failed only because its arcs did not fit is
             # held back by its turning radius, not by the map.
             return discard(
@@ -551,10 +618,12 @@ def _plan_one(
         if hit is not None:
             misfits_only = False
             usable[path_edges[int(samples.edge[hit])]] = False
+            if state.roadmap is not None and detours is None:
+                blockers.append(state.blockers(samples, hit, i))
             continue
         timer.start("lanes")
         state.accept(i, nodes, smoothed, samples)
-        state.drop_waypoints(waypoints)
+        drop_extra()
         return RobotPlan(
             robot,
             rank,
@@ -567,5 +636,5 @@ def _plan_one(
             None,
             wave,
         )
-    state.drop_waypoints(waypoints)
+    drop_extra()
     return discard(Reason.TURNING_RADIUS if misfits_only else Reason.ATTEMPTS_EXHAUSTED)

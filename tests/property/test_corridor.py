@@ -154,3 +154,22 @@ def test_robots_exactly_the_separation_apart_plan():
     side["robots"][1]["source"] = [0, 1.9999]
     with pytest.raises(nipath.InputError, match="need 2 \\* robot_radius"):
         nipath.plan_json(side)
+
+
+@pytest.mark.parametrize("waves", [False, True])
+def test_two_robots_blocking_each_others_start_on_an_empty_floor_plan(waves):
+    # Each straight line passes 1.06 from the other's dock, the separation is 1.3, and
+    # there is no corner to go round: both were discarded, waves or not (stress run 3).
+    # Nodes round the robots standing in the way give the detour.
+    body = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "d0", "source": [0.0, 0.0], "destination": [8.0, 8.0]},
+            {"id": "d1", "source": [1.5, 0.0], "destination": [9.5, 8.0]},
+        ],
+        "robot_radius": 0.5,
+        "clearance": 0.3,
+        "waves": waves,
+    }
+    out = nipath.plan_json(body)
+    assert out["summary"]["planned"] == 2 and out["summary"]["verified"]
