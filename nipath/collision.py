@@ -267,9 +267,20 @@ class CollisionChecker:
         out._reset()
         return out
 
+    def release(self, points: IntArray) -> None:
+        """Stop keeping paths off some standing points (a robot gone from the wave).
+
+        Parameters
+        ----------
+        points : (k,) ndarray of int
+            Indices into the ``standing`` array this checker was made with.
+        """
+        self._free[np.asarray(points, dtype=np.int64)] = True
+
     def _reset(self) -> None:
         pts = self._endpoints
         self._standing = PointIndex(pts, grid=True) if len(pts) else None
+        self._free = np.zeros(len(pts), dtype=bool)
         self._acc_a: list[Coords] = []
         self._acc_b: list[Coords] = []
         self._acc_e: list[FloatArray] = []
@@ -348,7 +359,7 @@ class CollisionChecker:
                 return np.zeros(0, dtype=np.int64)
             reach = self._gap + float(err.max(initial=0.0)) + self._slack
             q, t = self._standing.within(a, b, reach)
-            keep = ~mine[t]
+            keep = ~mine[t] & ~self._free[t]
             q, t = q[keep], t[keep]
             if not len(q):
                 return q  # type: ignore[no-any-return]

@@ -260,6 +260,8 @@ class _Wave:
         self.checker = checker.fresh(np.array(standing, dtype=float), np.array(owner))
         self._standing = np.array(standing, dtype=float).reshape(-1, 2)
         self._standing_owner = np.array(owner, dtype=np.int64)
+        #: Standing points no longer kept free (destinations of robots gone home).
+        self._standing_free = np.zeros(len(self._standing), dtype=bool)
         self.graph = graph
         self._adjacency: Adjacency | None = None
         self._adjacency_edges = -1
@@ -325,13 +327,20 @@ class _Wave:
             pts = pts[d > 2 * sep]
         return rm.add_waypoints(pts, i)
 
+    def release_destination(self, i: int) -> None:
+        """Let later paths of this wave pass robot ``i``'s destination (it stays home)."""
+        dst = np.asarray(self.problem.robots[i].destination, dtype=float)
+        mine = np.flatnonzero((self._standing_owner == i) & (self._standing == dst).all(axis=1))
+        self.checker.release(mine)
+        self._standing_free[mine] = True
+
     def blockers(self, samples: Samples, hit: int, i: int) -> Coords:
         """Return the robots standing still (not robot ``i``) that sample ``hit`` comes near.
 
         Those whose separation (with the sample's error and the checker's slack) the
         sample enters: the collision check's reason, when it was a standing robot.
         """
-        pts: Coords = self._standing[self._standing_owner != i]
+        pts: Coords = self._standing[(self._standing_owner != i) & ~self._standing_free]
         if not len(pts):
             return pts
         a, b = samples.a[hit], samples.b[hit]
@@ -364,7 +373,7 @@ class _Wave:
         ring = rho * np.stack([np.cos(turn), np.sin(turn)], axis=1)
         pts = (blockers[:, None, :] + ring[None, :, :]).reshape(-1, 2)
         # Not where the collision check would reject any path through them.
-        others = self._standing[self._standing_owner != i]
+        others = self._standing[(self._standing_owner != i) & ~self._standing_free]
         if len(others):
             d = np.hypot(*(pts[:, None, :] - others[None, :, :]).transpose(2, 0, 1)).min(axis=1)
             pts = pts[d > sep * (1.0 + 1e-6)]
@@ -510,6 +519,10 @@ def _plan_wave(
     out = {}
     for i in members:
         out[i] = _plan_one(problem, state, i, rank[i], classes[i], wave, timer, stats)
+        if not out[i].planned:
+            # It stays at its source for the rest of the wave: its destination need
+            # not be kept free (a robot that had to pass it was discarded too).
+            state.release_destination(i)
     if state.roadmap is not None:
         stats["lane_nodes"] += state.roadmap.added_nodes
         stats["lane_edges"] += state.roadmap.added_edges

@@ -173,3 +173,33 @@ def test_two_robots_blocking_each_others_start_on_an_empty_floor_plan(waves):
     }
     out = nipath.plan_json(body)
     assert out["summary"]["planned"] == 2 and out["summary"]["verified"]
+
+
+@pytest.mark.parametrize("strategy", ["lanes", "thesis"])
+def test_a_discarded_robot_s_destination_is_not_kept_free(strategy):
+    # Docks 2 r apart, trips on parallel diagonals: a robot discarded in a wave stays
+    # at its source, so a later robot of that wave may pass its destination.  Kept
+    # free, it blocked the next robot's straight line, wave after wave (stress run 3:
+    # under the thesis strategy all but one of four were discarded, waves on).
+    body = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": f"d{k}", "source": [float(k), 0.0], "destination": [10.0 + k, 10.0]}
+            for k in range(4)
+        ],
+        "robot_radius": 0.5,
+        "strategy": strategy,
+        "waves": True,
+    }
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"]
+    assert out["summary"]["planned"] >= (4 if strategy == "thesis" else 3)
+    pair = dict(
+        body,
+        robots=[
+            {"id": "d0", "source": [0.0, 0.0], "destination": [8.0, 8.0]},
+            {"id": "d1", "source": [1.5, 0.0], "destination": [9.5, 8.0]},
+        ],
+        clearance=0.3,
+    )
+    assert nipath.plan_json(pair)["summary"]["planned"] == 2
