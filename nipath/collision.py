@@ -226,7 +226,6 @@ class CollisionChecker:
     def __init__(self, problem: Problem, *, separation: float) -> None:
         tol: Tolerance = problem.tolerance
         self._slack = 2.0 * tol.separation
-        self._sep = separation
         # Another path, or a robot standing still, may be passed at the separation
         # itself, to the tolerance: two endpoints exactly 2 r + c apart are valid
         # input, and a path leaving one of them starts at that distance from the other

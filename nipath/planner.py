@@ -334,13 +334,18 @@ class _Wave:
         self.checker.release(mine)
         self._standing_free[mine] = True
 
+    def _others(self, i: int) -> Coords:
+        """Where robots other than ``i`` stand (or may stand) now."""
+        pts: Coords = self._standing[(self._standing_owner != i) & ~self._standing_free]
+        return pts
+
     def blockers(self, samples: Samples, hit: int, i: int) -> Coords:
         """Return the robots standing still (not robot ``i``) that sample ``hit`` comes near.
 
-        Those whose separation (with the sample's error and the checker's slack) the
+        Those whose separation (with the sample's error and a few tolerances) the
         sample enters: the collision check's reason, when it was a standing robot.
         """
-        pts: Coords = self._standing[(self._standing_owner != i) & ~self._standing_free]
+        pts = self._others(i)
         if not len(pts):
             return pts
         a, b = samples.a[hit], samples.b[hit]
@@ -373,7 +378,7 @@ class _Wave:
         ring = rho * np.stack([np.cos(turn), np.sin(turn)], axis=1)
         pts = (blockers[:, None, :] + ring[None, :, :]).reshape(-1, 2)
         # Not where the collision check would reject any path through them.
-        others = self._standing[(self._standing_owner != i) & ~self._standing_free]
+        others = self._others(i)
         if len(others):
             d = np.hypot(*(pts[:, None, :] - others[None, :, :]).transpose(2, 0, 1)).min(axis=1)
             pts = pts[d > sep * (1.0 + 1e-6)]
@@ -521,7 +526,7 @@ def _plan_wave(
         out[i] = _plan_one(problem, state, i, rank[i], classes[i], wave, timer, stats)
         if not out[i].planned:
             # It stays at its source for the rest of the wave: its destination need
-            # not be kept free (a robot that had to pass it was discarded too).
+            # not be kept free (kept, it blocked later robots' lines wave after wave).
             state.release_destination(i)
     if state.roadmap is not None:
         stats["lane_nodes"] += state.roadmap.added_nodes
