@@ -37,6 +37,8 @@ from nipath._types import BoolArray, Coords, FloatArray, IntArray
 
 #: The screen's verdicts: 1 within, 0 beyond, 2 for an exact test.
 Int8Array = NDArray[np.int8]
+#: Vertical slabs (abscissae, CSR starts, edges from the lowest up), then horizontal.
+Slabs = tuple[FloatArray, IntArray, IntArray, FloatArray, IntArray, IntArray]
 
 __all__ = ["EdgeGrid", "extend_rows", "path_edges", "segments_within", "warm_up"]
 
@@ -227,6 +229,220 @@ def _clean_pass(
     return not ((a >= hi and b <= -hi) or (a <= -hi and b >= hi))
 
 
+#: Slabs: at most this many distinct vertex abscissae (and at most this share of the
+#: edges), and this many slab-edge incidences per edge, or that axis has no slabs and
+#: the grid walk decides alone.
+_SLAB_MAX = 4096
+_SLAB_SHARE = 0.25
+_SLAB_PER_EDGE = 64
+#: How deep (times the tolerance) a segment may dip into a slab's bounding edge and
+#: still count as inside its trapezoid: rounding at the corners it starts from.
+_SLAB_DIP = 2.0**-10
+#: How far (times the tolerance) it must pass from every other edge and vertex.
+_SLAB_MARGIN = 4.0
+#: Slabs a segment may cross only if it rises at most this much per unit along them.
+_SLAB_STEEP = 1000.0
+#: A segment tries the slabs when it crosses at most this many per grid cell it would
+#: walk (plus a few): a slab costs a binary search, a cell its edges and, on a line of
+#: corners, a cut and an inside test per vertex.
+_SLAB_OF_CELLS = 4.0
+
+
+def _build_slabs(ax: FloatArray, ay: FloatArray, bx: FloatArray, by: FloatArray) -> Slabs:
+    """Vertical and horizontal slabs of the edges (:func:`_axis_slabs` both ways)."""
+    return (*_axis_slabs(ax, ay, bx, by), *_axis_slabs(ay, ax, by, bx))
+
+
+def _axis_slabs(
+    ax: FloatArray, ay: FloatArray, bx: FloatArray, by: FloatArray
+) -> tuple[FloatArray, IntArray, IntArray]:
+    """Cut the plane at every vertex abscissa; list the edges crossing each slab by y.
+
+    Returns ``(xs, start, edges)``: slab ``s`` is ``xs[s] <= x <= xs[s + 1]``, and
+    ``edges[start[s]:start[s + 1]]`` are the non-vertical edges spanning it, from the
+    lowest up (edges never cross, so the order holds across the slab).  Empty arrays
+    when the map has too many distinct abscissae for slabs to pay.
+    """
+    none = (np.zeros(0), np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64))
+    if len(ax) == 0:
+        return none
+    # Every distinct abscissa, even a rounding apart (merging leaves such pairs): a
+    # slab of no width costs a step, but an edge hidden inside a merged one is missed.
+    xs = np.unique(np.concatenate([ax, bx]))
+    # Slabs pay where many vertices share abscissae (racks in rows); where nearly all
+    # differ (random floors) a sight line crosses about as many slabs as cells.
+    if len(xs) - 1 > min(_SLAB_MAX, _SLAB_SHARE * len(ax)):
+        return none
+    lo = np.searchsorted(xs, np.minimum(ax, bx))
+    hi = np.searchsorted(xs, np.maximum(ax, bx))
+    live = np.flatnonzero(hi > lo)
+    first = lo[live]
+    last = hi[live]  # exclusive: the slabs first .. last - 1
+    span = last - first
+    total = int(span.sum())
+    if total > _SLAB_PER_EDGE * len(ax):
+        return none
+    who = np.repeat(live, span)
+    slab = np.repeat(first - np.cumsum(span) + span, span) + np.arange(total)
+    mid = 0.5 * (xs[slab] + xs[slab + 1])
+    t = (mid - ax[who]) / (bx[who] - ax[who])
+    y = ay[who] + t * (by[who] - ay[who])
+    order = np.lexsort((y, slab))
+    count = np.bincount(slab, minlength=len(xs) - 1)
+    start = np.concatenate([[0], np.cumsum(count)]).astype(np.int64)
+    return xs, start, who[order].astype(np.int64)
+
+
+@njit(cache=True, inline="always")
+def _edge_y(
+    e: int, x: float, ax: FloatArray, ay: FloatArray, bx: FloatArray, by: FloatArray
+) -> float:
+    """Edge e's height at abscissa x (on its line; e is not vertical)."""
+    return float(ay[e] + (x - ax[e]) * (by[e] - ay[e]) / (bx[e] - ax[e]))
+
+
+@njit(cache=True)
+def _slab_clear(
+    px: float,
+    py: float,
+    qx: float,
+    qy: float,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    slabs: Slabs,
+    tol: float,
+    most: float,
+) -> bool:
+    """Whether segment pq certainly lies in the closure of the free space (by slabs).
+
+    In every slab it meets (vertical slabs, or horizontal ones for a steep segment),
+    the segment stays between the same two consecutive edges, or along one, to
+    :data:`_SLAB_DIP` tolerances, with an even number of edges below: in a free
+    trapezoid's closure, so it meets no obstacle's interior.  False means "not known"
+    (the segment meets material, passes too near an edge to tell, spans more than
+    ``most`` slabs, or the map has no slabs): the grid walk decides then.
+    """
+    xs, xstart, xedge, ys, ystart, yedge = slabs
+    # The way that crosses fewer slabs (a segment along an axis crosses none of the
+    # other's).
+    nx = _slab_span(xs, px, qx, abs(qy - py), tol)
+    ny = _slab_span(ys, py, qy, abs(qx - px), tol)
+    if nx <= ny:
+        if nx > most:
+            return False
+        return _slab_clear_axis(px, py, qx, qy, ax, ay, bx, by, xs, xstart, xedge, tol)
+    if ny > most:
+        return False
+    return _slab_clear_axis(py, px, qy, qx, ay, ax, by, bx, ys, ystart, yedge, tol)
+
+
+@njit(cache=True, inline="always")
+def _slab_span(xs: FloatArray, p: float, q: float, across: float, tol: float) -> float:
+    """How many of the slabs ``xs`` the segment's run from p to q meets.
+
+    Infinite if there are none, or if the segment runs almost along the slabs (its run
+    ``across`` them more than :data:`_SLAB_STEEP` times the run along): its heights
+    would be ill-conditioned.
+    """
+    if xs.shape[0] < 2 or abs(q - p) <= tol or abs(q - p) * _SLAB_STEEP < across:
+        return math.inf
+    lo, hi = min(p, q), max(p, q)
+    s0 = max(int(np.searchsorted(xs, lo, side="right")) - 1, 0)
+    s1 = min(int(np.searchsorted(xs, hi, side="left")) - 1, xs.shape[0] - 2)
+    return float(s1 - s0 + 1)
+
+
+@njit(cache=True)
+def _slab_clear_axis(
+    px: float,
+    py: float,
+    qx: float,
+    qy: float,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    xs: FloatArray,
+    sstart: IntArray,
+    sedge: IntArray,
+    tol: float,
+) -> bool:
+    """:func:`_slab_clear` over vertical slabs (pass y for x to use horizontal ones)."""
+    ns = xs.shape[0] - 1
+    if px > qx:
+        px, py, qx, qy = qx, qy, px, py
+    s0 = max(int(np.searchsorted(xs, px, side="right")) - 1, 0)
+    s1 = min(int(np.searchsorted(xs, qx, side="left")) - 1, ns - 1)
+    k_slope = (qy - py) / (qx - px)
+    dip = _SLAB_DIP * tol
+    margin = _SLAB_MARGIN * tol
+    for s in range(s0, s1 + 1):
+        a = max(xs[s], px)
+        b = min(xs[s + 1], qx)
+        if b <= a:
+            continue
+        xm = 0.5 * (a + b)
+        ym = py + (xm - px) * k_slope
+        lo_i, hi_i = sstart[s], sstart[s + 1]
+        # Edges below the segment's midpoint in this slab: binary search (the edges
+        # are in order from the lowest up, at every abscissa of the slab).
+        left, right = lo_i, hi_i
+        while left < right:
+            mid = (left + right) // 2
+            if _edge_y(sedge[mid], xm, ax, ay, bx, by) < ym:
+                left = mid + 1
+            else:
+                right = mid
+        ya = py + (a - px) * k_slope
+        yb = py + (b - px) * k_slope
+        # Where the slab ends at the segment's own end (a corner, on its edges) the
+        # segment may touch them; elsewhere it must clear them by the margin, or the
+        # walk decides (grazing corners and slivers, judged to the tolerance).
+        # Along an edge: the same height as it at both ends and the middle, to the dip
+        # (heights, not distances, which a steep edge would shrink): on the boundary,
+        # which no obstacle's interior contains.
+        on = -1
+        for t in (left - 1, left):
+            if lo_i <= t < hi_i and abs(ym - _edge_y(sedge[t], xm, ax, ay, bx, by)) <= dip:
+                on = t
+                break
+        if on >= 0:
+            e = sedge[on]
+            if abs(ya - _edge_y(e, a, ax, ay, bx, by)) > dip:
+                return False
+            if abs(yb - _edge_y(e, b, ax, ay, bx, by)) > dip:
+                return False
+            below, above = on - 1, on + 1
+        else:
+            if (left - lo_i) % 2 == 1:
+                return False  # in the material (even-odd)
+            below, above = left - 1, left
+        # The edges below and above: on their side at both ends (to the dip), and at
+        # the ends and the middle either touched (to the dip: through a corner on the
+        # segment's line) or cleared by the margin.  Between the two (a corner or a
+        # sliver a few tolerances off the line) the walk decides, to the tolerance.
+        for t, sign in ((below, 1.0), (above, -1.0)):
+            if not lo_i <= t < hi_i:
+                continue
+            e = sedge[t]
+            ex, ey = bx[e] - ax[e], by[e] - ay[e]
+            w = math.sqrt(ex * ex + ey * ey) / abs(ex)  # height per unit of distance
+            for x, y in ((a, ya), (xm, ym), (b, yb)):
+                rise = sign * (y - (ay[e] + (x - ax[e]) * ey / ex))
+                if rise < -dip:
+                    return False
+                # Touching (the edge spans x, so its distance is at most the height)
+                # or beyond the margin from its line: no need for the distance.
+                if rise <= dip or rise > margin * w:
+                    continue
+                d = _point_segment(x, y, ax[e], ay[e], bx[e], by[e])
+                if dip < d <= margin:
+                    return False
+    return True
+
+
 @njit(cache=True)
 def _segment_blocked(
     px: float,
@@ -245,6 +461,7 @@ def _segment_blocked(
     nx: int,
     ny: int,
     tol: float,
+    slabs: Slabs,
     seen: IntArray,
     seen_ray: IntArray,
     tickets: IntArray,
@@ -261,6 +478,12 @@ def _segment_blocked(
     dx, dy = qx - px, qy - py
     length = math.hypot(dx, dy)
     if length <= tol:
+        return False
+    # A long sight line down an aisle walks many cells, but crosses few slabs: if it
+    # certainly stays in free trapezoids it is visible (stop flags need the walk).
+    if stop.shape[0] == 0 and _slab_clear(
+        px, py, qx, qy, ax, ay, bx, by, slabs, tol, _SLAB_OF_CELLS * (abs(dx) + abs(dy)) / h + 8.0
+    ):
         return False
     tickets[0] += 1
     s = tickets[0]
@@ -384,6 +607,7 @@ def _blocked_many(
     nx: int,
     ny: int,
     tol: float,
+    slabs: Slabs,
     box: FloatArray,
     stop: FloatArray,
 ) -> BoolArray:
@@ -422,6 +646,7 @@ def _blocked_many(
             nx,
             ny,
             tol,
+            slabs,
             seen,
             seen_ray,
             tickets,
@@ -500,6 +725,7 @@ class EdgeGrid:
             self._ax, self._ay, self._bx, self._by,
             x0, y0, self._h, self._nx, self._ny, 2.0 * tolerance,
         )  # fmt: skip
+        self._slabs = _build_slabs(self._ax, self._ay, self._bx, self._by)
 
     def cross_edges(
         self,
@@ -561,7 +787,8 @@ class EdgeGrid:
             np.ascontiguousarray(u[:, 0]), np.ascontiguousarray(u[:, 1]),
             np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]),
             self._ax, self._ay, self._bx, self._by, self._start, self._items,
-            self._x0, self._y0, self._h, self._nx, self._ny, self.tolerance, self._box,
+            self._x0, self._y0, self._h, self._nx, self._ny, self.tolerance, self._slabs,
+            self._box,
             _NO_STOP if stop is None else np.ascontiguousarray(stop, dtype=np.float64),
         )  # fmt: skip
 
@@ -762,6 +989,7 @@ def _cross_edges(
     nx: int,
     ny: int,
     tol: float,
+    slabs: Slabs,
     same: bool,
     cull_min: int,
     stop: FloatArray,
@@ -858,7 +1086,7 @@ def _cross_edges(
                     continue
                 if m and _segment_blocked(
                     px, py, vx, vy, ax, ay, bx, by, start, items,
-                    x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts, stop,
+                    x0, y0, h, nx, ny, tol, slabs, seen, seen_ray, tickets, cuts, stop,
                 ):  # fmt: skip
                     continue
                 if k == cap:
@@ -924,7 +1152,7 @@ def _cross_edges(
                     continue  # certainly hidden: the exact test would say blocked
                 if not _segment_blocked(
                     px, py, pv[j, 0], pv[j, 1], ax, ay, bx, by, start, items,
-                    x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts, stop,
+                    x0, y0, h, nx, ny, tol, slabs, seen, seen_ray, tickets, cuts, stop,
                 ):  # fmt: skip
                     if k == cap:
                         oi, oj, cap = _grow(oi, oj, k)
@@ -950,7 +1178,7 @@ def _cross_edges(
                 i, j, pu, pu_prev, pu_next, pv, pv_prev, pv_next, tol
             ) and not _segment_blocked(
                 px, py, pv[j, 0], pv[j, 1], ax, ay, bx, by, start, items,
-                x0, y0, h, nx, ny, tol, seen, seen_ray, tickets, cuts, stop,
+                x0, y0, h, nx, ny, tol, slabs, seen, seen_ray, tickets, cuts, stop,
             ):  # fmt: skip
                 if k == cap:
                     oi, oj, cap = _grow(oi, oj, k)
@@ -975,7 +1203,7 @@ def _grow(oi: IntArray, oj: IntArray, k: int) -> tuple[IntArray, IntArray, int]:
 def _grid_args(g: EdgeGrid) -> tuple[Any, ...]:
     return (
         g._ax, g._ay, g._bx, g._by, g._start, g._items,
-        g._x0, g._y0, g._h, g._nx, g._ny, g.tolerance,
+        g._x0, g._y0, g._h, g._nx, g._ny, g.tolerance, g._slabs,
     )  # fmt: skip
 
 
