@@ -246,6 +246,9 @@ _SLAB_STEEP = 1000.0
 #: walk (plus a few): a slab costs a binary search, a cell its edges and, on a line of
 #: corners, a cut and an inside test per vertex.
 _SLAB_OF_CELLS = 4.0
+#: A segment shorter than this many cells walks them: the walk is cheap, and most
+#: short pairs in a graph are blocked, which the slabs cannot tell.
+_SLAB_MIN_CELLS = 6.0
 
 
 def _build_slabs(ax: FloatArray, ay: FloatArray, bx: FloatArray, by: FloatArray) -> Slabs:
@@ -314,6 +317,7 @@ def _slab_clear(
     slabs: Slabs,
     tol: float,
     most: float,
+    strict: bool,
 ) -> bool:
     """Whether segment pq certainly lies in the closure of the free space (by slabs).
 
@@ -323,6 +327,9 @@ def _slab_clear(
     trapezoid's closure, so it meets no obstacle's interior.  False means "not known"
     (the segment meets material, passes too near an edge to tell, spans more than
     ``most`` slabs, or the map has no slabs): the grid walk decides then.
+
+    ``strict`` (for walks with stop flags): the segment may touch the boundary only at
+    its own ends, never run along it, so that no node lies on its open interior.
     """
     xs, xstart, xedge, ys, ystart, yedge = slabs
     # The way that crosses fewer slabs (a segment along an axis crosses none of the
@@ -332,10 +339,10 @@ def _slab_clear(
     if nx <= ny:
         if nx > most:
             return False
-        return _slab_clear_axis(px, py, qx, qy, ax, ay, bx, by, xs, xstart, xedge, tol)
+        return _slab_clear_axis(px, py, qx, qy, ax, ay, bx, by, xs, xstart, xedge, tol, strict)
     if ny > most:
         return False
-    return _slab_clear_axis(py, px, qy, qx, ay, ax, by, bx, ys, ystart, yedge, tol)
+    return _slab_clear_axis(py, px, qy, qx, ay, ax, by, bx, ys, ystart, yedge, tol, strict)
 
 
 @njit(cache=True, inline="always")
@@ -368,6 +375,7 @@ def _slab_clear_axis(
     sstart: IntArray,
     sedge: IntArray,
     tol: float,
+    strict: bool,
 ) -> bool:
     """:func:`_slab_clear` over vertical slabs (pass y for x to use horizontal ones)."""
     ns = xs.shape[0] - 1
@@ -408,6 +416,8 @@ def _slab_clear_axis(
             if lo_i <= t < hi_i and abs(ym - _edge_y(sedge[t], xm, ax, ay, bx, by)) <= dip:
                 on = t
                 break
+        if on >= 0 and strict:
+            return False
         if on >= 0:
             e = sedge[on]
             if abs(ya - _edge_y(e, a, ax, ay, bx, by)) > dip:
@@ -435,11 +445,13 @@ def _slab_clear_axis(
                     return False
                 # Touching (the edge spans x, so its distance is at most the height)
                 # or beyond the margin from its line: no need for the distance.
-                if rise <= dip or rise > margin * w:
+                if rise > margin * w:
                     continue
-                d = _point_segment(x, y, ax[e], ay[e], bx[e], by[e])
+                d = 0.0 if rise <= dip else _point_segment(x, y, ax[e], ay[e], bx[e], by[e])
                 if dip < d <= margin:
                     return False
+                if d <= dip and strict and not (x == px or x == qx):
+                    return False  # a corner on the open segment: perhaps a node
     return True
 
 
@@ -480,9 +492,12 @@ def _segment_blocked(
     if length <= tol:
         return False
     # A long sight line down an aisle walks many cells, but crosses few slabs: if it
-    # certainly stays in free trapezoids it is visible (stop flags need the walk).
-    if stop.shape[0] == 0 and _slab_clear(
-        px, py, qx, qy, ax, ay, bx, by, slabs, tol, _SLAB_OF_CELLS * (abs(dx) + abs(dy)) / h + 8.0
+    # certainly stays in free trapezoids it is visible.  With stop flags it must also
+    # touch no corner on the way, where a node could lie.
+    cells = (abs(dx) + abs(dy)) / h
+    strict = stop.shape[0] > 0
+    if cells >= _SLAB_MIN_CELLS and _slab_clear(
+        px, py, qx, qy, ax, ay, bx, by, slabs, tol, _SLAB_OF_CELLS * cells + 8.0, strict
     ):
         return False
     tickets[0] += 1

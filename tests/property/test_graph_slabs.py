@@ -63,12 +63,21 @@ def _check(obstacles, tol, extra, seed):
     clear = np.array(
         [
             kernels._slab_clear(
-                a[0], a[1], b[0], b[1], g._ax, g._ay, g._bx, g._by, g._slabs, tol, math.inf
+                a[0], a[1], b[0], b[1], g._ax, g._ay, g._bx, g._by, g._slabs, tol, math.inf, False
             )
             for a, b in zip(u, v, strict=True)
         ]
     )
     assert not (clear & want).any()
+    # With stop flags (the lanes graph): the same pairs, with slabs and without.
+    edges = obstacle_edges(obstacles, tolerance=tol)
+    corner = np.flatnonzero(edges.convex)
+    cv, cp, cq = edges.a[corner], edges.prev[corner], edges.b[corner]
+    nan = np.full_like(extra, np.nan)
+    for src, sp, sn in ((cv, cp, cq), (extra, nan, nan)):
+        got = slabbed.cross_edges(src, sp, sn, cv, cp, cq, stop=edges.convex)
+        ref = plain.cross_edges(src, sp, sn, cv, cp, cq, stop=edges.convex)
+        assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1])
     return clear
 
 
@@ -105,16 +114,23 @@ def test_the_shortcut_clears_sight_lines_down_aisles():
     assert clear.sum() > 100
 
 
-@settings(max_examples=6, deadline=None)
-@given(st.integers(0, 1000))
-def test_the_thesis_graph_is_the_same_with_and_without_slabs(seed):
+@settings(max_examples=8, deadline=None)
+@given(st.integers(0, 1000), st.booleans())
+def test_the_graphs_are_the_same_with_and_without_slabs(seed, through_nodes):
+    # Both strategies' graphs: every visible pair (thesis), or none through a corner
+    # (lanes: stop flags).
     p = load_problem(aisles(24, 12, seed=seed, robot_radius=0.25).request)
     src = np.array([r.source for r in p.robots], float)
     dst = np.array([r.destination for r in p.robots], float)
 
     def graph():
         return build_visibility_graph(
-            p.merged, src, dst, bounds=p.inner_bounds, tolerance=p.tolerance
+            p.merged,
+            src,
+            dst,
+            bounds=p.inner_bounds,
+            tolerance=p.tolerance,
+            through_nodes=through_nodes,
         )
 
     with_slabs = graph()
