@@ -359,6 +359,7 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
     # The chords of every path, built once for the three checks below.
     chords = _ChordSet(paths)
     bad += _check_obstacles(prob, paths, chords)
+    bad += _check_pinches(prob, paths, chords)
     for wave in sorted(set(waves.values())):
         in_wave = {i: p for i, p in paths.items() if waves[i] == wave}
         bad += _check_separation(prob, in_wave, chords)
@@ -550,6 +551,56 @@ def _check_obstacles(
         if radius > 0
         else "enters the interior of an obstacle"
     )
+    return [Violation(prob.robots[i].id, "obstacle", what) for i in sorted(failed)]
+
+
+def _contacts(prob: Problem) -> Any:
+    """Where two pieces of material meet, or come within the tolerance: one geometry.
+
+    The material is the obstacles as given and, with bounds, the outside of them.  A
+    contact is the part of the plane within ``Tolerance.separation`` of both pieces, or
+    of two rings of one piece (two holes sharing a vertex, a hole touching the outer
+    ring).  None if there is none.
+    """
+    sep = prob.tolerance.separation
+    pieces = [Polygon(o) for o in prob.obstacles]
+    if prob.bounds is not None:
+        x0, y0, x1, y1 = prob.bounds
+        pad = max(x1 - x0, y1 - y0)
+        frame = shapely.box(x0 - pad, y0 - pad, x1 + pad, y1 + pad)
+        pieces.append(frame.difference(shapely.box(x0, y0, x1, y1)))
+    if not pieces:
+        return None
+    parts = list(shapely.get_parts(shapely.unary_union(pieces)))
+    found = []
+    for group in [parts, *([p.exterior, *p.interiors] for p in parts if p.interiors)]:
+        if len(group) < 2:
+            continue
+        tree = shapely.STRtree(group)
+        qi, ti = tree.query(group, predicate="dwithin", distance=sep)
+        for i, j in zip(qi.tolist(), ti.tolist(), strict=True):
+            if i < j:
+                near_i = shapely.buffer(group[i], sep, join_style="mitre")
+                near_j = shapely.buffer(group[j], sep, join_style="mitre")
+                found.append(shapely.intersection(near_i, near_j))
+    found = [g for g in found if not g.is_empty]
+    return shapely.unary_union(found) if found else None
+
+
+def _check_pinches(
+    prob: Problem, paths: dict[int, list[FloatArray]], chords: _ChordSet
+) -> list[Violation]:
+    """Reject point robots that pass where two pieces of material meet (touching is fine).
+
+    With ``robot_radius`` > 0 the distance check already keeps a robot off such points.
+    """
+    if prob.options.robot_radius > 0 or not paths:
+        return []
+    where = _contacts(prob)
+    if where is None:
+        return []
+    failed = _clear(chords, dict.fromkeys(paths, where), 0.0, prob.tolerance.separation)
+    what = "passes where two pieces of material meet (a gap of no width)"
     return [Violation(prob.robots[i].id, "obstacle", what) for i in sorted(failed)]
 
 

@@ -1,10 +1,13 @@
 """Zero-width passages are closed: walls, corner contacts, and a peer's test cases (issue 13)."""
 
+import itertools
 import math
 
 import numpy as np
 import pytest
 import shapely
+from hypothesis import assume, event, given, settings
+from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon
 
 import nipath
@@ -154,3 +157,105 @@ def test_the_peers_shortest_lengths(env, query, reverse):
     props = plan_one(obstacles, source, destination, bounds=bounds)
     assert props["status"] == "planned"
     assert props["length"] == pytest.approx(expected, rel=1e-9)
+
+
+# Two racks meeting corner to corner, each flush with a wall: the floor is closed at
+# the contact, and a point robot's straight line through it once planned and verified.
+PINCHES = [
+    (
+        [[[5, 0], [10, 0], [10, 10], [5, 10]], [[10, 10], [15, 10], [15, 20], [10, 20]]],
+        (2, 15),
+        (18, 5),
+    ),
+    # The destination in a room that a rack on the bottom wall and one on the right
+    # wall seal, meeting at (12, 10).
+    (
+        [[[8, 0], [12, 0], [12, 10], [8, 10]], [[12, 10], [20, 10], [20, 12], [12, 12]]],
+        (4, 18),
+        (16, 6),
+    ),
+]
+
+
+@pytest.mark.parametrize(("obstacles", "source", "destination"), PINCHES)
+@pytest.mark.parametrize(
+    "options",
+    [{}, {"turning_radius": 1}, {"strategy": "thesis"}, {"waves": True, "smoothing": "thesis"}],
+)
+def test_racks_meeting_at_a_corner_and_flush_with_the_walls_close_the_floor(
+    obstacles, source, destination, options
+):
+    props = plan_one(obstacles, source, destination, bounds=[0, 0, 20, 20], **options)
+    assert props["status"] == "discarded"
+    assert props["reason"] == "no_path"
+
+
+@pytest.mark.parametrize(("obstacles", "source", "destination"), PINCHES)
+def test_the_verifier_rejects_a_path_through_a_contact(obstacles, source, destination):
+    body = {
+        "map": {"obstacles": obstacles, "bounds": [0, 0, 20, 20]},
+        "robots": [{"id": "r", "source": list(source), "destination": list(destination)}],
+    }
+
+    def line(*points):
+        segments = [
+            {"type": "line", "points": [list(a), list(b)]} for a, b in itertools.pairwise(points)
+        ]
+        length = sum(math.dist(a, b) for a, b in itertools.pairwise(points))
+        props = {"status": "planned", "segments": segments, "length": length, "wave": 1}
+        geometry = {"type": "LineString", "coordinates": [list(p) for p in points]}
+        feature = {"type": "Feature", "id": "r", "geometry": geometry, "properties": props}
+        return {"type": "FeatureCollection", "features": [feature]}
+
+    verdict = nipath.verify(body, line(source, destination))
+    assert [v.kind for v in verdict.violations] == ["obstacle"]
+    assert "where two pieces of material meet" in verdict.violations[0].detail
+    # Touching a rack's corner away from the contact is allowed to a point robot.
+    x0 = min(x for x, _ in obstacles[0])
+    y1 = max(y for _, y in obstacles[0])
+    home = (x0 - 2, y1 - 5)
+    body["robots"][0]["destination"] = list(home)
+    assert nipath.verify(body, line(source, (x0, y1), home)).ok
+
+
+@st.composite
+def pinch_floors(draw):
+    """Two racks on an integer lattice meeting at one corner, either or both flush with
+    the walls, and a robot whose straight line runs through the contact."""
+    cx, cy = draw(st.integers(3, 17)), draw(st.integers(3, 17))
+    flip = draw(st.booleans())
+    lo_w, lo_h = draw(st.integers(1, cx)), draw(st.integers(1, cy))
+    hi_w, hi_h = draw(st.integers(1, 20 - cx)), draw(st.integers(1, 20 - cy))
+    if draw(st.booleans()):
+        lo_h = cy  # flush with the bottom wall
+    if draw(st.booleans()):
+        hi_h = 20 - cy  # flush with the top wall
+    a = [[cx - lo_w, cy - lo_h], [cx, cy - lo_h], [cx, cy], [cx - lo_w, cy]]
+    b = [[cx, cy], [cx + hi_w, cy], [cx + hi_w, cy + hi_h], [cx, cy + hi_h]]
+    if flip:  # meeting at the other diagonal: below-right and above-left
+        a = [[2 * cx - x, y] for x, y in a]
+        b = [[2 * cx - x, y] for x, y in b]
+    t = draw(st.floats(0.2, 0.8))
+    d = draw(st.floats(0.3, 1.5))
+    sgn = 1 if flip else -1
+    source = (cx + sgn * 10 * t * d, cy + 10 * t)
+    destination = (cx - sgn * 10 * (1 - t) * d, cy - 10 * (1 - t))
+    return [a, b], source, destination
+
+
+def _inside(point):
+    return all(0 < c < 20 for c in point)
+
+
+@settings(max_examples=60, deadline=None)
+@given(pinch_floors(), st.sampled_from(["lanes", "thesis"]))
+def test_no_plan_passes_through_a_contact_of_two_racks(floor, strategy):
+    obstacles, source, destination = floor
+    racks = [Polygon(o) for o in obstacles]
+    assume(_inside(source) and _inside(destination))
+    assume(all(r.distance(shapely.Point(p)) >= 0.1 for r in racks for p in (source, destination)))
+    props = plan_one(obstacles, source, destination, bounds=[0, 0, 20, 20], strategy=strategy)
+    event(props["status"])
+    if props["status"] == "planned":
+        contact = racks[0].intersection(racks[1])
+        assert path_line(props).distance(contact) > 1e-7

@@ -266,30 +266,65 @@ def _oriented_rings(part: BaseGeometry) -> list[tuple[bytes, FloatArray]]:
     return [((b"o" if k == 0 else b"h") + c.tobytes(), c) for k, c in enumerate(np.split(xy, cut))]
 
 
+#: How far (times the tolerance) a bridge at a contact reaches: well past the tolerance,
+#: so that a segment through the contact properly crosses the bridge's sides (a speck
+#: no wider than the tolerance is not "beyond the tolerance" for the visibility test).
+_BRIDGE = 8.0
+
+
 def _join_contacts(union: BaseGeometry, tolerance: float) -> BaseGeometry:
     """Bridge the pieces of ``union`` that touch or come within ``tolerance``.
 
     ``unary_union`` leaves two squares that share only a corner as two polygons, and a
     path through that corner would pass where two pieces of material meet.  Each close
-    pair gets the overlap of the two pieces grown by the tolerance (a speck at a point
-    contact, a sliver along a near-touching edge), which joins them.
+    pair gets the overlap of the two pieces grown by :data:`_BRIDGE` tolerances (a speck
+    at a point contact, a sliver along a near-touching edge), which joins them.  Then
+    :func:`_close_pinches` does the same where one piece meets itself.
     """
+    if tolerance <= 0:
+        return union
     parts = list(getattr(union, "geoms", [union]))
-    if len(parts) < 2 or tolerance <= 0:
-        return union
-    tree = shapely.STRtree(parts)
-    qi, ti = tree.query(parts, predicate="dwithin", distance=tolerance)
+    reach = _BRIDGE * tolerance
     bridges = []
-    grown: dict[int, BaseGeometry] = {}
-    for i, j in zip(qi.tolist(), ti.tolist(), strict=True):
-        if i < j:
-            for k in (i, j):
-                if k not in grown:
-                    grown[k] = shapely.buffer(parts[k], tolerance, quad_segs=1, join_style="mitre")
-            bridges.append(shapely.intersection(grown[i], grown[j]))
-    if not bridges:
+    if len(parts) > 1:
+        tree = shapely.STRtree(parts)
+        qi, ti = tree.query(parts, predicate="dwithin", distance=tolerance)
+        grown: dict[int, BaseGeometry] = {}
+        for i, j in zip(qi.tolist(), ti.tolist(), strict=True):
+            if i < j:
+                for k in (i, j):
+                    if k not in grown:
+                        grown[k] = shapely.buffer(parts[k], reach, quad_segs=1, join_style="mitre")
+                bridges.append(shapely.intersection(grown[i], grown[j]))
+    joined = shapely.unary_union([*parts, *bridges]) if bridges else union
+    return _close_pinches(joined, tolerance)
+
+
+def _close_pinches(union: BaseGeometry, tolerance: float) -> BaseGeometry:
+    """Fill the points where a piece's rings touch each other (or come within ``tolerance``).
+
+    A valid polygon may have two holes that share a vertex, or a hole that touches its
+    outer ring: two racks that meet corner to corner, each flush with a wall, leave the
+    free space in two rooms that meet at one point, and a path through that point
+    passed where the material meets.  Each such contact gets the overlap of the two
+    rings grown by :data:`_BRIDGE` tolerances, as material.
+    """
+    reach = _BRIDGE * tolerance
+    blobs = []
+    for poly in getattr(union, "geoms", [union]):
+        if not isinstance(poly, Polygon) or not poly.interiors:
+            continue
+        rings = [poly.exterior, *poly.interiors]
+        tree = shapely.STRtree(rings)
+        qi, ti = tree.query(rings, predicate="dwithin", distance=tolerance)
+        for i, j in zip(qi.tolist(), ti.tolist(), strict=True):
+            if i < j:
+                a = shapely.buffer(rings[i], reach, quad_segs=1, join_style="mitre")
+                b = shapely.buffer(rings[j], reach, quad_segs=1, join_style="mitre")
+                blobs.append(shapely.intersection(a, b))
+    if not blobs:
         return union
-    return shapely.unary_union([*parts, *bridges])
+    return shapely.unary_union([union, *blobs])
 
 
 #: How far a grown obstacle's mitred corner may reach, in radii, before it is bevelled.
