@@ -90,6 +90,7 @@ def corridor(
     keep_out: Coords,
     tolerance: Tolerance,
     material: BaseGeometry | None = None,
+    keep_lines: FloatArray | None = None,
 ) -> Polygon:
     """Return the corridor of a path: a polygon holding every point within ``spacing``.
 
@@ -108,6 +109,13 @@ def corridor(
     material : shapely geometry, optional
         The map's obstacles (and walls): an end disc stops short of them, so that it
         does not close the way round the end of the path.
+    keep_lines : (k, 2, 2) ndarray of float, optional
+        Straight lines (source to destination) of robots still to come.  One that
+        passes the path by (outside its band) is left a spacing clear by the end discs
+        too, or as much as the band allows: a robot on a parallel lane beside the
+        start of an earlier one goes straight on, where a disc of ``R + s`` across its
+        lane sent it round, or nowhere.  A line that crosses the path keeps the
+        disc, which is there for the way round the end.
 
     Returns
     -------
@@ -148,6 +156,13 @@ def corridor(
     if material is not None and not material.is_empty:
         room = shapely.distance(material, shapely.points(ends)) - 2.0 * spacing
         gap = np.minimum(gap, room + 2.0 * spacing)
+    if keep_lines is not None and len(keep_lines):
+        lanes = shapely.linestrings(keep_lines)
+        passing = lanes[shapely.distance(lanes, line) > reach]
+        if len(passing):
+            beside = shapely.distance(shapely.points(ends)[:, None], passing[None, :]).min(axis=1)
+            # The disc then reaches at most beside - s: a spacing short of the lane.
+            gap = np.minimum(gap, beside + spacing)
     radii = np.clip(np.minimum(cap, gap - 2.0 * spacing), spacing, None)
     # The discs' chords cut inside their circles by cos(pi / (4 q)): no smaller than
     # that radius over the cosine, a disc holds the band's round end.

@@ -267,6 +267,8 @@ class _Wave:
         self._adjacency_edges = -1
         self._quantum = problem.tolerance.linear
         self._material = static.region_geometry() if static is not None else None
+        #: Robots of this wave still to be planned after the current one.
+        self.pending: set[int] = set()
         if static is not None:
             self.roadmap: Roadmap | None = Roadmap(
                 graph, static, problem.tolerance, problem.inner_bounds
@@ -440,6 +442,11 @@ class _Wave:
             ],
             dtype=float,
         ).reshape(-1, 2)
+        robots = self.problem.robots
+        lines = np.array(
+            [[robots[k].source, robots[k].destination] for k in sorted(self.pending)],
+            dtype=float,
+        ).reshape(-1, 2, 2)
         shape = corridor(
             smoothed.pieces,
             spacing=spacing,
@@ -447,6 +454,7 @@ class _Wave:
             keep_out=others,
             tolerance=tol,
             material=self._material,
+            keep_lines=lines,
         )
         self.roadmap.add_corridor(shape)
 
@@ -522,7 +530,9 @@ def _plan_wave(
     timer.start("lanes")
     state = _Wave(problem, graph, static, checker, arrived)
     out = {}
+    state.pending = set(members)
     for i in members:
+        state.pending.discard(i)
         out[i] = _plan_one(problem, state, i, rank[i], classes[i], wave, timer, stats)
         if not out[i].planned:
             # It stays at its source for the rest of the wave: its destination need

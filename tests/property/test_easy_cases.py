@@ -5,6 +5,7 @@ in both smoothing modes, at any scale and far from the origin (issue 7)."""
 import math
 
 import numpy as np
+import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon
@@ -130,3 +131,79 @@ def test_a_robot_parked_by_a_rack_face_plans(gap, radius, side):
     }
     ok, out = planned(body)
     assert ok == [True], out["features"][0]["properties"]
+
+
+@st.composite
+def parallel_lanes(draw):
+    """Robots on parallel straight lanes, any direction and offsets, on an empty floor:
+    every straight line keeps more than the separation from every other robot's lane."""
+    k = draw(st.integers(2, 4))
+    radius = draw(st.floats(0.05, 0.5))
+    sep = 2 * radius
+    pitch = sep * draw(st.floats(1.2, 8.0))
+    turn = draw(st.floats(0, 2 * math.pi))
+    along = np.array([math.cos(turn), math.sin(turn)])
+    across = np.array([-along[1], along[0]])
+    robots = []
+    for i in range(k):
+        a, b = draw(st.floats(0, 10)), draw(st.floats(0, 10))
+        assume(abs(a - b) > 1.0)
+        base = i * pitch * across + np.array([20.0, 20.0])
+        robots.append(
+            {
+                "id": f"p{i}",
+                "source": (base + a * along).tolist(),
+                "destination": (base + b * along).tolist(),
+            }
+        )
+    body = {
+        "map": {"obstacles": [], **({"bounds": [0, 0, 60, 60]} if draw(st.booleans()) else {})},
+        "robots": robots,
+        "robot_radius": radius,
+        "turning_radius": draw(st.sampled_from([0.0, 0.5, 1.0, 3.0, 4.25, 6.0])),
+        "strategy": draw(st.sampled_from(["lanes", "thesis"])),
+    }
+    return body
+
+
+@given(parallel_lanes())
+def test_robots_on_parallel_free_lanes_all_plan(body):
+    # A corridor's end disc once covered the lane beside the start of a path, and the
+    # robot on it (its straight line free) was discarded.
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    assert [f["properties"]["status"] for f in out["features"]] == ["planned"] * len(body["robots"])
+
+
+PARALLEL = [
+    {
+        "map": {"obstacles": [], "bounds": [0, 0, 39, 12]},
+        "robots": [
+            {"id": "p0", "source": [27, 5], "destination": [3, 5]},
+            {"id": "p1", "source": [5, 7], "destination": [32, 7]},
+            {"id": "p2", "source": [34.5, 9], "destination": [9.7, 9]},
+        ],
+        "turning_radius": 4.25,
+        "robot_radius": 0.128,
+    },
+    {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "p0", "source": [4.311, 5.0], "destination": [12.04, 5.0]},
+            {"id": "p1", "source": [14.644, 5.377], "destination": [5.243, 5.377]},
+            {"id": "p2", "source": [11.393, 5.754], "destination": [2.324, 5.754]},
+        ],
+        "turning_radius": 3.644,
+        "robot_radius": 0.104,
+    },
+]
+
+
+@pytest.mark.parametrize("body", PARALLEL)
+def test_the_lane_beside_an_earlier_start_stays_open(body):
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"]
+    props = [f["properties"] for f in out["features"]]
+    assert [p["status"] for p in props] == ["planned"] * 3
+    # Straight on, every one.
+    assert all(len(p["segments"]) == 1 and p["segments"][0]["type"] == "line" for p in props)
