@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
+import shapely
 from shapely.geometry import Polygon
 
 from nipath._types import BoolArray, Coords, IntArray
@@ -328,6 +329,14 @@ class _Wave:
             d = np.hypot(*(pts[:, None, :] - others[None, :, :]).transpose(2, 0, 1)).min(axis=1)
             pts = pts[d > 2 * sep]
         return rm.add_waypoints(pts, i)
+
+    def hits_material(self, samples: Samples, hit: int) -> bool:
+        """Whether sample ``hit`` comes near the map's obstacles (not only other robots)."""
+        if self._material is None or self._material.is_empty:
+            return False
+        seg = shapely.linestrings([samples.a[hit], samples.b[hit]])
+        reach = float(samples.err[hit]) + 4.0 * self.problem.tolerance.separation
+        return bool(shapely.dwithin(seg, self._material, reach + self.problem.options.clearance))
 
     def release_destination(self, i: int) -> None:
         """Let later paths of this wave pass robot ``i``'s destination (it stays home)."""
@@ -646,6 +655,11 @@ def _plan_one(
         if hit is not None:
             misfits_only = False
             usable[path_edges[int(samples.edge[hit])]] = False
+            if opts.smoothing is Smoothing.THESIS and state.hits_material(samples, hit):
+                # The thesis's arcs cut inside the corners they round: a route whose
+                # arc ran into an obstacle (docking at a rack's end face) is what a
+                # misfit is to curvature smoothing, and earns the waypoints too.
+                misfits += 1
             if state.roadmap is not None and detours is None:
                 blockers.append(state.blockers(samples, hit, i))
             continue

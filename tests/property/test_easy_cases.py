@@ -207,3 +207,24 @@ def test_the_lane_beside_an_earlier_start_stays_open(body):
     assert [p["status"] for p in props] == ["planned"] * 3
     # Straight on, every one.
     assert all(len(p["segments"]) == 1 and p["segments"][0]["type"] == "line" for p in props)
+
+
+@given(
+    st.floats(1.0, 3.0),
+    st.floats(0.0, 0.5),
+    st.floats(0.2, 0.8),
+    st.sampled_from(["curvature", "thesis"]),
+)
+def test_a_robot_docks_at_both_end_faces_of_a_lone_rack(radius, gap, height, smoothing):
+    # From one end face of a 10 x 3 rack to the other, on an open floor: the thesis's
+    # arcs, which cut inside corners, ran into the rack on both routes round it, and
+    # (no misfit, so no waypoints) the robot was discarded alone.
+    y = 24 + 3 * height
+    body = {
+        "map": {"obstacles": [[[10, 24], [20, 24], [20, 27], [10, 27]]]},
+        "robots": [{"id": "d", "source": [10 - gap, y], "destination": [20 + gap, y]}],
+        "turning_radius": radius,
+        "smoothing": smoothing,
+    }
+    ok, out = planned(body)
+    assert ok == [True], out["features"][0]["properties"]
