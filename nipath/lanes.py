@@ -61,6 +61,13 @@ _COMPACT_MIN = 4096
 _MERGE_EVERY = 8
 
 
+#: A lane runs past a corridor's end where the end's nearest point on it lies this far
+#: (as a share of its length) inside it.
+_LANE_INSIDE = 1e-3
+#: ... and runs alongside the path there: within this cosine of its heading.
+_LANE_ALONG = 0.8
+
+
 def lane_spacing(separation: float, tolerance: Tolerance) -> float:
     """Return the corridor half-width: the robots' separation, or a small gap if that is 0.
 
@@ -157,12 +164,29 @@ def corridor(
         room = shapely.distance(material, shapely.points(ends)) - 2.0 * spacing
         gap = np.minimum(gap, room + 2.0 * spacing)
     if keep_lines is not None and len(keep_lines):
-        lanes = shapely.linestrings(keep_lines)
-        passing = lanes[shapely.distance(lanes, line) > reach]
-        if len(passing):
-            beside = shapely.distance(shapely.points(ends)[:, None], passing[None, :]).min(axis=1)
-            # The disc then reaches at most beside - s: a spacing short of the lane.
-            gap = np.minimum(gap, beside + spacing)
+        # Only lanes that run past an end (its nearest point inside the lane, not at
+        # the lane's own endpoint, which keep_out already holds off) within a disc's
+        # reach of it; vectorised first, since the path's distance to every lane of a
+        # wave would cost a GEOS call each.
+        beside, t = _point_lane_distance(ends, keep_lines)
+        past = (beside < cap + 2.0 * spacing) & (t > _LANE_INSIDE) & (t < 1.0 - _LANE_INSIDE)
+        # ... and alongside the path there (a lane across it, even clear of it, can
+        # bend round the disc; one beside it has no room to).
+        last = len(pts) - 1
+        heading = np.array([pts[min(1, last)] - pts[0], pts[-1] - pts[max(last - 1, 0)]])
+        lane_dir = keep_lines[:, 1] - keep_lines[:, 0]
+        dot = np.abs(heading @ lane_dir.T)
+        norms = np.hypot(*heading.T)[:, None] * np.hypot(*lane_dir.T)[None, :]
+        past &= dot >= _LANE_ALONG * np.maximum(norms, np.finfo(float).tiny)
+        near = np.flatnonzero(past.any(axis=0))
+        if len(near):
+            lanes = shapely.linestrings(keep_lines[near])
+            passing = shapely.distance(lanes, line) > reach
+            if passing.any():
+                # The disc then reaches at most beside - s: a spacing short of the lane.
+                exact = shapely.distance(shapely.points(ends)[:, None], lanes[passing][None, :])
+                exact = np.where(past[:, near[passing]], exact, np.inf)
+                gap = np.minimum(gap, exact.min(axis=1) + spacing)
     radii = np.clip(np.minimum(cap, gap - 2.0 * spacing), spacing, None)
     # The discs' chords cut inside their circles by cos(pi / (4 q)): no smaller than
     # that radius over the cosine, a disc holds the band's round end.
@@ -203,6 +227,21 @@ def corridor(
     parts = list(getattr(shape, "geoms", [shape]))
     main = max(parts, key=lambda g: g.area)
     return Polygon(main.exterior)
+
+
+def _point_lane_distance(points: Coords, lanes: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Distance from each point to each segment ``lanes[j]``, and where along it (0-1).
+
+    Two (points, lanes) arrays: the distances and the parameters of the nearest points.
+    """
+    a, b = lanes[:, 0], lanes[:, 1]
+    ab = b - a
+    ll = np.maximum((ab * ab).sum(axis=1), np.finfo(float).tiny)
+    rel = points[:, None, :] - a[None, :, :]
+    t = np.clip((rel * ab[None]).sum(axis=2) / ll[None], 0.0, 1.0)
+    foot = a[None] + t[..., None] * ab[None]
+    out: FloatArray = np.hypot(*(points[:, None, :] - foot).transpose(2, 0, 1))
+    return out, t
 
 
 def _with_ends(band: BaseGeometry, ends: Coords, radii: FloatArray) -> BaseGeometry:
