@@ -28,7 +28,7 @@ from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
-from nipath.geometry import Tolerance, obstacles_from_geometry
+from nipath.geometry import Tolerance, obstacles_from_geometry, point_segment_distance
 from nipath.pieces import Piece, sample_path
 from nipath.visibility import ObstacleSet, VisibilityGraph
 
@@ -61,8 +61,8 @@ _COMPACT_MIN = 4096
 _MERGE_EVERY = 8
 
 
-#: A lane runs past a corridor's end where the end's nearest point on it lies this far
-#: (as a share of its length) inside it.
+#: A lane runs past a corridor's end where the end is nearer to it than to either of its
+#: own endpoints, by this share.
 _LANE_INSIDE = 1e-3
 #: ... and runs alongside the path there: within this cosine of its heading.
 _LANE_ALONG = 0.8
@@ -168,8 +168,13 @@ def corridor(
         # the lane's own endpoint, which keep_out already holds off) within a disc's
         # reach of it; vectorised first, since the path's distance to every lane of a
         # wave would cost a GEOS call each.
-        beside, t = _point_lane_distance(ends, keep_lines)
-        past = (beside < cap + 2.0 * spacing) & (t > _LANE_INSIDE) & (t < 1.0 - _LANE_INSIDE)
+        a, b = keep_lines[None, :, 0], keep_lines[None, :, 1]
+        at = ends[:, None, :]
+        beside = point_segment_distance(at, a, b)
+        tips = np.minimum(
+            np.hypot(*(at - a).transpose(2, 0, 1)), np.hypot(*(at - b).transpose(2, 0, 1))
+        )
+        past = (beside < cap + 2.0 * spacing) & (beside < (1.0 - _LANE_INSIDE) * tips)
         # ... and alongside the path there (a lane across it, even clear of it, can
         # bend round the disc; one beside it has no room to).
         last = len(pts) - 1
@@ -227,21 +232,6 @@ def corridor(
     parts = list(getattr(shape, "geoms", [shape]))
     main = max(parts, key=lambda g: g.area)
     return Polygon(main.exterior)
-
-
-def _point_lane_distance(points: Coords, lanes: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Distance from each point to each segment ``lanes[j]``, and where along it (0-1).
-
-    Two (points, lanes) arrays: the distances and the parameters of the nearest points.
-    """
-    a, b = lanes[:, 0], lanes[:, 1]
-    ab = b - a
-    ll = np.maximum((ab * ab).sum(axis=1), np.finfo(float).tiny)
-    rel = points[:, None, :] - a[None, :, :]
-    t = np.clip((rel * ab[None]).sum(axis=2) / ll[None], 0.0, 1.0)
-    foot = a[None] + t[..., None] * ab[None]
-    out: FloatArray = np.hypot(*(points[:, None, :] - foot).transpose(2, 0, 1))
-    return out, t
 
 
 def _with_ends(band: BaseGeometry, ends: Coords, radii: FloatArray) -> BaseGeometry:
