@@ -103,6 +103,12 @@ def test_cull_matches_every_pair_with_collinear_and_grazing_lines(floor):
 def test_cull_matches_every_pair_round_regular_polygons(k, turn, seed):
     """Regular polygons in a row: corners seen exactly edge-on, tangents grazing
     the next polygon's corners."""
+    obstacles, extra = polygons_in_a_row(k, turn, seed)
+    _check(obstacles, 1e-9 * 60, extra)
+
+
+def polygons_in_a_row(k, turn, seed):
+    """Six regular k-gons turned by ``turn``, zigzagging in a row, and 8 free points."""
     rng = np.random.default_rng(seed)
     polys = []
     for c in range(6):
@@ -110,8 +116,7 @@ def test_cull_matches_every_pair_round_regular_polygons(k, turn, seed):
         centre = np.array([10.0 * c, 10.0 * (c % 2)])
         polys.append(centre + 3.0 * np.stack([np.cos(a), np.sin(a)], axis=1))
     obstacles = merge_obstacles(polys, tolerance=1e-9 * 60)
-    extra = rng.uniform((-5.0, -5.0), (55.0, 15.0), (8, 2))
-    _check(obstacles, 1e-9 * 60, extra)
+    return obstacles, rng.uniform((-5.0, -5.0), (55.0, 15.0), (8, 2))
 
 
 def test_cull_floods_a_single_column_of_cells():

@@ -17,11 +17,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from nipath import kernels
-from nipath.geometry import merge_obstacles
 from nipath.io import load_problem
 from nipath.scenarios import aisles
 from nipath.visibility import ObstacleSet, build_visibility_graph, obstacle_edges
-from tests.property.test_graph_cull import lattice_floors
+from tests.property.test_graph_cull import lattice_floors, polygons_in_a_row
 
 _NO_SLABS = (np.zeros(0), np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64)) * 2
 
@@ -93,14 +92,7 @@ def test_slabs_agree_with_the_walk_on_lattice_floors(floor, seed):
 @settings(max_examples=30, deadline=None)
 @given(st.integers(3, 9), st.floats(0.0, 2 * math.pi), st.integers(0, 1000))
 def test_slabs_agree_with_the_walk_round_slanted_polygons(k, turn, seed):
-    rng = np.random.default_rng(seed)
-    polys = []
-    for c in range(6):
-        a = turn + 2 * math.pi * np.arange(k) / k
-        centre = np.array([10.0 * c, 10.0 * (c % 2)])
-        polys.append(centre + 3.0 * np.stack([np.cos(a), np.sin(a)], axis=1))
-    obstacles = merge_obstacles(polys, tolerance=1e-9 * 60)
-    extra = rng.uniform((-5.0, -5.0), (55.0, 15.0), (8, 2))
+    obstacles, extra = polygons_in_a_row(k, turn, seed)
     _check(obstacles, 1e-9 * 60, extra, seed)
 
 
