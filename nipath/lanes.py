@@ -118,11 +118,14 @@ def corridor(
         does not close the way round the end of the path.
     keep_lines : (k, 2, 2) ndarray of float, optional
         Straight lines (source to destination) of robots still to come.  One that
-        passes the path by (outside its band) is left a spacing clear by the end discs
-        too, or as much as the band allows: a robot on a parallel lane beside the
-        start of an earlier one goes straight on, where a disc of ``R + s`` across its
-        lane sent it round, or nowhere.  A line that crosses the path keeps the
-        disc, which is there for the way round the end.
+        runs past an end alongside the path (the end nearer to it than to its own
+        endpoints, its direction within about 37 degrees of the path's there) and
+        passes the path by (outside its band) is left a spacing clear by the end
+        discs too, or as much as the band allows: a robot on a parallel lane beside
+        the start of an earlier one goes straight on, where a disc of ``R + s`` across
+        its lane sent it round, or nowhere.  A line that crosses the path, or runs
+        across it near an end, keeps the disc, which is there for the way round the
+        end.
 
     Returns
     -------

@@ -285,19 +285,28 @@ def _join_contacts(union: BaseGeometry, tolerance: float) -> BaseGeometry:
         return union
     parts = list(getattr(union, "geoms", [union]))
     reach = _BRIDGE * tolerance
-    bridges = []
-    if len(parts) > 1:
-        tree = shapely.STRtree(parts)
-        qi, ti = tree.query(parts, predicate="dwithin", distance=tolerance)
-        grown: dict[int, BaseGeometry] = {}
-        for i, j in zip(qi.tolist(), ti.tolist(), strict=True):
-            if i < j:
-                for k in (i, j):
-                    if k not in grown:
-                        grown[k] = shapely.buffer(parts[k], reach, quad_segs=1, join_style="mitre")
-                bridges.append(shapely.intersection(grown[i], grown[j]))
+    bridges = _contact_overlaps(parts, tolerance, reach)
     joined = shapely.unary_union([*parts, *bridges]) if bridges else union
     return _close_pinches(joined, tolerance)
+
+
+def _contact_overlaps(
+    geoms: list[BaseGeometry], tolerance: float, reach: float
+) -> list[BaseGeometry]:
+    """For each pair of ``geoms`` within ``tolerance``, the overlap of both grown by ``reach``."""
+    if len(geoms) < 2:
+        return []
+    tree = shapely.STRtree(geoms)
+    qi, ti = tree.query(geoms, predicate="dwithin", distance=tolerance)
+    grown: dict[int, BaseGeometry] = {}
+    out = []
+    for i, j in zip(qi.tolist(), ti.tolist(), strict=True):
+        if i < j:
+            for k in (i, j):
+                if k not in grown:
+                    grown[k] = shapely.buffer(geoms[k], reach, quad_segs=1, join_style="mitre")
+            out.append(shapely.intersection(grown[i], grown[j]))
+    return out
 
 
 def _close_pinches(union: BaseGeometry, tolerance: float) -> BaseGeometry:
@@ -312,16 +321,8 @@ def _close_pinches(union: BaseGeometry, tolerance: float) -> BaseGeometry:
     reach = _BRIDGE * tolerance
     blobs = []
     for poly in getattr(union, "geoms", [union]):
-        if not isinstance(poly, Polygon) or not poly.interiors:
-            continue
-        rings = [poly.exterior, *poly.interiors]
-        tree = shapely.STRtree(rings)
-        qi, ti = tree.query(rings, predicate="dwithin", distance=tolerance)
-        for i, j in zip(qi.tolist(), ti.tolist(), strict=True):
-            if i < j:
-                a = shapely.buffer(rings[i], reach, quad_segs=1, join_style="mitre")
-                b = shapely.buffer(rings[j], reach, quad_segs=1, join_style="mitre")
-                blobs.append(shapely.intersection(a, b))
+        if isinstance(poly, Polygon) and poly.interiors:
+            blobs += _contact_overlaps([poly.exterior, *poly.interiors], tolerance, reach)
     if not blobs:
         return union
     return shapely.unary_union([union, *blobs])
