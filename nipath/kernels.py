@@ -40,7 +40,7 @@ Int8Array = NDArray[np.int8]
 #: Vertical slabs (abscissae, CSR starts, edges from the lowest up), then horizontal.
 Slabs = tuple[FloatArray, IntArray, IntArray, FloatArray, IntArray, IntArray]
 
-__all__ = ["EdgeGrid", "extend_rows", "path_edges", "segments_within", "warm_up"]
+__all__ = ["EdgeGrid", "runs_within", "extend_rows", "path_edges", "segments_within", "warm_up"]
 
 #: Grid cells per edge, on average: more cells, shorter walks, more memory.
 _CELLS_PER_EDGE = 2.0
@@ -1311,6 +1311,136 @@ def segments_within(
 
 
 @njit(cache=True)
+def _runs_within(
+    qa: FloatArray,
+    qb: FloatArray,
+    ta: FloatArray,
+    tb: FloatArray,
+    start: IntArray,
+    run_lo: FloatArray,
+    run_hi: FloatArray,
+    among: IntArray,
+    distance: float,
+    slack: float,
+) -> tuple[BoolArray, IntArray, IntArray]:
+    n_runs = start.shape[0] - 1
+    x0, y0 = run_lo[:, 0].min(), run_lo[:, 1].min()
+    x1, y1 = run_hi[:, 0].max(), run_hi[:, 1].max()
+    sure = np.zeros(among.shape[0], dtype=np.bool_)
+    cap = 64
+    uq = np.empty(cap, dtype=np.int64)
+    ut = np.empty(cap, dtype=np.int64)
+    n_unsure = 0
+    for k in range(among.shape[0]):
+        t = among[k]
+        cx, cy, dx, dy = ta[t, 0], ta[t, 1], tb[t, 0], tb[t, 1]
+        lx, hx, ly, hy = min(cx, dx), max(cx, dx), min(cy, dy), max(cy, dy)
+        if hx < x0 or lx > x1 or hy < y0 or ly > y1:
+            continue
+        for c in range(n_runs):
+            if hx < run_lo[c, 0] or lx > run_hi[c, 0] or hy < run_lo[c, 1] or ly > run_hi[c, 1]:
+                continue
+            for q in range(start[c], start[c + 1]):
+                ax, ay, bx, by = qa[q, 0], qa[q, 1], qb[q, 0], qb[q, 1]
+                # The pair's boxes, one grown by the distance, must meet (the pairs an
+                # envelope query gives); any other pair is farther apart.
+                if (
+                    max(ax, bx) < lx - distance
+                    or min(ax, bx) > hx + distance
+                    or max(ay, by) < ly - distance
+                    or min(ay, by) > hy + distance
+                ):
+                    continue
+                o1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+                o2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+                o3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+                o4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+                if ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)) and (
+                    (o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0)
+                ):
+                    d = 0.0
+                else:
+                    d = min(
+                        _point_segment(ax, ay, cx, cy, dx, dy),
+                        _point_segment(bx, by, cx, cy, dx, dy),
+                        _point_segment(cx, cy, ax, ay, bx, by),
+                        _point_segment(dx, dy, ax, ay, bx, by),
+                    )
+                if d <= distance - slack:
+                    sure[k] = True
+                    break
+                if d <= distance + slack:
+                    if n_unsure == cap:
+                        cap *= 2
+                        uq2 = np.empty(cap, dtype=np.int64)
+                        ut2 = np.empty(cap, dtype=np.int64)
+                        uq2[:n_unsure] = uq[:n_unsure]
+                        ut2[:n_unsure] = ut[:n_unsure]
+                        uq, ut = uq2, ut2
+                    uq[n_unsure] = q
+                    ut[n_unsure] = k
+                    n_unsure += 1
+            if sure[k]:
+                break
+    return sure, uq[:n_unsure].copy(), ut[:n_unsure].copy()
+
+
+def runs_within(
+    qa: Coords,
+    qb: Coords,
+    ta: Coords,
+    tb: Coords,
+    start: IntArray,
+    among: IntArray,
+    distance: float,
+    slack: float,
+) -> tuple[BoolArray, IntArray, IntArray]:
+    """Screen segments against runs of query segments: which are surely within a distance.
+
+    Parameters
+    ----------
+    qa, qb, ta, tb : (n, 2) ndarray of float
+        Query segments ``qa[q] qb[q]`` and segments ``ta[t] tb[t]``.
+    start : (c + 1,) ndarray of int
+        Run ``c`` holds the query segments ``start[c] .. start[c + 1] - 1`` (each run
+        is screened by its bounding box first).
+    among : (k,) ndarray of int
+        The segments ``t`` to screen.
+    distance, slack : float
+        As in :func:`segments_within`.
+
+    Returns
+    -------
+    sure : (k,) ndarray of bool
+        Per segment of ``among``: within ``distance - slack`` of some query segment.
+    unsure_q, unsure_k : (u,) ndarray of int
+        Pairs of a query segment and a position in ``among``, not surely within,
+        whose distance lies within ``slack`` of the bound (for an exact test).
+
+    Examples
+    --------
+    >>> a = np.array([[0., 0.], [1., 0.]]); b = np.array([[1., 0.], [2., 0.]])
+    >>> c = np.array([[0., 1.], [0., 3.], [0., 2.]]); d = np.array([[1., 1.], [1., 3.], [1., 2.]])
+    >>> s, uq, uk = runs_within(a, b, c, d, np.array([0, 2]), np.arange(3), 2.0, 1e-9)
+    >>> s.tolist(), uq.tolist(), uk.tolist()
+    ([True, False, False], [0, 1], [2, 2])
+    """
+    qa = np.ascontiguousarray(qa, dtype=float)
+    qb = np.ascontiguousarray(qb, dtype=float)
+    start = np.ascontiguousarray(start, dtype=np.int64)
+    lo = np.minimum(qa, qb) - distance
+    hi = np.maximum(qa, qb) + distance
+    run_lo = np.minimum.reduceat(lo, start[:-1], axis=0)
+    run_hi = np.maximum.reduceat(hi, start[:-1], axis=0)
+    c = np.ascontiguousarray
+    out: tuple[BoolArray, IntArray, IntArray] = _runs_within(
+        qa, qb, c(ta, dtype=float), c(tb, dtype=float), start, run_lo, run_hi,
+        c(among, dtype=np.int64), float(distance), float(slack),
+    )  # fmt: skip
+    return out
+
+
+@njit(cache=True)
 def _extend_rows(
     indptr_old: IntArray,
     nbr_old: IntArray,
@@ -1429,6 +1559,7 @@ def warm_up() -> None:
     grid.cross_edges(sq[:1] - 1.0, nan, nan, sq, np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0))
     grid.cross_edges(sq, prev, nxt, sq, prev, nxt, stop=prev)
     segments_within(sq, nxt, sq, prev, np.arange(4), np.arange(4), 0.5, 1e-9)
+    runs_within(sq, nxt, sq, prev, np.array([0, 4]), np.arange(4), 0.5, 1e-9)
     extend_rows(np.zeros(2, dtype=np.int64), np.zeros(0, dtype=np.int64),
                 np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64), 2,
                 np.array([[0, 1]]), 0)  # fmt: skip

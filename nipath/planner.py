@@ -28,7 +28,7 @@ from shapely.geometry import Polygon
 
 from nipath._types import BoolArray, Coords, IntArray
 from nipath.collision import CollisionChecker, Samples, sample_smoothed
-from nipath.geometry import SegmentIndex, Tolerance, merge_obstacles
+from nipath.geometry import Tolerance, merge_obstacles, near_segments
 from nipath.lanes import Roadmap, corridor, footprint, lane_spacing
 from nipath.pieces import Piece, path_length
 from nipath.priority import (
@@ -278,9 +278,8 @@ class _Wave:
         else:
             self.roadmap = None
             self.alive = np.ones(len(graph.edges), dtype=bool)
-            self.index = SegmentIndex(
-                graph.coords[graph.edges[:, 0]], graph.coords[graph.edges[:, 1]]
-            )
+            self._edge_a = graph.coords[graph.edges[:, 0]]
+            self._edge_b = graph.coords[graph.edges[:, 1]]
 
     def add_waypoints(self, i: int) -> IntArray:
         """Add free-space nodes round robot ``i``'s endpoints, for its searches only.
@@ -433,13 +432,17 @@ class _Wave:
         tol = self.problem.tolerance
         self.checker.accept(samples)
         if self.roadmap is None:
-            interior = nodes[1:-1]
-            self.alive &= ~np.isin(self.graph.edges, interior).any(axis=1)
+            interior = np.zeros(len(self.graph.coords), dtype=bool)
+            interior[nodes[1:-1]] = True
+            edges = self.graph.edges
+            self.alive &= ~(interior[edges[:, 0]] | interior[edges[:, 1]])
             # Every edge that touches the accepted path, or comes closer to it than two
             # robots may, is gone for good: a later path along it could only collide.
             reach = opts.separation + float(samples.err.max(initial=0.0)) + 2 * tol.separation
-            _q, t = self.index.within(samples.a, samples.b, reach)
-            self.alive[t] = False
+            gone = near_segments(
+                samples.a, samples.b, self._edge_a, self._edge_b, reach, np.flatnonzero(self.alive)
+            )
+            self.alive[gone] = False
             return
         spacing = lane_spacing(opts.separation, tol)
         others = np.array(

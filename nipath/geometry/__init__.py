@@ -19,7 +19,7 @@ from nipath.geometry.constructive import (
     merge_obstacles,
     obstacles_from_geometry,
 )
-from nipath.geometry.index import PointIndex, SegmentIndex, segment_lines
+from nipath.geometry.index import PointIndex, SegmentIndex, near_segments, segment_lines
 from nipath.geometry.measurement import cross, point_segment_distance, segment_distance
 from nipath.geometry.tolerance import Tolerance
 
@@ -37,6 +37,7 @@ __all__ = [
     "grow_obstacles",
     "hull_hits",
     "merge_obstacles",
+    "near_segments",
     "obstacles_from_geometry",
     "point_segment_distance",
     "quad_chord_error",

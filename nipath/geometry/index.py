@@ -17,9 +17,12 @@ import shapely
 
 from nipath._types import FloatArray, IntArray
 from nipath.geometry.grid import BoxGrid, points_within
-from nipath.kernels import segments_within
+from nipath.kernels import runs_within, segments_within
 
-__all__ = ["PointIndex", "SegmentIndex", "segment_lines"]
+__all__ = ["PointIndex", "SegmentIndex", "near_segments", "segment_lines"]
+
+#: Query segments screened together by :func:`near_segments`.
+_RUN = 16
 
 
 class SegmentIndex:
@@ -188,6 +191,71 @@ class PointIndex:
             order = np.lexsort((ti, qi))
             return qi[order].astype(np.int64), ti[order].astype(np.int64)
         return qi[keep], ti[keep]  # the grid's pairs come sorted, as int64
+
+
+def near_segments(
+    a: FloatArray,
+    b: FloatArray,
+    c: FloatArray,
+    d: FloatArray,
+    distance: float,
+    among: IntArray | None = None,
+) -> IntArray:
+    """Return the segments ``c[t] d[t]`` within ``distance`` of any query segment.
+
+    No index: every segment of ``among`` is screened by the queries' bounding box, then
+    by runs of :data:`_RUN` consecutive queries, then pair by pair with a compiled
+    distance, GEOS deciding the pairs within rounding of the bound; the answer is
+    GEOS's (the indexed side of :meth:`SegmentIndex.within`).  For a path's many short
+    samples against a graph's edges: the samples of one run meet the same long edges,
+    and an index over a million edges cost more to build than the scans it saves.
+
+    Parameters
+    ----------
+    a, b : (m, 2) ndarray of float
+        Query segments.
+    c, d : (n, 2) ndarray of float
+        The segments to find.
+    distance : float
+        Exact (GEOS) distance bound, inclusive.
+    among : (k,) ndarray of int, optional
+        Only these segments are candidates (default: all).
+
+    Returns
+    -------
+    (j,) ndarray of int
+        Indices into ``c``, sorted, without repeats.
+
+    Examples
+    --------
+    >>> c, d = np.array([[0., 0.], [0., 5.]]), np.array([[1., 0.], [1., 5.]])
+    >>> near_segments(np.array([[0., 1.]]), np.array([[1., 1.]]), c, d, 1.5)
+    array([0])
+    """
+    if among is None:
+        among = np.arange(len(c), dtype=np.int64)
+    among = np.ascontiguousarray(among, dtype=np.int64)
+    if len(a) == 0 or len(among) == 0:
+        return np.zeros(0, dtype=np.int64)
+    a = np.ascontiguousarray(a, dtype=float)
+    b = np.ascontiguousarray(b, dtype=float)
+    start = np.append(np.arange(0, len(a), _RUN), len(a))
+    magnitude = max(
+        float(np.abs(a).max()),
+        float(np.abs(b).max()),
+        float(np.abs(c[among]).max()),
+        float(np.abs(d[among]).max()),
+    ) + abs(distance)
+    slack = 1e-9 * (1.0 + magnitude)
+    sure, uq, uk = runs_within(a, b, c, d, start, among, distance, slack)
+    if len(uk):
+        open_ = ~sure[uk]
+        uq, uk = uq[open_], uk[open_]
+        t = among[uk]
+        with np.errstate(invalid="ignore"):  # GEOS: lines of subnormal length are False
+            near = shapely.dwithin(segment_lines(a[uq], b[uq]), segment_lines(c[t], d[t]), distance)
+        sure[uk[near]] = True
+    return np.sort(among[sure])
 
 
 def segment_lines(a: FloatArray, b: FloatArray) -> Any:

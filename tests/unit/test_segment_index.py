@@ -1,12 +1,14 @@
 """``SegmentIndex.within`` screens pairs with a compiled distance and leaves only the
-pairs within rounding of the bound to GEOS: the answer must be GEOS's, pair for pair."""
+pairs within rounding of the bound to GEOS: the answer must be GEOS's, pair for pair.
+``near_segments`` (no index, runs of query segments at once) must give the same
+segments as ``within``."""
 
 import numpy as np
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nipath.geometry import SegmentIndex, segment_lines
+from nipath.geometry import SegmentIndex, near_segments, segment_lines
 from nipath.kernels import segments_within
 
 
@@ -58,6 +60,35 @@ def test_within_gives_the_pairs_geos_gives(case):
     assert np.array_equal(ti2, wj)
 
 
+@settings(max_examples=300, deadline=None)
+@given(segment_sets(), st.integers(1, 4), st.data())
+def test_near_segments_gives_the_segments_geos_gives(case, repeat, data):
+    a, b, c, d, distance = case
+    # Longer queries (a path's samples come by the hundred): several runs.
+    a, b = np.tile(a, (repeat, 1)), np.tile(b, (repeat, 1))
+    _wi, wj = _geos(a, b, c, d, distance)
+    near = near_segments(a, b, c, d, distance)
+    assert np.array_equal(near, np.unique(wj))
+    assert np.array_equal(near, np.unique(SegmentIndex(c, d).within(a, b, distance)[1]))
+    # Among some of them only: those of the answer.
+    among = np.flatnonzero(data.draw(st.lists(st.booleans(), min_size=len(c), max_size=len(c))))
+    assert np.array_equal(near_segments(a, b, c, d, distance, among), np.intersect1d(near, among))
+
+
+def test_near_segments_on_a_long_query_along_many_segments():
+    # 200 unit steps along y = 0 against 400 segments across it and beside it, some
+    # exactly at the bound: the runs of 16 must not lose or add one.
+    steps = np.arange(200, dtype=float)
+    a = np.stack([steps, np.zeros(200)], axis=1)
+    b = a + np.array([1.0, 0.0])
+    x = np.arange(0, 200, 0.5)
+    c = np.stack([x, np.full(400, 1.0)], axis=1)
+    d = np.stack([x + 0.25, np.where(np.arange(400) % 3 == 0, 3.0, 1.0 + x % 2)], axis=1)
+    for distance in (0.5, 1.0, 1.5):
+        got = near_segments(a, b, c, d, distance)
+        assert np.array_equal(got, np.unique(_geos(a, b, c, d, distance)[1]))
+
+
 @settings(max_examples=200, deadline=None)
 @given(segment_sets())
 def test_screen_is_never_sure_and_wrong(case):
@@ -82,3 +113,6 @@ def test_empty_index_and_empty_query():
     idx = SegmentIndex(np.array([[0.0, 0.0]]), np.array([[1.0, 0.0]]))
     q, t = idx.within(np.zeros((0, 2)), np.zeros((0, 2)), 1.0)
     assert len(q) == len(t) == 0
+    one = np.array([[0.0, 0.0]]), np.array([[1.0, 0.0]])
+    assert len(near_segments(np.zeros((0, 2)), np.zeros((0, 2)), *one, 1.0)) == 0
+    assert len(near_segments(*one, np.zeros((0, 2)), np.zeros((0, 2)), 1.0)) == 0
