@@ -40,7 +40,15 @@ Int8Array = NDArray[np.int8]
 #: Vertical slabs (abscissae, CSR starts, edges from the lowest up), then horizontal.
 Slabs = tuple[FloatArray, IntArray, IntArray, FloatArray, IntArray, IntArray]
 
-__all__ = ["EdgeGrid", "runs_within", "extend_rows", "path_edges", "segments_within", "warm_up"]
+__all__ = [
+    "EdgeGrid",
+    "chain_pairs",
+    "extend_rows",
+    "path_edges",
+    "runs_within",
+    "segments_within",
+    "warm_up",
+]
 
 #: Grid cells per edge, on average: more cells, shorter walks, more memory.
 _CELLS_PER_EDGE = 2.0
@@ -1440,6 +1448,200 @@ def runs_within(
     return out
 
 
+#: How far (radians) the way on from a node may turn and still be the same line: a
+#: node within ``2^-10`` of the tolerance of a line, its edges longer than the
+#: tolerance, turns it by less than ``2 asin(2^-10)``; the exact test follows.
+_CHAIN_WINDOW = 2.0 * math.asin(_STOP_OF_TOL) + 1e-9
+
+
+@njit(cache=True)
+def _first_at_least(ang: FloatArray, lo: int, hi: int, theta: float) -> int:
+    """Return the first index in ``lo .. hi - 1`` with ``ang >= theta`` (``hi`` if none)."""
+    while lo < hi:
+        m = (lo + hi) // 2
+        if ang[m] < theta:
+            lo = m + 1
+        else:
+            hi = m
+    return lo
+
+
+@njit(cache=True)
+def _ahead(ang: FloatArray, lo: int, hi: int, theta: float, out: IntArray, depth: int) -> None:
+    """File the neighbours of a node whose direction lies within the window of theta.
+
+    ``out[depth]`` holds two index ranges into the node's neighbours sorted by angle
+    (the second for the window's part past +-pi).
+    """
+    out[depth, 0] = _first_at_least(ang, lo, hi, theta - _CHAIN_WINDOW)
+    out[depth, 1] = _first_at_least(ang, lo, hi, theta + _CHAIN_WINDOW + 1e-300)
+    out[depth, 2] = lo
+    out[depth, 3] = lo
+    if theta + _CHAIN_WINDOW > math.pi:
+        out[depth, 3] = _first_at_least(ang, lo, hi, theta + _CHAIN_WINDOW - 2.0 * math.pi)
+    elif theta - _CHAIN_WINDOW < -math.pi:
+        out[depth, 2] = _first_at_least(ang, lo, hi, theta - _CHAIN_WINDOW + 2.0 * math.pi)
+        out[depth, 3] = hi
+
+
+@njit(cache=True)
+def _chain_pairs(
+    coords: FloatArray,
+    prev: FloatArray,
+    nxt: FloatArray,
+    indptr: IntArray,
+    nbr: IntArray,
+    ang: FloatArray,
+    n_corners: int,
+    tol: float,
+) -> tuple[IntArray, IntArray]:
+    n = coords.shape[0]
+    cap = 1 << 12
+    oi = np.empty(cap, dtype=np.int64)
+    oj = np.empty(cap, dtype=np.int64)
+    k = 0
+    # The chain from u: the nodes passed (path), per depth the neighbour ranges still
+    # to try and the normal of the line from u to that node.
+    path = np.empty(n + 1, dtype=np.int64)
+    ranges = np.empty((n + 1, 4), dtype=np.int64)
+    normal = np.empty((n + 1, 2), dtype=np.float64)
+    for u in range(n):
+        ux, uy = coords[u, 0], coords[u, 1]
+        for a in range(indptr[u], indptr[u + 1]):
+            v = nbr[a]
+            if v >= n_corners:
+                continue  # only corners are passed through
+            depth = 0
+            path[0] = v
+            theta = math.atan2(coords[v, 1] - uy, coords[v, 0] - ux)
+            _ahead(ang, indptr[v], indptr[v + 1], theta, ranges, 0)
+            normal[0, 0] = normal[0, 1] = math.nan
+            while depth >= 0:
+                if ranges[depth, 0] >= ranges[depth, 1]:
+                    if ranges[depth, 2] < ranges[depth, 3]:
+                        ranges[depth, 0], ranges[depth, 1] = ranges[depth, 2], ranges[depth, 3]
+                        ranges[depth, 2] = ranges[depth, 3]
+                        continue
+                    depth -= 1
+                    continue
+                c = path[depth]
+                w = nbr[ranges[depth, 0]]
+                ranges[depth, 0] += 1
+                if w == u:
+                    continue
+                wx, wy = coords[w, 0], coords[w, 1]
+                dx, dy = wx - ux, wy - uy
+                length = math.hypot(dx, dy)
+                if length <= tol:
+                    continue
+                cx, cy = coords[c, 0], coords[c, 1]
+                if (cx - ux) * dx + (cy - uy) * dy <= 0.0:
+                    continue
+                if (wx - cx) * (cx - ux) + (wy - cy) * (cy - uy) <= 0.0:
+                    continue
+                # Pair (u, w) passes every node of the chain as the stop test of
+                # _segment_blocked would stop at: on its line, inside it, cleanly.
+                nxn, nyn = -dy / length, dx / length
+                first = 0
+                if nxn == normal[depth, 0] and nyn == normal[depth, 1]:
+                    # The same line as the pair (u, c): the nodes before c were tested
+                    # on it already (the same offsets and passes, and nearer than c).
+                    first = depth
+                ok = True
+                for d in range(first, depth + 1):
+                    q = path[d]
+                    qx, qy = coords[q, 0], coords[q, 1]
+                    oa = (qx - ux) * nxn + (qy - uy) * nyn
+                    ta = (qx - ux) * dx / length + (qy - uy) * dy / length
+                    if not (abs(oa) <= _STOP_OF_TOL * tol and tol < ta < length - tol):
+                        ok = False
+                        break
+                    if not _clean_pass(
+                        ux, uy, nxn, nyn, prev[q, 0], prev[q, 1], nxt[q, 0], nxt[q, 1], tol
+                    ):
+                        ok = False
+                        break
+                if not ok:
+                    continue
+                if k == cap:
+                    cap *= 2
+                    grown_i = np.empty(cap, dtype=np.int64)
+                    grown_j = np.empty(cap, dtype=np.int64)
+                    grown_i[:k] = oi[:k]
+                    grown_j[:k] = oj[:k]
+                    oi, oj = grown_i, grown_j
+                oi[k] = min(u, w)
+                oj[k] = max(u, w)
+                k += 1
+                if w < n_corners:
+                    depth += 1
+                    path[depth] = w
+                    normal[depth, 0], normal[depth, 1] = nxn, nyn
+                    _ahead(ang, indptr[w], indptr[w + 1], math.atan2(dy, dx), ranges, depth)
+    return oi[:k].copy(), oj[:k].copy()
+
+
+def chain_pairs(
+    coords: Coords,
+    prev: Coords,
+    nxt: Coords,
+    edges: IntArray,
+    n_corners: int,
+    tol: float,
+) -> tuple[IntArray, IntArray]:
+    """Return the node pairs joined by a straight chain of edges through clean corners.
+
+    The edges of a graph built with stop flags (``through_nodes=False``) end at the
+    first corner their segment passes cleanly (:func:`_clean_pass`, on the line to
+    ``2^-10`` of the tolerance); the pair beyond it is visible iff the edges along the
+    chain are, since its segment is their union and the corners, tangent to it, are
+    passed the same way.  This finds every such pair: from each node, along each edge,
+    on through the corners whose edges continue its line, each pair tested for the
+    same conditions the stop test applies (every corner passed on the pair's own line,
+    inside it, cleanly).  Work and output grow with the pairs, not the map.
+
+    Parameters
+    ----------
+    coords : (n, 2) ndarray of float
+        Nodes; ``0 .. n_corners - 1`` are corners.
+    prev, nxt : (n, 2) ndarray of float
+        Ring neighbours of the corners (anything for the other nodes).
+    edges : (m, 2) ndarray of int
+        The graph's edges.
+    n_corners : int
+    tol : float
+        The linear tolerance.
+
+    Returns
+    -------
+    i, j : (k,) ndarray of int
+        Pairs ``i < j``, with repeats, none of them an edge of the graph given.
+
+    Examples
+    --------
+    >>> sq = lambda x: np.array([[x, 0.], [x + 1, 0.], [x + 1, 1.], [x, 1.]])
+    >>> pts = np.concatenate([sq(0), sq(3)])  # two squares in a row: corners on y = 0
+    >>> prev, nxt = np.roll(pts.reshape(2, 4, 2), 1, 1), np.roll(pts.reshape(2, 4, 2), -1, 1)
+    >>> e = np.array([[0, 1], [1, 4], [4, 5]])
+    >>> [v.tolist() for v in chain_pairs(pts, prev.reshape(8, 2), nxt.reshape(8, 2), e, 8,
+    ...                                  1e-9)]
+    [[0, 0, 1, 0, 1, 0], [4, 5, 5, 4, 5, 5]]
+    """
+    n = len(coords)
+    a = np.concatenate([edges[:, 0], edges[:, 1]]).astype(np.int64)
+    b = np.concatenate([edges[:, 1], edges[:, 0]]).astype(np.int64)
+    ang = np.arctan2(coords[b, 1] - coords[a, 1], coords[b, 0] - coords[a, 0])
+    order = np.lexsort((ang, a))
+    a, b, ang = a[order], b[order], ang[order]
+    indptr = np.searchsorted(a, np.arange(n + 1)).astype(np.int64)
+    c = np.ascontiguousarray
+    out: tuple[IntArray, IntArray] = _chain_pairs(
+        c(coords, dtype=float), c(prev, dtype=float), c(nxt, dtype=float), indptr, c(b),
+        c(ang), int(n_corners), float(tol),
+    )  # fmt: skip
+    return out
+
+
 @njit(cache=True)
 def _extend_rows(
     indptr_old: IntArray,
@@ -1560,6 +1762,7 @@ def warm_up() -> None:
     grid.cross_edges(sq, prev, nxt, sq, prev, nxt, stop=prev)
     segments_within(sq, nxt, sq, prev, np.arange(4), np.arange(4), 0.5, 1e-9)
     runs_within(sq, nxt, sq, prev, np.array([0, 4]), np.arange(4), 0.5, 1e-9)
+    chain_pairs(sq, prev, nxt, np.array([[0, 1], [1, 2]]), 4, 1e-9)
     extend_rows(np.zeros(2, dtype=np.int64), np.zeros(0, dtype=np.int64),
                 np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64), 2,
                 np.array([[0, 1]]), 0)  # fmt: skip

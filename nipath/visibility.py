@@ -27,7 +27,7 @@ from shapely.geometry.base import BaseGeometry
 
 from nipath._types import BoolArray, Coords, FloatArray, IntArray
 from nipath.geometry import EnvelopeIndex, MergedObstacle, Region, Tolerance, cross
-from nipath.kernels import EdgeGrid
+from nipath.kernels import EdgeGrid, chain_pairs
 
 __all__ = [
     "ObstacleEdges",
@@ -399,6 +399,7 @@ def build_visibility_graph(
     bounds: tuple[float, float, float, float] | None,
     tolerance: Tolerance,
     through_nodes: bool = True,
+    chains: bool = True,
 ) -> VisibilityGraph:
     """Build the reduced visibility graph of docs/design.md §2.2.
 
@@ -415,6 +416,12 @@ def build_visibility_graph(
         aisle).  ``False`` leaves such an edge out: the edges between consecutive
         nodes make the same way, shortest-path lengths are the same, and a floor of
         racks in rows has a third of the edges (the lanes strategy's graph).
+    chains : bool, default True
+        With ``through_nodes``, find the edges through nodes from that smaller graph
+        (:func:`nipath.kernels.chain_pairs`: a pair beyond a corner passed cleanly is
+        visible iff the edges along its line are) instead of testing each pair: the
+        same edges, in the same order (``tests/property/test_graph_chains.py``), for
+        a fraction of the cost where corners stand in rows.  False tests every pair.
 
     Returns
     -------
@@ -456,8 +463,11 @@ def build_visibility_graph(
 
     lo, hi = coords.min(axis=0), coords.max(axis=0)
     static = ObstacleSet(obstacles, tol, (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
-    # Corner pairs: tangency and visibility in one compiled loop, memory linear.
-    stop = None if through_nodes else keep
+    # Corner pairs: tangency and visibility in one compiled loop, memory linear.  The
+    # pairs through a node come from chains of the others when asked (the kernel stops
+    # a segment at the first node it passes cleanly, which costs nothing to reject).
+    derive = through_nodes and chains
+    stop = None if through_nodes and not derive else keep
     ki, kj = static.cross_edges(cv, cp, cq, cv, cp, cq, stop=stop)
     cand_i: list[IntArray] = []
     cand_j: list[IntArray] = []
@@ -478,10 +488,17 @@ def build_visibility_graph(
     cj_all = np.concatenate([kj, cj_all])
     visible = np.concatenate([np.ones(len(ki), dtype=bool), visible])
     ei, ej = ci_all[visible], cj_all[visible]
+    nan = np.full((2 * r, 2), np.nan)
+    prev, nxt = np.concatenate([cp, nan]), np.concatenate([cq, nan])
+    if derive:
+        di, dj = chain_pairs(coords, prev, nxt, np.stack([ei, ej], axis=1), nc, tol)
+        # As between the robots' endpoints there: a robot's own pair only.
+        mine = (di < nc) | ((di - nc) // 2 == (dj - nc) // 2)
+        n = len(coords)
+        key = np.unique(np.concatenate([ei * n + ej, di[mine] * n + dj[mine]]))
+        ei, ej = key // n, key % n
     order = np.lexsort((ej, ei))
     ei, ej = ei[order], ej[order]
     w = np.hypot(*(coords[ej] - coords[ei]).T)
     owner = np.where(ej >= nc, (ej - nc) // 2, -1).astype(np.int64)
-    nan = np.full((2 * r, 2), np.nan)
-    prev, nxt = np.concatenate([cp, nan]), np.concatenate([cq, nan])
     return VisibilityGraph(coords, np.stack([ei, ej], axis=1), w, owner, nc, prev, nxt)
