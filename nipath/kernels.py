@@ -1448,10 +1448,17 @@ def runs_within(
     return out
 
 
-#: How far (radians) the way on from a node may turn and still be the same line: a
-#: node within ``2^-10`` of the tolerance of a line, its edges longer than the
-#: tolerance, turns it by less than ``2 asin(2^-10)``; the exact test follows.
-_CHAIN_WINDOW = 2.0 * math.asin(_STOP_OF_TOL) + 1e-9
+#: How far (radians) the way on from a corner may turn from the edge that reached it,
+#: and still be the same line: a corner within ``2^-10`` of the tolerance of a line, its
+#: edges longer than the tolerance, turns it by less than ``asin(2^-10)`` each side, and
+#: the edge that reached it is within that of the line from the chain's start; the
+#: exact test follows.
+_CHAIN_WINDOW = 3.0 * math.asin(_STOP_OF_TOL) + 1e-9
+#: A corner off a pair's line by less than this many times the stop test's bound, or on
+#: it but not passed cleanly, is grey: the pair may still be visible (a long segment
+#: through corners that drift round its line, as rounding leaves rows of racks far from
+#: the origin and turned), and only testing every pair tells.
+_CHAIN_GREY = 64.0
 
 
 @njit(cache=True)
@@ -1467,21 +1474,27 @@ def _first_at_least(ang: FloatArray, lo: int, hi: int, theta: float) -> int:
 
 
 @njit(cache=True)
-def _ahead(ang: FloatArray, lo: int, hi: int, theta: float, out: IntArray, depth: int) -> None:
-    """File the neighbours of a node whose direction lies within the window of theta.
+def _ways_on(indptr: IntArray, nbr: IntArray, ang: FloatArray) -> IntArray:
+    """Per half-edge c -> w, the half-edges out of w within the window of its direction.
 
-    ``out[depth]`` holds two index ranges into the node's neighbours sorted by angle
-    (the second for the window's part past +-pi).
+    Two ranges of positions in w's neighbours (sorted by angle), the second for the
+    part of the window past +-pi.
     """
-    out[depth, 0] = _first_at_least(ang, lo, hi, theta - _CHAIN_WINDOW)
-    out[depth, 1] = _first_at_least(ang, lo, hi, theta + _CHAIN_WINDOW + 1e-300)
-    out[depth, 2] = lo
-    out[depth, 3] = lo
-    if theta + _CHAIN_WINDOW > math.pi:
-        out[depth, 3] = _first_at_least(ang, lo, hi, theta + _CHAIN_WINDOW - 2.0 * math.pi)
-    elif theta - _CHAIN_WINDOW < -math.pi:
-        out[depth, 2] = _first_at_least(ang, lo, hi, theta - _CHAIN_WINDOW + 2.0 * math.pi)
-        out[depth, 3] = hi
+    out = np.empty((nbr.shape[0], 4), dtype=np.int64)
+    for a in range(nbr.shape[0]):
+        w = nbr[a]
+        lo, hi = indptr[w], indptr[w + 1]
+        theta = ang[a]
+        out[a, 0] = _first_at_least(ang, lo, hi, theta - _CHAIN_WINDOW)
+        out[a, 1] = _first_at_least(ang, lo, hi, theta + _CHAIN_WINDOW + 1e-300)
+        out[a, 2] = lo
+        out[a, 3] = lo
+        if theta + _CHAIN_WINDOW > math.pi:
+            out[a, 3] = _first_at_least(ang, lo, hi, theta + _CHAIN_WINDOW - 2.0 * math.pi)
+        elif theta - _CHAIN_WINDOW < -math.pi:
+            out[a, 2] = _first_at_least(ang, lo, hi, theta - _CHAIN_WINDOW + 2.0 * math.pi)
+            out[a, 3] = hi
+    return out
 
 
 @njit(cache=True)
@@ -1494,17 +1507,18 @@ def _chain_pairs(
     ang: FloatArray,
     n_corners: int,
     tol: float,
-) -> tuple[IntArray, IntArray]:
+) -> tuple[IntArray, IntArray, int]:
     n = coords.shape[0]
+    ways = _ways_on(indptr, nbr, ang)
     cap = 1 << 12
     oi = np.empty(cap, dtype=np.int64)
     oj = np.empty(cap, dtype=np.int64)
     k = 0
-    # The chain from u: the nodes passed (path), per depth the neighbour ranges still
-    # to try and the normal of the line from u to that node.
+    # The chain from u: per depth the corner reached and the half-edges still to try on
+    # from it.
     path = np.empty(n + 1, dtype=np.int64)
     ranges = np.empty((n + 1, 4), dtype=np.int64)
-    normal = np.empty((n + 1, 2), dtype=np.float64)
+    grey = 0
     for u in range(n):
         ux, uy = coords[u, 0], coords[u, 1]
         for a in range(indptr[u], indptr[u + 1]):
@@ -1513,9 +1527,7 @@ def _chain_pairs(
                 continue  # only corners are passed through
             depth = 0
             path[0] = v
-            theta = math.atan2(coords[v, 1] - uy, coords[v, 0] - ux)
-            _ahead(ang, indptr[v], indptr[v + 1], theta, ranges, 0)
-            normal[0, 0] = normal[0, 1] = math.nan
+            ranges[0] = ways[a]
             while depth >= 0:
                 if ranges[depth, 0] >= ranges[depth, 1]:
                     if ranges[depth, 2] < ranges[depth, 3]:
@@ -1525,8 +1537,9 @@ def _chain_pairs(
                     depth -= 1
                     continue
                 c = path[depth]
-                w = nbr[ranges[depth, 0]]
+                b = ranges[depth, 0]
                 ranges[depth, 0] += 1
+                w = nbr[b]
                 if w == u:
                     continue
                 wx, wy = coords[w, 0], coords[w, 1]
@@ -1534,34 +1547,21 @@ def _chain_pairs(
                 length = math.hypot(dx, dy)
                 if length <= tol:
                     continue
+                # (u, c) is a pair found and (c, w) an edge: (u, w) is their union if
+                # the stop test of _segment_blocked would stop the pair at c (on its
+                # line, inside it, passed cleanly).
                 cx, cy = coords[c, 0], coords[c, 1]
-                if (cx - ux) * dx + (cy - uy) * dy <= 0.0:
-                    continue
-                if (wx - cx) * (cx - ux) + (wy - cy) * (cy - uy) <= 0.0:
-                    continue
-                # Pair (u, w) passes every node of the chain as the stop test of
-                # _segment_blocked would stop at: on its line, inside it, cleanly.
                 nxn, nyn = -dy / length, dx / length
-                first = 0
-                if nxn == normal[depth, 0] and nyn == normal[depth, 1]:
-                    # The same line as the pair (u, c): the nodes before c were tested
-                    # on it already (the same offsets and passes, and nearer than c).
-                    first = depth
-                ok = True
-                for d in range(first, depth + 1):
-                    q = path[d]
-                    qx, qy = coords[q, 0], coords[q, 1]
-                    oa = (qx - ux) * nxn + (qy - uy) * nyn
-                    ta = (qx - ux) * dx / length + (qy - uy) * dy / length
-                    if not (abs(oa) <= _STOP_OF_TOL * tol and tol < ta < length - tol):
-                        ok = False
-                        break
-                    if not _clean_pass(
-                        ux, uy, nxn, nyn, prev[q, 0], prev[q, 1], nxt[q, 0], nxt[q, 1], tol
-                    ):
-                        ok = False
-                        break
-                if not ok:
+                oa = (cx - ux) * nxn + (cy - uy) * nyn
+                ta = (cx - ux) * dx / length + (cy - uy) * dy / length
+                if not (abs(oa) <= _STOP_OF_TOL * tol and tol < ta < length - tol):
+                    if abs(oa) <= _CHAIN_GREY * _STOP_OF_TOL * tol:
+                        grey += 1
+                    continue
+                if not _clean_pass(
+                    ux, uy, nxn, nyn, prev[c, 0], prev[c, 1], nxt[c, 0], nxt[c, 1], tol
+                ):
+                    grey += 1
                     continue
                 if k == cap:
                     cap *= 2
@@ -1576,9 +1576,8 @@ def _chain_pairs(
                 if w < n_corners:
                     depth += 1
                     path[depth] = w
-                    normal[depth, 0], normal[depth, 1] = nxn, nyn
-                    _ahead(ang, indptr[w], indptr[w + 1], math.atan2(dy, dx), ranges, depth)
-    return oi[:k].copy(), oj[:k].copy()
+                    ranges[depth] = ways[b]
+    return oi[:k].copy(), oj[:k].copy(), grey
 
 
 def chain_pairs(
@@ -1588,17 +1587,17 @@ def chain_pairs(
     edges: IntArray,
     n_corners: int,
     tol: float,
-) -> tuple[IntArray, IntArray]:
+) -> tuple[IntArray, IntArray] | None:
     """Return the node pairs joined by a straight chain of edges through clean corners.
 
     The edges of a graph built with stop flags (``through_nodes=False``) end at the
     first corner their segment passes cleanly (:func:`_clean_pass`, on the line to
     ``2^-10`` of the tolerance); the pair beyond it is visible iff the edges along the
     chain are, since its segment is their union and the corners, tangent to it, are
-    passed the same way.  This finds every such pair: from each node, along each edge,
-    on through the corners whose edges continue its line, each pair tested for the
-    same conditions the stop test applies (every corner passed on the pair's own line,
-    inside it, cleanly).  Work and output grow with the pairs, not the map.
+    passed the same way.  From each node, along each edge and on through the corners
+    whose edges continue its line, a pair ``(u, w)`` is found when ``(u, c)`` was and
+    the stop test would stop the segment ``u w`` at ``c`` (``c w`` an edge).  Work and
+    output grow with the pairs, not with the map.
 
     Parameters
     ----------
@@ -1614,8 +1613,11 @@ def chain_pairs(
 
     Returns
     -------
-    i, j : (k,) ndarray of int
-        Pairs ``i < j``, with repeats, none of them an edge of the graph given.
+    (i, j) : tuple of (k,) ndarray of int, or None
+        Pairs ``i < j``, with repeats, none of them an edge of the graph given.  None
+        where some corner is grey (:data:`_CHAIN_GREY`): near a pair's line but not
+        on it to the stop test, or on it and not passed cleanly; then only testing
+        every pair gives the graph.
 
     Examples
     --------
@@ -1635,11 +1637,13 @@ def chain_pairs(
     a, b, ang = a[order], b[order], ang[order]
     indptr = np.searchsorted(a, np.arange(n + 1)).astype(np.int64)
     c = np.ascontiguousarray
-    out: tuple[IntArray, IntArray] = _chain_pairs(
+    i, j, grey = _chain_pairs(
         c(coords, dtype=float), c(prev, dtype=float), c(nxt, dtype=float), indptr, c(b),
         c(ang), int(n_corners), float(tol),
     )  # fmt: skip
-    return out
+    if grey:
+        return None
+    return i, j
 
 
 @njit(cache=True)

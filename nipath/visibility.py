@@ -421,7 +421,9 @@ def build_visibility_graph(
         (:func:`nipath.kernels.chain_pairs`: a pair beyond a corner passed cleanly is
         visible iff the edges along its line are) instead of testing each pair: the
         same edges, in the same order (``tests/property/test_graph_chains.py``), for
-        a fraction of the cost where corners stand in rows.  False tests every pair.
+        a fraction of the cost where corners stand in rows; where a corner lies near
+        a pair's line but not clearly on or off it, every pair is tested after all.
+        False tests every pair.
 
     Returns
     -------
@@ -491,7 +493,15 @@ def build_visibility_graph(
     nan = np.full((2 * r, 2), np.nan)
     prev, nxt = np.concatenate([cp, nan]), np.concatenate([cq, nan])
     if derive:
-        di, dj = chain_pairs(coords, prev, nxt, np.stack([ei, ej], axis=1), nc, tol)
+        found = chain_pairs(coords, prev, nxt, np.stack([ei, ej], axis=1), nc, tol)
+        if found is None:
+            # Corners drifting round a line (turned rows far from the origin): test
+            # every pair.
+            return build_visibility_graph(
+                obstacles, sources, destinations, bounds=bounds, tolerance=tolerance,
+                chains=False,
+            )  # fmt: skip
+        di, dj = found
         # As between the robots' endpoints there: a robot's own pair only.
         mine = (di < nc) | ((di - nc) // 2 == (dj - nc) // 2)
         n = len(coords)

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from nipath.geometry import MergedObstacle
 from nipath.geometry.tolerance import LINEAR_REL, Tolerance
 from nipath.io import load_problem
+from nipath.kernels import chain_pairs
 from nipath.scenarios import aisles, random_pairs
 from nipath.visibility import build_visibility_graph
 from tests.property.test_graph_cull import lattice_floors, polygons_in_a_row
@@ -71,21 +72,47 @@ def test_chains_give_the_tested_graph_past_slivers(rings):
     _same(obstacles, ends[:1], ends[1:], 2.5e-8)
 
 
-@settings(max_examples=12, deadline=None)
-@given(st.floats(0.0, 2 * math.pi), st.integers(0, 1000))
-def test_chains_give_the_tested_graph_on_turned_aisles(turn, seed):
-    # Racks in rows turned by any angle: corners nearly, not exactly, on common lines.
-    req = aisles(24, 12, seed=seed).request
+def _turned(racks, seed, turn, shift):
+    """An aisles floor turned by ``turn`` and moved by ``(shift, -shift)``, unbounded."""
+    req = aisles(racks, racks // 2, seed=seed).request
     c, s = math.cos(turn), math.sin(turn)
 
     def rot(p):
-        return [p[0] * c - p[1] * s, p[0] * s + p[1] * c]
+        return [p[0] * c - p[1] * s + shift, p[0] * s + p[1] * c - shift]
 
     req["map"] = {"obstacles": [[rot(p) for p in o] for o in req["map"]["obstacles"]]}
     for r in req["robots"]:
         r["source"], r["destination"] = rot(r["source"]), rot(r["destination"])
-    p = load_problem(req)
+    return load_problem(req)
+
+
+@settings(max_examples=12, deadline=None)
+@given(
+    st.floats(0.0, 2 * math.pi),
+    st.integers(0, 1000),
+    st.sampled_from([0.0, 0.0, 1e3, 8e5]),
+)
+def test_chains_give_the_tested_graph_on_turned_aisles(turn, seed, shift):
+    # Racks in rows turned by any angle (corners nearly, not exactly, on common lines),
+    # and far from the origin (rounding makes them drift round the lines by about the
+    # stop test's bound).
+    p = _turned(24, seed, turn, shift)
     _same(p.merged, *_ends(p), p.tolerance, p.inner_bounds)
+
+
+def test_corners_drifting_round_their_lines_fall_back_to_testing_every_pair():
+    # Turned, 8e5 from the origin: corners lie 0.0007-0.0011 tolerances off the lines
+    # of long pairs, round the 2^-10 bound; chains there missed 376 of 8448 edges.
+    p = _turned(80, 0, 0.5748838414036347, 818174.722780885)
+    lanes = build_visibility_graph(
+        p.merged, *_ends(p), bounds=p.inner_bounds, tolerance=p.tolerance, through_nodes=False
+    )
+    found = chain_pairs(
+        lanes.coords, lanes.prev, lanes.next, lanes.edges, lanes.n_corners, p.tolerance.linear
+    )
+    assert found is None
+    direct = _same(p.merged, *_ends(p), p.tolerance, p.inner_bounds)
+    assert len(direct.edges) == 8448
 
 
 @pytest.mark.parametrize(
