@@ -97,6 +97,13 @@ def _del_min_radius(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> tuple[flo
     on which the formula's rounding error depends.
     """
     a, b = p0 - p1, p2 - p1
+    # In units of a power of two near the legs' size: exact, so the same numbers at any
+    # scale, where cubes and squares of lengths near 1e100 (or 1e-100) overflowed.
+    size = float(np.abs(np.concatenate([a, b])).max())
+    if size == 0.0:
+        return math.inf, 0.0
+    unit = math.ldexp(1.0, math.frexp(size)[1])
+    a, b = a / unit, b / unit
     area = abs(float(a[0] * b[1] - a[1] * b[0])) / 2
     if area == 0.0:
         return math.inf, 0.0
@@ -107,7 +114,7 @@ def _del_min_radius(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> tuple[flo
         kappa = apex**3 / area**2
     else:
         kappa = max(area / float(np.hypot(*a)) ** 3, area / float(np.hypot(*b)) ** 3)
-    return 1.0 / kappa, apex
+    return unit / kappa, apex * unit
 
 
 def _quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:

@@ -89,5 +89,6 @@ def segment_distance(p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatAr
     o2 = cross(dp, q1 - p0)
     o3 = cross(dq, p0 - q0)
     o4 = cross(dq, p1 - q0)
-    crossing = (o1 * o2 < 0) & (o3 * o4 < 0)
+    # Signs, not products: two orientations near 1e160 each overflow when multiplied.
+    crossing = (np.sign(o1) * np.sign(o2) < 0) & (np.sign(o3) * np.sign(o4) < 0)
     return np.where(crossing, 0.0, d)

@@ -36,7 +36,20 @@ def planned(body):
 
 
 @pytest.mark.parametrize(
-    ("scale", "offset"), [(1, 1e8), (1, 1e10), (1e-9, 0), (1e9, 0), (1e-9, 1e-3)]
+    ("scale", "offset"),
+    # 1e80 and 1e-80: the verifier's closed-form radius of a quadratic arc (cubes and
+    # squares of its legs) overflowed and underflowed there, a 500 from the service.
+    [
+        (1, 1e8),
+        (1, 1e10),
+        (1e-9, 0),
+        (1e9, 0),
+        (1e-9, 1e-3),
+        (1e80, 0),
+        (1e-80, 0),
+        (1e95, 0),
+        (1e-95, 0),
+    ],
 )
 def test_the_demo_moved_or_scaled_plans_the_same_robots(scale, offset):
     assert planned(moved(DEMO, scale, offset)) == planned(DEMO)
