@@ -206,35 +206,61 @@ def corridor(
         # endpoint in (the way round the end, which the disc is for, is then no way
         # out): the ends keep only what the band needs.
         shape = _with_ends(band, ends, np.full(2, reach / _END_CHORD))
+    near = np.zeros((0, 2))
     if len(keep_out):
         near = keep_out[shapely.dwithin(shape, shapely.points(keep_out), 2.0 * spacing)]
-        if len(near):
-            # The band from finer samples, a little inside the spacing: every endpoint
-            # (at least about s from the path, or the path was not accepted) is left out.
-            fine = _BAND_OF_SPACING * spacing
-            inner = (1.0 - _BAND_INSET) * spacing
-            tight = sample_path(pieces, fine)
-            trace = LineString(tight) if len(tight) > 1 else shapely.Point(tight[0])
-            band = trace.buffer(
-                inner, cap_style="flat", join_style="mitre", mitre_limit=_MITRE_LIMIT
-            )
-            # Round ends (a square one would reach 1.4 s out), inscribed in the inner
-            # radius, with few vertices: where a pocket meets them they become the
-            # corridor's boundary, and every convex vertex there a graph node.
-            tips = [tight[0], tight[-1]]
-            band = shapely.unary_union(
-                [band, *(shapely.Point(t).buffer(inner, quad_segs=_BAND_QUAD_SEGS) for t in tips)]
-            )
-            # Cut a pocket round each nearby endpoint, but only outside the true band.
-            pocket = 2.0 * (err + simp) + tolerance.margin
-            # Few vertices: every convex one a pocket leaves becomes a graph node.
-            holes = shapely.unary_union(
-                [shapely.Point(p).buffer(pocket + spacing, quad_segs=_QUAD_SEGS) for p in near]
-            )
-            shape = shape.difference(holes.difference(band))
+    inner = (1.0 - _BAND_INSET) * spacing
+    pocket = 2.0 * (err + simp) + tolerance.margin
+    beside = _lanes_beside(line, keep_lines, inner - err, reach + pocket)
+    if len(near) or len(beside):
+        # The band from finer samples, a little inside the spacing: every endpoint (at
+        # least about s from the path, or the path was not accepted) is left out, and
+        # so is every lane of a robot still to come that passes the path by.
+        fine = _BAND_OF_SPACING * spacing
+        tight = sample_path(pieces, fine)
+        trace = LineString(tight) if len(tight) > 1 else shapely.Point(tight[0])
+        band = trace.buffer(inner, cap_style="flat", join_style="mitre", mitre_limit=_MITRE_LIMIT)
+        # Round ends (a square one would reach 1.4 s out), inscribed in the inner
+        # radius, with few vertices: where a pocket meets them they become the
+        # corridor's boundary, and every convex vertex there a graph node.
+        tips = [tight[0], tight[-1]]
+        band = shapely.unary_union(
+            [band, *(shapely.Point(t).buffer(inner, quad_segs=_BAND_QUAD_SEGS) for t in tips)]
+        )
+        # Cut a pocket round each nearby endpoint, and a strip along each such lane,
+        # but only outside the true band.  Few vertices: every convex one a pocket
+        # leaves becomes a graph node.
+        holes = [shapely.Point(p).buffer(pocket + spacing, quad_segs=_QUAD_SEGS) for p in near]
+        # A lane that runs at the spacing from the path (robots docked side by side at
+        # the least pitch 2 r + c) lay inside the corridor's margin, and its robot,
+        # whose straight line was free, went round, or nowhere.
+        holes += [
+            lane.buffer(pocket, cap_style="flat", quad_segs=_QUAD_SEGS)
+            for lane in shapely.linestrings(beside)
+        ]
+        shape = shape.difference(shapely.unary_union(holes).difference(band))
     parts = list(getattr(shape, "geoms", [shape]))
     main = max(parts, key=lambda g: g.area)
     return Polygon(main.exterior)
+
+
+def _lanes_beside(
+    line: BaseGeometry, lanes: FloatArray | None, least: float, most: float
+) -> FloatArray:
+    """Return the lanes (k, 2, 2) that come within ``most`` of ``line`` but not ``least``."""
+    if lanes is None or not len(lanes):
+        return np.zeros((0, 2, 2))
+    # Boxes first: a wave's lanes are many, and most are far from any one path.
+    x0, y0, x1, y1 = line.bounds
+    lo, hi = lanes.min(axis=1), lanes.max(axis=1)
+    box = (lo[:, 0] <= x1 + most) & (hi[:, 0] >= x0 - most)
+    box &= (lo[:, 1] <= y1 + most) & (hi[:, 1] >= y0 - most)
+    cand = lanes[box]
+    if not len(cand):
+        return cand
+    d = shapely.distance(shapely.linestrings(cand), line)
+    out: FloatArray = cand[(d >= least) & (d <= most)]
+    return out
 
 
 def _with_ends(band: BaseGeometry, ends: Coords, radii: FloatArray) -> BaseGeometry:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon
 
@@ -207,6 +207,64 @@ def test_the_lane_beside_an_earlier_start_stays_open(body):
     assert [p["status"] for p in props] == ["planned"] * 3
     # Straight on, every one.
     assert all(len(p["segments"]) == 1 and p["segments"][0]["type"] == "line" for p in props)
+
+
+@st.composite
+def packed_docks(draw):
+    """A row of docks at the least pitch the input allows (2 r + c), up to 5 % more,
+    every robot driving straight out side by side, any direction, open or bounded
+    floor, with or without a rack face at the docks."""
+    k = draw(st.integers(3, 6))
+    radius = draw(st.sampled_from([0.1, 0.25, 0.5]))
+    clearance = draw(st.sampled_from([0.0, 0.1, 0.3]))
+    sep = 2 * radius + clearance
+    pitch = sep * (1 + draw(st.sampled_from([0.0, 1e-3, 1e-2, 5e-2])))
+    turn = draw(st.sampled_from([0.0, math.pi / 2, draw(st.floats(0, 2 * math.pi))]))
+    along = np.array([math.cos(turn), math.sin(turn)])
+    across = np.array([-along[1], along[0]])
+    length = draw(st.floats(6.0, 20.0))
+    origin = np.array([30.0, 30.0])
+    robots = [
+        {
+            "id": f"d{i}",
+            "source": (origin + i * pitch * across).tolist(),
+            "destination": (origin + i * pitch * across + length * along).tolist(),
+        }
+        for i in range(k)
+    ]
+    obstacles = []
+    if draw(st.booleans()):
+        # A rack face the robots start against, at exactly their radius behind them.
+        back = origin - radius * along
+        w = (k + 1) * pitch
+        corners = [back - 2 * across, back - 2 * across - 2 * along]
+        corners += [back + w * across - 2 * along, back + w * across]
+        obstacles.append([c.tolist() for c in corners])
+    body = {
+        "map": {
+            "obstacles": obstacles,
+            **({"bounds": [0, 0, 80, 80]} if draw(st.booleans()) else {}),
+        },
+        "robots": robots,
+        "robot_radius": radius,
+        "clearance": clearance,
+        "turning_radius": draw(st.sampled_from([0.0, 0.5, 1.0])),
+        "order": draw(st.sampled_from(["shortest_first", "fewest_crossings"])),
+    }
+    return body
+
+
+@settings(max_examples=60, deadline=None)
+@given(packed_docks())
+def test_robots_docked_side_by_side_at_the_least_pitch_all_plan_in_one_wave(body):
+    # A lane at the spacing from an earlier path lay inside that corridor's margin (7 %
+    # over the spacing): every other robot of the row went round, or was discarded,
+    # though the straight lines together are a valid plan.
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    props = [f["properties"] for f in out["features"]]
+    assert [p["status"] for p in props] == ["planned"] * len(body["robots"])
+    assert all(p["wave"] == 1 for p in props)
 
 
 @given(
