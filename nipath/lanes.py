@@ -206,13 +206,13 @@ def corridor(
         # endpoint in (the way round the end, which the disc is for, is then no way
         # out): the ends keep only what the band needs.
         shape = _with_ends(band, ends, np.full(2, reach / _END_CHORD))
-    near = np.zeros((0, 2))
+    close: Coords = np.zeros((0, 2))
     if len(keep_out):
-        near = keep_out[shapely.dwithin(shape, shapely.points(keep_out), 2.0 * spacing)]
+        close = keep_out[shapely.dwithin(shape, shapely.points(keep_out), 2.0 * spacing)]
     inner = (1.0 - _BAND_INSET) * spacing
     pocket = 2.0 * (err + simp) + tolerance.margin
     beside = _lanes_beside(line, keep_lines, inner - err, reach + pocket)
-    if len(near) or len(beside):
+    if len(close) or len(beside):
         # The band from finer samples, a little inside the spacing: every endpoint (at
         # least about s from the path, or the path was not accepted) is left out, and
         # so is every lane of a robot still to come that passes the path by.
@@ -230,7 +230,7 @@ def corridor(
         # Cut a pocket round each nearby endpoint, and a strip along each such lane,
         # but only outside the true band.  Few vertices: every convex one a pocket
         # leaves becomes a graph node.
-        holes = [shapely.Point(p).buffer(pocket + spacing, quad_segs=_QUAD_SEGS) for p in near]
+        holes = [shapely.Point(p).buffer(pocket + spacing, quad_segs=_QUAD_SEGS) for p in close]
         # A lane that runs at the spacing from the path (robots docked side by side at
         # the least pitch 2 r + c) lay inside the corridor's margin, and its robot,
         # whose straight line was free, went round, or nowhere.
@@ -255,7 +255,7 @@ def _lanes_beside(
     lo, hi = lanes.min(axis=1), lanes.max(axis=1)
     box = (lo[:, 0] <= x1 + most) & (hi[:, 0] >= x0 - most)
     box &= (lo[:, 1] <= y1 + most) & (hi[:, 1] >= y0 - most)
-    cand = lanes[box]
+    cand: FloatArray = lanes[box]
     if not len(cand):
         return cand
     d = shapely.distance(shapely.linestrings(cand), line)
