@@ -49,6 +49,7 @@ from svgelements import (
     Close,
     CubicBezier,
     Line,
+    Matrix,
     Move,
     Path,
     QuadraticBezier,
@@ -115,6 +116,26 @@ def _node_label(node: ET.Element) -> str:
     eid = node.get("id")
     tag = _local(node.tag) or str(node.tag)
     return f"<{tag} id={eid!r}>" if eid else f"<{tag}> (no id)"
+
+
+def _check_transforms(root: ET.Element) -> None:
+    """Refuse a ``transform`` svgelements cannot read, naming its element.
+
+    Parsed on its own first: inside the whole document the same failure (``rotate(abc)``,
+    ``matrix`` with five numbers) surfaced as a bare ``IndexError`` of the parser.
+    Unknown functions and empty argument lists are ignored, as browsers do.
+    """
+    for node in root.iter():
+        value = node.get("transform")
+        if value is None:
+            continue
+        try:
+            Matrix(value)
+        except Exception as err:  # svgelements raises IndexError, ValueError, ...
+            raise InputError(
+                f"{_WHERE} {_node_label(node)}",
+                f"has a transform that cannot be read: {value!r} ({type(err).__name__})",
+            ) from err
 
 
 def _parse_xml(text: str) -> ET.Element:
@@ -573,6 +594,7 @@ def load_svg_map(
     if ppi is None:
         _user_viewport(root)
         ppi = 96.0
+    _check_transforms(root)
     data = ET.tostring(root)
     try:
         svg = SVG.parse(io.BytesIO(data), reify=False, ppi=ppi)

@@ -117,6 +117,15 @@ def test_polygon_and_closed_polyline():
         ('<line id="l" x1="0" y1="0" x2="5" y2="5"/>', "<line id='l'> is a line"),
         ('<text x="1" y="1">only text</text>', "no usable obstacle"),
         ('<polygon id="flat" points="0,0 1,1 2,2"/>', "zero area"),
+        # Once a bare "IndexError: list index out of range" of the whole document.
+        (
+            '<rect id="shelf-3" width="2" height="2" transform="rotate(abc)"/>',
+            "<rect id='shelf-3'>: has a transform that cannot be read: 'rotate(abc)'",
+        ),
+        (
+            '<g id="layer" transform="matrix(1 0 0 1 2)"><rect width="2" height="2"/></g>',
+            "<g id='layer'>: has a transform that cannot be read",
+        ),
     ],
 )
 def test_unusable_documents_name_the_element(body, words):
