@@ -242,8 +242,12 @@ def _bounds(value: Any) -> tuple[float, float, float, float]:
     if not isinstance(value, list | tuple) or len(value) != 4:
         raise InputError(where, "must be [xmin, ymin, xmax, ymax]")
     nums = [_finite(v) for v in value]
-    if any(v is None or abs(v) > MAX_COORDINATE for v in nums):
+    if any(v is None for v in nums):
         raise InputError(where, f"must be four finite numbers, got {_show(value)}")
+    if any(abs(v) > MAX_COORDINATE for v in nums if v is not None):
+        raise InputError(
+            where, f"coordinates above {MAX_COORDINATE:g} are too large for float geometry"
+        )
     x0, y0, x1, y1 = (float(v) for v in nums)  # type: ignore[arg-type]
     if not (x0 < x1 and y0 < y1):
         raise InputError(where, "needs xmin < xmax and ymin < ymax")
@@ -315,7 +319,7 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
     grown = grow_obstacles(list(obstacles), options.robot_radius, keep_out=_endpoints(robots))
     merged = merge_obstacles(grown, tolerance=tol.linear, bounds=_shrunk(bounds, options))
     try:
-        _check_grown(robots, merged, tol, names, options.robot_radius)
+        _check_grown(robots, merged, tol, names, options.robot_radius, polys, bounds)
     except InputError:
         # The grown obstacles contain the bare ones, so an endpoint inside bare merged
         # obstacles fails the grown test too: only then are the bare ones merged, to
@@ -522,13 +526,31 @@ def _check_grown(
     tol: Tolerance,
     names: list[str],
     radius: float,
+    bare: list[Polygon],
+    bounds: tuple[float, float, float, float] | None,
 ) -> None:
-    """Reject endpoints whose robot disk would overlap an obstacle."""
+    """Reject endpoints whose robot disk would overlap an obstacle, or has no room."""
     hit = _endpoint_inside(robots, merged, tol)
-    if hit is not None:
-        where, xy, ob = hit
-        parts = ", ".join([names[k] for k in ob.sources] + ["map.bounds"] * ob.walls)
-        raise InputError(where, f"{list(xy)} is closer than robot_radius {radius:g} to {parts}")
+    if hit is None:
+        return
+    where, xy, ob = hit
+    parts = ", ".join([names[k] for k in ob.sources] + ["map.bounds"] * ob.walls)
+    gaps = [float(shapely.distance(bare[k], shapely.Point(xy))) for k in ob.sources]
+    if ob.walls and bounds is not None:
+        x0, y0, x1, y1 = bounds
+        gaps.append(min(xy[0] - x0, x1 - xy[0], xy[1] - y0, y1 - xy[1]))
+    if len(gaps) > 1 and min(gaps) >= radius - tol.linear:
+        # Its disk touches the material but overlaps none: it is wedged between pieces
+        # whose grown shapes meet there (a corridor exactly 2 r wide, say).
+        named = [names[k] for k in ob.sources] + ["map.bounds"] * ob.walls
+        between = ", ".join(named[:-1]) + " and " + named[-1]
+        raise InputError(
+            where,
+            f"{list(xy)} has no room between {between}: they are robot_radius {radius:g} or "
+            f"more from it, but at most a robot's width ({2 * radius:g}) apart there, so a "
+            "robot there could not move",
+        )
+    raise InputError(where, f"{list(xy)} is closer than robot_radius {radius:g} to {parts}")
 
 
 def _robots(value: Any) -> tuple[Robot, ...]:

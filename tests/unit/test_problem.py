@@ -61,6 +61,9 @@ CASES = [
     (("map", "obstacles", 1, 2), [45, "x"], "map.obstacles[1][2]", "numbers"),
     (("map", "bounds"), [0, 0, -1, 100], "map.bounds", "xmin < xmax"),
     (("map", "bounds"), [0, 0, 100], "map.bounds", "xmin, ymin"),
+    (("map", "bounds"), [0, 0, float("nan"), 100], "map.bounds", "four finite numbers"),
+    # Finite, but past the limit: say which limit (it once said "finite").
+    (("map", "bounds"), [0, 0, 1.5e100, 100], "map.bounds", "above 1e+100 are too large"),
     (("turning_radius",), -1, "turning_radius", ">= 0"),
     (("turning_radius",), "big", "turning_radius", "number"),
     (("max_attempts",), 0, "max_attempts", "from 1 to 10000"),
@@ -282,3 +285,30 @@ def test_rounding_one_corner_leaves_the_faces_at_the_radius():
 def test_max_attempts_has_the_service_s_range(attempts):
     with pytest.raises(InputError, match=r"^max_attempts: must be from 1 to 10000"):
         nipath.plan_json(dict(RACK, max_attempts=attempts))
+
+
+def _corridor(y, radius=0.5):
+    return {
+        "map": {
+            "obstacles": [[[8, 2], [14, 2], [14, 5], [8, 5]], [[8, 6], [14, 6], [14, 9], [8, 9]]],
+            "bounds": [0, 0, 24, 12],
+        },
+        "robots": [{"id": "a", "source": [11, y], "destination": [20, 5.5]}],
+        "robot_radius": radius,
+    }
+
+
+def test_an_endpoint_wedged_exactly_between_two_racks_is_refused_as_no_room():
+    # Exactly r from both faces of a corridor 2 r wide: refused (the robot could not
+    # move), and not as "closer than robot_radius", which it is not.
+    with pytest.raises(InputError) as err:
+        make_problem(_corridor(5.5))
+    assert err.value.location == "robots[0].source"
+    assert "no room between map.obstacles[0] and map.obstacles[1]" in err.value.message
+    assert "closer" not in err.value.message
+
+
+def test_an_endpoint_nearer_than_the_radius_to_a_face_is_still_closer():
+    with pytest.raises(InputError) as err:
+        make_problem(_corridor(5.4, radius=0.45))
+    assert "closer than robot_radius 0.45 to map.obstacles[0]" in err.value.message
