@@ -496,9 +496,44 @@ def _check_points(pts: FloatArray, name: str) -> None:
         )
 
 
+def _winding(ring: FloatArray) -> float:
+    """Twice the signed area of a ring (positive counter-clockwise in SVG's y-down)."""
+    x, y = ring[:, 0], ring[:, 1]
+    return float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum())
+
+
+def _refuse_holes(element: Any, rings: list[FloatArray], name: str) -> None:
+    """Refuse a path whose fill rule cuts a hole (a subpath inside another, not filled).
+
+    Under ``evenodd`` every subpath inside another is a hole; under ``nonzero`` one
+    wound the other way.  Obstacles have no holes (GeoJSON holes are refused too):
+    each subpath became a solid obstacle, the drawn hole was filled, and a robot drawn
+    in it was refused as inside the shape.
+    """
+    rule = str(element.values.get("fill-rule", "nonzero")).strip().lower()
+    polys = shapely.polygons([np.vstack([r, r[:1]]) for r in rings if len(r) >= 3])
+    if len(polys) != len(rings):
+        return
+    valid = shapely.is_valid(polys)
+    tree = shapely.STRtree(polys)
+    outer, inner = tree.query(polys, predicate="contains_properly")
+    for j, k in zip(outer.tolist(), inner.tolist(), strict=True):
+        if j == k or not (valid[j] and valid[k]):
+            continue
+        if rule == "evenodd" or (_winding(rings[j]) > 0) != (_winding(rings[k]) > 0):
+            raise InputError(
+                name,
+                f"subpath {k} lies inside subpath {j} and cuts a hole in it (fill-rule "
+                f"{rule}): obstacles have no holes; draw the material round the hole "
+                "as separate shapes",
+            )
+
+
 def _obstacle_rings(element: Any, tol: float, name: str) -> list[tuple[str, list[list[float]]]]:
     """Return the obstacle polygons of one shape element, each with its name."""
     rings = _rings(element, tol)
+    if len(rings) > 1:
+        _refuse_holes(element, [ring for ring, _ in rings], name)
     out = []
     for k, (ring, curved) in enumerate(rings):
         where = name + (f" subpath {k}" if len(rings) > 1 else "")

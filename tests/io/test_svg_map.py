@@ -117,6 +117,16 @@ def test_polygon_and_closed_polyline():
         ('<line id="l" x1="0" y1="0" x2="5" y2="5"/>', "<line id='l'> is a line"),
         ('<text x="1" y="1">only text</text>', "no usable obstacle"),
         ('<polygon id="flat" points="0,0 1,1 2,2"/>', "zero area"),
+        # A hole cut by the fill rule was filled, and a robot in it refused as inside.
+        (
+            '<path id="yard" style="fill-rule:evenodd" '
+            'd="M 10,5 H 30 V 25 H 10 Z M 12,7 H 28 V 23 H 12 Z"/>',
+            "subpath 1 lies inside subpath 0 and cuts a hole in it (fill-rule evenodd)",
+        ),
+        (
+            '<path id="yard" d="M 10,5 H 30 V 25 H 10 Z M 12,7 V 23 H 28 V 7 Z"/>',
+            "subpath 1 lies inside subpath 0 and cuts a hole in it (fill-rule nonzero)",
+        ),
         # Once a bare "IndexError: list index out of range" of the whole document.
         (
             '<rect id="shelf-3" width="2" height="2" transform="rotate(abc)"/>',
@@ -368,3 +378,10 @@ def test_planning_through_each_fixture_verifies_against_the_intended_polygons(na
         "turning_radius": 2,
     }
     assert nipath.verify(intended_request, out).ok
+
+
+def test_a_subpath_inside_another_wound_the_same_way_is_filled_not_a_hole():
+    # Under nonzero, an inner subpath wound like the outer one adds material: no hole,
+    # and the shape is the outer one.
+    got, _ = polys(doc('<path id="solid" d="M 10,5 H 30 V 25 H 10 Z M 12,7 H 28 V 23 H 12 Z"/>'))
+    assert Polygon(got[0]).area == pytest.approx(400.0)
