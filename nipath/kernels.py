@@ -1239,6 +1239,41 @@ def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: fl
     return math.hypot(ax + t * dx - px, ay + t * dy - py)
 
 
+@njit(cache=True, inline="always")
+def _segment_distance(
+    ax: float, ay: float, bx: float, by: float, cx: float, cy: float, dx: float, dy: float
+) -> float:
+    """Return the distance between segments ab and cd.
+
+    0 at a proper crossing (each segment's ends strictly on both sides of the other),
+    else the least of the four distances of an end to the other segment.
+    """
+    o1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    o2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    o3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    o4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    if ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)) and (
+        (o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0)
+    ):
+        return 0.0
+    return min(
+        _point_segment(ax, ay, cx, cy, dx, dy),
+        _point_segment(bx, by, cx, cy, dx, dy),
+        _point_segment(cx, cy, ax, ay, bx, by),
+        _point_segment(dx, dy, ax, ay, bx, by),
+    )
+
+
+@njit(cache=True)
+def _grown(a: IntArray, b: IntArray, k: int) -> tuple[IntArray, IntArray]:
+    """Return copies of two full output arrays with twice the room, first ``k`` kept."""
+    a2 = np.empty(2 * a.shape[0], dtype=np.int64)
+    b2 = np.empty(2 * b.shape[0], dtype=np.int64)
+    a2[:k] = a[:k]
+    b2[:k] = b[:k]
+    return a2, b2
+
+
 @njit(cache=True)
 def _segments_within(
     qa: FloatArray,
@@ -1255,22 +1290,7 @@ def _segments_within(
         q, t = qi[k], ti[k]
         ax, ay, bx, by = qa[q, 0], qa[q, 1], qb[q, 0], qb[q, 1]
         cx, cy, dx, dy = ta[t, 0], ta[t, 1], tb[t, 0], tb[t, 1]
-        # A proper crossing: each segment's ends strictly on both sides of the other.
-        o1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-        o2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
-        o3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
-        o4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-        if ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)) and (
-            (o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0)
-        ):
-            d = 0.0
-        else:
-            d = min(
-                _point_segment(ax, ay, cx, cy, dx, dy),
-                _point_segment(bx, by, cx, cy, dx, dy),
-                _point_segment(cx, cy, ax, ay, bx, by),
-                _point_segment(dx, dy, ax, ay, bx, by),
-            )
+        d = _segment_distance(ax, ay, bx, by, cx, cy, dx, dy)
         out[k] = 1 if d <= distance - slack else 0 if d > distance + slack else 2
     return out
 
@@ -1335,9 +1355,8 @@ def _runs_within(
     x0, y0 = run_lo[:, 0].min(), run_lo[:, 1].min()
     x1, y1 = run_hi[:, 0].max(), run_hi[:, 1].max()
     sure = np.zeros(among.shape[0], dtype=np.bool_)
-    cap = 64
-    uq = np.empty(cap, dtype=np.int64)
-    ut = np.empty(cap, dtype=np.int64)
+    uq = np.empty(64, dtype=np.int64)
+    ut = np.empty(64, dtype=np.int64)
     n_unsure = 0
     for k in range(among.shape[0]):
         t = among[k]
@@ -1359,32 +1378,13 @@ def _runs_within(
                     or min(ay, by) > hy + distance
                 ):
                     continue
-                o1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-                o2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
-                o3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
-                o4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-                if ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)) and (
-                    (o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0)
-                ):
-                    d = 0.0
-                else:
-                    d = min(
-                        _point_segment(ax, ay, cx, cy, dx, dy),
-                        _point_segment(bx, by, cx, cy, dx, dy),
-                        _point_segment(cx, cy, ax, ay, bx, by),
-                        _point_segment(dx, dy, ax, ay, bx, by),
-                    )
+                d = _segment_distance(ax, ay, bx, by, cx, cy, dx, dy)
                 if d <= distance - slack:
                     sure[k] = True
                     break
                 if d <= distance + slack:
-                    if n_unsure == cap:
-                        cap *= 2
-                        uq2 = np.empty(cap, dtype=np.int64)
-                        ut2 = np.empty(cap, dtype=np.int64)
-                        uq2[:n_unsure] = uq[:n_unsure]
-                        ut2[:n_unsure] = ut[:n_unsure]
-                        uq, ut = uq2, ut2
+                    if n_unsure == uq.shape[0]:
+                        uq, ut = _grown(uq, ut, n_unsure)
                     uq[n_unsure] = q
                     ut[n_unsure] = k
                     n_unsure += 1
@@ -1510,9 +1510,8 @@ def _chain_pairs(
 ) -> tuple[IntArray, IntArray, int]:
     n = coords.shape[0]
     ways = _ways_on(indptr, nbr, ang)
-    cap = 1 << 12
-    oi = np.empty(cap, dtype=np.int64)
-    oj = np.empty(cap, dtype=np.int64)
+    oi = np.empty(1 << 12, dtype=np.int64)
+    oj = np.empty(1 << 12, dtype=np.int64)
     k = 0
     # The chain from u: per depth the corner reached and the half-edges still to try on
     # from it.
@@ -1563,13 +1562,8 @@ def _chain_pairs(
                 ):
                     grey += 1
                     continue
-                if k == cap:
-                    cap *= 2
-                    grown_i = np.empty(cap, dtype=np.int64)
-                    grown_j = np.empty(cap, dtype=np.int64)
-                    grown_i[:k] = oi[:k]
-                    grown_j[:k] = oj[:k]
-                    oi, oj = grown_i, grown_j
+                if k == oi.shape[0]:
+                    oi, oj = _grown(oi, oj, k)
                 oi[k] = min(u, w)
                 oj[k] = max(u, w)
                 k += 1
