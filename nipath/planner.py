@@ -571,6 +571,12 @@ def smooth_reference(reference: Coords, opts: Options, tol: Tolerance) -> Smooth
     """
     r = opts.turning_radius
     if r > 0 and opts.smoothing is Smoothing.CURVATURE:
+        # Far from the origin the stored control points are rounded by up to the
+        # coordinates' noise, which can cost an arc a few millionths of its radius
+        # (5e8 extents out); aim that much wider where it is more than the slack.
+        wider = tol.noise / r
+        if wider > tol.curvature:
+            r *= 1.0 + wider
         return round_corners(reference, turning_radius=r, tolerance=tol)
     shifted = shift_path(reference, turning_radius=r, mode=opts.smoothing, tolerance=tol)
     return smooth_path(shifted, turning_radius=r, mode=opts.smoothing, tolerance=tol)

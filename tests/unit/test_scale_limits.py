@@ -104,3 +104,16 @@ def test_a_footprint_and_a_turning_radius_together_plan_the_readme_example(radiu
         "robot_radius": 0.1,
     }
     assert planned(body) == ["planned"]
+
+
+def test_arcs_far_from_the_origin_keep_the_turning_radius():
+    # A room floor 2e10 from the origin (5e8 extents; stress run 5): rounding of the
+    # stored control points left an arc at 0.759998 for R = 0.76, and the certificate
+    # refused that robot.  Arcs there now aim wider by the coordinates' noise.
+    body = json.loads((Path(__file__).resolve().parents[1] / "data" / "far_arcs.json").read_text())
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    props = [f["properties"] for f in out["features"]]
+    assert [p["status"] for p in props] == ["planned"] * 3
+    radii = [p["min_turn_radius"] for p in props if p["min_turn_radius"] is not None]
+    assert radii and min(radii) >= body["turning_radius"]
