@@ -52,6 +52,11 @@ __all__ = [
 
 #: Grid cells per edge, on average: more cells, shorter walks, more memory.
 _CELLS_PER_EDGE = 2.0
+#: ... but never fewer cells than this.  A corridor's few edges lie in a small part of
+#: the floor: in cells sized for their number over the whole floor, each cell it
+#: touched held many of them, all tested by every sight line through that cell (a
+#: lanes plan on 50 or 400 racks costs 4-8 % less; 4096 cells are 32 KB).
+_MIN_CELLS = 4096.0
 #: How near (times the tolerance) a node must lie to a segment's line to stop it.
 _STOP_OF_TOL = 2.0**-10
 #: Most points a segment may be cut into at vertices lying on it.
@@ -733,7 +738,7 @@ class EdgeGrid:
         self._bx, self._by = np.ascontiguousarray(b[:, 0]), np.ascontiguousarray(b[:, 1])
         x0, y0, x1, y1 = extent
         w, hgt = max(x1 - x0, tolerance), max(y1 - y0, tolerance)
-        cells = max(1.0, _CELLS_PER_EDGE * max(len(a), 1))
+        cells = max(_MIN_CELLS, _CELLS_PER_EDGE * len(a))
         h = math.sqrt(w * hgt / cells)
         self._nx = max(1, min(2048, math.ceil(w / h)))
         self._ny = max(1, min(2048, math.ceil(hgt / h)))
