@@ -223,21 +223,20 @@ def corridor(
         # Round ends (a square one would reach 1.4 s out), inscribed in the inner
         # radius, with few vertices: where a pocket meets them they become the
         # corridor's boundary, and every convex vertex there a graph node.
-        tips = [tight[0], tight[-1]]
-        band = shapely.unary_union(
-            [band, *(shapely.Point(t).buffer(inner, quad_segs=_BAND_QUAD_SEGS) for t in tips)]
-        )
+        tips = shapely.points(np.array([tight[0], tight[-1]]))
+        band = shapely.unary_union([band, *shapely.buffer(tips, inner, quad_segs=_BAND_QUAD_SEGS)])
         # Cut a pocket round each nearby endpoint, and a strip along each such lane,
         # but only outside the true band.  Few vertices: every convex one a pocket
         # leaves becomes a graph node.
-        holes = [shapely.Point(p).buffer(pocket + spacing, quad_segs=_QUAD_SEGS) for p in close]
+        holes = list(shapely.buffer(shapely.points(close), pocket + spacing, quad_segs=_QUAD_SEGS))
         # A lane that runs at the spacing from the path (robots docked side by side at
         # the least pitch 2 r + c) lay inside the corridor's margin, and its robot,
         # whose straight line was free, went round, or nowhere.
-        holes += [
-            lane.buffer(pocket, cap_style="flat", quad_segs=_QUAD_SEGS)
-            for lane in shapely.linestrings(beside)
-        ]
+        holes += list(
+            shapely.buffer(
+                shapely.linestrings(beside), pocket, cap_style="flat", quad_segs=_QUAD_SEGS
+            )
+        )
         shape = shape.difference(shapely.unary_union(holes).difference(band))
     parts = list(getattr(shape, "geoms", [shape]))
     main = max(parts, key=lambda g: g.area)
@@ -265,9 +264,8 @@ def _lanes_beside(
 
 def _with_ends(band: BaseGeometry, ends: Coords, radii: FloatArray) -> BaseGeometry:
     """Return ``band`` with a disc of each radius round each end."""
-    discs = [
-        shapely.Point(e).buffer(r, quad_segs=_QUAD_SEGS) for e, r in zip(ends, radii, strict=True)
-    ]
+    # One call for both discs: the same GEOS buffers, without two round trips each.
+    discs = shapely.buffer(shapely.points(ends), radii, quad_segs=_QUAD_SEGS)
     return shapely.unary_union([band, *discs])
 
 
