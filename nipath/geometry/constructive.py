@@ -213,15 +213,26 @@ def obstacles_from_geometry(
     """
     if geom.is_empty:
         return ()
-    parts = list(getattr(geom, "geoms", [geom]))
-    tree = shapely.STRtree(sources) if sources else None
+    # Every part oriented, matched to its sources and tested against the walls in one
+    # call each (the same GEOS operations as part by part: a floor of racks has a part
+    # per rack).
+    parts = shapely.orient_polygons(
+        np.array(list(getattr(geom, "geoms", [geom])), dtype=object), exterior_cw=False
+    )
+    members_of: list[list[int]] = [[] for _ in parts]
+    if sources:
+        qi, ti = shapely.STRtree(sources).query(parts, predicate="intersects")
+        for q, t in zip(qi.tolist(), ti.tolist(), strict=True):
+            members_of[q].append(t)
+    walled = (
+        shapely.intersects(parts, walls) if walls is not None else np.zeros(len(parts), dtype=bool)
+    )
     if sources or walls is not None:
         memo = None
     result: list[MergedObstacle] = []
-    for part in parts:
-        part = shapely.geometry.polygon.orient(part, sign=1.0)
-        members = sorted(int(i) for i in tree.query(part, predicate="intersects")) if tree else []
-        is_walls = walls is not None and bool(part.intersects(walls))
+    for part, found, on_walls in zip(parts, members_of, walled.tolist(), strict=True):
+        members = sorted(found)
+        is_walls = bool(on_walls)
         if memo is not None:
             # Without walls the rings keep their order, and each ring's result depends
             # on its oriented coordinates (and whether it is the outer one) only.
