@@ -232,7 +232,13 @@ class CollisionChecker:
         # (stress run 2: robots at docks 2 r apart were all discarded).  The verifier
         # allows a whole tolerance less, the input a quarter (see ``least_gap``).
         self._gap = least_gap(separation, tol) + tol.separation / 2.0
-        ea, eb = boundary_segments(erode(problem.merged, tol.separation / 2.0))
+        # Far out the obstacles are shrunk about a point of the map: GEOS shrank the
+        # merged walls 1e10 out to nothing, and this check lost them (stress run 6).
+        origin = None
+        if tol.noisy and problem.merged:
+            x, y = problem.merged[0].rings[0][0].tolist()
+            origin = (x, y)
+        ea, eb = boundary_segments(erode(problem.merged, tol.separation / 2.0, origin))
         # Grids, not STRtrees: many small queries per plan, where GEOS's per-query overhead
         # dominated; the answers are the same.
         self._obstacles = SegmentIndex(ea, eb, grid=True)

@@ -50,6 +50,9 @@ _RADIUS_SLACK = 1e-6
 #: Arcs turning less than this (radians) are left out: the kink is far below what G1
 #: checks can see, and a flatter arc's radius could not be certified from its points.
 _MIN_ARC = 1e-8
+#: Arcs whose control points lie closer to their chords than this many units of
+#: rounding have their stored radius measured (rounding can cost them a third of it).
+_FLAT_ROUNDINGS = 4096.0
 #: Angle steps (radians) by which a turning circle's centre may swing round its corner
 #: to get off an endpoint that lies inside it.
 _SWING = math.radians(7.5)
@@ -283,7 +286,7 @@ def round_corners(
     # Arc angle of every turning circle, found when first needed (None until then).
     angles: list[float | None] = [None] * len(circles)
     for _ in range(_MAX_MERGES):
-        bad = _first_bad(circles, links, headings, angles)
+        bad = _first_bad(circles, links, headings, angles, turning_radius, tolerance)
         if bad is None:
             return _assemble(circles, tolerance, links, headings, angles)
         kind, i = bad
@@ -352,15 +355,44 @@ def _arc_angle(
 
 
 def _first_bad(
-    circles: list[_Circle], links: list[_Link], headings: list[float], angles: list[float | None]
+    circles: list[_Circle],
+    links: list[_Link],
+    headings: list[float],
+    angles: list[float | None],
+    radius: float,
+    tolerance: Tolerance,
 ) -> tuple[str, int] | None:
-    """Find the first link without a tangent, else the first backward-running arc."""
+    """Find the first link without a tangent, else the first backward-running arc.
+
+    An arc bent so little that its control points lie within a few thousand units of
+    rounding of its chord counts as running backwards when its pieces, as they will be
+    stored, turn tighter than ``radius``: far from the origin the rounding of the
+    stored points, not the circle, sets such an arc's curvature (5e8 extents out an
+    arc of 0.003 rad on a circle of 1.66 came back with radius 1.03).  One circle
+    round both corners (a merge) has no such arc.
+    """
     if None in links:
         return ("link", links.index(None))
     for i in range(1, len(circles) - 1):
-        if _arc_angle(circles, headings, angles, i) > _MAX_ARC:
+        angle = _arc_angle(circles, headings, angles, i)
+        if angle > _MAX_ARC:
+            return ("arc", i)
+        if _MIN_ARC < angle and _flat(circles[i], links, i, angle, radius, tolerance):
             return ("arc", i)
     return None
+
+
+def _flat(
+    circle: _Circle, links: list[_Link], i: int, angle: float, radius: float, tolerance: Tolerance
+) -> bool:
+    """Whether the stored pieces of circle ``i``'s arc turn tighter than ``radius``."""
+    half = min(angle, MAX_PIECE_TURN) / 2.0
+    if circle.radius * math.tan(half) * math.sin(half) > _FLAT_ROUNDINGS * tolerance.rounding:
+        return False
+    start, end = links[i - 1], links[i]
+    assert start is not None and end is not None  # noqa: S101 - no link is missing
+    pieces = _arc_pieces(circle, start[1], end[0], angle)
+    return min(quad_min_radius(*p.points) for p in pieces) < radius
 
 
 def _mergeable(circles: list[_Circle], i: int, j: int) -> bool:

@@ -35,7 +35,7 @@ from scipy.integrate import quad
 from shapely.geometry import Polygon
 
 from nipath._types import FloatArray
-from nipath.geometry import Tolerance
+from nipath.geometry import Tolerance, shrink
 from nipath.io import load_problem
 from nipath.problem import Problem, Smoothing
 
@@ -525,7 +525,11 @@ def _check_obstacles(
         # from the obstacles as given (not from the planner's grown polygons).
         core, reach = region, radius - tol.separation
     else:
-        core, reach = region.buffer(-tol.separation, join_style="mitre"), 0.0
+        # Far out about a point of the map: GEOS shrank far-off walls to nothing in
+        # place, and with no core left no obstacle was checked at all.
+        x, y = (float(v) for v in prob.obstacles[0][0])
+        core = shrink(region, tol.separation, origin=(x, y) if tol.noisy else None)
+        reach = 0.0
     if core.is_empty:
         return []
     parts = shapely.get_parts(core)

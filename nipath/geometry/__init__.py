@@ -18,6 +18,7 @@ from nipath.geometry.constructive import (
     hull_hits,
     merge_obstacles,
     obstacles_from_geometry,
+    shrink,
 )
 from nipath.geometry.index import PointIndex, SegmentIndex, near_segments, segment_lines
 from nipath.geometry.measurement import cross, point_segment_distance, segment_distance
@@ -46,5 +47,6 @@ __all__ = [
     "quad_min_radius",
     "quad_points",
     "segment_distance",
+    "shrink",
     "segment_lines",
 ]

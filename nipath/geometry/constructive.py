@@ -453,7 +453,11 @@ def _buffer_keeping(polys: Any, start: FloatArray, radius: float, **style: Any) 
     return grown
 
 
-def erode(obstacles: tuple[MergedObstacle, ...], distance: float) -> list[BaseGeometry]:
+def erode(
+    obstacles: tuple[MergedObstacle, ...],
+    distance: float,
+    origin: tuple[float, float] | None = None,
+) -> list[BaseGeometry]:
     """Return each obstacle shrunk by ``distance`` (mitred joins), possibly empty.
 
     Parameters
@@ -461,6 +465,8 @@ def erode(obstacles: tuple[MergedObstacle, ...], distance: float) -> list[BaseGe
     obstacles : tuple of MergedObstacle
     distance : float
         Inward offset in map units.
+    origin : tuple of two float, optional
+        Shrink about this point (see :func:`shrink`).
 
     Returns
     -------
@@ -472,11 +478,52 @@ def erode(obstacles: tuple[MergedObstacle, ...], distance: float) -> list[BaseGe
     >>> round(erode((sq,), 0.5)[0].area, 9)
     1.0
     """
-    out = []
-    for ob in obstacles:
-        poly = Polygon(ob.rings[0], ob.rings[1:])
-        out.append(poly.buffer(-distance, join_style="mitre", mitre_limit=10.0))
-    return out
+    return [
+        shrink(Polygon(ob.rings[0], ob.rings[1:]), distance, origin=origin, mitre_limit=10.0)
+        for ob in obstacles
+    ]
+
+
+def shrink(
+    geom: BaseGeometry,
+    distance: float,
+    *,
+    origin: tuple[float, float] | None = None,
+    mitre_limit: float = 5.0,
+) -> BaseGeometry:
+    """Return ``geom`` shrunk by ``distance`` (mitred joins), possibly empty.
+
+    Parameters
+    ----------
+    geom : shapely geometry
+    distance : float
+        Inward offset in map units.
+    origin : tuple of two float, optional
+        Shrink in coordinates about this point, then move back.  Far from the origin
+        GEOS loses its way when the distance is a few dozen units in the last place of
+        the coordinates (the square below, shrunk in place, came back empty):
+        pass a point of the map there (:attr:`Tolerance.noisy`).  Near the origin leave
+        it out, so that the result is GEOS's own, to the bit.
+    mitre_limit : float
+
+    Returns
+    -------
+    shapely geometry
+
+    Examples
+    --------
+    >>> far = shapely.box(1.005e10 - 32.78, -1.005e10 - 32.78, 1.005e10 + 61.38, -1.005e10 + 66.28)
+    >>> round(shrink(far, 7.14e-5, origin=(1.005e10, -1.005e10)).area)
+    9327
+    """
+    if origin is None:
+        return geom.buffer(-distance, join_style="mitre", mitre_limit=mitre_limit)
+    o = np.array(origin, dtype=float)
+    # Differences of nearby floats are exact (Sterbenz), so the map moves to the origin
+    # without loss; only the way back rounds, to the coordinates' own precision.
+    local = shapely.transform(geom, lambda c: c - o)
+    done = local.buffer(-distance, join_style="mitre", mitre_limit=mitre_limit)
+    return shapely.transform(done, lambda c: c + o)
 
 
 def convex_hull(obstacles: Sequence[Coords]) -> BaseGeometry:

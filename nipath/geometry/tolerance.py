@@ -71,6 +71,16 @@ class Tolerance:
         return NOISE_ULPS * _EPS * self.magnitude
 
     @property
+    def noisy(self) -> bool:
+        """Whether rounding noise, not the extent, sets the linear tolerance (far out).
+
+        There a shrink by the tolerances is a few dozen units in the last place of the
+        coordinates, which GEOS cannot always do in place (see
+        :func:`nipath.geometry.shrink`).
+        """
+        return self.noise > LINEAR_REL * self.scale
+
+    @property
     def linear(self) -> float:
         """Distance below which a point lies on a line or boundary."""
         return max(LINEAR_REL * self.scale, self.noise)

@@ -117,3 +117,49 @@ def test_arcs_far_from_the_origin_keep_the_turning_radius():
     assert [p["status"] for p in props] == ["planned"] * 3
     radii = [p["min_turn_radius"] for p in props if p["min_turn_radius"] is not None]
     assert radii and min(radii) >= body["turning_radius"]
+
+
+def test_flat_arcs_far_from_the_origin_keep_the_turning_radius():
+    # The same kind of floor 2e10 out (stress run 6, case 103): the second of two close
+    # corners got an arc of 0.003 rad whose control point lay about one unit in the last
+    # place off its chord, so rounding set its radius (1.03 for R = 1.53).  Such an arc
+    # is now merged into its neighbour's circle, as it is at the origin.
+    body = json.loads(
+        (Path(__file__).resolve().parents[1] / "data" / "flat_arc_far.json").read_text()
+    )
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    (props,) = [f["properties"] for f in out["features"]]
+    assert props["status"] == "planned", props["reason"]
+    assert props["min_turn_radius"] >= body["turning_radius"]
+
+
+def test_obstacles_far_from_the_origin_stay_in_the_collision_check():
+    # A walled room 1e10 out (3e8 extents; stress run 6): GEOS shrank the walls' merged
+    # obstacle by half the separation (7e-5) to nothing, the planner's collision check
+    # lost it, and an arc ran 0.18 into an obstacle (the certificate refused the robot).
+    import numpy as np
+
+    from nipath.collision import CollisionChecker
+    from nipath.geometry import MergedObstacle, erode
+    from nipath.io import load_problem
+
+    body = json.loads((Path(__file__).resolve().parents[1] / "data" / "far_walls.json").read_text())
+    problem = load_problem(json.loads(json.dumps(body)))
+    checker = CollisionChecker(problem, separation=problem.options.separation)
+    rings = sum(len(r) for m in problem.merged for r in m.rings)
+    assert len(checker._oa) >= rings
+    square = np.array(
+        [
+            [1.005e10 + 61.38, -1.005e10 + 66.28],
+            [1.005e10 - 32.78, -1.005e10 + 66.28],
+            [1.005e10 - 32.78, -1.005e10 - 32.78],
+            [1.005e10 + 61.38, -1.005e10 - 32.78],
+        ]
+    )
+    ob = MergedObstacle((square,), (0,))
+    (shrunk,) = erode((ob,), 7.14095451471053e-05, tuple(square[0]))
+    assert shrunk.area > 9327.0
+    out = nipath.plan_json(body)
+    assert out["summary"]["verified"], out["summary"]["violations"]
+    assert [f["properties"]["status"] for f in out["features"]] == ["planned"] * 4
