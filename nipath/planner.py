@@ -28,7 +28,7 @@ from shapely.geometry import Polygon
 
 from nipath._types import BoolArray, Coords, IntArray
 from nipath.collision import CollisionChecker, Samples, sample_smoothed
-from nipath.geometry import Tolerance, merge_obstacles, near_segments
+from nipath.geometry import Tolerance, merge_obstacles, near_segments, quad_min_radius
 from nipath.lanes import Roadmap, corridor, footprint, lane_spacing
 from nipath.pieces import Piece, path_length
 from nipath.priority import (
@@ -577,7 +577,19 @@ def smooth_reference(reference: Coords, opts: Options, tol: Tolerance) -> Smooth
         wider = tol.noise / r
         if wider > tol.curvature:
             r *= 1.0 + wider
-        return round_corners(reference, turning_radius=r, tolerance=tol)
+        out = round_corners(reference, turning_radius=r, tolerance=tol)
+        least = opts.turning_radius * (1.0 - tol.curvature)
+        if isinstance(out, Smoothed) and out.min_radius is not None and out.min_radius < least:
+            # What the verifier would refuse (rounding far out, which round_corners
+            # guards against where it can see it) is a misfit here: the robot tries
+            # another route instead of coming back not_certified.
+            k = next(
+                k
+                for k, p in enumerate(out.pieces)
+                if p.kind == "quadratic" and quad_min_radius(*p.points) < least
+            )
+            return Misfit(out.edges[k][0])
+        return out
     shifted = shift_path(reference, turning_radius=r, mode=opts.smoothing, tolerance=tol)
     return smooth_path(shifted, turning_radius=r, mode=opts.smoothing, tolerance=tol)
 

@@ -163,3 +163,24 @@ def test_obstacles_far_from_the_origin_stay_in_the_collision_check():
     out = nipath.plan_json(body)
     assert out["summary"]["verified"], out["summary"]["violations"]
     assert [f["properties"]["status"] for f in out["features"]] == ["planned"] * 4
+
+
+def test_an_arc_the_verifier_would_refuse_is_a_misfit_not_a_path(monkeypatch):
+    # The last guard behind the two above: whatever leaves a stored arc tighter than R
+    # sends the robot to its next route instead of to not_certified.
+    import numpy as np
+
+    from nipath import planner
+    from nipath.pieces import Piece
+    from nipath.problem import Options
+    from nipath.smoothing import Misfit, Smoothed
+
+    tight = Piece("quadratic", np.array([[1.0, 0.0], [2.0, 0.0], [2.0, 1.0]]))  # radius 0.707
+    line = Piece("line", np.array([[0.0, 0.0], [1.0, 0.0]]))
+    made = Smoothed((line, tight), ((0, 0), (1, 2)), 0.7071)
+    monkeypatch.setattr(planner, "round_corners", lambda *a, **k: made)
+    reference = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])
+    tol = nipath.geometry.Tolerance(2.0)
+    for radius, expect in ((1.0, Misfit(1)), (0.7, made)):
+        opts = Options(turning_radius=radius)
+        assert planner.smooth_reference(reference, opts, tol) == expect
