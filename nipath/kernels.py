@@ -468,6 +468,68 @@ def _slab_clear_axis(
     return True
 
 
+@njit(cache=True, inline="always")
+def _in_box(px: float, py: float, x0: float, y0: float, h: float, nx: int, ny: int) -> bool:
+    """Whether the point lies in the grid's box (its cells then hold every edge near it)."""
+    return x0 <= px <= x0 + nx * h and y0 <= py <= y0 + ny * h
+
+
+@njit(cache=True, inline="always")
+def _far_from(
+    mx: float,
+    my: float,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    e: int,
+    f: int,
+    tol: float,
+) -> bool:
+    """Whether point m is farther than ``tol`` from edges e and f (-1: none; -2: unknown)."""
+    for k in (e, f):
+        if k == -2:
+            return False
+        if k >= 0 and _point_segment(mx, my, ax[k], ay[k], bx[k], by[k]) <= tol:
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _face_at(
+    vx: float,
+    vy: float,
+    dx: float,
+    dy: float,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    e_in: int,
+    e_out: int,
+) -> int:
+    """Whether direction d from ring vertex v enters the material there: 1, 0, or -1.
+
+    ``e_in`` arrives at v and ``e_out`` leaves it, material on their left, so the
+    material's wedge turns counter-clockwise from the edge out to the edge in reversed.
+    Only asked when d keeps the other ends of both edges farther than the tolerance
+    from its line, so the signs below are certain; -1 (ask the inside test) where the
+    two edges are collinear.
+    """
+    ox, oy = bx[e_out] - vx, by[e_out] - vy
+    wx, wy = ax[e_in] - vx, ay[e_in] - vy
+    turn = ox * wy - oy * wx
+    if turn == 0.0:
+        return -1
+    # cross(out, d) > 0 and cross(d, in reversed) > 0: between them, counter-clockwise.
+    left_of_out = ox * dy - oy * dx > 0.0
+    right_of_in = dx * wy - dy * wx > 0.0
+    if turn > 0.0:
+        return 1 if left_of_out and right_of_in else 0
+    # A reflex vertex: the material is everywhere but the free wedge from in to out.
+    return 0 if not left_of_out and not right_of_in else 1
+
+
 @njit(cache=True)
 def _segment_blocked(
     px: float,
@@ -517,6 +579,14 @@ def _segment_blocked(
     s = tickets[0]
     nxn, nyn = -dy / length, dx / length
     ncut = 0
+    # Whether every edge met so far keeps clear of the segment (farther than the
+    # tolerance, or meeting it only at an end, at a vertex of the segment's own end,
+    # with its other end off the line): then the open segment lies in one face, and a
+    # ring vertex at either end tells which (:func:`_face_at`), with no inside test.
+    clear = _in_box(px, py, x0, y0, h, nx, ny) and _in_box(qx, qy, x0, y0, h, nx, ny)
+    # Per end: the edge arriving at it and the edge leaving it (-1: none; -2: more).
+    in_p = out_p = in_q = out_q = -1
+    done = False
     # Visit the cells the segment passes through in order (Amanatides & Woo), and stop
     # at the first proper crossing.  An edge within the tolerance of the segment is
     # filed in every cell within twice the tolerance of it, so the segment's own cells
@@ -552,6 +622,22 @@ def _segment_blocked(
                 ov = (qx - ax[e]) * mx + (qy - ay[e]) * my
                 if (ou > tol and ov < -tol) or (ou < -tol and ov > tol):
                     return True
+                # Straddling the line, but crossing it beyond an end of the segment.
+                if clear and not ((ou > tol and ov > tol) or (ou < -tol and ov < -tol)):
+                    clear = False
+            elif clear and not ((oa > tol and ob > tol) or (oa < -tol and ob < -tol)):
+                # Near the line: clear only as an edge of an end's own vertex, its
+                # other end off the line (it meets the segment at that end alone).
+                if ax[e] == px and ay[e] == py and abs(ob) > tol:
+                    out_p = e if out_p == -1 else -2
+                elif bx[e] == px and by[e] == py and abs(oa) > tol:
+                    in_p = e if in_p == -1 else -2
+                elif ax[e] == qx and ay[e] == qy and abs(ob) > tol:
+                    out_q = e if out_q == -1 else -2
+                elif bx[e] == qx and by[e] == qy and abs(oa) > tol:
+                    in_q = e if in_q == -1 else -2
+                else:
+                    clear = False
             if abs(oa) <= tol:
                 ta = (ax[e] - px) * dx / length + (ay[e] - py) * dy / length
                 if tol < ta < length - tol:
@@ -570,19 +656,39 @@ def _segment_blocked(
                         cuts[ncut] = ta / length
                         ncut += 1
         if i == i_end and j == j_end:
+            done = True
             break
         if t_max_x < t_max_y:
             if t_max_x > 1.0:
+                done = True
                 break
             i += step_i
             t_max_x += t_delta_x
         else:
             if t_max_y > 1.0:
+                done = True
                 break
             j += step_j
             t_max_y += t_delta_y
         if i < 0 or i >= nx or j < 0 or j >= ny:
             break
+    if (
+        clear
+        and done
+        and ncut == 0
+        and _far_from(px + 0.5 * dx, py + 0.5 * dy, ax, ay, bx, by, in_p, out_p, tol)
+        and _far_from(px + 0.5 * dx, py + 0.5 * dy, ax, ay, bx, by, in_q, out_q, tol)
+    ):
+        # The midpoint is then farther than the tolerance from every edge, so the
+        # inside test below would find the face the vertex shows.
+        if in_p >= 0 and out_p >= 0:
+            face = _face_at(px, py, dx, dy, ax, ay, bx, by, in_p, out_p)
+            if face >= 0:
+                return face == 1
+        if in_q >= 0 and out_q >= 0:
+            face = _face_at(qx, qy, -dx, -dy, ax, ay, bx, by, in_q, out_q)
+            if face >= 0:
+                return face == 1
     cuts[ncut] = 0.0
     cuts[ncut + 1] = 1.0
     order = np.sort(cuts[: ncut + 2])
