@@ -29,7 +29,12 @@ from nipath.geometry import (
     point_segment_distance,
     segment_distance,
 )
-from nipath.geometry.grid import cut_quadratics, screen_pairs, split_quadratics
+from nipath.geometry.grid import (
+    cut_quadratics,
+    pieces_as_quadratics,
+    screen_pairs,
+    split_quadratics,
+)
 from nipath.problem import Problem
 from nipath.smoothing import Smoothed
 
@@ -63,9 +68,10 @@ class Samples:
     def sub(self, idx: IntArray) -> FloatArray:
         """Return the control points ``(k, 3, 2)`` of the sub-arcs of samples ``idx``."""
         c, u, v = self.piece[idx], self.t0[idx], self.t1[idx]
-        sub = np.stack([_blossom(c, u, u), _blossom(c, u, v), _blossom(c, v, v)], axis=1)
-        # The ends must be the sample points exactly: they are the chords tested.
-        sub[:, 0], sub[:, 2] = self.a[idx], self.b[idx]
+        sub = np.empty((len(idx), 3, 2))
+        # The ends must be the sample points exactly: they are the chords tested (so
+        # only the middle control point is evaluated, the polar form at (u, v)).
+        sub[:, 0], sub[:, 1], sub[:, 2] = self.a[idx], _blossom(c, u, v), self.b[idx]
         return sub
 
 
@@ -104,38 +110,14 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     pieces = smoothed.pieces
     line = np.fromiter((p.kind == "line" for p in pieces), dtype=bool, count=len(pieces))
     # Every piece as a quadratic (a line's middle control point is its midpoint, as
-    # ``mean`` makes it: the sum of the two, halved).  One array operation per kind,
-    # not three per piece: paths have dozens of pieces and are sampled per attempt.
-    quads = np.empty((len(pieces), 3, 2))
-    lines, arcs = np.flatnonzero(line), np.flatnonzero(~line)
-    if len(arcs):
-        quads[arcs] = np.stack([pieces[k].points for k in arcs])
-    if len(lines):
-        ends = np.stack([pieces[k].points for k in lines])
-        quads[lines, 0], quads[lines, 2] = ends[:, 0], ends[:, 1]
-        quads[lines, 1] = (ends[:, 0] + ends[:, 1]) / 2.0
-    bend = quads[:, 0] - 2.0 * quads[:, 1] + quads[:, 2]
-    size = np.hypot(bend[:, 0], bend[:, 1])
-    # steps_for: the even number of steps, at least 2, within the chord error.
-    steps = np.maximum(2, np.ceil(np.sqrt(size / 4.0 / chord_error))).astype(np.int64)
-    steps = np.where(line, 1, steps + steps % 2)
-    first = np.concatenate([[0], np.cumsum(steps)[:-1]])
-    nf = steps.astype(float)
-    err_of = np.where(line, 0.0, size / (4.0 * nf * nf))
+    # ``mean`` makes it: the sum of the two, halved), its steps and chord error, in one
+    # compiled call: paths have dozens of pieces and are sampled per attempt.
+    ctrl = np.concatenate([p.points for p in pieces])
+    quads, steps, first, err_of = pieces_as_quadratics(ctrl, line, chord_error, midpoint=True)
     edge_of = np.array(smoothed.edges, dtype=np.int64).reshape(-1, 2)
     a, b, errs, edge, c, t0, t1 = cut_quadratics(quads, line, steps, first, err_of, edge_of)
     ctrl_sample = np.repeat(first, np.where(line, 2, 3))
-    return Samples(
-        a,
-        b,
-        errs,
-        edge,
-        np.concatenate([p.points for p in pieces]),
-        ctrl_sample.astype(np.int64),
-        c,
-        t0,
-        t1,
-    )
+    return Samples(a, b, errs, edge, ctrl, ctrl_sample.astype(np.int64), c, t0, t1)
 
 
 def least_gap(separation: float, tolerance: Tolerance) -> float:

@@ -10,6 +10,7 @@ import numpy as np
 
 from nipath._types import Coords, FloatArray
 from nipath.geometry import quad_chord_error, quad_length
+from nipath.geometry.grid import pieces_as_quadratics, sample_quadratics
 
 __all__ = ["Piece", "path_length", "sample_path", "steps_for"]
 
@@ -104,25 +105,9 @@ def sample_path(pieces: tuple[Piece, ...], chord_error: float) -> Coords:
     [[0.0, 0.0], [1.0, 0.0]]
     """
     # Every piece at once, with the arithmetic of steps_for and quad_points element by
-    # element (the points are those of sampling each piece alone); a line's sample is
-    # its own end point.
-    line = np.array([p.kind == "line" for p in pieces])
-    ctrl = np.array(
-        [
-            p.points if p.kind == "quadratic" else np.array([p.points[0], p.points[1], p.points[1]])
-            for p in pieces
-        ]
-    )
-    bend = ctrl[:, 0] - 2.0 * ctrl[:, 1] + ctrl[:, 2]
-    size = np.hypot(bend[:, 0], bend[:, 1])
-    steps = np.maximum(2, np.ceil(np.sqrt(size / 4.0 / chord_error))).astype(np.int64)
-    steps = np.where(line, 1, steps + steps % 2)
-    owner = np.repeat(np.arange(len(pieces)), steps)
-    k = np.arange(len(owner)) - np.concatenate([[0], np.cumsum(steps)[:-1]])[owner] + 1
-    t = (k / steps[owner])[:, None]
-    c = ctrl[owner]
-    s = 1.0 - t
-    pts = s * s * c[:, 0] + 2.0 * s * t * c[:, 1] + t * t * c[:, 2]
-    on_line = line[owner]
-    pts[on_line] = c[on_line, 2]
-    return np.concatenate([pieces[0].start[None, :], pts])
+    # element (the points are those of sampling each piece alone), in two compiled
+    # calls; a line's sample is its own end point.
+    line = np.fromiter((p.kind == "line" for p in pieces), dtype=bool, count=len(pieces))
+    points = np.concatenate([p.points for p in pieces])
+    quads, steps, first, _ = pieces_as_quadratics(points, line, chord_error, midpoint=False)
+    return sample_quadratics(quads, line, steps, first)

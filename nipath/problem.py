@@ -27,7 +27,14 @@ from shapely.geometry import LinearRing, Point, Polygon
 
 from nipath._types import XY, Coords
 from nipath.errors import InputError
-from nipath.geometry import MergedObstacle, Region, Tolerance, grow_obstacles, merge_obstacles
+from nipath.geometry import (
+    MergedObstacle,
+    Region,
+    Tolerance,
+    grow_obstacles,
+    merge_obstacles,
+    polygons,
+)
 from nipath.geometry.tolerance import MAX_OFFSET_RATIO
 
 __all__ = [
@@ -306,7 +313,7 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         coords.append(np.array([bounds[:2], bounds[2:]]))
     tol = _tolerance(np.concatenate(coords), options)
 
-    polys = [Polygon(o) for o in obstacles]
+    polys = polygons(obstacles)
     for arr in obstacles:
         arr.setflags(write=False)
     _check_robots(robots, polys, bounds, tol, names)
@@ -633,7 +640,14 @@ def _check_robots(
     tol: Tolerance,
     names: list[str],
 ) -> None:
-    tree = shapely.STRtree(polys) if polys else None
+    # Which polygons every endpoint meets, asked of the tree in one call (the same
+    # pairs as one query per endpoint); the endpoints are then judged in order.
+    meets: list[list[int]] = [[] for _ in range(2 * len(robots))]
+    if polys:
+        ends = np.array([xy for r in robots for xy in (r.source, r.destination)], dtype=float)
+        qi, ti = shapely.STRtree(polys).query(shapely.points(ends), predicate="intersects")
+        for q, t in zip(qi.tolist(), ti.tolist(), strict=True):
+            meets[q].append(t)
     owners: list[tuple[XY, str]] = []
     for i, robot in enumerate(robots):
         for key in ("source", "destination"):
@@ -643,9 +657,10 @@ def _check_robots(
                 x0, y0, x1, y1 = bounds
                 if not (x0 <= xy[0] <= x1 and y0 <= xy[1] <= y1):
                     raise InputError(where, f"{list(xy)} lies outside map.bounds {list(bounds)}")
-            if tree is not None:
+            hits = meets[len(owners)]
+            if hits:
                 pt = Point(xy)
-                for j in sorted(int(k) for k in tree.query(pt, predicate="intersects")):
+                for j in sorted(hits):
                     poly = polys[j]
                     if poly.contains(pt) and poly.exterior.distance(pt) > tol.linear:
                         raise InputError(where, f"{list(xy)} lies inside {names[j]}")

@@ -35,6 +35,8 @@ import numpy as np
 
 from nipath._types import Coords, FloatArray
 from nipath.geometry import Tolerance, quad_min_radius
+from nipath.geometry.bezier import quad_min_radii
+from nipath.geometry.grid import scalar_hypot
 from nipath.pieces import Piece
 from nipath.smoothing import Misfit, Smoothed, deflections
 
@@ -73,11 +75,15 @@ class _Circle:
     covers: list[int] = field(default_factory=list)
 
 
+#: A point or direction: plain floats, or a 2-vector.
+_XY = tuple[float, float] | FloatArray
+
+
 def _left(u: FloatArray) -> FloatArray:
     return np.array([-u[1], u[0]])
 
 
-def _tangent(a: _Circle, b: _Circle) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+def _tangent(a: _Circle, b: _Circle) -> tuple[_XY, _XY, _XY] | None:
     """Return the common tangent leaving ``a`` and reaching ``b`` in their turn senses.
 
     A circle turning left has its centre on the left of the travel direction ``u``, so
@@ -92,7 +98,7 @@ def _tangent(a: _Circle, b: _Circle) -> tuple[FloatArray, FloatArray, FloatArray
     ax, ay = a.centre.tolist()
     bx, by = b.centre.tolist()
     dx, dy = bx - ax, by - ay
-    dist = float(np.hypot(dx, dy))
+    dist = scalar_hypot(dx, dy)
     k = b.turn * b.radius - a.turn * a.radius
     for point, circle in ((a, b), (b, a)):
         # An endpoint on a circle (see _through_endpoint): the path starts or ends on
@@ -107,14 +113,15 @@ def _tangent(a: _Circle, b: _Circle) -> tuple[FloatArray, FloatArray, FloatArray
     psi = math.atan2(dy, dx)
     theta = psi - math.asin(k / dist)
     ux, uy = math.cos(theta), math.sin(theta)
-    # n = left(u) = (-uy, ux); each end is centre - turn * radius * n.
+    # n = left(u) = (-uy, ux); each end is centre - turn * radius * n.  Tuples, not
+    # arrays: the pieces' arrays are built from them once, at the end.
     sa, sb = a.turn * a.radius, b.turn * b.radius
-    start = np.array([ax - sa * -uy, ay - sa * ux])
-    end = np.array([bx - sb * -uy, by - sb * ux])
-    return start, end, np.array([ux, uy])
+    start = (ax - sa * -uy, ay - sa * ux)
+    end = (bx - sb * -uy, by - sb * ux)
+    return start, end, (ux, uy)
 
 
-def _arc_pieces(circle: _Circle, start: FloatArray, end: FloatArray, angle: float) -> list[Piece]:
+def _arc_pieces(circle: _Circle, start: _XY, end: _XY, angle: float) -> list[Piece]:
     """Quadratic pieces along ``circle`` from ``start`` turning ``angle`` to ``end``."""
     k = max(1, math.ceil(angle / MAX_PIECE_TURN - 1e-12))
     beta = angle / k
@@ -124,17 +131,19 @@ def _arc_pieces(circle: _Circle, start: FloatArray, end: FloatArray, angle: floa
     # Points from plain floats (the same operations as centre + r * (cos, sin) on
     # 2-vectors, so the same bits, without numpy's per-call overhead).
     q = r / math.cos(beta / 2.0)
+    # One array per piece, built from the floats (the points of consecutive pieces
+    # are shared values, not shared arrays).
     pieces = []
     prev = start
     for j in range(k):
         mid = t0 + circle.turn * beta * (j + 0.5)
-        ctrl = np.array([cx + q * math.cos(mid), cy + q * math.sin(mid)])
+        ctrl = (cx + q * math.cos(mid), cy + q * math.sin(mid))
         if j == k - 1:
             nxt = end
         else:
             th = t0 + circle.turn * beta * (j + 1)
-            nxt = np.array([cx + r * math.cos(th), cy + r * math.sin(th)])
-        pieces.append(Piece("quadratic", np.array([prev, ctrl, nxt])))
+            nxt = (cx + r * math.cos(th), cy + r * math.sin(th))
+        pieces.append(Piece("quadratic", np.array([prev, ctrl, nxt], dtype=float)))
         prev = nxt
     return pieces
 
@@ -149,7 +158,7 @@ def _enclosing(
     bx, by = b.centre.tolist()
     na, nb, n = len(a.covers), len(b.covers), len(covers)
     cx, cy = (ax * na + bx * nb) / n, (ay * na + by * nb) / n
-    dists = [float(np.hypot(x - cx, y - cy)) for x, y in (coords[j] for j in covers)]
+    dists = [scalar_hypot(x - cx, y - cy) for x, y in (coords[j] for j in covers)]
     # As ndarray.max, a NaN distance makes the reach NaN.
     reach = math.nan if any(math.isnan(d) for d in dists) else max(dists)
     return _Circle(np.array([cx, cy]), max(rho, reach + delta), a.turn, covers)
@@ -201,11 +210,11 @@ def _through_endpoint(end: _Circle, circle: _Circle, points: Coords, delta: floa
 
 
 def _covered(circle: _Circle, corners: list[list[float]], delta: float) -> bool:
-    # Usually one or two corners: a loop over plain floats (np.hypot on scalars is the
-    # same function as on arrays) costs less than four array operations.
+    # Usually one or two corners: a loop over plain floats (scalar_hypot is the
+    # function np.hypot is on arrays) costs less than four array operations.
     cx, cy = circle.centre.tolist()
     limit = circle.radius - delta
-    return all(float(np.hypot(x - cx, y - cy)) <= limit for x, y in corners)
+    return all(scalar_hypot(x - cx, y - cy) <= limit for x, y in corners)
 
 
 def round_corners(
@@ -283,10 +292,14 @@ def round_corners(
     # again (a tangent is a function of its two circles' values, nothing else).
     links = _links(circles)
     headings = [_heading(link) for link in links]
-    # Arc angle of every turning circle, found when first needed (None until then).
+    # Arc angle of every turning circle, found when first needed (None until then),
+    # and whether its arc has passed _first_bad's tests: both are functions of the
+    # circle and its two links, so both are forgotten together when those change
+    # (the tests were most of the merge loop's time, asked again of every arc).
     angles: list[float | None] = [None] * len(circles)
+    passed = [False] * len(circles)
     for _ in range(_MAX_MERGES):
-        bad = _first_bad(circles, links, headings, angles, turning_radius, tolerance)
+        bad = _first_bad(circles, links, headings, angles, passed, turning_radius, tolerance)
         if bad is None:
             return _assemble(circles, tolerance, links, headings, angles)
         kind, i = bad
@@ -310,6 +323,7 @@ def round_corners(
                     links[q] = _tangent(circles[q], circles[q + 1])
                     headings[q] = _heading(links[q])
                 angles[r - 1] = angles[r] = angles[r + 1] = None
+                passed[r - 1] = passed[r] = passed[r + 1] = False
                 continue
         if j is None:
             return Misfit(blame)
@@ -323,10 +337,12 @@ def round_corners(
         headings[lo - 1 : hi + 1] = [_heading(link) for link in pair]
         angles[lo : hi + 1] = [None]
         angles[lo - 1] = angles[lo + 1] = None
+        passed[lo : hi + 1] = [False]
+        passed[lo - 1] = passed[lo + 1] = False
     return Misfit(0)
 
 
-_Link = tuple[FloatArray, FloatArray, FloatArray] | None
+_Link = tuple[_XY, _XY, _XY] | None
 
 
 def _heading(link: _Link) -> float:
@@ -359,6 +375,7 @@ def _first_bad(
     links: list[_Link],
     headings: list[float],
     angles: list[float | None],
+    passed: list[bool],
     radius: float,
     tolerance: Tolerance,
 ) -> tuple[str, int] | None:
@@ -369,16 +386,20 @@ def _first_bad(
     stored, turn tighter than ``radius``: far from the origin the rounding of the
     stored points, not the circle, sets such an arc's curvature (5e8 extents out an
     arc of 0.003 rad on a circle of 1.66 came back with radius 1.03).  One circle
-    round both corners (a merge) has no such arc.
+    round both corners (a merge) has no such arc.  Arcs marked in ``passed`` are not
+    tested again; those that pass are marked.
     """
     if None in links:
         return ("link", links.index(None))
     for i in range(1, len(circles) - 1):
+        if passed[i]:
+            continue
         angle = _arc_angle(circles, headings, angles, i)
         if angle > _MAX_ARC:
             return ("arc", i)
         if _MIN_ARC < angle and _flat(circles[i], links, i, angle, radius, tolerance):
             return ("arc", i)
+        passed[i] = True
     return None
 
 
@@ -410,7 +431,7 @@ def _assemble(
 ) -> Smoothed:
     pieces: list[Piece] = []
     halves: list[tuple[int, int]] = []
-    cursor = circles[0].centre
+    cursor: _XY = circles[0].centre
     for i, link in enumerate(links):
         assert link is not None  # noqa: S101 - _first_bad found none missing
         start, end, _ = link
@@ -442,5 +463,7 @@ def _assemble(
         last = pieces[-1].points.copy()
         last[-1] = circles[-1].centre
         pieces[-1] = Piece(pieces[-1].kind, last)
-    radii = [quad_min_radius(*p.points) for p in pieces if p.kind == "quadratic"]
+    # All arcs in one call (the same radii as quad_min_radius of each).
+    arcs = [p.points for p in pieces if p.kind == "quadratic"]
+    radii = quad_min_radii(np.array(arcs)) if arcs else []
     return Smoothed(tuple(pieces), tuple(halves), min(radii) if radii else None)

@@ -32,10 +32,9 @@ from typing import Any
 import numpy as np
 import shapely
 from scipy.integrate import quad
-from shapely.geometry import Polygon
 
 from nipath._types import FloatArray
-from nipath.geometry import Tolerance, shrink
+from nipath.geometry import Tolerance, polygons, shrink
 from nipath.io import load_problem
 from nipath.problem import Problem, Smoothing
 
@@ -115,6 +114,40 @@ def _del_min_radius(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> tuple[flo
     else:
         kappa = max(area / float(np.hypot(*a)) ** 3, area / float(np.hypot(*b)) ** 3)
     return unit / kappa, apex * unit
+
+
+def _del_min_radii(quads: list[FloatArray]) -> list[tuple[float, float]]:
+    """:func:`_del_min_radius` of every arc of a path, with its arithmetic arc by arc.
+
+    Element-wise array operations are those of one arc at a time; the dot products
+    are stacked ``matmul`` (the BLAS dot that ``@`` calls on 2-vectors, usually a fused
+    multiply-add, so the same bits) and the powers and the final choice are Python's.
+    One call per path, not a dozen numpy calls per arc.
+    """
+    q = np.array(quads, dtype=float).reshape(-1, 3, 2)
+    a, b = q[:, 0] - q[:, 1], q[:, 2] - q[:, 1]
+    sizes = np.maximum(np.abs(a).max(axis=1), np.abs(b).max(axis=1)).tolist()
+    units = [math.ldexp(1.0, math.frexp(size)[1]) if size != 0.0 else 1.0 for size in sizes]
+    scale = np.array(units)[:, None]
+    a, b = a / scale, b / scale
+    areas = (np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]) / 2).tolist()
+    m = (a + b) / 2.0
+    apexes = np.hypot(m[:, 0], m[:, 1]).tolist()
+    am = np.matmul(a[:, None, :], m[:, :, None])[:, 0, 0].tolist()
+    bm = np.matmul(b[:, None, :], m[:, :, None])[:, 0, 0].tolist()
+    la = np.hypot(a[:, 0], a[:, 1]).tolist()
+    lb = np.hypot(b[:, 0], b[:, 1]).tolist()
+    out = []
+    for k, (size, unit, area, apex) in enumerate(zip(sizes, units, areas, apexes, strict=True)):
+        if size == 0.0 or area == 0.0:
+            out.append((math.inf, 0.0))
+            continue
+        if am[k] > 0 and bm[k] > 0:
+            kappa = apex**3 / area**2
+        else:
+            kappa = max(area / la[k] ** 3, area / lb[k] ** 3)
+        out.append((unit / kappa, apex * unit))
+    return out
 
 
 def _quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
@@ -399,9 +432,13 @@ def _check_path(
                 rid, "endpoint", f"ends at {pieces[-1][-1].tolist()}, not at {list(destination)}"
             )
         )
-    # Every piece's first and last tangent, as _tangents gives them, side by side.
-    heads = np.array([c[1] - c[0] for c in pieces])
-    tails = np.array([c[-1] - c[-2] for c in pieces])
+    # Every piece's first and last tangent, as _tangents gives them, side by side
+    # (the same differences, taken on all the pieces' points at once).
+    pts = np.concatenate(pieces)
+    last_of = np.cumsum([len(c) for c in pieces]) - 1
+    first_of = np.concatenate([[0], last_of[:-1] + 1])
+    heads = pts[first_of + 1] - pts[first_of]
+    tails = pts[last_of] - pts[last_of - 1]
     head_len = np.hypot(heads[:, 0], heads[:, 1])
     tail_len = np.hypot(tails[:, 0], tails[:, 1])
     flat = np.flatnonzero((head_len <= tol.snap) | (tail_len <= tol.snap))
@@ -412,7 +449,7 @@ def _check_path(
         # Joints that pass by a wide margin (half the allowance, far above the
         # rounding of this vectorised arithmetic) need no closer look; every other
         # joint is judged by the exact scalar test below.
-        step = np.array([c[0] for c in pieces[1:]]) - np.array([c[-1] for c in pieces[:-1]])
+        step = pts[first_of[1:]] - pts[last_of[:-1]]
         gap = np.hypot(step[:, 0], step[:, 1])
         u, v = tails[:-1], heads[1:]
         ang = np.arctan2(
@@ -423,7 +460,7 @@ def _check_path(
         for k in np.flatnonzero(~sure).tolist():
             out += _check_joint(rid, k, pieces[k], pieces[k + 1], tol, radius)
     quads = [c for c in pieces if len(c) == 3]
-    arcs = [_del_min_radius(*c) for c in quads]
+    arcs = _del_min_radii(quads) if quads else []
     rmin = min((r for r, _ in arcs), default=math.inf)
     props = feat.get("properties") or {}
     if prob.options.smoothing is Smoothing.CURVATURE and quads:
@@ -457,7 +494,7 @@ def _check_path(
         out.append(Violation(rid, "report", f"length {rl} but it is {length:.9g}"))
     if prob.inner_bounds is not None:
         x0, y0, x1, y1 = prob.inner_bounds
-        pts = np.concatenate(pieces)  # control points: an arc lies in their hull
+        # pts: the control points, and an arc lies in their hull.
         if (
             (pts[:, 0] < x0).any()
             or (pts[:, 0] > x1).any()
@@ -518,7 +555,7 @@ def _check_obstacles(
     if not prob.obstacles or not paths:
         return []
     tol = prob.tolerance
-    region = shapely.unary_union([Polygon(o) for o in prob.obstacles])
+    region = shapely.unary_union(polygons(prob.obstacles))
     radius = prob.options.robot_radius
     if radius > 0:
         # The robot's disk must not overlap an obstacle: its centre keeps >= radius
@@ -574,7 +611,7 @@ def _contacts(prob: Problem) -> Any:
     ring).  None if there is none.
     """
     sep = prob.tolerance.separation
-    pieces = [Polygon(o) for o in prob.obstacles]
+    pieces = polygons(prob.obstacles)
     if prob.bounds is not None:
         x0, y0, x1, y1 = prob.bounds
         pad = max(x1 - x0, y1 - y0)

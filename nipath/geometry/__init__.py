@@ -18,6 +18,7 @@ from nipath.geometry.constructive import (
     hull_hits,
     merge_obstacles,
     obstacles_from_geometry,
+    polygons,
     shrink,
 )
 from nipath.geometry.index import PointIndex, SegmentIndex, near_segments, segment_lines
@@ -41,6 +42,7 @@ __all__ = [
     "near_segments",
     "obstacles_from_geometry",
     "point_segment_distance",
+    "polygons",
     "quad_chord_error",
     "quad_depth",
     "quad_length",

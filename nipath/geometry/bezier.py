@@ -17,6 +17,7 @@ __all__ = [
     "quad_chord_error",
     "quad_depth",
     "quad_length",
+    "quad_min_radii",
     "quad_min_radius",
     "quad_points",
 ]
@@ -105,6 +106,46 @@ def quad_min_radius(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:
     t = 0.0 if cc == 0.0 else min(1.0, max(0.0, -float(a @ c) / cc))
     w = a + t * c
     return 2.0 * float(np.hypot(w[0], w[1])) ** 3 / axb
+
+
+def quad_min_radii(ctrl: FloatArray) -> list[float]:
+    """Return :func:`quad_min_radius` of many arcs at once, to the bit.
+
+    Parameters
+    ----------
+    ctrl : (k, 3, 2) array_like of float
+        Control points of ``k`` arcs.
+
+    Returns
+    -------
+    list of float
+
+    Notes
+    -----
+    The same operations as :func:`quad_min_radius`, element by element: its dot
+    products of 2-vectors are taken by stacked ``matmul``, which calls the same BLAS
+    dot per arc (a fused multiply-add on most machines, so plain float arithmetic
+    would not give the same bits), and its cube is Python's, not numpy's (whose SIMD
+    ``power`` rounds differently).  A path's arcs cost one call, not one per arc.
+
+    Examples
+    --------
+    >>> arcs = np.array([[[-1., 0.], [0., 0.], [0., 1.]], [[0., 0.], [1., 0.], [2., 0.]]])
+    >>> [round(r, 6) for r in quad_min_radii(arcs)]
+    [0.707107, inf]
+    """
+    ctrl = np.ascontiguousarray(ctrl, dtype=float).reshape(-1, 3, 2)
+    a = ctrl[:, 1] - ctrl[:, 0]
+    b = ctrl[:, 2] - ctrl[:, 1]
+    axb = np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).tolist()
+    c = b - a
+    cc = np.matmul(c[:, None, :], c[:, :, None])[:, 0, 0].tolist()
+    ac = np.matmul(a[:, None, :], c[:, :, None])[:, 0, 0].tolist()
+    # The clamped parameter of least speed, as quad_min_radius takes it.
+    t = [0.0 if q == 0.0 else min(1.0, max(0.0, -d / q)) for q, d in zip(cc, ac, strict=True)]
+    w = a + np.array(t)[:, None] * c
+    speed = np.hypot(w[:, 0], w[:, 1]).tolist()
+    return [math.inf if s == 0.0 else 2.0 * h**3 / s for h, s in zip(speed, axb, strict=True)]
 
 
 def quad_length(p0: FloatArray, p1: FloatArray, p2: FloatArray) -> float:

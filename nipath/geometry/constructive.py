@@ -30,6 +30,8 @@ __all__ = [
     "hull_hits",
     "merge_obstacles",
     "obstacles_from_geometry",
+    "polygons",
+    "shrink",
 ]
 
 
@@ -524,6 +526,36 @@ def shrink(
     local = shapely.transform(geom, lambda c: c - o)
     done = local.buffer(-distance, join_style="mitre", mitre_limit=mitre_limit)
     return shapely.transform(done, lambda c: c + o)
+
+
+def polygons(rings: Sequence[Coords]) -> list[Polygon]:
+    """Return ``[Polygon(r) for r in rings]``: the same geometries, in two GEOS calls.
+
+    Parameters
+    ----------
+    rings : sequence of (k, 2) array_like of float
+        Outer rings without holes, closed or not.
+
+    Returns
+    -------
+    list of shapely.Polygon
+
+    Notes
+    -----
+    A floor of racks has hundreds of obstacles; one ``Polygon`` per ring costs a
+    Python round trip each, where ``shapely.linearrings`` with ``indices`` builds them
+    all at once.
+
+    Examples
+    --------
+    >>> [p.area for p in polygons([[[0, 0], [1, 0], [1, 1]], [[0, 0], [2, 0], [2, 2], [0, 2]]])]
+    [0.5, 4.0]
+    """
+    if not len(rings):
+        return []
+    arrays = [np.asarray(r, dtype=float) for r in rings]
+    owner = np.repeat(np.arange(len(arrays)), [len(r) for r in arrays])
+    return list(shapely.polygons(shapely.linearrings(np.concatenate(arrays), indices=owner)))
 
 
 def convex_hull(obstacles: Sequence[Coords]) -> BaseGeometry:

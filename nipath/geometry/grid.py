@@ -33,7 +33,10 @@ from nipath._types import BoolArray, Coords, FloatArray, IntArray
 __all__ = [
     "BoxGrid",
     "cut_quadratics",
+    "pieces_as_quadratics",
+    "sample_quadratics",
     "points_within",
+    "scalar_hypot",
     "screen_pairs",
     "split_quadratics",
     "warm_up",
@@ -47,6 +50,32 @@ _ENTRIES_PER_ITEM = 8
 #: Below this squared length a query segment is left to GEOS (which treats segments of
 #: subnormal length in ways of its own); far above the subnormal range.
 _TINY_SQUARED = 1e-250
+#: Hits of one query sorted by insertion (more go to ``np.sort``).
+_INSERTION_SORT = 64
+
+
+@njit("float64(float64, float64)", cache=True)
+def scalar_hypot(x: float, y: float) -> float:
+    """Return ``numpy.hypot`` of two floats, without numpy's per-call overhead.
+
+    The same C library ``hypot`` that numpy calls, so the same bits; a compiled call
+    costs a quarter of a numpy ufunc call on scalars, and path smoothing asks for
+    thousands per plan.
+
+    Parameters
+    ----------
+    x, y : float
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> scalar_hypot(3.0, 4.0)
+    5.0
+    """
+    return math.hypot(x, y)
 
 
 @njit(cache=True)
@@ -147,8 +176,19 @@ def _query(
                         qi[k] = q
                         ti[k] = t
                         k += 1
-        if k - first > 1:
+        # A query meets a handful of items, in runs already sorted (one per cell):
+        # sorted in place, where ``np.sort`` allocated an array per query (most of
+        # this loop's time on small floors); long lists still go to ``np.sort``.
+        if k - first > _INSERTION_SORT:
             ti[first:k] = np.sort(ti[first:k])
+            continue
+        for u in range(first + 1, k):
+            v = ti[u]
+            r = u
+            while r > first and ti[r - 1] > v:
+                ti[r] = ti[r - 1]
+                r -= 1
+            ti[r] = v
     return qi[:k].copy(), ti[:k].copy()
 
 
@@ -590,6 +630,153 @@ def cut_quadratics(
     return a, b, errs, edge, c, t0, t1
 
 
+@njit(cache=True)
+def _as_quadratics(
+    points: Coords, line: BoolArray, chord_error: float, midpoint: bool
+) -> tuple[FloatArray, IntArray, IntArray, FloatArray]:
+    n = line.shape[0]
+    quads = np.empty((n, 3, 2))
+    steps = np.empty(n, dtype=np.int64)
+    first = np.empty(n, dtype=np.int64)
+    err = np.empty(n)
+    at = 0
+    total = 0
+    for p in range(n):
+        for d in range(2):
+            if line[p]:
+                e0, e1 = points[at, d], points[at + 1, d]
+                quads[p, 0, d] = e0
+                quads[p, 1, d] = (e0 + e1) / 2.0 if midpoint else e1
+                quads[p, 2, d] = e1
+            else:
+                for r in range(3):
+                    quads[p, r, d] = points[at + r, d]
+        at += 2 if line[p] else 3
+        first[p] = total
+        if line[p]:
+            steps[p] = 1
+            err[p] = 0.0
+        else:
+            # numpy's ``q0 - 2.0 * q1 + q2``, ``hypot`` (the C library's) and
+            # ``maximum(2, ceil(sqrt(size / 4.0 / e)))``, evened up.
+            bx = quads[p, 0, 0] - 2.0 * quads[p, 1, 0] + quads[p, 2, 0]
+            by = quads[p, 0, 1] - 2.0 * quads[p, 1, 1] + quads[p, 2, 1]
+            size = math.hypot(bx, by)
+            m = int(max(2.0, np.ceil(np.sqrt(size / 4.0 / chord_error))))
+            m += m % 2
+            steps[p] = m
+            nf = float(m)
+            err[p] = size / (4.0 * nf * nf)
+        total += steps[p]
+    return quads, steps, first, err
+
+
+def pieces_as_quadratics(
+    points: Coords, line: BoolArray, chord_error: float, *, midpoint: bool
+) -> tuple[FloatArray, IntArray, IntArray, FloatArray]:
+    """Every piece of a path as a quadratic, with its sampling steps and chord error.
+
+    The arithmetic of :func:`nipath.pieces.steps_for` and
+    :func:`~nipath.geometry.quad_chord_error`, element by element (plain IEEE
+    operations in numpy's order, the C library's ``hypot``), in one compiled call
+    where the array version made a dozen numpy calls per path.
+
+    Parameters
+    ----------
+    points : (m, 2) ndarray of float
+        The pieces' points, one piece after another (2 for a line, 3 for an arc).
+    line : (n,) ndarray of bool
+        Which pieces are lines.
+    chord_error : float
+    midpoint : bool
+        A line's middle control point is the midpoint of its ends (else its end).
+
+    Returns
+    -------
+    quads : (n, 3, 2) ndarray of float
+    steps : (n,) ndarray of int
+        The even number of steps, at least 2, of each arc; 1 for a line.
+    first : (n,) ndarray of int
+        Index of each piece's first step among all steps.
+    err : (n,) ndarray of float
+        Chord error of each piece's steps (0 for a line).
+
+    Examples
+    --------
+    >>> pts = np.array([[0., 0.], [1., 0.], [0., 0.], [1., 1.], [2., 0.]])
+    >>> q, steps, first, err = pieces_as_quadratics(
+    ...     pts, np.array([True, False]), 0.01, midpoint=True)
+    >>> q[0].tolist(), steps.tolist(), first.tolist()
+    ([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]], [1, 8], [0, 1])
+    """
+    out: tuple[FloatArray, IntArray, IntArray, FloatArray] = _as_quadratics(
+        np.ascontiguousarray(points, dtype=float),
+        np.ascontiguousarray(line, dtype=np.bool_),
+        float(chord_error),
+        bool(midpoint),
+    )
+    return out
+
+
+@njit(cache=True)
+def _sample(quads: FloatArray, line: BoolArray, steps: IntArray, first: IntArray) -> Coords:
+    n = steps.shape[0]
+    total = first[n - 1] + steps[n - 1]
+    out = np.empty((total + 1, 2))
+    out[0, 0], out[0, 1] = quads[0, 0, 0], quads[0, 0, 1]
+    for p in range(n):
+        for j in range(steps[p]):
+            k = first[p] + j + 1
+            if line[p]:
+                out[k, 0], out[k, 1] = quads[p, 2, 0], quads[p, 2, 1]
+                continue
+            # numpy's ``k / n`` on integers, then ``s s q0 + 2 s t q1 + t t q2``.
+            t = float(j + 1) / float(steps[p])
+            s = 1.0 - t
+            for d in range(2):
+                out[k, d] = (
+                    s * s * quads[p, 0, d] + 2.0 * s * t * quads[p, 1, d] + t * t * quads[p, 2, d]
+                )
+    return out
+
+
+def sample_quadratics(
+    quads: FloatArray, line: BoolArray, steps: IntArray, first: IntArray
+) -> Coords:
+    """Sample pieces at ``steps`` equal parameter steps, for :func:`nipath.pieces.sample_path`.
+
+    The first piece's start, then piece by piece the points at ``k / n``,
+    ``k = 1 .. n``, as ``s s q0 + 2 s t q1 + t t q2`` in that order (plain IEEE
+    operations, no fused multiply-adds: the bits of the array version this
+    replaced); a line's one sample is its end.
+
+    Parameters
+    ----------
+    quads : (n, 3, 2) ndarray of float
+    line : (n,) ndarray of bool
+    steps, first : (n,) ndarray of int
+        As :func:`pieces_as_quadratics` gives them (``n >= 1``).
+
+    Returns
+    -------
+    (sum(steps) + 1, 2) ndarray of float
+
+    Examples
+    --------
+    >>> q = np.array([[[0., 0.], [1., 1.], [2., 0.]]])
+    >>> one = np.ones(1, dtype=np.int64)
+    >>> sample_quadratics(q, np.array([False]), 2 * one, 0 * one).tolist()
+    [[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]]
+    """
+    out: Coords = _sample(
+        np.ascontiguousarray(quads, dtype=float),
+        np.ascontiguousarray(line, dtype=np.bool_),
+        np.ascontiguousarray(steps, dtype=np.int64),
+        np.ascontiguousarray(first, dtype=np.int64),
+    )
+    return out
+
+
 def split_quadratics(sub: FloatArray, parts: int) -> FloatArray:
     """Split quadratic arcs into equal-parameter pieces, as numpy's polar form does.
 
@@ -624,6 +811,7 @@ def warm_up() -> None:
     --------
     >>> warm_up()
     """
+    scalar_hypot(3.0, 4.0)
     a = np.array([[0.0, 0.0], [1.0, 1.0]])
     b = np.array([[1.0, 0.0], [2.0, 1.0]])
     q, t = BoxGrid.build(a, b).query(a - 0.5, b + 0.5)
@@ -636,3 +824,8 @@ def warm_up() -> None:
     one = np.ones(2, dtype=np.int64)
     cut_quadratics(quad, np.array([True, False]), 2 * one, np.array([0, 2]), np.zeros(2),
                    np.zeros((2, 2), dtype=np.int64))  # fmt: skip
+    for midpoint in (True, False):
+        quads, steps, first, _ = pieces_as_quadratics(
+            np.concatenate([a, quad[1]]), np.array([True, False]), 0.1, midpoint=midpoint
+        )
+        sample_quadratics(quads, np.array([True, False]), steps, first)
