@@ -40,7 +40,7 @@ from nipath.priority import (
     success_classes,
 )
 from nipath.problem import Options, Order, Problem, Robot, Smoothing, Strategy
-from nipath.rounding import round_corners
+from nipath.rounding import FINE_PIECE_TURN, MAX_PIECE_TURN, round_corners
 from nipath.search import Adjacency, independent_paths, shortest_path
 from nipath.smoothing import Misfit, Smoothed, shift_path, smooth_path
 from nipath.visibility import ObstacleSet, VisibilityGraph, build_visibility_graph
@@ -556,7 +556,9 @@ def _plan_wave(
     return out
 
 
-def smooth_reference(reference: Coords, opts: Options, tol: Tolerance) -> Smoothed | Misfit:
+def smooth_reference(
+    reference: Coords, opts: Options, tol: Tolerance, *, rescue: bool = False, fine: bool = False
+) -> Smoothed | Misfit:
     """Smooth a reference path the way ``opts`` asks.
 
     Parameters
@@ -564,6 +566,15 @@ def smooth_reference(reference: Coords, opts: Options, tol: Tolerance) -> Smooth
     reference : (m + 1, 2) ndarray of float
     opts : Options
     tol : Tolerance
+    rescue : bool, default False
+        Curvature smoothing only: where one circle rounds every corner and an
+        endpoint lies inside it, try a single arc through both endpoints.  Lanes plans
+        ask for it; the thesis strategy keeps its plans as they were.
+    fine : bool, default False
+        Curvature smoothing only: pieces four times finer, whose circles are 0.5 %
+        over ``R`` instead of 8 % (with ``rescue``'s single arcs, either way round).
+        Lanes plans try it on a route that misfits or collides with the default
+        pieces: tighter arcs fit where wider ones had no room.
 
     Returns
     -------
@@ -577,7 +588,10 @@ def smooth_reference(reference: Coords, opts: Options, tol: Tolerance) -> Smooth
         wider = tol.noise / r
         if wider > tol.curvature:
             r *= 1.0 + wider
-        out = round_corners(reference, turning_radius=r, tolerance=tol)
+        turn = FINE_PIECE_TURN if fine else MAX_PIECE_TURN
+        out = round_corners(
+            reference, turning_radius=r, tolerance=tol, piece_turn=turn, single_arc=rescue
+        )
         least = opts.turning_radius * (1.0 - tol.curvature)
         if isinstance(out, Smoothed) and out.min_radius is not None and out.min_radius < least:
             # What the verifier would refuse (rounding far out, which round_corners
@@ -608,6 +622,13 @@ def _plan_one(
     tol = problem.tolerance
     robot = problem.robots[i]
     budget = attempt_budget(success_class, opts.max_attempts)
+    # Lanes plans smooth with single arcs and finer pieces where the default ones fail
+    # (curvature smoothing only: the thesis's has no circles to refine).
+    rescue = (
+        state.roadmap is not None
+        and opts.smoothing is Smoothing.CURVATURE
+        and opts.turning_radius > 0
+    )
     if state.roadmap is not None:
         timer.start("lanes")
         state.roadmap.connect_endpoints(i)
@@ -664,7 +685,14 @@ def _plan_one(
         reference = graph.coords[nodes]
         path_edges = adjacency.edge_ids(nodes)
         timer.start("smoothing")
-        smoothed = smooth_reference(reference, opts, tol)
+        smoothed = smooth_reference(reference, opts, tol, rescue=rescue)
+        fine = False
+        if rescue and isinstance(smoothed, Misfit):
+            # Circles 8 % over R (pieces of 45 degrees) leave no room; four times as
+            # many pieces need only 0.5 %.  Only routes that misfit pay for them.
+            finer = smooth_reference(reference, opts, tol, rescue=True, fine=True)
+            if isinstance(finer, Smoothed):
+                smoothed, fine = finer, True
         if isinstance(smoothed, Misfit):
             misfits += 1
             usable[path_edges[smoothed.edge]] = False
@@ -673,8 +701,23 @@ def _plan_one(
         timer.start("collision")
         stats["checks"] += 1
         hit = state.checker.first_collision(samples, i)
+        if hit is not None and rescue and not fine:
+            # The tighter arcs of finer pieces may clear what the wider ones hit (a
+            # U-turn over a rack under bounds close to it).
+            timer.start("smoothing")
+            finer = smooth_reference(reference, opts, tol, rescue=True, fine=True)
+            if isinstance(finer, Smoothed):
+                timer.start("collision")
+                fine_samples = sample_smoothed(finer, tol.sample)
+                if state.checker.first_collision(fine_samples, i) is None:
+                    smoothed, samples, hit = finer, fine_samples, None
         if hit is not None:
-            misfits_only = False
+            if fine:
+                # The default arcs did not fit and the finer ones run into something:
+                # still the turning radius that holds this route back.
+                misfits += 1
+            else:
+                misfits_only = False
             usable[path_edges[int(samples.edge[hit])]] = False
             if opts.smoothing is Smoothing.THESIS and state.hits_material(samples, hit):
                 # The thesis's arcs cut inside the corners they round: a route whose

@@ -40,11 +40,14 @@ from nipath.geometry.grid import scalar_hypot
 from nipath.pieces import Piece
 from nipath.smoothing import Misfit, Smoothed, deflections
 
-__all__ = ["MAX_PIECE_TURN", "round_corners"]
+__all__ = ["FINE_PIECE_TURN", "MAX_PIECE_TURN", "round_corners"]
 
 #: Largest turn of one Bezier piece (radians).  The circle radius is
 #: ``R / cos(MAX_PIECE_TURN / 2)``, 8 % over ``R`` at 45 degrees.
 MAX_PIECE_TURN = math.pi / 4
+#: Largest turn of one piece where the default pieces leave no arc room: the circles
+#: are then only 0.5 % over ``R`` (four times as many pieces).
+FINE_PIECE_TURN = MAX_PIECE_TURN / 4.0
 #: An arc turning further than this is taken to run backwards (a misfit), not to loop.
 _MAX_ARC = 1.5 * math.pi
 #: Radius slack so that rounding of the control points never puts a piece below R.
@@ -121,9 +124,11 @@ def _tangent(a: _Circle, b: _Circle) -> tuple[_XY, _XY, _XY] | None:
     return start, end, (ux, uy)
 
 
-def _arc_pieces(circle: _Circle, start: _XY, end: _XY, angle: float) -> list[Piece]:
+def _arc_pieces(
+    circle: _Circle, start: _XY, end: _XY, angle: float, piece_turn: float
+) -> list[Piece]:
     """Quadratic pieces along ``circle`` from ``start`` turning ``angle`` to ``end``."""
-    k = max(1, math.ceil(angle / MAX_PIECE_TURN - 1e-12))
+    k = max(1, math.ceil(angle / piece_turn - 1e-12))
     beta = angle / k
     cx, cy = circle.centre.tolist()
     r = circle.radius
@@ -209,6 +214,73 @@ def _through_endpoint(end: _Circle, circle: _Circle, points: Coords, delta: floa
     return False
 
 
+def _through_both(
+    circles: list[_Circle], points: Coords, rho: float, delta: float, *, major: bool
+) -> bool:
+    """Put both endpoints on the one turning circle, which must still hold its corners.
+
+    ``circles`` is ``[source, circle, destination]``.  The circles through both
+    endpoints have their centres on the chord's perpendicular bisector, at a signed
+    distance ``t`` on the far side from the corners; the region between the chord and
+    the arc on the corners' side grows with ``t``, so the flattest arc that holds
+    every corner with the margin ``delta`` and has a radius of at least ``rho`` is the
+    one with the least such ``t``.  A radius of ``rho`` may need ``t >= 0``, an arc of
+    half a turn or more (it swings out past the endpoints), taken only if ``major``.
+    Returns False (the circle left as it was) if there is none: a corner on the chord
+    or beyond it.
+    """
+    first, circle, last = circles
+    s, e = first.centre, last.centre
+    length = float(np.hypot(*(e - s)))
+    if length == 0.0:
+        return False
+    half = length / 2.0
+    d = (e - s) / length
+    # The corners lie on the side the path bulges to: left of the chord when it turns
+    # right (clockwise), right of it when it turns left.
+    n = -circle.turn * _left(d)
+    mid = (s + e) / 2.0
+    corners = points[circle.covers]
+    rel = corners - mid
+    h = rel @ n
+    if (h <= delta).any():
+        return False
+
+    def holds(t: float) -> bool:
+        off = corners - (mid + t * n)
+        return bool((np.hypot(off[:, 0], off[:, 1]) <= math.hypot(half, t) - delta).all())
+
+    # Without the margin a corner v is inside for t >= (|v - mid|^2 - half^2) / (2 h);
+    # the margin then costs a few bisection steps above that.
+    lo = float(np.max((np.einsum("ij,ij->i", rel, rel) - half * half) / (2.0 * h)))
+    step = max(delta, 1e-9 * (abs(lo) + half))
+    hi = lo + step
+    while not holds(hi):
+        step *= 2.0
+        hi = lo + step
+        if step > 1e6 * (abs(lo) + half):
+            return False
+    for _ in range(60):
+        m = (lo + hi) / 2.0
+        if holds(m):
+            hi = m
+        else:
+            lo = m
+    t = hi
+    # A radius of at least rho: |t| >= sqrt(rho^2 - half^2).
+    least = math.sqrt(max(rho * rho - half * half, 0.0)) * (1.0 + 1e-12)
+    if -least < t < least:
+        if not major:
+            return False
+        t = least
+    radius = math.hypot(half, t)
+    centre = mid + t * n
+    if radius < rho or not holds(t):
+        return False
+    circle.centre, circle.radius = centre, radius
+    return True
+
+
 def _covered(circle: _Circle, corners: list[list[float]], delta: float) -> bool:
     # Usually one or two corners: a loop over plain floats (scalar_hypot is the
     # function np.hypot is on arrays) costs less than four array operations.
@@ -218,7 +290,12 @@ def _covered(circle: _Circle, corners: list[list[float]], delta: float) -> bool:
 
 
 def round_corners(
-    points: Coords, *, turning_radius: float, tolerance: Tolerance
+    points: Coords,
+    *,
+    turning_radius: float,
+    tolerance: Tolerance,
+    piece_turn: float = MAX_PIECE_TURN,
+    single_arc: bool = False,
 ) -> Smoothed | Misfit:
     """Replace the corners of a reference path by turning arcs of radius >= ``turning_radius``.
 
@@ -230,6 +307,14 @@ def round_corners(
         ``R > 0``.
     tolerance : Tolerance
         ``tolerance.margin`` is the clearance kept from every turning point.
+    piece_turn : float, default MAX_PIECE_TURN
+        Largest turn of one Bezier piece.  The circles are ``R / cos(piece_turn / 2)``
+        wide, so finer pieces (more of them) let tighter arcs fit: 8 % over ``R`` at
+        the default, 0.5 % at ``FINE_PIECE_TURN``.
+    single_arc : bool, default False
+        Where one circle rounds every corner and an endpoint lies inside it, try the
+        circle through both endpoints that holds the corners: the whole path one arc
+        (under half a turn at the default pieces, any arc with finer ones).
 
     Returns
     -------
@@ -248,7 +333,7 @@ def round_corners(
     Misfit(edge=0)
     """
     m = len(points) - 1
-    rho = turning_radius / math.cos(MAX_PIECE_TURN / 2.0) * (1.0 + _RADIUS_SLACK)
+    rho = turning_radius / math.cos(piece_turn / 2.0) * (1.0 + _RADIUS_SLACK)
     delta = tolerance.margin
     phi = deflections(points)
     seg = points[1:] - points[:-1]
@@ -298,10 +383,17 @@ def round_corners(
     # (the tests were most of the merge loop's time, asked again of every arc).
     angles: list[float | None] = [None] * len(circles)
     passed = [False] * len(circles)
+    both_tried = False
+    # Arcs further round than this are taken to run backwards, except the one arc of a
+    # circle put through both endpoints, which runs from one to the other by design.
+    max_arc = _MAX_ARC
     for _ in range(_MAX_MERGES):
-        bad = _first_bad(circles, links, headings, angles, passed, turning_radius, tolerance)
+        bad = _first_bad(
+            circles, links, headings, angles, passed, turning_radius, tolerance, piece_turn,
+            max_arc, points if single_arc else None,
+        )  # fmt: skip
         if bad is None:
-            return _assemble(circles, tolerance, links, headings, angles)
+            return _assemble(circles, tolerance, links, headings, angles, piece_turn)
         kind, i = bad
         if kind == "link":
             # No tangent from circle i to circle i + 1: only two turning circles of the
@@ -324,6 +416,20 @@ def round_corners(
                     headings[q] = _heading(links[q])
                 angles[r - 1] = angles[r] = angles[r + 1] = None
                 passed[r - 1] = passed[r] = passed[r + 1] = False
+                continue
+        if j is None and kind == "link" and len(circles) == 3 and single_arc and not both_tried:
+            # One circle rounds every corner and an endpoint still lies inside it (a
+            # robot parked on each side of one rack, near it): a circle through both
+            # endpoints that holds the corners is the whole path, a single arc.
+            both_tried = True
+            # The default pieces take the flattest arc only (under a half turn); the
+            # finer ones, the last try, also the arc the long way round.
+            if _through_both(circles, points, rho, delta, major=piece_turn < MAX_PIECE_TURN):
+                links = _links(circles)
+                headings = [_heading(link) for link in links]
+                angles = [None] * 3
+                passed = [False] * 3
+                max_arc = 2.0 * math.pi
                 continue
         if j is None:
             return Misfit(blame)
@@ -378,6 +484,9 @@ def _first_bad(
     passed: list[bool],
     radius: float,
     tolerance: Tolerance,
+    piece_turn: float,
+    max_arc: float,
+    points: Coords | None,
 ) -> tuple[str, int] | None:
     """Find the first link without a tangent, else the first backward-running arc.
 
@@ -388,6 +497,11 @@ def _first_bad(
     arc of 0.003 rad on a circle of 1.66 came back with radius 1.03).  One circle
     round both corners (a merge) has no such arc.  Arcs marked in ``passed`` are not
     tested again; those that pass are marked.
+
+    Given the reference ``points``, an arc whose tangent to the next turning circle
+    heads against the reference edge between their corners runs backwards too: two
+    circles of nearly one centre (the corners of one face of a grown rack) are joined
+    across their tops, and each arc, under the limit alone, makes a loop with the other.
     """
     if None in links:
         return ("link", links.index(None))
@@ -395,24 +509,35 @@ def _first_bad(
         if passed[i]:
             continue
         angle = _arc_angle(circles, headings, angles, i)
-        if angle > _MAX_ARC:
+        if angle > max_arc:
             return ("arc", i)
-        if _MIN_ARC < angle and _flat(circles[i], links, i, angle, radius, tolerance):
+        if _MIN_ARC < angle and _flat(circles[i], links, i, angle, radius, tolerance, piece_turn):
             return ("arc", i)
+        link = links[i]
+        if points is not None and i + 2 < len(circles) and link is not None:
+            edge = points[circles[i + 1].covers[0]] - points[circles[i].covers[-1]]
+            if link[2][0] * edge[0] + link[2][1] * edge[1] < 0.0:
+                return ("arc", i)
         passed[i] = True
     return None
 
 
 def _flat(
-    circle: _Circle, links: list[_Link], i: int, angle: float, radius: float, tolerance: Tolerance
+    circle: _Circle,
+    links: list[_Link],
+    i: int,
+    angle: float,
+    radius: float,
+    tolerance: Tolerance,
+    piece_turn: float,
 ) -> bool:
     """Whether the stored pieces of circle ``i``'s arc turn tighter than ``radius``."""
-    half = min(angle, MAX_PIECE_TURN) / 2.0
+    half = min(angle, piece_turn) / 2.0
     if circle.radius * math.tan(half) * math.sin(half) > _FLAT_ROUNDINGS * tolerance.rounding:
         return False
     start, end = links[i - 1], links[i]
     assert start is not None and end is not None  # noqa: S101 - no link is missing
-    pieces = _arc_pieces(circle, start[1], end[0], angle)
+    pieces = _arc_pieces(circle, start[1], end[0], angle, piece_turn)
     return min(quad_min_radius(*p.points) for p in pieces) < radius
 
 
@@ -428,6 +553,7 @@ def _assemble(
     links: list[_Link],
     headings: list[float],
     angles: list[float | None],
+    piece_turn: float,
 ) -> Smoothed:
     pieces: list[Piece] = []
     halves: list[tuple[int, int]] = []
@@ -439,7 +565,7 @@ def _assemble(
         if i > 0:
             angle = _arc_angle(circles, headings, angles, i)
             if angle > _MIN_ARC:
-                arc = _arc_pieces(circle, cursor, start, angle)
+                arc = _arc_pieces(circle, cursor, start, angle, piece_turn)
                 # Blame the incoming reference edge for the first half of the turn and
                 # the outgoing one for the second.
                 first, second = circle.covers[0] - 1, circle.covers[-1]

@@ -85,8 +85,10 @@ def test_a_positive_length_too_small_to_matter_is_refused(field):
 
 
 def test_a_robot_that_only_ever_misfits_is_turning_radius_unmet():
+    # Bounded: on an open floor a loop of radius 1000 round the rack is a valid path
+    # (6.3 km to go 10), and lanes plan it.
     body = {
-        "map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]]},
+        "map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]], "bounds": [-50, -50, 60, 50]},
         "robots": [{"id": "r1", "source": [0, 0], "destination": [10, 0]}],
         "turning_radius": 1000,
     }
