@@ -308,6 +308,11 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
     names = obstacle_names or [f"map.obstacles[{i}]" for i in range(len(obstacles))]
     robots = _robots(request.get("robots"))
 
+    for i, robot in enumerate(robots):
+        # Before the tolerances: a lone robot going nowhere on an empty map has an
+        # extent of 0, and that error would blame the map.
+        if robot.source == robot.destination:
+            raise InputError(f"robots[{i}].destination", "equals the robot's own source")
     coords = list(obstacles) + [np.array([r.source, r.destination]) for r in robots]
     if bounds is not None:
         coords.append(np.array([bounds[:2], bounds[2:]]))

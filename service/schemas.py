@@ -344,6 +344,28 @@ class FeatureProperties(_Open):
     wave: int | None = Field(
         None, ge=1, description="The wave (from 1) the robot drives in; null when discarded."
     )
+    start_s: float | None = Field(
+        None,
+        ge=0,
+        description=(
+            "With `motion`: when the robot's wave starts, s after the first wave's start; "
+            "null when discarded."
+        ),
+    )
+    duration_s: float | None = Field(
+        None,
+        ge=0,
+        description=(
+            "With `motion`: from leaving its source to arriving at rest, s; null when discarded."
+        ),
+    )
+    times: list[float] | None = Field(
+        None,
+        description=(
+            "With `motion`: one time per `geometry` point, s from the robot's own start; "
+            "null when discarded."
+        ),
+    )
 
 
 class Feature(_Open):
@@ -385,6 +407,9 @@ class Summary(_Open):
         None, description="The planning order used."
     )
     waves: int | None = Field(None, ge=0, description="How many waves were planned.")
+    makespan_s: float | None = Field(
+        None, ge=0, description="With `motion`: when the last robot arrives (s)."
+    )
 
 
 class PlanResponse(_Open):

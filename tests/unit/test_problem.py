@@ -312,3 +312,16 @@ def test_an_endpoint_nearer_than_the_radius_to_a_face_is_still_closer():
     with pytest.raises(InputError) as err:
         make_problem(_corridor(5.4, radius=0.45))
     assert "closer than robot_radius 0.45 to map.obstacles[0]" in err.value.message
+
+
+def test_a_lone_robot_going_nowhere_is_blamed_not_the_map():
+    # An empty map and one robot whose destination is its source: the extent is 0, and
+    # the error named the map's extent instead of the robot.
+    body = {
+        "map": {"obstacles": []},
+        "robots": [{"id": "r1", "source": [0, 0], "destination": [0, 0]}],
+    }
+    with pytest.raises(
+        InputError, match=r"^robots\[0\]\.destination: equals the robot's own source"
+    ):
+        nipath.plan_json(body)
