@@ -701,9 +701,16 @@ def _plan_one(
         timer.start("collision")
         stats["checks"] += 1
         hit = state.checker.first_collision(samples, i)
-        if hit is not None and rescue and not fine:
-            # The tighter arcs of finer pieces may clear what the wider ones hit (a
-            # U-turn over a rack under bounds close to it).
+        if (
+            hit is not None
+            and rescue
+            and not fine
+            and samples.err[hit] > 0.0
+            and state.hits_material(samples, hit)
+        ):
+            # The tighter arcs of finer pieces may clear the obstacle or wall an arc
+            # hit (a U-turn over a rack under bounds close to it); not what a straight
+            # leg, or another robot, is in the way of.
             timer.start("smoothing")
             finer = smooth_reference(reference, opts, tol, rescue=True, fine=True)
             if isinstance(finer, Smoothed):
