@@ -573,8 +573,8 @@ def smooth_reference(
     fine : bool, default False
         Curvature smoothing only: pieces four times finer, whose circles are 0.5 %
         over ``R`` instead of 8 % (with ``rescue``'s single arcs, either way round).
-        Lanes plans try it on a route that misfits or collides with the default
-        pieces: tighter arcs fit where wider ones had no room.
+        Lanes plans try it on a route that misfits with the default pieces, or whose
+        arc hits an obstacle or a wall: tighter arcs fit where wider ones had no room.
 
     Returns
     -------
