@@ -69,6 +69,11 @@ _FLOOD = 2
 #: From how many partners to try on a source's cull pays for its flood (random convex
 #: floors: the flood costs a source about as much as trying 1000 partners).
 _CULL_MIN_POINTS = 1000
+#: The same for sources that are no corner (robots' endpoints, waypoints): with no
+#: tangency test at the source, every partner tangent at its own end takes the exact
+#: test, so the flood pays from fewer (aisles floors of 200 racks: half the time of
+#: the lanes' waypoints).
+_CULL_MIN_FREE = 500
 
 
 @njit(cache=True)
@@ -724,6 +729,42 @@ _NO_STOP = np.zeros((0, 2), dtype=np.float64)
 
 
 @njit(cache=True)
+def _inside_many(
+    px: FloatArray,
+    py: FloatArray,
+    ax: FloatArray,
+    ay: FloatArray,
+    bx: FloatArray,
+    by: FloatArray,
+    start: IntArray,
+    items: IntArray,
+    x0: float,
+    y0: float,
+    h: float,
+    nx: int,
+    ny: int,
+    tol: float,
+    box: FloatArray,
+) -> IntArray:
+    """Per point: 1 in the material (farther than ``tol`` from every edge), else 0.
+
+    -1 for a point outside the grid's box, where its cells do not tell.
+    """
+    k = px.shape[0]
+    out = np.zeros(k, dtype=np.int64)
+    seen = np.full(ax.shape[0], -1, dtype=np.int64)
+    for s in range(k):
+        x, y = px[s], py[s]
+        if x < box[0] or x > box[2] or y < box[1] or y > box[3]:
+            continue  # beyond the material's box
+        if not _in_box(x, y, x0, y0, h, nx, ny):
+            out[s] = -1
+        elif _inside(x, y, ax, ay, bx, by, start, items, x0, y0, h, nx, ny, tol, seen, s):
+            out[s] = 1
+    return out
+
+
+@njit(cache=True)
 def _blocked_many(
     ux: FloatArray,
     uy: FloatArray,
@@ -884,7 +925,8 @@ class EdgeGrid:
             Skip the pairs that obstacle edges near ``u[i]`` certainly hide, before the
             exact test (the same result; ``False`` tries every pair, the tests'
             reference).  By default only for sources with at least
-            ``_CULL_MIN_POINTS`` partners to try, below which trying them all is cheaper.
+            ``_CULL_MIN_POINTS`` partners to try (``_CULL_MIN_FREE`` when no point of
+            ``u`` is a corner), below which trying them all is cheaper.
         stop : (m, 2) ndarray of float, optional
             Per grid edge, the ring vertex before its start where that start is a
             graph node (NaN rows elsewhere): a pair whose open segment passes such a
@@ -896,7 +938,11 @@ class EdgeGrid:
         i, j : (k,) ndarray of int
         """
         c = np.ascontiguousarray
-        least = _CULL_MIN_POINTS if cull is None else 0 if cull else len(v) + 1
+        if cull is None:
+            free = len(u) > 0 and bool(np.isnan(np.asarray(u_prev, dtype=float)[:, 0]).all())
+            least = _CULL_MIN_FREE if free else _CULL_MIN_POINTS
+        else:
+            least = 0 if cull else len(v) + 1
         flags = np.zeros((0, 2)) if stop is None else c(stop, dtype=np.float64).reshape(-1, 2)
         rest = (*_grid_args(self), u is v, least, flags)
         return _cross_edges(c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *rest)
@@ -924,6 +970,27 @@ class EdgeGrid:
             self._x0, self._y0, self._h, self._nx, self._ny, self.tolerance, self._slabs,
             self._box,
             _NO_STOP if stop is None else np.ascontiguousarray(stop, dtype=np.float64),
+        )  # fmt: skip
+
+    def inside(self, points: Coords) -> IntArray:
+        """Tell which points lie in the material, farther than the tolerance from its edges.
+
+        Parameters
+        ----------
+        points : (k, 2) ndarray of float
+
+        Returns
+        -------
+        (k,) ndarray of int
+            1 inside, 0 not, -1 for a point outside the grid's extent (its cells do
+            not tell: ask an exact point-in-polygon test).
+        """
+        if len(points) == 0 or len(self._ax) == 0:
+            return np.zeros(len(points), dtype=np.int64)
+        return _inside_many(
+            np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1]),
+            self._ax, self._ay, self._bx, self._by, self._start, self._items,
+            self._x0, self._y0, self._h, self._nx, self._ny, self.tolerance, self._box,
         )  # fmt: skip
 
 
@@ -1864,6 +1931,7 @@ def warm_up() -> None:
     sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     grid = EdgeGrid(sq, np.roll(sq, -1, axis=0), 1e-9, (-1.0, -1.0, 2.0, 2.0))
     grid.blocked(np.array([[-0.5, 0.5]]), np.array([[1.5, 0.5]]))
+    grid.inside(np.array([[0.5, 0.5], [3.0, 0.5]]))
     nan = np.full((1, 2), np.nan)
     prev, nxt = np.roll(sq, 1, axis=0), np.roll(sq, -1, axis=0)
     grid.cross_edges(sq, prev, nxt, sq, prev, nxt)

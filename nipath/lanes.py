@@ -373,6 +373,7 @@ class Roadmap:
         # out, as in the map's graph (the two edges through the corner make the way).
         se = static.edges
         self._stop = se.convex & self._in_bounds(se.a)
+        self._stop.flags.writeable = False
         self.added_nodes = 0
         self.added_edges = 0
         #: Bumped whenever the edge arrays change, so a search knows its adjacency is stale.
@@ -446,11 +447,13 @@ class Roadmap:
         corner = corner[~self._static.inside(edges.a[corner])]
         for done, _ in old:
             if not len(corner):
-                return
+                break
             corner = corner[~done.inside(edges.a[corner])]
+        own_stop[corner] = True
+        # Frozen: the set's queries then keep the vertices these flags pick out.
+        own_stop.flags.writeable = False
         if not len(corner):
             return
-        own_stop[corner] = True
         first = len(self.coords)
         self.coords = np.concatenate([self.coords, edges.a[corner]])
         self.prev = np.concatenate([self.prev, edges.prev[corner]])
@@ -610,7 +613,9 @@ class Roadmap:
     ) -> tuple[BaseGeometry, ObstacleSet, BoolArray]:
         pieces = obstacles_from_geometry(union, tolerance=self._tol.linear, memo=self._pieces)
         merged = ObstacleSet(pieces, self._tol.linear, extent)
-        return union, merged, self._node_starts(merged)
+        starts = self._node_starts(merged)
+        starts.flags.writeable = False
+        return union, merged, starts
 
     def _node_starts(self, shapes: ObstacleSet) -> BoolArray:
         """Per edge of ``shapes``: whether its start is a live corner node (same bits)."""

@@ -257,6 +257,7 @@ class ObstacleSet:
             lo, hi = self.edges.a.min(axis=0), self.edges.a.max(axis=0)
             extent = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
         self._extent = extent
+        self._stop_memo: tuple[BoolArray, FloatArray] | None = None
 
     # The region, the envelope index and the grid are built on first use: the lanes
     # make two sets per accepted corridor and ask each only some of the questions.
@@ -316,11 +317,7 @@ class ObstacleSet:
                 u[i], u_prev[i], u_next[i], v[j], v_prev[j], v_next[j], self.tolerance
             )
             return i[ok].astype(np.int64), j[ok].astype(np.int64)
-        before = None
-        if stop is not None:
-            # The kernel tests how cleanly a segment passes a node: it needs the node's
-            # ring neighbours (the one after is its edge's end).
-            before = np.where(np.asarray(stop, dtype=bool)[:, None], self.edges.prev, np.nan)
+        before = None if stop is None else self._stop_vertices(stop)
         return self._grid.cross_edges(u, u_prev, u_next, v, v_prev, v_next, cull=cull, stop=before)
 
     def blocked(self, u: Coords, v: Coords, *, stop: BoolArray | None = None) -> BoolArray:
@@ -340,10 +337,30 @@ class ObstacleSet:
         """
         if self._grid is None:
             return np.zeros(len(u), dtype=bool)
-        if stop is None or not np.any(stop):
+        before = None if stop is None else self._stop_vertices(stop)
+        if before is None or not len(before):
             return self._grid.blocked(u, v)
-        before = np.where(np.asarray(stop, dtype=bool)[:, None], self.edges.prev, np.nan)
         return self._grid.blocked(u, v, stop=before)
+
+    def _stop_vertices(self, stop: BoolArray) -> FloatArray:
+        """Per edge, the ring vertex before its start where ``stop`` flags it (else NaN).
+
+        The kernels test how cleanly a segment passes a node: they need the node's ring
+        neighbours (the one after is its edge's end).  Empty when nothing is flagged.
+        Read-only flags (the lanes freeze theirs once made, and ask with them again and
+        again) keep their answer.
+        """
+        memo = self._stop_memo
+        if memo is not None and memo[0] is stop:
+            return memo[1]
+        flags = np.asarray(stop, dtype=bool)
+        if flags.any():
+            before: FloatArray = np.where(flags[:, None], self.edges.prev, np.nan)
+        else:
+            before = np.zeros((0, 2))
+        if isinstance(stop, np.ndarray) and not stop.flags.writeable:
+            self._stop_memo = (stop, before)
+        return before
 
     def blocked_numpy(self, u: Coords, v: Coords) -> BoolArray:
         """Run the same test vectorised over bounding-box pairs (the kernel's test oracle)."""
@@ -370,7 +387,19 @@ class ObstacleSet:
         -------
         (k,) ndarray of bool
         """
-        return self._region.strictly_contains(points, tolerance=self.tolerance)
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        grid = self._grid
+        if grid is None:
+            return np.zeros(len(points), dtype=bool)
+        # The grid's compiled even-odd test, which the segment queries build anyway:
+        # preparing a GEOS polygon for each corridor's few questions cost more.  Only
+        # points outside the grid's extent ask the region.
+        verdict = grid.inside(points)
+        out: BoolArray = verdict == 1
+        far = np.flatnonzero(verdict < 0)
+        if len(far):
+            out[far] = self._region.strictly_contains(points[far], tolerance=self.tolerance)
+        return out
 
 
 def tangent_pairs(
