@@ -23,7 +23,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 import shapely
-from shapely.geometry import LinearRing, Point, Polygon
+from shapely.geometry import Point, Polygon
 
 from nipath._types import XY, Coords
 from nipath.errors import InputError
@@ -225,6 +225,7 @@ def _show(value: Any) -> str:
 
 
 def _polygon(value: Any, where: str) -> Coords:
+    """One obstacle's vertices, without the closing point or repeats (no area tests)."""
     if not isinstance(value, list | tuple):
         raise InputError(where, "must be a list of [x, y] vertices")
     pts = [_point(v, f"{where}[{i}]") for i, v in enumerate(value)]
@@ -235,13 +236,44 @@ def _polygon(value: Any, where: str) -> Coords:
         ring = ring[:-1]
     if len(set(ring)) < 3:
         raise InputError(where, f"needs at least 3 distinct vertices, got {len(set(ring))}")
-    arr = np.array(ring, dtype=float)
-    spread = np.linalg.svd(arr - arr.mean(axis=0), compute_uv=False)
-    if spread[1] <= 1e-9 * spread[0]:
-        raise InputError(where, "has zero area (its vertices are collinear)")
-    if not LinearRing(arr).is_simple:
-        raise InputError(where, "is self-intersecting: its edges cross or touch each other")
-    return arr
+    return np.array(ring, dtype=float)
+
+
+def _polygons(raw: list[Any], names: list[str]) -> tuple[Coords, ...]:
+    """Every obstacle's vertices; the first invalid obstacle in order raises.
+
+    The vertex checks run per obstacle; the area and crossing tests, which cost the
+    most on a floor of racks, once for all of them (SVDs stacked per vertex count, one
+    GEOS call).  An obstacle before the first one with bad vertices that has no area
+    or crossing edges is still the one blamed, as when each was tested in turn.
+    """
+    rings: list[Coords] = []
+    failure: InputError | None = None
+    for i, o in enumerate(raw):
+        try:
+            rings.append(_polygon(o, names[i]))
+        except InputError as e:
+            failure = e
+            break
+    if rings:
+        flat = np.zeros(len(rings), dtype=bool)
+        size = np.array([len(r) for r in rings])
+        for n in np.unique(size).tolist():
+            group = np.flatnonzero(size == n)
+            stack = np.stack([rings[k] for k in group.tolist()])
+            spread = np.linalg.svd(stack - stack.mean(axis=1, keepdims=True), compute_uv=False)
+            flat[group] = spread[:, 1] <= 1e-9 * spread[:, 0]
+        owner = np.repeat(np.arange(len(rings)), size)
+        crossing = ~shapely.is_simple(shapely.linearrings(np.concatenate(rings), indices=owner))
+        bad = np.flatnonzero(flat | crossing)
+        if len(bad):
+            k = int(bad[0])
+            if flat[k]:
+                raise InputError(names[k], "has zero area (its vertices are collinear)")
+            raise InputError(names[k], "is self-intersecting: its edges cross or touch each other")
+    if failure is not None:
+        raise failure
+    return tuple(rings)
 
 
 def _bounds(value: Any) -> tuple[float, float, float, float]:
@@ -387,7 +419,7 @@ def check_map(
     if not isinstance(raw_obstacles, list):
         raise InputError("map.obstacles", "must be a list of polygons")
     names = obstacle_names or [f"map.obstacles[{i}]" for i in range(len(raw_obstacles))]
-    obstacles = tuple(_polygon(o, names[i]) for i, o in enumerate(raw_obstacles))
+    obstacles = _polygons(raw_obstacles, names)
     bounds = _bounds(map_["bounds"]) if map_.get("bounds") is not None else None
     return obstacles, bounds
 

@@ -159,7 +159,7 @@ def merge_obstacles(
     >>> len(walls), walls[0].walls, walls[0].sources, len(walls[0].rings)
     (1, True, (0,), 2)
     """
-    polys = [o if isinstance(o, Polygon) else Polygon(o) for o in obstacles]
+    polys = _as_polygons(obstacles)
     frame = None
     if bounds is not None:
         x0, y0, x1, y1 = bounds
@@ -384,7 +384,7 @@ def grow_obstacles(
     """
     if not obstacles:
         return []
-    polys = np.array([Polygon(o) for o in obstacles], dtype=object)
+    polys = np.array(_as_polygons(obstacles), dtype=object)
     start = np.full(len(polys), float(radius))
     grown = _buffer_keeping(polys, start, radius, join_style="mitre", mitre_limit=_MITRE_LIMIT)
     if keep_out is not None and len(keep_out):
@@ -556,6 +556,15 @@ def polygons(rings: Sequence[Coords]) -> list[Polygon]:
     arrays = [np.asarray(r, dtype=float) for r in rings]
     owner = np.repeat(np.arange(len(arrays)), [len(r) for r in arrays])
     return list(shapely.polygons(shapely.linearrings(np.concatenate(arrays), indices=owner)))
+
+
+def _as_polygons(obstacles: Sequence[Coords | Polygon]) -> list[Polygon]:
+    """Polygons as they are, vertex arrays as ``Polygon(o)`` (built in one batch)."""
+    out: list[Polygon | None] = [o if isinstance(o, Polygon) else None for o in obstacles]
+    rings = [k for k, o in enumerate(out) if o is None]
+    for k, poly in zip(rings, polygons([obstacles[k] for k in rings]), strict=True):
+        out[k] = poly
+    return out
 
 
 def convex_hull(obstacles: Sequence[Coords]) -> BaseGeometry:

@@ -325,3 +325,31 @@ def test_a_lone_robot_going_nowhere_is_blamed_not_the_map():
         InputError, match=r"^robots\[0\]\.destination: equals the robot's own source"
     ):
         nipath.plan_json(body)
+
+
+FLAT = [[30, 30], [40, 40], [50, 50]]
+CROSSED = [[30, 30], [40, 40], [40, 30], [30, 40]]
+BAD_VERTEX = [[0, 0], [1, "x"], [0, 1]]
+
+
+@pytest.mark.parametrize(
+    ("obstacles", "where", "words"),
+    [
+        # The area and crossing tests run for all obstacles at once: the first invalid
+        # obstacle in order is still the one blamed, whatever is wrong with it.
+        ([FLAT, BAD_VERTEX], "map.obstacles[1]", "zero area"),
+        ([CROSSED, BAD_VERTEX], "map.obstacles[1]", "self-intersecting"),
+        ([BAD_VERTEX, FLAT], "map.obstacles[1][1]", "numbers"),
+        ([CROSSED, FLAT], "map.obstacles[1]", "self-intersecting"),
+        ([FLAT, CROSSED], "map.obstacles[1]", "zero area"),
+        # Same vertex counts batched together, a flat one among them.
+        ([[[0, 0], [5, 0], [5, 5]], [[9, 9], [9, 9.5], [9, 10]]], "map.obstacles[2]", "zero area"),
+    ],
+)
+def test_the_first_invalid_obstacle_is_blamed(obstacles, where, words):
+    body = copy.deepcopy(BASE)
+    body["map"]["obstacles"] = body["map"]["obstacles"][:1] + obstacles
+    with pytest.raises(InputError) as err:
+        make_problem(body)
+    assert err.value.location == where
+    assert words in err.value.message
