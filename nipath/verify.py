@@ -555,21 +555,26 @@ def _check_obstacles(
     if not prob.obstacles or not paths:
         return []
     tol = prob.tolerance
-    region = shapely.unary_union(polygons(prob.obstacles))
     radius = prob.options.robot_radius
     if radius > 0:
         # The robot's disk must not overlap an obstacle: its centre keeps >= radius
-        # from the obstacles as given (not from the planner's grown polygons).
-        core, reach = region, radius - tol.separation
+        # from the obstacles as given (not from the planner's grown polygons).  The
+        # distance to their union is the least distance to any of them, so they are
+        # not merged (a floor of racks: the union was most of this check).
+        parts = np.array(polygons(prob.obstacles), dtype=object)
+        reach = radius - tol.separation
     else:
-        # Far out about a point of the map: GEOS shrank far-off walls to nothing in
-        # place, and with no core left no obstacle was checked at all.
+        # The interior shrunk by the tolerance: of the union, since two obstacles that
+        # touch share no boundary a path may run along.  Far out about a point of the
+        # map: GEOS shrank far-off walls to nothing in place, and with no core left no
+        # obstacle was checked at all.
+        region = shapely.unary_union(polygons(prob.obstacles))
         x, y = (float(v) for v in prob.obstacles[0][0])
         core = shrink(region, tol.separation, origin=(x, y) if tol.noisy else None)
         reach = 0.0
-    if core.is_empty:
-        return []
-    parts = shapely.get_parts(core)
+        if core.is_empty:
+            return []
+        parts = shapely.get_parts(core)
     tree = shapely.STRtree(parts)
     # The first round, every chord of every path, on the arrays at once.
     idx = np.arange(len(chords.err))
