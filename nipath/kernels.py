@@ -71,9 +71,9 @@ _FLOOD = 2
 _CULL_MIN_POINTS = 1000
 #: The same for sources that are no corner (robots' endpoints, waypoints): with no
 #: tangency test at the source, every partner tangent at its own end takes the exact
-#: test, so the flood pays from fewer (aisles floors of 200 racks: half the time of
-#: the lanes' waypoints).
-_CULL_MIN_FREE = 500
+#: test, so the flood pays from fewer (the lanes' waypoints on aisles floors of 100 and
+#: 200 racks: a third and a half less time; random floors of 50 lose 10 %).
+_CULL_MIN_FREE = 350
 
 
 @njit(cache=True)

@@ -22,6 +22,8 @@ an earlier path.  Here the path itself is the obstacle:
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
@@ -329,10 +331,18 @@ class Roadmap:
         #: Robot endpoint nodes are ``n_corners .. n_base - 1``; corridor corners follow.
         self.n_base = n
         self.node_alive = np.ones(n, dtype=bool)
-        self.edges = graph.edges.copy()
-        self.weights = graph.weights.copy()
-        self.owner = graph.owner.copy()
-        self.alive = np.ones(len(graph.edges), dtype=bool)
+        # The edge columns live in buffers with room to grow (views of their first
+        # ``_m`` rows are the public arrays): a roadmap gains edges some forty times a
+        # plan, and copying every column each time was a tenth of the lanes' upkeep.
+        self._m = 0
+        self._cols: dict[str, np.ndarray[Any, Any]] = {}
+        self._reset_columns(
+            graph.edges.copy(),
+            graph.weights.copy(),
+            graph.owner.copy(),
+            np.ones(len(graph.edges), dtype=bool),
+            _boxes(graph.coords, graph.edges),
+        )
         self._static = static
         self._tol = tolerance
         self._bounds = bounds
@@ -368,7 +378,6 @@ class Roadmap:
         self._pieces: dict[bytes, Coords] = {}
         #: Every edge's bounding box (x0, y0, x1, y1), kept as edges are appended, so
         #: that finding the edges near a new corridor reads no coordinates.
-        self._box = _boxes(self.coords, self.edges)
         # The map's corners that are nodes: a new edge through one of them is left
         # out, as in the map's graph (the two edges through the corner make the way).
         se = static.edges
@@ -378,6 +387,47 @@ class Roadmap:
         self.added_edges = 0
         #: Bumped whenever the edge arrays change, so a search knows its adjacency is stale.
         self.version = 0
+
+    @property
+    def edges(self) -> IntArray:
+        """(m, 2) node pairs, ``lo < hi``."""
+        return self._cols["edges"][: self._m]
+
+    @property
+    def weights(self) -> FloatArray:
+        """(m,) Euclidean lengths."""
+        return self._cols["weights"][: self._m]
+
+    @property
+    def owner(self) -> IntArray:
+        """(m,) the only robot whose searches may use the edge, or -1 for everyone."""
+        return self._cols["owner"][: self._m]
+
+    @property
+    def alive(self) -> BoolArray:
+        """(m,) whether the edge is still in the graph (dead ones wait for compaction)."""
+        return self._cols["alive"][: self._m]
+
+    @property
+    def _box(self) -> FloatArray:
+        # Every edge's bounding box (x0, y0, x1, y1).
+        return self._cols["box"][: self._m]
+
+    def _reset_columns(
+        self, edges: IntArray, weights: FloatArray, owner: IntArray, alive: BoolArray,
+        box: FloatArray,
+    ) -> None:  # fmt: skip
+        m = len(edges)
+        cap = max(64, 2 * m)
+        cols: dict[str, np.ndarray[Any, Any]] = {}
+        for name, col in (
+            ("edges", edges), ("weights", weights), ("owner", owner), ("alive", alive),
+            ("box", box),
+        ):  # fmt: skip
+            buf = np.empty((cap, *col.shape[1:]), dtype=col.dtype)
+            buf[:m] = col
+            cols[name] = buf
+        self._cols, self._m = cols, m
 
     def source_node(self, robot: int) -> int:
         """Return the node of robot ``robot``'s source."""
@@ -576,7 +626,7 @@ class Roadmap:
         if not len(nodes):
             return
         self.node_alive[nodes] = False
-        self.alive &= ~np.isin(self.edges, nodes).any(axis=1)
+        self.alive[np.isin(self.edges, nodes).any(axis=1)] = False
         self.version += 1
 
     def _material_sets(
@@ -672,11 +722,10 @@ class Roadmap:
         if m - live <= max(_COMPACT_MIN, live):
             return
         keep = np.flatnonzero(self.alive)
-        self.edges = self.edges[keep]
-        self.weights = self.weights[keep]
-        self.owner = self.owner[keep]
-        self._box = self._box[keep]
-        self.alive = np.ones(len(keep), dtype=bool)
+        self._reset_columns(
+            self.edges[keep], self.weights[keep], self.owner[keep],
+            np.ones(len(keep), dtype=bool), self._box[keep],
+        )  # fmt: skip
         self.version += 1
 
     def _in_bounds(self, pts: Coords) -> BoolArray:
@@ -689,18 +738,28 @@ class Roadmap:
         if not len(lo):
             return
         pairs = np.stack([lo, hi], axis=1)
-        self.edges = np.concatenate([self.edges, pairs])
-        self._box = np.concatenate([self._box, _boxes(self.coords, pairs)])
         w: FloatArray = np.hypot(*(self.coords[hi] - self.coords[lo]).T)
-        self.weights = np.concatenate([self.weights, w])
         own = np.full(len(lo), -1 if owner is None else owner, dtype=np.int64)
         for end in (hi, lo):
             if owner is not None:
                 break
             mine = (end >= self.n_corners) & (end < self.n_base)
             own = np.where(mine, (end - self.n_corners) // 2, own)
-        self.owner = np.concatenate([self.owner, own.astype(np.int64)])
-        self.alive = np.concatenate([self.alive, np.ones(len(lo), dtype=bool)])
+        m, k = self._m, len(lo)
+        cols = self._cols
+        if m + k > len(cols["edges"]):
+            # Doubling: earlier views keep the old buffers, which nobody writes again.
+            cap = 2 * (m + k)
+            for name, buf in cols.items():
+                grown = np.empty((cap, *buf.shape[1:]), dtype=buf.dtype)
+                grown[:m] = buf[:m]
+                cols[name] = grown
+        cols["edges"][m : m + k] = pairs
+        cols["weights"][m : m + k] = w
+        cols["owner"][m : m + k] = own
+        cols["alive"][m : m + k] = True
+        cols["box"][m : m + k] = _boxes(self.coords, pairs)
+        self._m = m + k
         self.added_edges += len(lo)
         self.version += 1
 
