@@ -203,19 +203,42 @@ def _inside(
         t = min(max(t, 0.0), 1.0)
         if math.hypot(px - ax[e] - t * dx, py - ay[e] - t * dy) <= tol:
             return False
-    # Even-odd count of the edges crossing the ray from the point towards +x.
+    # Even-odd count of the edges crossing a ray from the point to the nearest side of
+    # the grid (the border cells hold every edge beyond it): any ray gives the same
+    # parity for a point this far from every edge, and the shortest walks the fewest
+    # cells (towards +x always, it crossed the whole floor from its left side).
     odd = False
-    for ii in range(i, nx):
-        c = j * nx + ii
-        for q in range(start[c], start[c + 1]):
-            e = items[q]
-            if seen[e] == ticket:
-                continue
-            seen[e] = ticket
-            if (ay[e] > py) != (by[e] > py):
-                xc = ax[e] + (py - ay[e]) * (bx[e] - ax[e]) / (by[e] - ay[e])
-                if xc > px:
-                    odd = not odd
+    right, left, up, down = nx - 1 - i, i, ny - 1 - j, j
+    if min(right, left) <= min(up, down):
+        step = 1 if right <= left else -1
+        ii = i
+        while 0 <= ii < nx:
+            c = j * nx + ii
+            for q in range(start[c], start[c + 1]):
+                e = items[q]
+                if seen[e] == ticket:
+                    continue
+                seen[e] = ticket
+                if (ay[e] > py) != (by[e] > py):
+                    xc = ax[e] + (py - ay[e]) * (bx[e] - ax[e]) / (by[e] - ay[e])
+                    if (xc > px) if step > 0 else (xc < px):
+                        odd = not odd
+            ii += step
+    else:
+        step = 1 if up <= down else -1
+        jj = j
+        while 0 <= jj < ny:
+            c = jj * nx + i
+            for q in range(start[c], start[c + 1]):
+                e = items[q]
+                if seen[e] == ticket:
+                    continue
+                seen[e] = ticket
+                if (ax[e] > px) != (bx[e] > px):
+                    yc = ay[e] + (px - ax[e]) * (by[e] - ay[e]) / (bx[e] - ax[e])
+                    if (yc > py) if step > 0 else (yc < py):
+                        odd = not odd
+            jj += step
     return odd
 
 
