@@ -112,26 +112,41 @@ def _worker_main(conn: Connection, memory: int) -> None:
             return
         except MemoryError:  # the request alone does not fit under the cap
             _out_of_memory(conn)
+        full = False
         try:
-            if limits:
-                _check_limits(request, limits)
-            body = nipath.plan_json(request)
-            s = body["summary"]
-            if vda5050:
-                data = orjson.dumps(nipath.to_vda5050(request, body))
-            elif picture:
-                data = nipath.render_svg(request, body).encode()
-            else:
-                data = orjson.dumps(body)
-            conn.send(("ok", data, s["planned"], s["discarded"]))
+            conn.send(_answer(request, picture, limits, vda5050))
         except nipath.InputError as err:
             conn.send(("input_error", err.location, err.message))
         except MemoryError:
-            _out_of_memory(conn)
+            full = True
         except Exception as err:  # any planner bug becomes a 500 for this request only
             if "bad_alloc" in str(err):  # GEOS out of memory, as a GEOSException
-                _out_of_memory(conn)
-            conn.send(("error", f"{type(err).__name__}: {err}"))
+                full = True
+            else:
+                conn.send(("error", f"{type(err).__name__}: {err}"))
+        if full:
+            # Out of the handler, the failed plan's frames (held by the traceback) are
+            # gone, and so is the request: room to send the answer, which failed when
+            # GEOS ran out in a batch of arrays those frames still held.
+            request = None
+            _out_of_memory(conn)
+
+
+def _answer(request: Any, picture: bool, limits: Any, vda5050: bool) -> tuple[Any, ...]:
+    """Plan one request in the worker: the message for the server."""
+    import nipath
+
+    if limits:
+        _check_limits(request, limits)
+    body = nipath.plan_json(request)
+    s = body["summary"]
+    if vda5050:
+        data = orjson.dumps(nipath.to_vda5050(request, body))
+    elif picture:
+        data = nipath.render_svg(request, body).encode()
+    else:
+        data = orjson.dumps(body)
+    return ("ok", data, s["planned"], s["discarded"])
 
 
 def _loads(raw: bytes) -> Any:
