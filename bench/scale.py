@@ -3,8 +3,8 @@
 Robots = half the obstacles.  Each size runs in a fresh process, so that its peak RSS
 is its own: the visibility graphs alone (the thesis's, with every visible pair, and the
 lanes', with no edge through a third node), then a whole plan with each strategy, and
-extremitypathfinder's prepare + N queries on the same map (best of 3 runs up to 200
-obstacles, for both, one run above; the peer is stopped after --epf-cap seconds; it
+extremitypathfinder's prepare + N queries on the same map (best of 7 runs up to 100
+obstacles and of 3 up to 200, for both, one run above; the peer is stopped after --epf-cap seconds; it
 knows no robot radius, so on aisles floors it plans round the bare racks).  The growth
 exponent of each stage is the least-squares slope of log(time) over log(obstacles)
 from 100 obstacles up.  Run:
@@ -168,9 +168,11 @@ def epf(kind: str, n: int) -> dict:
 
 
 def _repeats(n: int) -> int:
-    """Runs per measurement: the best of 3 up to 200 obstacles (a plan of 0.1 s is
-    mostly noise once), one run above; the same for nipath and the peer."""
-    return 3 if n <= 200 else 1
+    """Runs per measurement: the best of 7 up to 100 obstacles and of 3 up to 200 (a
+    plan of 0.1 s on a shared machine is mostly noise once, and its best of 3 still
+    moved by a fifth from run to run), one run above; the same for nipath and the
+    peer."""
+    return 7 if n <= 100 else 3 if n <= 200 else 1
 
 
 def run_child(args: list[str], timeout: float | None) -> dict | None:
