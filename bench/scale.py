@@ -4,8 +4,9 @@ Robots = half the obstacles.  Each size runs in a fresh process, so that its pea
 is its own: the visibility graphs alone (the thesis's, with every visible pair, and the
 lanes', with no edge through a third node), then a whole plan with each strategy, and
 extremitypathfinder's prepare + N queries on the same map (best of 7 runs up to 100
-obstacles and of 3 up to 200, for both, one run above; the peer is stopped after --epf-cap seconds; it
-knows no robot radius, so on aisles floors it plans round the bare racks).  The growth
+obstacles and of 3 up to 200, for both, one run above; the peer is stopped after
+--epf-cap seconds; it knows no robot radius, so on aisles floors it plans round the
+bare racks).  The growth
 exponent of each stage is the least-squares slope of log(time) over log(obstacles)
 from 100 obstacles up.  Run:
 
