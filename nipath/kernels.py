@@ -207,38 +207,35 @@ def _inside(
     # the grid (the border cells hold every edge beyond it): any ray gives the same
     # parity for a point this far from every edge, and the shortest walks the fewest
     # cells (towards +x always, it crossed the whole floor from its left side).
-    odd = False
     right, left, up, down = nx - 1 - i, i, ny - 1 - j, j
-    if min(right, left) <= min(up, down):
-        step = 1 if right <= left else -1
-        ii = i
-        while 0 <= ii < nx:
-            c = j * nx + ii
-            for q in range(start[c], start[c + 1]):
-                e = items[q]
-                if seen[e] == ticket:
-                    continue
-                seen[e] = ticket
-                if (ay[e] > py) != (by[e] > py):
-                    xc = ax[e] + (py - ay[e]) * (bx[e] - ax[e]) / (by[e] - ay[e])
-                    if (xc > px) if step > 0 else (xc < px):
-                        odd = not odd
-            ii += step
+    along_x = min(right, left) <= min(up, down)
+    if along_x:
+        di, dj = (1 if right <= left else -1), 0
+        ps, pt = py, px  # the ray keeps y = py and runs along x
     else:
-        step = 1 if up <= down else -1
-        jj = j
-        while 0 <= jj < ny:
-            c = jj * nx + i
-            for q in range(start[c], start[c + 1]):
-                e = items[q]
-                if seen[e] == ticket:
-                    continue
-                seen[e] = ticket
-                if (ax[e] > px) != (bx[e] > px):
-                    yc = ay[e] + (px - ax[e]) * (by[e] - ay[e]) / (bx[e] - ax[e])
-                    if (yc > py) if step > 0 else (yc < py):
-                        odd = not odd
-            jj += step
+        di, dj = 0, (1 if up <= down else -1)
+        ps, pt = px, py
+    forward = di + dj > 0
+    odd = False
+    ii, jj = i, j
+    while 0 <= ii < nx and 0 <= jj < ny:
+        c = jj * nx + ii
+        for q in range(start[c], start[c + 1]):
+            e = items[q]
+            if seen[e] == ticket:
+                continue
+            seen[e] = ticket
+            # (s, t): the edge's coordinates across and along the ray.
+            if along_x:
+                as_, at, bs, bt = ay[e], ax[e], by[e], bx[e]
+            else:
+                as_, at, bs, bt = ax[e], ay[e], bx[e], by[e]
+            if (as_ > ps) != (bs > ps):
+                tc = at + (ps - as_) * (bt - at) / (bs - as_)
+                if (tc > pt) if forward else (tc < pt):
+                    odd = not odd
+        ii += di
+        jj += dj
     return odd
 
 
