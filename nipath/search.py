@@ -9,6 +9,7 @@ consistent) and settles far fewer nodes than Dijkstra from the source.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -65,7 +66,8 @@ class Adjacency:
             goes the same way wherever the map lies.
         previous : Adjacency, optional
             An adjacency of an earlier state of the same growing graph (a lanes
-            roadmap, which only ever appends nodes and edges).
+            roadmap, which only ever appends nodes and edges, and never writes rows it
+            has in place: an earlier row at the same address counts as unchanged).
 
         Returns
         -------
@@ -128,12 +130,14 @@ class Adjacency:
             or n < n0
             or m < m0
             or len(raw) != m
-            or not np.array_equal(edges[:m0], old_edges)
-            or not np.array_equal(raw[:m0], old_raw)
-            or not np.array_equal(np.asarray(graph.coords)[:n0], self.coords)
+            or not _is_prefix(old_edges, edges)
+            or not _is_prefix(old_raw, raw)
+            or not _is_prefix(self.coords, np.asarray(graph.coords))
         ):
             return None
-        edges = edges.astype(np.int64)
+        # No copy: the roadmap's edges are views of one growing buffer, so the next
+        # call finds its prefix at the same address.
+        edges = edges.astype(np.int64, copy=False)
         if m == m0 and n == n0:
             return self
         # One compiled pass: the old rows copied round the new entries (linear time).
@@ -252,6 +256,23 @@ def independent_paths(graph: VisibilityGraph) -> list[IntArray | None]:
     return [
         adj.path(graph.source_node(k), graph.destination_node(k), usable) for k in range(robots)
     ]
+
+
+def _is_prefix(head: np.ndarray[Any, Any], whole: np.ndarray[Any, Any]) -> bool:
+    """Whether ``head`` equals the first ``len(head)`` rows of ``whole``.
+
+    The same memory needs no comparison (a growing roadmap's arrays are views of one
+    buffer); anything else is compared element by element.
+    """
+    if len(head) > len(whole) or head.shape[1:] != whole.shape[1:]:
+        return False
+    part = whole[: len(head)]
+    same = (
+        head.dtype == part.dtype
+        and head.strides == part.strides
+        and head.__array_interface__["data"][0] == part.__array_interface__["data"][0]
+    )
+    return same or bool(np.array_equal(part, head))
 
 
 def _quantise(weights: FloatArray, quantum: float) -> FloatArray:

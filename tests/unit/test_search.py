@@ -92,3 +92,37 @@ def test_edge_ids_refuse_nodes_without_an_edge() -> None:
     assert adj.edge_ids(np.array([1])).tolist() == []
     with pytest.raises(ValueError, match="without an edge"):
         adj.edge_ids(np.array([0, 1, 2]))
+
+
+def test_views_of_one_growing_buffer_extend_without_a_rebuild() -> None:
+    # The lanes roadmap's edges and weights are views of buffers that grow in place;
+    # the prefix found at the same address is taken as it is, and the result is still
+    # the adjacency built from scratch.
+    rng = np.random.default_rng(3)
+    g = _graph(rng, 30, 80)
+    buf_e = np.zeros((400, 2), dtype=np.int64)
+    buf_w = np.zeros(400)
+    m = len(g.edges)
+    buf_e[:m], buf_w[:m] = g.edges, g.weights
+    view = VisibilityGraph(g.coords, buf_e[:m], buf_w[:m], np.full(m, -1), g.n_corners)
+    adj = Adjacency.of(view, quantum=1e-3)
+    for _ in range(4):
+        extra = _graph(rng, len(g.coords), int(rng.integers(1, 20)))
+        k = len(extra.edges)
+        buf_e[m : m + k], buf_w[m : m + k] = extra.edges, extra.weights
+        m += k
+        view = VisibilityGraph(g.coords, buf_e[:m], buf_w[:m], np.full(m, -1), g.n_corners)
+        grown = adj._extended(view, adj.n_base, 1e-3)
+        assert grown is not None
+        _same(grown, Adjacency._build(view, adj.n_base, 1e-3))
+        adj = grown
+    # A copy with a changed row is no prefix, wherever it lives.
+    changed = buf_e[:m].copy()
+    changed[0] = changed[0] + 1
+    other = VisibilityGraph(g.coords, changed, buf_w[:m], np.full(m, -1), g.n_corners)
+    assert adj._extended(other, adj.n_base, 1e-3) is None
+    bigger = np.concatenate([changed, changed[:1]])
+    other = VisibilityGraph(
+        g.coords, bigger, np.concatenate([buf_w[:m], buf_w[:1]]), np.full(m + 1, -1), g.n_corners
+    )
+    assert adj._extended(other, adj.n_base, 1e-3) is None
