@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 import shapely
+from numpy.typing import NDArray
 from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
@@ -480,10 +481,11 @@ def erode(
     >>> round(erode((sq,), 0.5)[0].area, 9)
     1.0
     """
-    return [
-        shrink(Polygon(ob.rings[0], ob.rings[1:]), distance, origin=origin, mitre_limit=10.0)
-        for ob in obstacles
-    ]
+    if not obstacles:
+        return []
+    # All polygons and all buffers in one GEOS call each (a floor of racks has a piece
+    # per rack; the same geometries as one Polygon and one buffer per piece).
+    return list(shrink(_merged_polygons(obstacles), distance, origin=origin, mitre_limit=10.0))
 
 
 def shrink(
@@ -497,7 +499,7 @@ def shrink(
 
     Parameters
     ----------
-    geom : shapely geometry
+    geom : shapely geometry, or an array of them (each shrunk, in one GEOS call)
     distance : float
         Inward offset in map units.
     origin : tuple of two float, optional
@@ -519,12 +521,12 @@ def shrink(
     9327
     """
     if origin is None:
-        return geom.buffer(-distance, join_style="mitre", mitre_limit=mitre_limit)
+        return shapely.buffer(geom, -distance, join_style="mitre", mitre_limit=mitre_limit)
     o = np.array(origin, dtype=float)
     # Differences of nearby floats are exact (Sterbenz), so the map moves to the origin
     # without loss; only the way back rounds, to the coordinates' own precision.
     local = shapely.transform(geom, lambda c: c - o)
-    done = local.buffer(-distance, join_style="mitre", mitre_limit=mitre_limit)
+    done = shapely.buffer(local, -distance, join_style="mitre", mitre_limit=mitre_limit)
     return shapely.transform(done, lambda c: c + o)
 
 
@@ -631,6 +633,21 @@ def hull_hits(hull: BaseGeometry, source: FloatArray, destination: FloatArray) -
     return min(2, len(points))
 
 
+def _merged_polygons(obstacles: tuple[MergedObstacle, ...]) -> NDArray[np.object_]:
+    """Return each piece as a Polygon with its holes, all rings in one call.
+
+    The same closed rings as ``Polygon(shell, holes)`` makes.
+    """
+    rings = [ring for ob in obstacles for ring in ob.rings]
+    size = np.array([len(r) for r in rings], dtype=np.int64)
+    per_ob = [len(ob.rings) for ob in obstacles]
+    lr = shapely.linearrings(np.concatenate(rings), indices=np.repeat(np.arange(len(rings)), size))
+    out: NDArray[np.object_] = shapely.polygons(
+        lr, indices=np.repeat(np.arange(len(obstacles)), per_ob)
+    )
+    return out
+
+
 class Region:
     """The union of the obstacles, prepared for fast point queries.
 
@@ -653,14 +670,7 @@ class Region:
             return
         # All rings in one call (the same closed rings as Polygon(shell, holes) makes):
         # the lanes build a region for every corridor and for the union of them all.
-        rings = [ring for ob in obstacles for ring in ob.rings]
-        size = np.array([len(r) for r in rings], dtype=np.int64)
-        per_ob = [len(ob.rings) for ob in obstacles]
-        lr = shapely.linearrings(
-            np.concatenate(rings), indices=np.repeat(np.arange(len(rings)), size)
-        )
-        polys = shapely.polygons(lr, indices=np.repeat(np.arange(len(obstacles)), per_ob))
-        self._geom = shapely.multipolygons(polys)
+        self._geom = shapely.multipolygons(_merged_polygons(obstacles))
         shapely.prepare(self._geom)
 
     def _edge(self) -> BaseGeometry:
