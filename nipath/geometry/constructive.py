@@ -233,7 +233,21 @@ def obstacles_from_geometry(
     if sources or walls is not None:
         memo = None
     result: list[MergedObstacle] = []
-    for part, found, on_walls in zip(parts, members_of, walled.tolist(), strict=True):
+    cleaned: list[list[Coords]] = []
+    if memo is None:
+        # Every ring of every part in one pass: the rings with nothing to drop (most of
+        # a floor of racks) are settled by the batched first pass, the rest cleaned one
+        # by one, as each part's rings were.
+        rings, owner = shapely.get_rings(parts, return_index=True)
+        sizes = shapely.get_num_coordinates(rings)
+        coords = np.split(shapely.get_coordinates(rings), np.cumsum(sizes)[:-1])
+        done = _settled(coords, tolerance=tolerance)
+        cleaned = [[] for _ in parts]
+        for k, xy, ok in zip(owner.tolist(), coords, done, strict=True):
+            cleaned[k].append(xy[:-1] if ok else _clean_ring(xy, tolerance=tolerance))
+    for p, (part, found, on_walls) in enumerate(
+        zip(parts, members_of, walled.tolist(), strict=True)
+    ):
         members = sorted(found)
         is_walls = bool(on_walls)
         if memo is not None:
@@ -253,8 +267,8 @@ def obstacles_from_geometry(
                 fixed.append(ring)
             result.append(MergedObstacle(tuple(fixed), tuple(members), is_walls))
             continue
-        rings = [_clean_ring(np.asarray(part.exterior.coords), tolerance=tolerance)]
-        holes = [_clean_ring(np.asarray(h.coords), tolerance=tolerance) for h in part.interiors]
+        rings = cleaned[p][:1]
+        holes = cleaned[p][1:]
         if is_walls:
             # The free region's boundary first: it is the hole with the largest area.
             holes.sort(key=lambda h: -abs(_signed_area(h)))
