@@ -406,12 +406,12 @@ def grow_obstacles(
         _round_where_needed(polys, grown, np.asarray(keep_out, dtype=float), radius)
     # A grown obstacle that closes round free space (a room whose door is narrower
     # than the robot) keeps that room as a hole: robots may stand and drive in it.
-    return [
-        g
-        if shapely.get_num_interior_rings(g) > 0
-        else np.asarray(shapely.get_coordinates(shapely.get_exterior_ring(g)))[:-1]
-        for g in grown
-    ]
+    # (The outer rings' coordinates read in one call.)
+    holed = (shapely.get_num_interior_rings(grown) > 0).tolist()
+    outer = shapely.get_exterior_ring(grown)
+    cut = np.cumsum(shapely.get_num_coordinates(outer))[:-1]
+    xy = np.split(shapely.get_coordinates(outer), cut)
+    return [g if h else c[:-1] for g, h, c in zip(grown, holed, xy, strict=True)]
 
 
 def _round_where_needed(polys: Any, grown: Any, points: Coords, radius: float) -> None:
