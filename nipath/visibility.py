@@ -47,19 +47,75 @@ class ObstacleEdges:
 
     a: Coords
     b: Coords
-    poly: IntArray
-    poly_start: IntArray
-    poly_count: IntArray
     #: The vertex ``a[k]`` with its ring neighbours ``prev`` / ``b[k]``.
     prev: Coords
     convex: BoolArray
-    #: Unit normal of every edge (pointing to the material side).
-    normal: Coords
-    #: Per obstacle: centre and radius of a circle that contains it.
-    centre: Coords
-    radius: FloatArray
-    #: Per obstacle: all its corners, padded to one length by repeating the last.
-    padded: FloatArray
+    #: Rings per obstacle and vertices per ring, for the per-obstacle arrays below.
+    per_ob: IntArray
+    ring_len: IntArray
+
+    # The per-obstacle arrays serve only the vectorised reference test
+    # (:meth:`ObstacleSet.blocked_numpy`): made when it asks, not for every corridor.
+    @cached_property
+    def poly(self) -> IntArray:
+        """Per edge: its obstacle."""
+        rings_of = np.repeat(np.arange(len(self.per_ob), dtype=np.int64), self.per_ob)
+        out: IntArray = np.repeat(rings_of, self.ring_len)
+        return out
+
+    @cached_property
+    def poly_count(self) -> IntArray:
+        """Per obstacle: its number of edges."""
+        out: IntArray = np.bincount(self.poly, minlength=len(self.per_ob)).astype(np.int64)
+        return out
+
+    @cached_property
+    def poly_start(self) -> IntArray:
+        """Per obstacle: its first edge."""
+        out: IntArray = np.cumsum(self.poly_count) - self.poly_count
+        return out
+
+    @cached_property
+    def normal(self) -> Coords:
+        """Unit normal of every edge (pointing to the material side)."""
+        f = self.b - self.a
+        out: Coords = np.stack([-f[:, 1], f[:, 0]], axis=1) / np.hypot(f[:, 0], f[:, 1])[:, None]
+        return out
+
+    @cached_property
+    def _outer(self) -> tuple[IntArray, IntArray]:
+        # Each obstacle's outer ring is its first ring: its first vertex and length.
+        ring_start = np.cumsum(self.ring_len) - self.ring_len
+        outer = np.cumsum(self.per_ob) - self.per_ob
+        return ring_start[outer], self.ring_len[outer]
+
+    @cached_property
+    def centre(self) -> Coords:
+        """Per obstacle: the centre of a circle that contains it."""
+        o_start, _ = self._outer
+        ea = self.a
+        out: Coords = (np.minimum.reduceat(ea, o_start) + np.maximum.reduceat(ea, o_start)) / 2
+        return out
+
+    @cached_property
+    def radius(self) -> FloatArray:
+        """Per obstacle: the radius of that circle."""
+        o_start, o_len = self._outer
+        o_poly = np.repeat(np.arange(len(self.per_ob)), o_len)
+        o_first = np.cumsum(o_len) - o_len
+        o_pts = self.a[np.repeat(o_start - o_first, o_len) + np.arange(int(o_len.sum()))]
+        dist = np.hypot(*(o_pts - self.centre[o_poly]).T)
+        out: FloatArray = np.maximum.reduceat(dist, o_first)
+        return out
+
+    @cached_property
+    def padded(self) -> FloatArray:
+        """Per obstacle: all its corners, padded to one length by repeating the last."""
+        count, start = self.poly_count, self.poly_start
+        width = int(count.max())
+        col = np.minimum(np.arange(width)[None, :], count[:, None] - 1)
+        out: FloatArray = self.a[start[:, None] + col]
+        return out
 
 
 def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -> ObstacleEdges:
@@ -76,12 +132,11 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
     ObstacleEdges
     """
     rings = [ring for ob in obstacles for ring in ob.rings]
+    per_ob = np.array([len(ob.rings) for ob in obstacles], dtype=np.int64)
     if not rings:
         z = np.zeros((0, 2))
         zi = np.zeros(0, dtype=np.int64)
-        return ObstacleEdges(
-            z, z, zi, zi, zi, z, np.zeros(0, dtype=bool), z, z, np.zeros(0), np.zeros((0, 1, 2))
-        )
+        return ObstacleEdges(z, z, z, np.zeros(0, dtype=bool), per_ob, zi)
     # One concatenation and index arithmetic instead of two np.roll per ring: a union
     # of corridors has dozens of rings, and it is flattened once per accepted path.
     ring_len = np.array([len(r) for r in rings], dtype=np.int64)
@@ -94,30 +149,9 @@ def obstacle_edges(obstacles: tuple[MergedObstacle, ...], *, tolerance: float) -
     prv = k - 1
     prv[ring_start] = ring_end
     eb, ep = ea[nxt], ea[prv]
-    per_ob = np.array([len(ob.rings) for ob in obstacles], dtype=np.int64)
-    poly = np.repeat(np.repeat(np.arange(len(obstacles), dtype=np.int64), per_ob), ring_len)
-    count = np.bincount(poly, minlength=len(obstacles)).astype(np.int64)
-    start = np.cumsum(count) - count
     base = np.hypot(*(eb - ep).T)
     turn = cross(ea - ep, eb - ea) / np.where(base > 0, base, 1.0)
-    f = eb - ea
-    normal = np.stack([-f[:, 1], f[:, 0]], axis=1) / np.hypot(f[:, 0], f[:, 1])[:, None]
-    # Each obstacle's outer ring is its first ring.
-    outer = np.cumsum(per_ob) - per_ob
-    o_start, o_len = ring_start[outer], ring_len[outer]
-    centre = (np.minimum.reduceat(ea, o_start) + np.maximum.reduceat(ea, o_start)) / 2
-    o_poly = np.repeat(np.arange(len(obstacles)), o_len)
-    o_first = np.cumsum(o_len) - o_len
-    o_pts = ea[np.repeat(o_start - o_first, o_len) + np.arange(int(o_len.sum()))]
-    dist = np.hypot(*(o_pts - centre[o_poly]).T)
-    radius = np.maximum.reduceat(dist, o_first)
-    # Pad every obstacle's corners to one length by repeating its last corner.
-    width = int(count.max())
-    col = np.minimum(np.arange(width)[None, :], count[:, None] - 1)
-    padded = ea[start[:, None] + col]
-    return ObstacleEdges(
-        ea, eb, poly, start, count, ep, turn > tolerance, normal, centre, radius, padded
-    )
+    return ObstacleEdges(ea, eb, ep, turn > tolerance, per_ob, ring_len)
 
 
 @dataclass(frozen=True)
