@@ -375,6 +375,7 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
     radius = prob.options.turning_radius
     paths: dict[int, list[FloatArray]] = {}
     waves: dict[int, int] = {}
+    pending: list[tuple[int, int, dict[str, Any]]] = []
     for i, (robot, feat) in enumerate(zip(robots, features, strict=True)):
         rid = robot.id
         if not isinstance(feat, dict) or feat.get("id") != rid:
@@ -395,7 +396,25 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
             bad.append(Violation(rid, "structure", parsed))
             continue
         paths[i] = parsed
-        bad += _check_path(rid, robot.source, robot.destination, parsed, feat, prob, radius)
+        # Checked below, in this place of the list, once every path's arcs are known.
+        pending.append((len(bad), i, feat))
+    # The radii and lengths of every path's arcs in one batch each (the same per-arc
+    # arithmetic; a call per path cost more than the arcs).
+    quads = [c for _, i, _ in pending for c in paths[i] if len(c) == 3]
+    arcs = _del_min_radii(quads) if quads else []
+    lengths = _quad_lengths(np.array(quads)).tolist() if quads else []
+    done = 0
+    found: list[tuple[int, list[Violation]]] = []
+    for at, i, feat in pending:
+        k = done + sum(len(c) == 3 for c in paths[i])
+        r = robots[i]
+        found.append(
+            (at, _check_path(r.id, r.source, r.destination, paths[i], feat, prob, radius,
+                             arcs[done:k], lengths[done:k]))
+        )  # fmt: skip
+        done = k
+    for at, more in reversed(found):
+        bad[at:at] = more
     # The chords of every path, built once for the three checks below.
     chords = _ChordSet(paths)
     bad += _check_obstacles(prob, paths, chords)
@@ -419,7 +438,14 @@ def _check_path(
     feat: dict[str, Any],
     prob: Problem,
     radius: float,
+    arcs: list[tuple[float, float]],
+    arc_lengths: list[float],
 ) -> list[Violation]:
+    """Check one path's ends, joints, arcs and reported figures.
+
+    ``arcs`` and ``arc_lengths`` are :func:`_del_min_radii` and :func:`_quad_lengths` of
+    its quadratic pieces, in order.
+    """
     tol = prob.tolerance
     out: list[Violation] = []
     if math.dist(pieces[0][0], source) > tol.linear:
@@ -460,7 +486,6 @@ def _check_path(
         for k in np.flatnonzero(~sure).tolist():
             out += _check_joint(rid, k, pieces[k], pieces[k + 1], tol, radius)
     quads = [c for c in pieces if len(c) == 3]
-    arcs = _del_min_radii(quads) if quads else []
     rmin = min((r for r, _ in arcs), default=math.inf)
     props = feat.get("properties") or {}
     if prob.options.smoothing is Smoothing.CURVATURE and quads:
@@ -487,8 +512,8 @@ def _check_path(
         reported is not None and abs(reported - rmin) > _REPORT_REL * max(rmin, 1.0)
     ):
         out.append(Violation(rid, "report", f"min_turn_radius {reported} but it is {rmin:.9g}"))
-    arc_lengths = iter(_quad_lengths(np.array(quads)).tolist() if quads else [])
-    length = math.fsum(math.dist(c[0], c[1]) if len(c) == 2 else next(arc_lengths) for c in pieces)
+    lengths = iter(arc_lengths)
+    length = math.fsum(math.dist(c[0], c[1]) if len(c) == 2 else next(lengths) for c in pieces)
     rl = props.get("length")
     if not isinstance(rl, int | float) or abs(rl - length) > _REPORT_REL * max(length, 1.0):
         out.append(Violation(rid, "report", f"length {rl} but it is {length:.9g}"))
