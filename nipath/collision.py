@@ -25,6 +25,7 @@ from nipath.geometry import (
     SegmentIndex,
     Tolerance,
     boundary_segments,
+    distinct,
     erode,
     point_segment_distance,
     segment_distance,
@@ -175,7 +176,7 @@ def _close(
         else:
             d = segment_distance(a[u], b[u], ta[v], tb[v])
         flag[unsure] = d <= bound[unsure]
-    return np.unique(q[flag == 1])  # type: ignore[no-any-return]
+    return distinct(q[flag == 1])
 
 
 #: Relative slack of the compiled distance screen (see :func:`screen_pairs`).

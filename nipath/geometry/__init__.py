@@ -21,7 +21,13 @@ from nipath.geometry.constructive import (
     polygons,
     shrink,
 )
-from nipath.geometry.index import PointIndex, SegmentIndex, near_segments, segment_lines
+from nipath.geometry.index import (
+    PointIndex,
+    SegmentIndex,
+    distinct,
+    near_segments,
+    segment_lines,
+)
 from nipath.geometry.measurement import cross, point_segment_distance, segment_distance
 from nipath.geometry.tolerance import Tolerance
 
@@ -35,6 +41,7 @@ __all__ = [
     "boundary_segments",
     "convex_hull",
     "cross",
+    "distinct",
     "erode",
     "grow_obstacles",
     "hull_hits",

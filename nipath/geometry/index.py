@@ -19,7 +19,7 @@ from nipath._types import FloatArray, IntArray
 from nipath.geometry.grid import BoxGrid, points_within
 from nipath.kernels import runs_within, segments_within
 
-__all__ = ["PointIndex", "SegmentIndex", "near_segments", "segment_lines"]
+__all__ = ["PointIndex", "SegmentIndex", "distinct", "near_segments", "segment_lines"]
 
 #: Query segments screened together by :func:`near_segments`.
 _RUN = 16
@@ -179,7 +179,7 @@ class PointIndex:
         slack = 1e-9 * (1.0 + magnitude)
         flag = points_within(a, b, self._points, qi, ti, distance, slack)
         keep = flag == 1
-        rows = np.unique(qi[flag == 2])
+        rows = distinct(qi[flag == 2])
         if len(rows):
             doubtful = np.zeros(len(a), dtype=bool)
             doubtful[rows] = True
@@ -284,3 +284,38 @@ def _within(
     pairs = tree.query(lines, predicate="dwithin", distance=distance)
     order = np.lexsort((pairs[1], pairs[0]))
     return pairs[0][order].astype(np.int64), pairs[1][order].astype(np.int64)
+
+
+def distinct(values: IntArray) -> IntArray:
+    """Return ``np.unique(values)``, in one pass when ``values`` is already sorted.
+
+    The indexes' pairs come sorted by query, and the collision check asks for the
+    distinct queries of a few dozen pairs hundreds of times a plan, where sorting them
+    again cost more than the pairs.
+
+    Parameters
+    ----------
+    values : (k,) ndarray of int
+
+    Returns
+    -------
+    (k',) ndarray of int
+        Sorted, each value once.
+
+    Examples
+    --------
+    >>> distinct(np.array([1, 1, 2, 5, 5])).tolist(), distinct(np.array([3, 1, 3])).tolist()
+    ([1, 2, 5], [1, 3])
+    """
+    if len(values) < 2:
+        same: IntArray = values.copy()
+        return same
+    step = values[1:] != values[:-1]
+    if not (values[1:] >= values[:-1]).all():
+        out: IntArray = np.unique(values)
+        return out
+    keep = np.empty(len(values), dtype=bool)
+    keep[0] = True
+    keep[1:] = step
+    out = values[keep]
+    return out

@@ -8,7 +8,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from nipath.geometry import SegmentIndex, near_segments, segment_lines
+from nipath.geometry import SegmentIndex, distinct, near_segments, segment_lines
 from nipath.kernels import segments_within
 
 
@@ -116,3 +116,10 @@ def test_empty_index_and_empty_query():
     one = np.array([[0.0, 0.0]]), np.array([[1.0, 0.0]])
     assert len(near_segments(np.zeros((0, 2)), np.zeros((0, 2)), *one, 1.0)) == 0
     assert len(near_segments(*one, np.zeros((0, 2)), np.zeros((0, 2)), 1.0)) == 0
+
+
+@given(st.lists(st.integers(-5, 40), max_size=60), st.booleans())
+def test_distinct_is_numpys_unique(values, presort):
+    x = np.array(sorted(values) if presort else values, dtype=np.int64)
+    got = distinct(x)
+    assert got.dtype == np.int64 and got.tolist() == np.unique(x).tolist()
