@@ -192,6 +192,90 @@ def _query(
     return qi[:k].copy(), ti[:k].copy()
 
 
+@njit(cache=True)
+def _query_near(
+    start: IntArray,
+    items: IntArray,
+    tlo: FloatArray,
+    thi: FloatArray,
+    x0: float,
+    y0: float,
+    hx: float,
+    hy: float,
+    nx: int,
+    ny: int,
+    a: FloatArray,
+    b: FloatArray,
+    pad: float,
+) -> tuple[IntArray, IntArray]:
+    """Return :func:`_query`'s pairs for segments ``a b`` grown by ``pad``, near them.
+
+    Only the cells within ``pad`` of each segment (and some slack) are visited.  Every
+    item within ``pad`` of a segment has a point in such a cell, so the pairs left out
+    are all farther than ``pad``.  Per row of cells, the segment's stretch within
+    ``pad`` of the row gives the columns: a long diagonal segment walks a band of
+    cells, not its whole box.
+    """
+    m = a.shape[0]
+    stamp = np.full(tlo.shape[0], -1, dtype=np.int64)
+    cap = max(16, 4 * m)
+    qi = np.empty(cap, dtype=np.int64)
+    ti = np.empty(cap, dtype=np.int64)
+    k = 0
+    for q in range(m):
+        first = k
+        ax, ay, bx, by = a[q, 0], a[q, 1], b[q, 0], b[q, 1]
+        lx, ly = min(ax, bx) - pad, min(ay, by) - pad
+        ux, uy = max(ax, bx) + pad, max(ay, by) + pad
+        # Slack far above the rounding of the arithmetic below.
+        slack = pad + 1e-9 * (1.0 + abs(lx) + abs(ly) + abs(ux) + abs(uy))
+        j0, j1 = _cell(ly, y0, hy, ny), _cell(uy, y0, hy, ny)
+        for j in range(j0, j1 + 1):
+            # The row's band (the edge rows reach to infinity, as _cell clamps), then
+            # the segment's abscissae where it comes within the pad of it.
+            r0 = -math.inf if j == 0 else y0 + j * hy
+            r1 = math.inf if j == ny - 1 else y0 + (j + 1) * hy
+            if ay == by:
+                sx0, sx1 = min(ax, bx), max(ax, bx)
+            else:
+                t0 = (r0 - slack - ay) / (by - ay)
+                t1 = (r1 + slack - ay) / (by - ay)
+                t0, t1 = min(max(t0, 0.0), 1.0), min(max(t1, 0.0), 1.0)
+                xa, xb = ax + t0 * (bx - ax), ax + t1 * (bx - ax)
+                sx0, sx1 = min(xa, xb), max(xa, xb)
+            i0 = _cell(max(sx0 - slack, lx), x0, hx, nx)
+            i1 = _cell(min(sx1 + slack, ux), x0, hx, nx)
+            for i in range(i0, i1 + 1):
+                c = j * nx + i
+                for s in range(start[c], start[c + 1]):
+                    t = items[s]
+                    if stamp[t] == q:
+                        continue
+                    stamp[t] = q
+                    if lx <= thi[t, 0] and ux >= tlo[t, 0] and ly <= thi[t, 1] and uy >= tlo[t, 1]:
+                        if k == cap:
+                            cap *= 2
+                            grown_q = np.empty(cap, dtype=np.int64)
+                            grown_t = np.empty(cap, dtype=np.int64)
+                            grown_q[:k] = qi[:k]
+                            grown_t[:k] = ti[:k]
+                            qi, ti = grown_q, grown_t
+                        qi[k] = q
+                        ti[k] = t
+                        k += 1
+        if k - first > _INSERTION_SORT:
+            ti[first:k] = np.sort(ti[first:k])
+            continue
+        for u in range(first + 1, k):
+            v = ti[u]
+            r = u
+            while r > first and ti[r - 1] > v:
+                ti[r] = ti[r - 1]
+                r -= 1
+            ti[r] = v
+    return qi[:k].copy(), ti[:k].copy()
+
+
 @dataclass(frozen=True)
 class BoxGrid:
     """Axis-aligned boxes ``lo[t] .. hi[t]`` binned into a uniform grid.
@@ -254,6 +338,31 @@ class BoxGrid:
             nx, ny = max(1, nx // 2), max(1, ny // 2)
         start, items = _bin(lo, hi, x0, y0, hx, hy, nx, ny)
         return cls(lo, hi, x0, y0, hx, hy, nx, ny, start, items)
+
+    def query_near(self, a: FloatArray, b: FloatArray, pad: float) -> tuple[IntArray, IntArray]:
+        """Return :meth:`query`'s pairs for segments' boxes grown by ``pad``, near them.
+
+        Only items that may lie within ``pad`` of the segment: a subset of those pairs,
+        sorted the same way.  The ones left out are boxes in cells farther than ``pad``
+        from the segment (a long diagonal segment's box holds many), for callers that
+        measure the distance of every pair anyway.
+
+        Parameters
+        ----------
+        a, b : (m, 2) ndarray of float
+            Query segments.
+        pad : float
+
+        Returns
+        -------
+        query, item : (k,) ndarray of int
+        """
+        out: tuple[IntArray, IntArray] = _query_near(
+            self.start, self.items, self.lo, self.hi, self.x0, self.y0, self.hx, self.hy,
+            self.nx, self.ny, np.ascontiguousarray(a, dtype=float),
+            np.ascontiguousarray(b, dtype=float), float(pad),
+        )  # fmt: skip
+        return out
 
     def query(self, qlo: FloatArray, qhi: FloatArray) -> tuple[IntArray, IntArray]:
         """Return every pair ``(query, item)`` whose boxes meet, boundaries included.
@@ -815,6 +924,7 @@ def warm_up() -> None:
     a = np.array([[0.0, 0.0], [1.0, 1.0]])
     b = np.array([[1.0, 0.0], [2.0, 1.0]])
     q, t = BoxGrid.build(a, b).query(a - 0.5, b + 0.5)
+    BoxGrid.build(a, b).query_near(a, b, 0.5)
     points_within(a, b, a, q, t, 0.5, 1e-9)
     bound = np.full(len(q), 0.5)
     screen_pairs(a, b, a, b, q, t, bound, 1e-9)

@@ -87,7 +87,9 @@ class SegmentIndex:
         # of its time on big floors: long graph edges have big boxes.)
         lo, hi = np.minimum(a, b) - distance, np.maximum(a, b) + distance
         if self._grid is not None:
-            qi, ti = self._grid.query(lo, hi)
+            # Only the cells near each segment: every pair is measured below, and a
+            # long sample segment's box holds many cells far from it.
+            qi, ti = self._grid.query_near(a, b, distance)
         else:
             qi, ti = self._tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
         magnitude = max(self._magnitude, float(np.abs(lo).max()), float(np.abs(hi).max()))
@@ -174,7 +176,7 @@ class PointIndex:
         # the distance), screened; a query with any pair too close to call, or a
         # degenerate segment, is asked of GEOS whole, so its answer is GEOS's own.
         lo, hi = np.minimum(a, b) - distance, np.maximum(a, b) + distance
-        qi, ti = self._grid.query(lo, hi)
+        qi, ti = self._grid.query_near(a, b, distance)
         magnitude = max(self._magnitude, float(np.abs(lo).max()), float(np.abs(hi).max()))
         slack = 1e-9 * (1.0 + magnitude)
         flag = points_within(a, b, self._points, qi, ti, distance, slack)

@@ -319,3 +319,48 @@ def test_sampling_is_numpys_to_the_bit(k, scale, chord, seed):
     for name, w in zip(("a", "b", "err", "edge", "piece", "t0", "t1"), want, strict=True):
         g = getattr(got, name)
         assert g.dtype == w.dtype and g.shape == w.shape and g.tobytes() == w.tobytes(), name
+
+
+@st.composite
+def _near_case(draw):
+    n = draw(st.integers(1, 60))
+    m = draw(st.integers(1, 40))
+    scale = draw(st.sampled_from([1.0, 100.0, 1e-3]))
+    shift = draw(st.sampled_from([0.0, 1e6]))
+    rng = np.random.default_rng(draw(st.integers(0, 10_000)))
+    c = rng.uniform(0, 20, (n, 2))
+    d = c + rng.normal(0, 2, (n, 2)) * draw(st.sampled_from([0.0, 1.0]))
+    a = rng.uniform(-5, 25, (m, 2))
+    # Long diagonals, horizontal and vertical runs, points.
+    kind = rng.integers(0, 4, m)
+    run = rng.uniform(-30, 30, (m, 2))
+    run[kind == 1, 1] = 0.0  # horizontal
+    run[kind == 2, 0] = 0.0  # vertical
+    run[kind == 3] = 0.0  # a point
+    b = a + run
+    pad = draw(st.sampled_from([0.0, 0.3, 2.0]))
+    return c * scale + shift, d * scale + shift, a * scale + shift, b * scale + shift, pad * scale
+
+
+@settings(max_examples=200, deadline=None)
+@given(_near_case())
+def test_query_near_keeps_every_near_pair_of_the_box_query(case):
+    c, d, a, b, pad = case
+    grid = BoxGrid.build(np.minimum(c, d), np.maximum(c, d))
+    near_q, near_t = grid.query_near(a, b, pad)
+    box_q, box_t = grid.query(np.minimum(a, b) - pad, np.maximum(a, b) + pad)
+    near = set(zip(near_q.tolist(), near_t.tolist(), strict=True))
+    boxed = set(zip(box_q.tolist(), box_t.tolist(), strict=True))
+    # A subset of the box query's pairs, sorted by query then item, each once.
+    assert near <= boxed and len(near) == len(near_q)
+    order = np.lexsort((near_t, near_q))
+    assert np.array_equal(order, np.arange(len(near_q)))
+    # Every pair within the pad (GEOS distance, with a margin for its rounding) is kept.
+    dist = shapely.distance(segment_lines(a[box_q], b[box_q]), segment_lines(c[box_t], d[box_t]))
+    slack = 1e-9 * (1.0 + float(np.abs(np.concatenate([a, b, c, d])).max()))
+    must = {
+        (q, t)
+        for q, t, r in zip(box_q.tolist(), box_t.tolist(), dist.tolist(), strict=True)
+        if r <= pad + slack
+    }
+    assert must <= near, sorted(must - near)[:5]
