@@ -222,6 +222,17 @@ class CollisionChecker:
             x, y = problem.merged[0].rings[0][0].tolist()
             origin = (x, y)
         ea, eb = boundary_segments(erode(problem.merged, tol.separation / 2.0, origin))
+        if problem.inner_bounds is not None:
+            # Paths stay in the bounds (their nodes do, and an arc lies in the hull of
+            # its corners), so the walls' outer ring, a floor's width out, is never
+            # near one; left in, it stretched the index's grid to three times the
+            # floor, with every rack in a few cells.
+            x0, y0, x1, y1 = problem.inner_bounds
+            m = 0.25 * max(x1 - x0, y1 - y0)
+            lo, hi = np.minimum(ea, eb), np.maximum(ea, eb)
+            keep = (hi[:, 0] >= x0 - m) & (lo[:, 0] <= x1 + m)
+            keep &= (hi[:, 1] >= y0 - m) & (lo[:, 1] <= y1 + m)
+            ea, eb = ea[keep], eb[keep]
         # Grids, not STRtrees: many small queries per plan, where GEOS's per-query overhead
         # dominated; the answers are the same.
         self._obstacles = SegmentIndex(ea, eb, grid=True)
