@@ -129,6 +129,40 @@ def _bin(
     return start, items
 
 
+@njit(cache=True, inline="always")
+def _push(qi: IntArray, ti: IntArray, k: int, q: int, t: int) -> tuple[IntArray, IntArray]:
+    """Put pair ``(q, t)`` at ``k``, doubling the arrays when they are full."""
+    if k == qi.shape[0]:
+        grown_q = np.empty(2 * k, dtype=np.int64)
+        grown_t = np.empty(2 * k, dtype=np.int64)
+        grown_q[:k] = qi[:k]
+        grown_t[:k] = ti[:k]
+        qi, ti = grown_q, grown_t
+    qi[k] = q
+    ti[k] = t
+    return qi, ti
+
+
+@njit(cache=True, inline="always")
+def _sort_run(ti: IntArray, first: int, k: int) -> None:
+    """Sort one query's items ``ti[first:k]`` in place.
+
+    A query meets a handful of items, in runs already sorted (one per cell): sorted in
+    place, where ``np.sort`` allocated an array per query (most of the query's time on
+    small floors); long lists still go to ``np.sort``.
+    """
+    if k - first > _INSERTION_SORT:
+        ti[first:k] = np.sort(ti[first:k])
+        return
+    for u in range(first + 1, k):
+        v = ti[u]
+        r = u
+        while r > first and ti[r - 1] > v:
+            ti[r] = ti[r - 1]
+            r -= 1
+        ti[r] = v
+
+
 @njit(cache=True)
 def _query(
     start: IntArray,
@@ -147,9 +181,8 @@ def _query(
     """Every pair ``(query, item)`` whose boxes meet (inclusive), each once, sorted."""
     m = qlo.shape[0]
     stamp = np.full(tlo.shape[0], -1, dtype=np.int64)
-    cap = max(16, 4 * m)
-    qi = np.empty(cap, dtype=np.int64)
-    ti = np.empty(cap, dtype=np.int64)
+    qi = np.empty(max(16, 4 * m), dtype=np.int64)
+    ti = np.empty(max(16, 4 * m), dtype=np.int64)
     k = 0
     for q in range(m):
         first = k
@@ -166,29 +199,9 @@ def _query(
                     stamp[t] = q
                     # GEOS's envelope test, on the same numbers.
                     if ax <= thi[t, 0] and bx >= tlo[t, 0] and ay <= thi[t, 1] and by >= tlo[t, 1]:
-                        if k == cap:
-                            cap *= 2
-                            grown_q = np.empty(cap, dtype=np.int64)
-                            grown_t = np.empty(cap, dtype=np.int64)
-                            grown_q[:k] = qi[:k]
-                            grown_t[:k] = ti[:k]
-                            qi, ti = grown_q, grown_t
-                        qi[k] = q
-                        ti[k] = t
+                        qi, ti = _push(qi, ti, k, q, t)
                         k += 1
-        # A query meets a handful of items, in runs already sorted (one per cell):
-        # sorted in place, where ``np.sort`` allocated an array per query (most of
-        # this loop's time on small floors); long lists still go to ``np.sort``.
-        if k - first > _INSERTION_SORT:
-            ti[first:k] = np.sort(ti[first:k])
-            continue
-        for u in range(first + 1, k):
-            v = ti[u]
-            r = u
-            while r > first and ti[r - 1] > v:
-                ti[r] = ti[r - 1]
-                r -= 1
-            ti[r] = v
+        _sort_run(ti, first, k)
     return qi[:k].copy(), ti[:k].copy()
 
 
@@ -218,9 +231,8 @@ def _query_near(
     """
     m = a.shape[0]
     stamp = np.full(tlo.shape[0], -1, dtype=np.int64)
-    cap = max(16, 4 * m)
-    qi = np.empty(cap, dtype=np.int64)
-    ti = np.empty(cap, dtype=np.int64)
+    qi = np.empty(max(16, 4 * m), dtype=np.int64)
+    ti = np.empty(max(16, 4 * m), dtype=np.int64)
     k = 0
     for q in range(m):
         first = k
@@ -253,26 +265,9 @@ def _query_near(
                         continue
                     stamp[t] = q
                     if lx <= thi[t, 0] and ux >= tlo[t, 0] and ly <= thi[t, 1] and uy >= tlo[t, 1]:
-                        if k == cap:
-                            cap *= 2
-                            grown_q = np.empty(cap, dtype=np.int64)
-                            grown_t = np.empty(cap, dtype=np.int64)
-                            grown_q[:k] = qi[:k]
-                            grown_t[:k] = ti[:k]
-                            qi, ti = grown_q, grown_t
-                        qi[k] = q
-                        ti[k] = t
+                        qi, ti = _push(qi, ti, k, q, t)
                         k += 1
-        if k - first > _INSERTION_SORT:
-            ti[first:k] = np.sort(ti[first:k])
-            continue
-        for u in range(first + 1, k):
-            v = ti[u]
-            r = u
-            while r > first and ti[r - 1] > v:
-                ti[r] = ti[r - 1]
-                r -= 1
-            ti[r] = v
+        _sort_run(ti, first, k)
     return qi[:k].copy(), ti[:k].copy()
 
 
