@@ -312,12 +312,11 @@ def distinct(values: IntArray) -> IntArray:
     if len(values) < 2:
         same: IntArray = values.copy()
         return same
-    step = values[1:] != values[:-1]
     if not (values[1:] >= values[:-1]).all():
         out: IntArray = np.unique(values)
         return out
     keep = np.empty(len(values), dtype=bool)
     keep[0] = True
-    keep[1:] = step
+    keep[1:] = values[1:] != values[:-1]
     out = values[keep]
     return out
