@@ -190,6 +190,8 @@ def _quad_at(c: FloatArray, t: FloatArray) -> Coords:
     return s * s * c[:, 0] + 2.0 * s * t * c[:, 1] + t * t * c[:, 2]  # type: ignore[no-any-return]
 
 
+#: Sample segments checked first when the robot's last path hit among its first ones.
+_HEAD = 16
 #: Pieces per split of a doubtful sample segment, and how often it may be split.
 _SPLIT_PARTS = 4
 _SPLIT_ROUNDS = 12
@@ -286,6 +288,8 @@ class CollisionChecker:
         self._accepted = SegmentIndex(np.zeros((0, 2)), np.zeros((0, 2)), grid=True)
         self._aa = self._ab = np.zeros((0, 2))
         self._ae = np.zeros(0)
+        # The robot and sample segment of the last hit found (see first_collision).
+        self._recent: tuple[int, int] | None = None
 
     def first_collision(self, samples: Samples, robot: int) -> int | None:
         """Return the index of the first sample segment that collides, or None.
@@ -300,21 +304,67 @@ class CollisionChecker:
         -------
         int or None
         """
+        checks = (self._near_obstacles, self._near_paths, self._near_endpoints(robot))
+        hit = None
+        recent = self._recent
+        if recent is not None and recent[0] == robot and recent[1] < _HEAD < len(samples.a):
+            # The last path of this robot hit near its start (a robot parked beside its
+            # source, passed too near attempt after attempt): its first samples alone
+            # usually settle the answer, for a quarter of the cost.
+            hit = self._head_hit(samples, checks)
+        if hit is None:
+            hit = self._full_hit(samples, checks)
+        self._recent = None if hit is None else (robot, hit)
+        return hit
+
+    def _head_hit(self, samples: Samples, checks: tuple[_Near, ...]) -> int | None:
+        """Return :meth:`first_collision`'s answer from the first samples, or None if undecided.
+
+        The near tests flag each sample segment on its own, so the flags of the first
+        ``_HEAD`` are those of the whole path.  A check that flags some of them and
+        finds one sure at once returns the least sure one for the whole path too (the
+        rest only add later indices); a check that flags none of them returns a later
+        index, or nothing.  Only if every check is one of the two, and one has a hit,
+        is the answer certain without the rest of the path.
+        """
+        a, b, err = samples.a[:_HEAD], samples.b[:_HEAD], samples.err[:_HEAD]
+        best: int | None = None
+        for near in checks:
+            flagged = near(a, b, err)
+            if not len(flagged):
+                continue
+            sure = flagged[err[flagged] <= self._slack / 8.0]
+            if not len(sure):
+                return None  # only splitting would tell: ask of the whole path
+            first = int(sure.min())
+            best = first if best is None else min(best, first)
+        if best is None:
+            return None
+        out = self._outside(samples)
+        return best if out is None else min(best, out)
+
+    def _full_hit(self, samples: Samples, checks: tuple[_Near, ...]) -> int | None:
         hits: list[int] = []
         # No query lines are built here: the grid indexes build them only for the few
         # pairs GEOS must decide.
-        for near in (self._near_obstacles, self._near_paths, self._near_endpoints(robot)):
+        for near in checks:
             hit = self._confirm(samples, near)
             if hit is not None:
                 hits.append(hit)
-        if self._bounds is not None:
-            x0, y0, x1, y1 = self._bounds
-            c = samples.ctrl
-            out = (c[:, 0] < x0) | (c[:, 0] > x1) | (c[:, 1] < y0) | (c[:, 1] > y1)
-            bad = np.flatnonzero(out)
-            if len(bad):
-                hits.append(int(samples.ctrl_sample[bad[0]]))
+        out = self._outside(samples)
+        if out is not None:
+            hits.append(out)
         return min(hits) if hits else None
+
+    def _outside(self, samples: Samples) -> int | None:
+        """Return the first sample segment whose piece has a control point out of bounds."""
+        if self._bounds is None:
+            return None
+        x0, y0, x1, y1 = self._bounds
+        c = samples.ctrl
+        out = (c[:, 0] < x0) | (c[:, 0] > x1) | (c[:, 1] < y0) | (c[:, 1] > y1)
+        bad = np.flatnonzero(out)
+        return int(samples.ctrl_sample[bad[0]]) if len(bad) else None
 
     def _confirm(self, samples: Samples, near: _Near) -> int | None:
         """Return the first sample segment that ``near`` flags and splitting does not clear."""
