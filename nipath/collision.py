@@ -113,7 +113,11 @@ def sample_smoothed(smoothed: Smoothed, chord_error: float) -> Samples:
     # Every piece as a quadratic (a line's middle control point is its midpoint, as
     # ``mean`` makes it: the sum of the two, halved), its steps and chord error, in one
     # compiled call: paths have dozens of pieces and are sampled per attempt.
-    ctrl = np.concatenate([p.points for p in pieces])
+    ctrl = (
+        smoothed.points
+        if smoothed.points is not None
+        else np.concatenate([p.points for p in pieces])
+    )
     quads, steps, first, err_of = pieces_as_quadratics(ctrl, line, chord_error, midpoint=True)
     edge_of = np.array(smoothed.edges, dtype=np.int64).reshape(-1, 2)
     a, b, errs, edge, c, t0, t1 = cut_quadratics(quads, line, steps, first, err_of, edge_of)

@@ -124,10 +124,21 @@ def _tangent(a: _Circle, b: _Circle) -> tuple[_XY, _XY, _XY] | None:
     return start, end, (ux, uy)
 
 
-def _arc_pieces(
+def _floats(p: _XY) -> tuple[float, float]:
+    """Return a point as two plain floats (numpy reads a list of them fastest)."""
+    if isinstance(p, tuple):
+        return p
+    x, y = p.tolist()
+    return x, y
+
+
+def _arc_points(
     circle: _Circle, start: _XY, end: _XY, angle: float, piece_turn: float
-) -> list[Piece]:
-    """Quadratic pieces along ``circle`` from ``start`` turning ``angle`` to ``end``."""
+) -> list[float]:
+    """Control points of the quadratic pieces along ``circle`` from ``start`` to ``end``.
+
+    Flat: six floats per piece, in order (consecutive pieces share values).
+    """
     k = max(1, math.ceil(angle / piece_turn - 1e-12))
     beta = angle / k
     cx, cy = circle.centre.tolist()
@@ -136,21 +147,26 @@ def _arc_pieces(
     # Points from plain floats (the same operations as centre + r * (cos, sin) on
     # 2-vectors, so the same bits, without numpy's per-call overhead).
     q = r / math.cos(beta / 2.0)
-    # One array per piece, built from the floats (the points of consecutive pieces
-    # are shared values, not shared arrays).
-    pieces = []
-    prev = start
+    out: list[float] = []
+    px, py = _floats(start)
     for j in range(k):
         mid = t0 + circle.turn * beta * (j + 0.5)
-        ctrl = (cx + q * math.cos(mid), cy + q * math.sin(mid))
         if j == k - 1:
-            nxt = end
+            nx, ny = _floats(end)
         else:
             th = t0 + circle.turn * beta * (j + 1)
-            nxt = (cx + r * math.cos(th), cy + r * math.sin(th))
-        pieces.append(Piece("quadratic", np.array([prev, ctrl, nxt], dtype=float)))
-        prev = nxt
-    return pieces
+            nx, ny = cx + r * math.cos(th), cy + r * math.sin(th)
+        out += (px, py, cx + q * math.cos(mid), cy + q * math.sin(mid), nx, ny)
+        px, py = nx, ny
+    return out
+
+
+def _arc_pieces(
+    circle: _Circle, start: _XY, end: _XY, angle: float, piece_turn: float
+) -> list[Piece]:
+    """Quadratic pieces along ``circle`` from ``start`` turning ``angle`` to ``end``."""
+    pts = np.array(_arc_points(circle, start, end, angle, piece_turn)).reshape(-1, 3, 2)
+    return [Piece("quadratic", p) for p in pts]
 
 
 def _enclosing(
@@ -555,7 +571,12 @@ def _assemble(
     angles: list[float | None],
     piece_turn: float,
 ) -> Smoothed:
-    pieces: list[Piece] = []
+    # Every piece's points go into one list, made one array at the end, and each piece
+    # is a view of its rows: a path has dozens of pieces, built per attempt, and an
+    # array apiece was a third of the rounding's time (the same values either way).
+    flat: list[float] = []
+    arcs: list[int] = []  # the first row of each quadratic piece
+    sizes: list[int] = []
     halves: list[tuple[int, int]] = []
     cursor: _XY = circles[0].centre
     for i, link in enumerate(links):
@@ -565,12 +586,13 @@ def _assemble(
         if i > 0:
             angle = _arc_angle(circles, headings, angles, i)
             if angle > _MIN_ARC:
-                arc = _arc_pieces(circle, cursor, start, angle, piece_turn)
+                arc = _arc_points(circle, cursor, start, angle, piece_turn)
+                n = len(arc) // 6
                 # Blame the incoming reference edge for the first half of the turn and
                 # the outgoing one for the second.
                 first, second = circle.covers[0] - 1, circle.covers[-1]
-                for j, piece in enumerate(arc):
-                    pos = 2 * j + 1 - len(arc)
+                for j in range(n):
+                    pos = 2 * j + 1 - n
                     halves.append(
                         (first, first)
                         if pos < 0
@@ -578,18 +600,26 @@ def _assemble(
                         if pos > 0
                         else (first, second)
                     )
-                    pieces.append(piece)
+                    arcs.append(len(flat) // 2 + 3 * j)
+                flat += arc
+                sizes += [3] * n
                 cursor = start
         target = end if i + 1 < len(links) else circles[-1].centre
         if math.dist(cursor, target) > tolerance.snap:
-            pieces.append(Piece("line", np.array([cursor, target])))
+            flat += (*_floats(cursor), *_floats(target))
+            sizes.append(2)
             halves.append((circle.covers[-1], circle.covers[-1]))
         cursor = target
-    if pieces and not np.array_equal(pieces[-1].points[-1], circles[-1].centre):
-        last = pieces[-1].points.copy()
-        last[-1] = circles[-1].centre
-        pieces[-1] = Piece(pieces[-1].kind, last)
+    if not flat:
+        return Smoothed((), (), None)
+    buf = np.array(flat).reshape(-1, 2)
+    # The path ends exactly at the destination.
+    if not np.array_equal(buf[-1], circles[-1].centre):
+        buf[-1] = circles[-1].centre
+    rows = list(itertools.accumulate(sizes, initial=0))
+    pieces = tuple(
+        Piece("line" if b - a == 2 else "quadratic", buf[a:b]) for a, b in itertools.pairwise(rows)
+    )
     # All arcs in one call (the same radii as quad_min_radius of each).
-    arcs = [p.points for p in pieces if p.kind == "quadratic"]
-    radii = quad_min_radii(np.array(arcs)) if arcs else []
-    return Smoothed(tuple(pieces), tuple(halves), min(radii) if radii else None)
+    radii = quad_min_radii(buf[np.array(arcs)[:, None] + np.arange(3)]) if arcs else []
+    return Smoothed(pieces, tuple(halves), min(radii) if radii else None, buf)

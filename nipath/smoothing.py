@@ -11,7 +11,7 @@ margin, so that the arc passes just outside the obstacle corner it turns around.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -200,6 +200,9 @@ class Smoothed:
     #: ``(first half, second half)`` reference-edge index of every piece.
     edges: tuple[tuple[int, int], ...]
     min_radius: float | None
+    #: Every piece's points in order, in one array, where the pieces are views of it
+    #: (the collision check's samples start from it); None if they are not.
+    points: Coords | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True, slots=True)
