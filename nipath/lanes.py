@@ -737,14 +737,6 @@ class Roadmap:
     def _append(self, lo: IntArray, hi: IntArray, owner: int | None = None) -> None:
         if not len(lo):
             return
-        pairs = np.stack([lo, hi], axis=1)
-        w: FloatArray = np.hypot(*(self.coords[hi] - self.coords[lo]).T)
-        own = np.full(len(lo), -1 if owner is None else owner, dtype=np.int64)
-        for end in (hi, lo):
-            if owner is not None:
-                break
-            mine = (end >= self.n_corners) & (end < self.n_base)
-            own = np.where(mine, (end - self.n_corners) // 2, own)
         m, k = self._m, len(lo)
         cols = self._cols
         if m + k > len(cols["edges"]):
@@ -754,11 +746,26 @@ class Roadmap:
                 grown = np.empty((cap, *buf.shape[1:]), dtype=buf.dtype)
                 grown[:m] = buf[:m]
                 cols[name] = grown
-        cols["edges"][m : m + k] = pairs
-        cols["weights"][m : m + k] = w
-        cols["owner"][m : m + k] = own
-        cols["alive"][m : m + k] = True
-        cols["box"][m : m + k] = _boxes(self.coords, pairs)
+        # Written into the buffers' new rows directly (this runs some sixty times a
+        # plan, and the temporaries cost more than the arithmetic).
+        rows = slice(m, m + k)
+        cols["edges"][rows, 0] = lo
+        cols["edges"][rows, 1] = hi
+        a, b = self.coords[lo], self.coords[hi]
+        d = b - a
+        cols["weights"][rows] = np.hypot(d[:, 0], d[:, 1])
+        own = cols["owner"][rows]
+        own[:] = -1 if owner is None else owner
+        if owner is None:
+            # An edge at a robot's endpoint is that robot's (its source or destination
+            # node first, as the lower end wins).
+            for end in (hi, lo):
+                mine = (end >= self.n_corners) & (end < self.n_base)
+                own[mine] = (end[mine] - self.n_corners) // 2
+        cols["alive"][rows] = True
+        box = cols["box"]
+        np.minimum(a, b, out=box[rows, :2])
+        np.maximum(a, b, out=box[rows, 2:])
         self._m = m + k
         self.added_edges += len(lo)
         self.version += 1
