@@ -285,8 +285,12 @@ _SLAB_STEEP = 1000.0
 #: corners, a cut and an inside test per vertex.
 _SLAB_OF_CELLS = 4.0
 #: A segment shorter than this many cells walks them: the walk is cheap, and most
-#: short pairs in a graph are blocked, which the slabs cannot tell.
-_SLAB_MIN_CELLS = 6.0
+#: pairs in a graph are blocked, which the slabs cannot tell (a blocked pair pays for
+#: both).  At 6 cells every pair of a 50-rack floor tried the slabs first, and its
+#: sight-line kernels took a third longer than with none; at 96 they are a quarter
+#: faster than at 6 on floors of 50 to 400 racks and no slower at 1600, where sight
+#: lines down the aisles cross hundreds of cells (``bench/scale.py``).
+_SLAB_MIN_CELLS = 96.0
 
 
 def _build_slabs(ax: FloatArray, ay: FloatArray, bx: FloatArray, by: FloatArray) -> Slabs:
@@ -574,6 +578,7 @@ def _segment_blocked(
     ny: int,
     tol: float,
     slabs: Slabs,
+    slab_min: float,
     seen: IntArray,
     seen_ray: IntArray,
     tickets: IntArray,
@@ -596,7 +601,7 @@ def _segment_blocked(
     # touch no corner on the way, where a node could lie.
     cells = (abs(dx) + abs(dy)) / h
     strict = stop.shape[0] > 0
-    if cells >= _SLAB_MIN_CELLS and _slab_clear(
+    if cells >= slab_min and _slab_clear(
         px, py, qx, qy, ax, ay, bx, by, slabs, tol, _SLAB_OF_CELLS * cells + 8.0, strict
     ):
         return False
@@ -803,6 +808,7 @@ def _blocked_many(
     ny: int,
     tol: float,
     slabs: Slabs,
+    slab_min: float,
     box: FloatArray,
     stop: FloatArray,
 ) -> BoolArray:
@@ -842,6 +848,7 @@ def _blocked_many(
             ny,
             tol,
             slabs,
+            slab_min,
             seen,
             seen_ray,
             tickets,
@@ -921,6 +928,9 @@ class EdgeGrid:
             x0, y0, self._h, self._nx, self._ny, 2.0 * tolerance,
         )  # fmt: skip
         self._slabs = _build_slabs(self._ax, self._ay, self._bx, self._by)
+        # Read when the grid is made (the kernels take it as an argument), so that
+        # tests can make every segment try the slabs.
+        self._slab_min = _SLAB_MIN_CELLS
 
     def cross_edges(
         self,
@@ -988,6 +998,7 @@ class EdgeGrid:
             np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]),
             self._ax, self._ay, self._bx, self._by, self._start, self._items,
             self._x0, self._y0, self._h, self._nx, self._ny, self.tolerance, self._slabs,
+            self._slab_min,
             self._box,
             _NO_STOP if stop is None else np.ascontiguousarray(stop, dtype=np.float64),
         )  # fmt: skip
@@ -1211,6 +1222,7 @@ def _cross_edges(
     ny: int,
     tol: float,
     slabs: Slabs,
+    slab_min: float,
     same: bool,
     cull_min: int,
     stop: FloatArray,
@@ -1307,7 +1319,7 @@ def _cross_edges(
                     continue
                 if m and _segment_blocked(
                     px, py, vx, vy, ax, ay, bx, by, start, items,
-                    x0, y0, h, nx, ny, tol, slabs, seen, seen_ray, tickets, cuts, stop,
+                    x0, y0, h, nx, ny, tol, slabs, slab_min, seen, seen_ray, tickets, cuts, stop,
                 ):  # fmt: skip
                     continue
                 if k == cap:
@@ -1373,7 +1385,7 @@ def _cross_edges(
                     continue  # certainly hidden: the exact test would say blocked
                 if not _segment_blocked(
                     px, py, pv[j, 0], pv[j, 1], ax, ay, bx, by, start, items,
-                    x0, y0, h, nx, ny, tol, slabs, seen, seen_ray, tickets, cuts, stop,
+                    x0, y0, h, nx, ny, tol, slabs, slab_min, seen, seen_ray, tickets, cuts, stop,
                 ):  # fmt: skip
                     if k == cap:
                         oi, oj, cap = _grow(oi, oj, k)
@@ -1399,7 +1411,7 @@ def _cross_edges(
                 i, j, pu, pu_prev, pu_next, pv, pv_prev, pv_next, tol
             ) and not _segment_blocked(
                 px, py, pv[j, 0], pv[j, 1], ax, ay, bx, by, start, items,
-                x0, y0, h, nx, ny, tol, slabs, seen, seen_ray, tickets, cuts, stop,
+                x0, y0, h, nx, ny, tol, slabs, slab_min, seen, seen_ray, tickets, cuts, stop,
             ):  # fmt: skip
                 if k == cap:
                     oi, oj, cap = _grow(oi, oj, k)
@@ -1424,7 +1436,7 @@ def _grow(oi: IntArray, oj: IntArray, k: int) -> tuple[IntArray, IntArray, int]:
 def _grid_args(g: EdgeGrid) -> tuple[Any, ...]:
     return (
         g._ax, g._ay, g._bx, g._by, g._start, g._items,
-        g._x0, g._y0, g._h, g._nx, g._ny, g.tolerance, g._slabs,
+        g._x0, g._y0, g._h, g._nx, g._ny, g.tolerance, g._slabs, g._slab_min,
     )  # fmt: skip
 
 

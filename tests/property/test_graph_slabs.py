@@ -25,11 +25,20 @@ from tests.property.test_graph_cull import lattice_floors, polygons_in_a_row
 _NO_SLABS = (np.zeros(0), np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64)) * 2
 
 
+def _every_segment():  # type: ignore[no-untyped-def]
+    """Grids made under this try the slabs for every segment, however short."""
+    return mock.patch.object(kernels, "_SLAB_MIN_CELLS", 0.0)
+
+
 def _sets(obstacles, tol, pts):
-    """The same obstacles with slabs forced on (every map), and with none."""
+    """The same obstacles with slabs forced on (every map, every segment), and with none.
+
+    Forced for every segment: by default only those crossing many grid cells try the
+    slabs, and the small floors here have few such pairs.
+    """
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     extent = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
-    with mock.patch.object(kernels, "_SLAB_SHARE", 1.0):
+    with mock.patch.object(kernels, "_SLAB_SHARE", 1.0), _every_segment():
         slabbed = ObstacleSet(obstacles, tol, extent)
         assert slabbed._grid is not None  # built (and cached) here, with the patch
     plain = ObstacleSet(obstacles, tol, extent)
@@ -125,7 +134,8 @@ def test_the_graphs_are_the_same_with_and_without_slabs(seed, through_nodes):
             through_nodes=through_nodes,
         )
 
-    with_slabs = graph()
+    with _every_segment():
+        with_slabs = graph()
     with mock.patch.object(kernels, "_build_slabs", lambda *a: _NO_SLABS):
         without = graph()
     assert np.array_equal(with_slabs.edges, without.edges)
