@@ -287,9 +287,9 @@ _SLAB_OF_CELLS = 4.0
 #: A segment shorter than this many cells walks them: the walk is cheap, and most
 #: pairs in a graph are blocked, which the slabs cannot tell (a blocked pair pays for
 #: both).  At 6 cells every pair of a 50-rack floor tried the slabs first, and its
-#: sight-line kernels took a third longer than with none; at 96 they are a quarter
-#: faster than at 6 on floors of 50 to 400 racks and no slower at 1600, where sight
-#: lines down the aisles cross hundreds of cells (``bench/scale.py``).
+#: sight-line kernels took a fifth longer than with none; at 96 they take a tenth to a
+#: quarter less than at 6 on floors of 50 to 400 racks and no more at 1600, where
+#: sight lines down the aisles cross hundreds of cells (``bench/scale.py``).
 _SLAB_MIN_CELLS = 96.0
 
 

@@ -757,8 +757,8 @@ class Roadmap:
         own = cols["owner"][rows]
         own[:] = -1 if owner is None else owner
         if owner is None:
-            # An edge at a robot's endpoint is that robot's (its source or destination
-            # node first, as the lower end wins).
+            # An edge at a robot's endpoint is that robot's (the lower end's robot if
+            # both ends are endpoints: it is written last).
             for end in (hi, lo):
                 mine = (end >= self.n_corners) & (end < self.n_base)
                 own[mine] = (end[mine] - self.n_corners) // 2

@@ -572,8 +572,8 @@ def _assemble(
     piece_turn: float,
 ) -> Smoothed:
     # Every piece's points go into one list, made one array at the end, and each piece
-    # is a view of its rows: a path has dozens of pieces, built per attempt, and an
-    # array apiece was a third of the rounding's time (the same values either way).
+    # is a view of its rows (the same values as an array apiece): the collision
+    # samples then start from that array, not from dozens of pieces joined again.
     flat: list[float] = []
     arcs: list[int] = []  # the first row of each quadratic piece
     sizes: list[int] = []
