@@ -1,23 +1,34 @@
-# nipath service: slim Python, dependencies in their own layer, non-root, health-checked.
+# nipath service: slim Python, the exact versions of uv.lock in their own layer,
+# kernels compiled at build time, non-root, health-checked.
 FROM python:3.11-slim
 
 ENV PYTHONDONTWRITEBYTECODE=1 \
     PYTHONUNBUFFERED=1 \
     NIPATH_HOST=0.0.0.0 \
-    NIPATH_PORT=8000
+    NIPATH_PORT=8000 \
+    UV_PROJECT_ENVIRONMENT=/app/.venv \
+    UV_NO_CACHE=1 \
+    NUMBA_CACHE_DIR=/app/.numba-cache \
+    PATH=/app/.venv/bin:$PATH
 
 WORKDIR /app
 
-# Dependencies first, so code changes do not reinstall them.
-COPY pyproject.toml README.md ./
-RUN mkdir -p nipath service \
-    && touch nipath/__init__.py service/__init__.py \
-    && pip install --no-cache-dir '.[service]' \
-    && pip uninstall -y nipath
+# Dependencies first, so code changes do not reinstall them: uv at the lock's own
+# release and hashes, then exactly the lock's service set (no dev, no bench).
+COPY pyproject.toml uv.lock README.md ./
+COPY scripts/lock_tool.py ./scripts/
+RUN python scripts/lock_tool.py uv-requirement > /tmp/uv.txt \
+    && pip install --no-cache-dir --require-hashes -r /tmp/uv.txt \
+    && rm /tmp/uv.txt \
+    && uv sync --frozen --no-install-project --extra service
 
 COPY nipath ./nipath
 COPY service ./service
-RUN pip install --no-cache-dir --no-deps '.[service]'
+# The project itself, then every kernel compiled into the cache, readable by the
+# non-root user: a container is ready in seconds, not after a minute of compiling.
+RUN uv sync --frozen --no-editable --extra service \
+    && python -c "import nipath; nipath.warm_up()" \
+    && chmod -R a+rX "$NUMBA_CACHE_DIR"
 
 RUN useradd --create-home --uid 10001 nipath
 USER nipath

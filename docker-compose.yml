@@ -10,6 +10,7 @@ services:
       NIPATH_WORKERS: "2"
       NIPATH_QUEUE_SIZE: "64"
       NIPATH_TIME_BUDGET: "30"
+      NIPATH_DRAIN_TIMEOUT: "30"
       NIPATH_MAX_BODY_BYTES: "8388608"
       # NIPATH_API_KEYS: "change-me"      # then every route but health needs a bearer key
       # NIPATH_CORS_ORIGINS: "https://dispatch.example.com"
@@ -19,5 +20,6 @@ services:
       timeout: 3s
       retries: 3
       start_period: 20s
-    stop_grace_period: 70s
+    # Longer than NIPATH_DRAIN_TIMEOUT: the plans in flight finish, or are answered 503.
+    stop_grace_period: 40s
     restart: unless-stopped

@@ -974,7 +974,7 @@ class EdgeGrid:
         else:
             least = 0 if cull else len(v) + 1
         flags = np.zeros((0, 2)) if stop is None else c(stop, dtype=np.float64).reshape(-1, 2)
-        rest = (*_grid_args(self), u is v, least, flags)
+        rest: tuple[Any, ...] = (*_grid_args(self), u is v, least, flags)
         return _cross_edges(c(u), c(u_prev), c(u_next), c(v), c(v_prev), c(v_next), *rest)
 
     def blocked(self, u: Coords, v: Coords, *, stop: Coords | None = None) -> BoolArray:

@@ -366,7 +366,7 @@ class SpeedProfile:
         ndarray of float
         """
         i, _, t, _ = self._locate(s)
-        return self.node_times[i] + t  # type: ignore[no-any-return]
+        return self.node_times[i] + t
 
     def speed_at(self, s: ArrayLike) -> FloatArray:
         """Return the speed (m/s) at arc length ``s`` (metres).

@@ -255,7 +255,7 @@ def _through_both(
     # The corners lie on the side the path bulges to: left of the chord when it turns
     # right (clockwise), right of it when it turns left.
     n = -circle.turn * _left(d)
-    mid = (s + e) / 2.0
+    mid: FloatArray = (s + e) / 2.0
     corners = points[circle.covers]
     rel = corners - mid
     h = rel @ n

@@ -1,8 +1,9 @@
 """``python -m service [--host H] [--port P] [--workers N]``: run the service with uvicorn.
 
 Command-line options override the ``NIPATH_*`` environment.  Logs are JSON lines on
-stderr; SIGTERM / Ctrl-C stop accepting connections, finish the requests in flight,
-then stop the workers.
+stderr; SIGTERM / Ctrl-C stop accepting connections and new plans (503), give the
+plans in flight ``NIPATH_DRAIN_TIMEOUT`` seconds (then 503), then stop the workers.
+During start-up they stop it at once, compiling included.
 """
 
 from __future__ import annotations
@@ -10,12 +11,16 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import os
 import sys
+from types import FrameType
 
 import uvicorn
+from fastapi import FastAPI
 
 from service.config import get_settings
+from service.main import begin_stop, create_app
 
 
 class _JsonFormatter(logging.Formatter):
@@ -71,19 +76,39 @@ def main(argv: list[str] | None = None) -> int:
             os.environ[f"NIPATH_{name.upper()}"] = str(value)
     get_settings.cache_clear()
     cfg = get_settings()
-    uvicorn.run(
-        "service.main:asgi_app",
-        factory=True,
+    app = create_app(cfg)
+    config = uvicorn.Config(
+        app.state.asgi,
         host=cfg.host,
         port=cfg.port,
         log_config=LOG_CONFIG,
         access_log=False,
-        timeout_graceful_shutdown=60,
+        # The pool answers what is left 503 after the drain time; the margin lets those
+        # answers go out before uvicorn cancels the connections.
+        timeout_graceful_shutdown=math.ceil(cfg.drain_timeout) + 5,
         # uvicorn answers 503 past this many connections and tasks: a flood of idle or
         # slow clients cannot exhaust file descriptors or memory.
         limit_concurrency=cfg.max_connections,
     )
+    _Server(config, app).run()
     return 0
+
+
+class _Server(uvicorn.Server):
+    """uvicorn's server, telling the app when a stop signal arrives.
+
+    uvicorn only looks at its stop flag once the app has started, and the app starts
+    when its workers are ready: without this a SIGTERM during start-up (the workers
+    compiling the kernels) would wait for them.
+    """
+
+    def __init__(self, config: uvicorn.Config, app: FastAPI) -> None:
+        super().__init__(config)
+        self._app = app
+
+    def handle_exit(self, sig: int, frame: FrameType | None) -> None:
+        super().handle_exit(sig, frame)
+        begin_stop(self._app)
 
 
 if __name__ == "__main__":

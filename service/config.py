@@ -45,6 +45,11 @@ class Settings(BaseSettings):
     workers: int = Field(default_factory=_cores, ge=1, description="planner processes")
     queue_size: int = Field(64, ge=1, description="plans that may wait for a worker")
     time_budget: float = Field(30.0, gt=0, description="seconds a plan may take")
+    drain_timeout: float = Field(
+        30.0,
+        ge=0,
+        description="seconds a stopping service gives the plans in flight (then 503)",
+    )
     max_body_bytes: int = Field(8 * 1024 * 1024, ge=1024)
     # Sizes today's planner finishes well within the default 30 s budget on a 2-core
     # host (bench/limits.py, README "Limits the service keeps"), with room left for a

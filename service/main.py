@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import threading
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from importlib import resources
@@ -33,7 +34,7 @@ from service.config import Settings, get_settings
 from service.metrics import Metrics
 from service.middleware import CLIENT_GONE, AccessLog, ApiKeys, BodyLimit, client_gone
 from service.parsing import off_loop
-from service.pool import Outcome, PlanPool, QueueFull
+from service.pool import Outcome, PlanPool, QueueFull, ShuttingDown
 from service.problems import problem
 from service.schemas import (
     REQUEST_EXAMPLES,
@@ -75,7 +76,7 @@ _ERRORS = {
     415: "The content type is neither application/json nor multipart/form-data",
     422: "The request is invalid: `errors` lists each location and what is wrong",
     500: "The worker planning the request died, or an internal error",
-    503: "Every worker is busy and the queue is full (see Retry-After)",
+    503: "Every worker is busy and the queue is full, or the service is stopping (see Retry-After)",
     504: "The plan exceeded its time budget; its worker was replaced",
 }
 #: The answer to REQUEST_EXAMPLES["straight"] (a test compares it with the library's).
@@ -342,6 +343,30 @@ def _request_id(request: Request) -> str:
     return str(request.scope.get("state", {}).get("request_id", ""))
 
 
+def _shutting_down() -> Response:
+    return problem(
+        503,
+        "shutting-down",
+        "the service is stopping and takes no more plans (NIPATH_DRAIN_TIMEOUT); "
+        "retry, on another replica if there is one",
+        headers={"Retry-After": "1"},
+    )
+
+
+def begin_stop(app: FastAPI) -> None:
+    """Begin a graceful stop (the server's SIGTERM / Ctrl-C handler calls this).
+
+    New plans are answered 503 from now on; workers still starting are stopped at once,
+    so a stop during start-up (compiling the kernels) does not wait for them; plans in
+    flight get ``NIPATH_DRAIN_TIMEOUT`` seconds, then are answered 503.  Safe to call
+    from a signal handler, and more than once.
+    """
+    app.state.stopping.set()
+    pool: PlanPool | None = getattr(app.state, "pool", None)
+    if pool is not None:
+        pool.drain(app.state.settings.drain_timeout)
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the application (a fresh one per call, for tests).
 
@@ -363,7 +388,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             on_restart=metrics.worker_restarts.inc,
         )
         app.state.pool = pool
-        # Serve only once the workers have imported the planner.
+        if app.state.stopping.is_set():  # stopped while the pool was being made
+            pool.drain(cfg.drain_timeout)
+        # Serve only once the workers have imported the planner (at once, not ready, when
+        # a stop came first: begin_stop() stops workers still starting).
         await asyncio.get_running_loop().run_in_executor(None, pool.wait_ready)
         log.info(
             orjson.dumps(
@@ -373,7 +401,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         try:
             yield
         finally:
-            await asyncio.get_running_loop().run_in_executor(None, pool.close)
+            await asyncio.get_running_loop().run_in_executor(None, pool.close, cfg.drain_timeout)
             log.info('{"event": "shutdown"}')
 
     app = FastAPI(
@@ -394,6 +422,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = cfg
     app.state.metrics = metrics
+    # Set by begin_stop() (a signal handler): a stop that comes before the pool exists.
+    app.state.stopping = threading.Event()
 
     @app.exception_handler(RequestValidationError)
     async def _on_validation(request: Request, exc: RequestValidationError) -> Response:
@@ -627,6 +657,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             future = pool.submit(
                 parsed, picture=picture, budget=budget, limits=limits, vda5050=vda5050
             )
+        except ShuttingDown:
+            return _shutting_down()
         except QueueFull:
             return problem(
                 503,
@@ -648,6 +680,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             return Response(outcome.body + b"\n", media_type=answer)
         if outcome.kind == "input_error":
             return _invalid(outcome.location, outcome.message)
+        if outcome.kind == "unavailable":
+            return _shutting_down()
         if outcome.kind == "timeout":
             return problem(
                 504,

@@ -25,14 +25,14 @@ import resource
 import threading
 import time
 from collections.abc import Awaitable, Callable
-from concurrent.futures import Future
+from concurrent.futures import Future, InvalidStateError
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from typing import Any
 
 import orjson
 
-__all__ = ["TOO_LARGE", "Outcome", "PlanPool", "QueueFull"]
+__all__ = ["TOO_LARGE", "Outcome", "PlanPool", "QueueFull", "ShuttingDown"]
 
 #: What a plan that ran out of its worker's memory is told (a 422, not a 500).
 TOO_LARGE = (
@@ -48,11 +48,17 @@ class QueueFull(Exception):
     """Every worker is busy and the queue is full: try again later."""
 
 
+class ShuttingDown(Exception):
+    """The service is stopping: it takes no new plans (another replica may)."""
+
+
 @dataclass(frozen=True, slots=True)
 class Outcome:
     """What a worker made of one job."""
 
-    kind: str  # "ok", "input_error", "timeout", "crashed", "cancelled", "error"
+    # "ok", "input_error", "timeout", "crashed", "cancelled", "error", and
+    # "unavailable": still unfinished when the service's drain time ran out.
+    kind: str
     body: bytes = b""
     location: str = ""
     message: str = ""
@@ -183,6 +189,8 @@ class _Worker:
         self.restarts = 0
         self.on_restart: Callable[[], None] = lambda: None
         self.job: _Job | None = None
+        # Set once the pool stops: the process is never started again.
+        self.stopped = False
         self.start()
 
     def start(self) -> None:
@@ -205,13 +213,15 @@ class _Worker:
 
     def restart(self) -> None:
         self.kill()
+        if self.stopped:
+            return
         self.restarts += 1
         self.on_restart()
         self.start()
 
     def wait_ready(self, timeout: float = 120.0) -> None:
         """Block until the worker has imported nipath (or died)."""
-        if self.ready or self.conn is None:
+        if self.ready or self.conn is None or self.stopped:
             return
         try:
             if self.conn.poll(timeout) and self.conn.recv() == ("ready",):
@@ -258,6 +268,8 @@ class PlanPool:
         # The job of each future not yet done, for abandon().
         self._jobs: dict[Future[Outcome], _Job] = {}
         self._closed = False
+        self._draining = False
+        self._lock = threading.Lock()
         for t in self._threads:
             t.start()
 
@@ -297,6 +309,8 @@ class PlanPool:
         the map is read, for maps whose size is unknown before (SVG, GeoJSON).
         ``vda5050`` answers the VDA 5050 orders (:func:`nipath.to_vda5050`) instead.
         """
+        if self._draining or self._closed:
+            raise ShuttingDown
         job = _Job(request, picture, budget, limits or {}, vda5050=vda5050)
         self._jobs[job.future] = job  # before the queue: a driver may finish it at once
         try:
@@ -336,9 +350,48 @@ class PlanPool:
         return None
 
     def wait_ready(self, timeout: float = 120.0) -> bool:
-        """Block until every worker has started (or ``timeout``); return whether all did."""
+        """Block until every worker has started (or ``timeout``); return whether all did.
+
+        Returns at once, False, when :meth:`stop` ran while a worker was starting.
+        """
         deadline = time.monotonic() + timeout
         return all(e.wait(max(0.0, deadline - time.monotonic())) for e in self._started)
+
+    def drain(self, timeout: float) -> None:
+        """Begin stopping: take no new plans, and give the ones in flight ``timeout`` s.
+
+        A worker still starting (importing, compiling the kernels) has no plan to finish
+        and is stopped at once.  Plans not finished when the time is up are answered
+        ``"unavailable"`` and their workers stopped.  Returns at once; :meth:`close`
+        then waits for the rest.
+        """
+        with self._lock:
+            if self._draining:
+                return
+            self._draining = True
+        for w in self._workers:
+            if not w.ready:
+                w.stopped = True
+                w.kill()
+        timer = threading.Timer(timeout, self.stop)
+        timer.daemon = True
+        timer.start()
+
+    def stop(self) -> None:
+        """Stop now: every plan not finished is answered ``"unavailable"``, workers killed."""
+        self._draining = True
+        for w in self._workers:
+            w.stopped = True
+        for future, job in list(self._jobs.items()):
+            job.abandoned = True
+            _settle(future, Outcome("unavailable"))
+        while True:  # the queued jobs are answered above; make room for the sentinels
+            try:
+                self._queue.get_nowait()
+            except queue.Empty:
+                break
+        for w in self._workers:
+            w.kill()
 
     def _drive(self, i: int) -> None:
         worker = self._workers[i]
@@ -348,6 +401,8 @@ class PlanPool:
             try:
                 job = self._queue.get(timeout=_WATCH_SECONDS)
             except queue.Empty:
+                if worker.stopped:
+                    return
                 if not self._closed and not worker.process.is_alive():
                     worker.restart()  # died while idle: replace it before any plan needs it
                     worker.wait_ready()
@@ -360,12 +415,11 @@ class PlanPool:
             worker.job = job
             try:
                 if job.abandoned or not job.future.set_running_or_notify_cancel():
-                    if not job.future.done():
-                        job.future.set_result(Outcome("cancelled"))
+                    _settle(job.future, Outcome("cancelled"))
                     continue
-                job.future.set_result(self._run(worker, job))
+                _settle(job.future, self._run(worker, job))
             except Exception as err:  # a driver thread must never die with its job
-                job.future.set_result(Outcome("error", message=repr(err)))
+                _settle(job.future, Outcome("error", message=repr(err)))
             finally:
                 worker.job = None
                 self._jobs.pop(job.future, None)
@@ -375,6 +429,8 @@ class PlanPool:
         if worker.conn is None or not worker.process.is_alive():
             worker.restart()
         worker.wait_ready()
+        if worker.stopped:
+            return Outcome("unavailable", seconds=time.perf_counter() - t0)
         if job.abandoned:  # its client left while the worker was being replaced
             return Outcome("cancelled", seconds=time.perf_counter() - t0)
         conn = worker.conn
@@ -409,17 +465,32 @@ class PlanPool:
             return Outcome("input_error", location=msg[1], message=msg[2], seconds=elapsed)
         return Outcome("error", message=msg[1], seconds=elapsed)
 
-    def close(self) -> None:
-        """Let queued plans finish, then stop the workers."""
+    def close(self, timeout: float = 60.0) -> None:
+        """Let queued plans finish (for at most ``timeout`` s), then stop the workers.
+
+        Plans still unfinished then are answered ``"unavailable"``.
+        """
         if self._closed:
             return
+        self.drain(timeout)
         self._closed = True
         for _ in self._threads:
-            self._queue.put(None)
+            try:
+                self._queue.put(None, timeout=timeout)
+            except queue.Full:
+                self.stop()
+                self._queue.put(None)
+        deadline = time.monotonic() + timeout + 1.0
         for t in self._threads:
-            t.join(timeout=60)
+            t.join(timeout=max(0.0, deadline - time.monotonic()))
+        self.stop()
         for w in self._workers:
-            if w.conn is not None:
-                w.conn.close()
-            w.process.join(5)
-            w.kill()
+            w.process.join(1)
+
+
+def _settle(future: Future[Outcome], outcome: Outcome) -> None:
+    """Give ``future`` its outcome unless it has one (a stopped pool answers first)."""
+    try:
+        future.set_result(outcome)
+    except InvalidStateError:
+        pass

@@ -24,6 +24,24 @@ def test_dockerfile_slim_nonroot_healthcheck_and_command():
     first_install = next(k for k, i in enumerate(ins) if "pip install" in i)
     code_copy = next(k for k, i in enumerate(ins) if i.startswith("COPY nipath"))
     assert first_install < code_copy
+
+
+def test_dockerfile_installs_exactly_the_lock_and_compiles_the_kernels_at_build():
+    ins = instructions()
+    runs = [i for i in ins if i.startswith("RUN ")]
+    lock_copy = next(k for k, i in enumerate(ins) if i.startswith("COPY") and "uv.lock" in i)
+    syncs = [k for k, i in enumerate(ins) if "uv sync" in i]
+    assert syncs and lock_copy < syncs[0]
+    for k in syncs:
+        assert "--frozen" in ins[k]  # never re-resolved in the image
+    # pip only bootstraps uv, at the hashes in the lock
+    for i in runs:
+        if "pip install" in i:
+            assert "--require-hashes" in i and "uv-requirement" in i
+    user = max(k for k, i in enumerate(ins) if i.startswith("USER "))
+    warm = next(k for k, i in enumerate(ins) if "warm_up()" in i)
+    assert warm < user  # compiled at build time, as root, then made readable
+    assert "NUMBA_CACHE_DIR" in " ".join(ins) and "a+rX" in ins[warm]
     for path in ("pyproject.toml", "nipath", "service"):
         assert (ROOT / path).exists()
 
@@ -40,3 +58,6 @@ def test_compose_service_port_healthcheck_settings():
 
     known = {f"NIPATH_{name.upper()}" for name in Settings.model_fields}
     assert set(env) <= known
+    # docker stop waits longer than the service drains
+    grace = int(str(svc["stop_grace_period"]).rstrip("s"))
+    assert grace > float(env["NIPATH_DRAIN_TIMEOUT"])

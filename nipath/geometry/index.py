@@ -318,5 +318,5 @@ def distinct(values: IntArray) -> IntArray:
     keep = np.empty(len(values), dtype=bool)
     keep[0] = True
     keep[1:] = values[1:] != values[:-1]
-    out = values[keep]
-    return out
+    kept: IntArray = np.compress(keep, values)
+    return kept

@@ -23,9 +23,16 @@ def free_port() -> int:
 
 
 class Server:
-    def __init__(self, **settings: object) -> None:
+    def __init__(
+        self, *, wait: bool = True, env: dict[str, str] | None = None, **settings: object
+    ) -> None:
         self.port = free_port()
-        env = {**os.environ, "NIPATH_HOST": "127.0.0.1", "NIPATH_PORT": str(self.port)}
+        env = {
+            **os.environ,
+            **(env or {}),
+            "NIPATH_HOST": "127.0.0.1",
+            "NIPATH_PORT": str(self.port),
+        }
         env.update({f"NIPATH_{k.upper()}": str(v) for k, v in settings.items()})
         # A file, not a pipe: a full pipe would block the server's logging.
         self._log = tempfile.TemporaryFile()
@@ -37,7 +44,12 @@ class Server:
             stderr=subprocess.STDOUT,
         )
         self.url = f"http://127.0.0.1:{self.port}"
-        deadline = time.monotonic() + 90
+        self.started = time.monotonic()
+        if wait:
+            self.wait_ready()
+
+    def wait_ready(self, timeout: float = 90) -> None:
+        deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
                 raise RuntimeError(self.log())
