@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _canonical(name: str) -> str:
-    """A distribution name as the lock spells it (PEP 503 normalised)."""
+    """Return a distribution name as the lock spells it (PEP 503 normalised)."""
     return re.sub(r"[-_.]+", "-", name).lower()
 
 
@@ -54,7 +54,7 @@ def _requirement_names(specs: list[str]) -> dict[str, str]:
 
 
 def _locked_requirements(root: dict[str, Any]) -> dict[tuple[str | None, str], str]:
-    """The lock's copy of the project's requirements: (extra, name) -> specifier."""
+    """Return the lock's copy of the project's requirements: (extra, name) -> specifier."""
     meta = root.get("metadata", {})
     out: dict[tuple[str | None, str], str] = {}
     for req in meta.get("requires-dist", []):
