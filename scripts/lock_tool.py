@@ -88,8 +88,7 @@ def check(lock: dict[str, Any], project: dict[str, Any]) -> list[str]:
         spec = re.sub(r"^\[[^\]]*\]", "", spec)  # extras of the dependency itself
         if spec != re.sub(r"\s+", "", locked[key]):
             problems.append(
-                f"{key[1]}: pyproject.toml says {spec!r}, uv.lock was resolved for "
-                f"{locked[key]!r}"
+                f"{key[1]}: pyproject.toml says {spec!r}, uv.lock was resolved for {locked[key]!r}"
             )
     versions = {p["name"] for p in lock["package"]}
     for _extra, name in wanted:
