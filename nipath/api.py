@@ -17,6 +17,7 @@ from nipath.motion import add_timing, parse_motion
 from nipath.pieces import sample_path
 from nipath.planner import Plan, Reason, RobotPlan, plan
 from nipath.problem import Problem
+from nipath.schedule import add_waits, drop_waits_on
 from nipath.vda5050 import parse_vda5050
 from nipath.verify import Verdict, verify
 
@@ -120,7 +121,11 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
                 min_turn_radius=None,
                 segments=None,
                 wave=None,
+                waits=[],
             )
+        # Waits on a robot that no longer drives go; it stands at its source now, which
+        # the standing check holds every path to.
+        drop_waits_on(body, {f["id"] for f in hit})
         summary = body["summary"]
         summary["planned"] -= len(hit)
         summary["discarded"] += len(hit)
@@ -171,6 +176,7 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     t1 = time.perf_counter()
     result = plan(problem, clock=time.perf_counter)
     body = plan_to_geojson(problem, result)
+    add_waits(problem, body)
     t2 = time.perf_counter()
     verdict = _certify(problem, body)
     if motion is not None:

@@ -567,11 +567,15 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
 
     Notes
     -----
-    Wave ``k`` starts when the last robot of the wave before it has arrived; the first
-    wave starts at 0.
+    With ``properties.waits`` (every body of :func:`nipath.plan_json`), a robot starts
+    as soon as every robot it waits for has reached the wait's ``distance``; a wait
+    held further along (``at > 0``) is held at the source instead, which honours it
+    too.  A body without waits is timed by waves: wave ``k`` starts when the last robot
+    of the wave before it has arrived; the first wave starts at 0.
     """
     chord = float(body["summary"]["chord_error"])
     found: list[tuple[str, int, float, tuple[float, ...]]] = []
+    stations: dict[str, FloatArray] = {}
     planned = [f for f in body["features"] if f["properties"].get("status") == "planned"]
     paths = [pieces_from_segments(f["properties"]["segments"]) for f in planned]
     if paths:
@@ -597,6 +601,9 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
         duration = float(t1 - t0)
         t[0], t[-1] = 0.0, duration
         found.append((str(props["robot_id"]), _wave(props), duration, tuple(t.tolist())))
+        stations[str(props["robot_id"])] = s - s[0]  # from its own source (laid end to end)
+    if any("waits" in f["properties"] for f in planned):
+        return _timing_by_waits(planned, found, stations)
     starts: dict[int, float] = {}
     clock = 0.0
     for wave in sorted({w for _, w, _, _ in found}):
@@ -607,6 +614,46 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
         for rid, wave, duration, times in found
     }
     return Timing(robots, clock)
+
+
+def _timing_by_waits(
+    planned: list[dict[str, Any]],
+    found: list[tuple[str, int, float, tuple[float, ...]]],
+    stations: dict[str, FloatArray],
+) -> Timing:
+    """Start every robot once the robots it waits for are where its waits say."""
+    own = {rid: (wave, duration, times) for rid, wave, duration, times in found}
+    waits = {
+        str(f["properties"]["robot_id"]): [
+            (str(w["robot_id"]), float(w["distance"])) for w in f["properties"]["waits"] or []
+        ]
+        for f in planned
+    }
+    start: dict[str, float] = {}
+
+    def reached(rid: str, distance: float) -> float:
+        _, duration, times = own[rid]
+        s = stations[rid]
+        if distance >= s[-1]:
+            return start[rid] + duration
+        return start[rid] + float(np.interp(distance, s, np.asarray(times)))
+
+    # The waits of a certified plan have no cycle: each round settles one robot at least.
+    for _ in range(len(own) + 1):
+        if len(start) == len(own):
+            break
+        for rid in own:
+            if rid in start or any(other not in start for other, _ in waits[rid]):
+                continue
+            start[rid] = max((reached(o, d) for o, d in waits[rid]), default=0.0)
+    if len(start) < len(own):
+        raise ValueError("the waits form a cycle: no execution brings every robot home")
+    robots = {
+        rid: RobotTiming(rid, wave, start[rid], duration, times)
+        for rid, (wave, duration, times) in own.items()
+    }
+    makespan = max((start[r] + own[r][1] for r in own), default=0.0)
+    return Timing(robots, makespan)
 
 
 def add_timing(body: dict[str, Any], motion: Motion) -> None:

@@ -8,10 +8,13 @@ checks, on the exact pieces, that every planned path
   is positive, matching tangents (G1; with ``R = 0`` a path is a polyline),
 * turns no tighter than the turning radius (``curvature`` smoothing) and reports its
   true minimum radius and length,
-* stays inside the bounds and out of every obstacle's interior, and
-* shares no point with any other path of its wave (``properties.wave``, 1 when
-  absent), and keeps the separation from every robot standing still meanwhile: those
-  of earlier waves at their destinations, of later waves (or discarded) at sources.
+* stays inside the bounds and out of every obstacle's interior,
+* keeps the separation from every other robot at all times, under every execution
+  that honours the waits (``properties.waits``; any speeds, pauses and delays): robots
+  that no wait orders must keep their whole paths apart, the others are checked in
+  their coordination space by :mod:`nipath.coordination`, which also rejects malformed
+  waits and waits that deadlock; ``properties.wave`` is information only, and
+* keeps the separation from every robot that is not planned (it stands at its source).
 
 It is written apart from the planner on purpose: it uses the obstacles as given (merged
 by shapely, not by the planner's code), measures distances with GEOS rather than the
@@ -33,7 +36,8 @@ import numpy as np
 import shapely
 from scipy.integrate import quad
 
-from nipath._types import FloatArray
+from nipath._types import BoolArray, FloatArray
+from nipath.coordination import Closure, Wait, check_pairs, incomplete, parse_waits, path_lengths
 from nipath.geometry import Tolerance, polygons, shrink
 from nipath.io import load_problem
 from nipath.problem import Problem, Smoothing
@@ -374,7 +378,6 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
         return Verdict((Violation("", "structure", "the plan needs one feature per robot"),))
     radius = prob.options.turning_radius
     paths: dict[int, list[FloatArray]] = {}
-    waves: dict[int, int] = {}
     pending: list[tuple[int, int, dict[str, Any]]] = []
     for i, (robot, feat) in enumerate(zip(robots, features, strict=True)):
         rid = robot.id
@@ -390,7 +393,6 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
         if not isinstance(wave, int) or isinstance(wave, bool) or wave < 1:
             bad.append(Violation(rid, "structure", f"features[{i}]: wave must be an integer >= 1"))
             continue
-        waves[i] = wave
         parsed = _parse(feat, f"features[{i}]")
         if isinstance(parsed, str):
             bad.append(Violation(rid, "structure", parsed))
@@ -419,11 +421,62 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
     chords = _ChordSet(paths)
     bad += _check_obstacles(prob, paths, chords)
     bad += _check_pinches(prob, paths, chords)
-    for wave in sorted(set(waves.values())):
-        in_wave = {i: p for i, p in paths.items() if waves[i] == wave}
-        bad += _check_separation(prob, in_wave, chords)
-    bad += _check_standing(prob, paths, waves, chords)
+    bad += _check_time(prob, paths, features, chords)
+    bad += _check_standing(prob, paths, chords)
     return Verdict(tuple(bad))
+
+
+def _check_time(
+    prob: Problem, paths: dict[int, list[FloatArray]], features: list[Any], chords: _ChordSet
+) -> list[Violation]:
+    """Check the waits: well formed, free of deadlock, and keeping every pair apart.
+
+    Robots ordered by no wait, directly or through others, may meet at any time: their
+    whole paths must keep apart (:func:`_check_separation`).  The others are checked in
+    their coordination space (:func:`nipath.coordination.check_pairs`).
+    """
+    robots = prob.robots
+    tol = prob.tolerance
+    ids = {r.id: i for i, r in enumerate(robots)}
+    lengths = path_lengths(paths)
+    waits: dict[int, list[Wait]] = {}
+    out: list[Violation] = []
+    for i in paths:
+        props = features[i].get("properties") or {}
+        ws, problems = parse_waits(
+            props.get("waits"), i, ids, set(paths), lengths, slack=tol.linear
+        )
+        waits[i] = ws
+        out += [Violation(robots[i].id, "wait", p) for p in problems]
+    for i, at in sorted(incomplete(waits, lengths).items()):
+        on = sorted({robots[w.robot].id for w in waits[i] if w.at <= at})
+        out.append(
+            Violation(
+                robots[i].id,
+                "deadlock",
+                f"no execution of the waits brings it home: it stays at {at:.9g} "
+                f"waiting for {', '.join(repr(r) for r in on)}",
+            )
+        )
+    related = Closure(waits).related(len(robots))
+    either = related | related.T
+    out += _check_separation(prob, paths, chords, apart=~either)
+    if either.any():
+        sep = prob.options.separation
+        gap = sep - tol.separation if sep > 0 else tol.separation
+        step = max(2.0 * gap, tol.scale / 64.0)
+        res = tol.separation / 8.0
+        for i, j in sorted(check_pairs(paths, waits, related, gap, step, res)):
+            ri, rj = robots[i].id, robots[j].id
+            out.append(
+                Violation(
+                    ri,
+                    "time_collision",
+                    f"{ri!r} and {rj!r} can meet: their waits leave a timing that brings "
+                    "them within the separation",
+                )
+            )
+    return out
 
 
 def _tangents(ctrl: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -745,30 +798,21 @@ def _clear(chords: _ChordSet, targets: dict[int, Any], reach: float, tol_sep: fl
 def _check_standing(
     prob: Problem,
     paths: dict[int, list[FloatArray]],
-    waves: dict[int, int],
     chords: _ChordSet,
 ) -> list[Violation]:
-    """No path comes near a robot standing still while it drives.
+    """No path comes near a robot that is not planned: it stands at its source throughout.
 
-    During wave k the robots of earlier waves stand at their destinations, those of
-    later waves and the discarded ones at their sources.
+    (Planned robots waiting at their sources or parked at their destinations are the
+    ends of their paths, which the separation and time checks keep apart.)
     """
     robots = prob.robots
     src = np.array([r.source for r in robots], dtype=float).reshape(-1, 2)
-    dst = np.array([r.destination for r in robots], dtype=float).reshape(-1, 2)
-    wave_of = np.zeros(len(robots), dtype=np.int64)  # 0: not planned
-    for j, w in waves.items():
-        wave_of[j] = w
-    everyone = np.arange(len(robots))
+    standing = np.array([i not in paths for i in range(len(robots))], dtype=bool)
     targets = {}
-    for i, w in waves.items():
-        # In robot order: every other robot not of this wave, at its destination if
-        # of an earlier wave, else at its source.
-        there = (wave_of != w) & (everyone != i)
-        if there.any():
-            done = (wave_of > 0) & (wave_of < w)
-            spots = np.where(done[:, None], dst, src)[there]
-            targets[i] = shapely.multipoints(spots)
+    if standing.any():
+        spots = shapely.multipoints(src[standing])
+        for i in paths:
+            targets[i] = spots
     if not targets:
         return []
     tol = prob.tolerance
@@ -788,7 +832,9 @@ def _check_separation(
     prob: Problem,
     paths: dict[int, list[FloatArray]],
     chords: _ChordSet,
+    apart: BoolArray | None = None,
 ) -> list[Violation]:
+    """Pairs of paths that come within the separation (of the pairs ``apart`` marks)."""
     if len(paths) < 2:
         return []
     tol = prob.tolerance
@@ -813,6 +859,8 @@ def _check_separation(
     grow = within * (1.0 + 1e-6) + 1e-9 * (1.0 + scale)
     qi, ti = tree.query(shapely.box(x0 - grow, y0 - grow, x1 + grow, y1 + grow))
     keep = (qi < ti) & (robot[qi] != robot[ti])
+    if apart is not None:
+        keep &= apart[robot[qi], robot[ti]]
     qi, ti = qi[keep], ti[keep]
     d0 = shapely.distance(lines[qi], lines[ti])
     near = d0 <= within

@@ -260,7 +260,8 @@ class PlanRequest(_Strict):
         False,
         description=(
             "When true, robots not planned in wave 1 are planned again in wave 2, 3, ... "
-            "(wave k starts when every robot of wave k-1 has arrived). Default false."
+            "(a robot of a later wave waits, in `properties.waits`, for the robots of earlier "
+            "waves whose paths come near its own). Default false."
         ),
     )
     motion: Motion | None = Field(
@@ -296,6 +297,14 @@ class Segment(_Open):
         description="`line` (2 points), `quadratic` Bezier (3 control points) or `cubic` (4)."
     )
     points: list[Point] = Field(min_length=2, max_length=4, description="Map units.")
+
+
+class Wait(_Open):
+    """Hold at arc length ``at`` or before until ``robot_id`` is at ``distance`` or beyond."""
+
+    at: float = Field(ge=0, description="Arc length of this robot's own path, map units.")
+    robot_id: str = Field(description="The robot waited for (planned, not this one).")
+    distance: float = Field(gt=0, description="Arc length of that robot's path, map units.")
 
 
 class LineString(_Open):
@@ -342,14 +351,28 @@ class FeatureProperties(_Open):
         description="The exact path, end to end, G1-continuous; null if discarded."
     )
     wave: int | None = Field(
-        None, ge=1, description="The wave (from 1) the robot drives in; null when discarded."
+        None,
+        ge=1,
+        description=(
+            "The wave (from 1) the robot was planned in; null when discarded. Information "
+            "only: `waits` orders the robots in time."
+        ),
+    )
+    waits: list[Wait] = Field(
+        default_factory=list,
+        description=(
+            "Hold at arc length `at` of this path (or before) until robot `robot_id` is at "
+            "arc length `distance` of its own path (or beyond); `at: 0` means do not start. "
+            "Any execution that honours every wait is collision-free and deadlock-free "
+            "(certified)."
+        ),
     )
     start_s: float | None = Field(
         None,
         ge=0,
         description=(
-            "With `motion`: when the robot's wave starts, s after the first wave's start; "
-            "null when discarded."
+            "With `motion`: when the robot starts, s after the first start (once the robots "
+            "it waits for are where its waits say); null when discarded."
         ),
     )
     duration_s: float | None = Field(

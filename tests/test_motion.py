@@ -243,13 +243,15 @@ def demo_with(**motion):
     return req
 
 
-def test_waves_start_when_the_previous_wave_has_arrived():
+def test_without_waits_waves_start_when_the_previous_wave_has_arrived():
     out = nipath.plan_json(demo_with())
     planned = [f for f in out["features"] if f["properties"]["status"] == "planned"]
     assert len(planned) >= 3
-    # Put the planned robots into three waves by hand (whatever the planner does).
+    # Put the planned robots into three waves by hand (whatever the planner does), in a
+    # body without waits (as an older client's).
     for k, feat in enumerate(planned):
         feat["properties"]["wave"] = 1 + k % 3
+        del feat["properties"]["waits"]
     add_timing(out, parse_motion({"max_speed": 1.5, "max_accel": 0.5}))
     props = [f["properties"] for f in planned]
     end = {
@@ -267,15 +269,74 @@ def test_without_waves_every_robot_starts_at_zero():
     if all(p.get("wave") in (None, 1) for p in planned):
         assert {p["start_s"] for p in planned} == {0.0}
         assert out["summary"]["makespan_s"] == max(p["duration_s"] for p in planned)
-    else:  # the planner made waves itself: the rule of the test above holds
-        by_wave = {}
-        for p in planned:
-            by_wave.setdefault(p["wave"], []).append(p)
-        clock = 0.0
-        for w in sorted(by_wave):
-            assert {p["start_s"] for p in by_wave[w]} == {clock}
-            clock += max(p["duration_s"] for p in by_wave[w])
-        assert out["summary"]["makespan_s"] == pytest.approx(clock)
+    else:  # the planner made waves itself: the waits order them
+        check_starts_follow_the_waits(out)
+
+
+def check_starts_follow_the_waits(out):
+    feats = {f["id"]: f["properties"] for f in out["features"]}
+    planned = {k: p for k, p in feats.items() if p["status"] == "planned"}
+    for p in planned.values():
+        arrivals = [
+            planned[w["robot_id"]]["start_s"] + planned[w["robot_id"]]["duration_s"]
+            for w in p["waits"]
+        ]
+        assert all(w["at"] == 0.0 for w in p["waits"])
+        assert p["start_s"] == pytest.approx(max(arrivals, default=0.0))
+    ends = [p["start_s"] + p["duration_s"] for p in planned.values()]
+    assert out["summary"]["makespan_s"] == pytest.approx(max(ends))
+
+
+@pytest.mark.parametrize("strategy", ["thesis", "lanes"])
+def test_wave_robots_start_when_the_robots_they_wait_for_arrive(strategy):
+    from nipath.scenarios import aisles
+
+    req = {
+        **aisles(20, 24, seed=0).request,
+        "waves": True,
+        "strategy": strategy,
+        "motion": {"max_speed": 1.5, "max_accel": 0.5},
+    }
+    out = nipath.plan_json(req)
+    assert out["summary"]["waves"] > 1 and out["summary"]["verified"]
+    check_starts_follow_the_waits(out)
+    # Robots that wait for nobody start at once, whatever their wave.
+    props = [f["properties"] for f in out["features"] if f["properties"]["status"] == "planned"]
+    assert any(p["wave"] > 1 and p["start_s"] == 0.0 for p in props) or all(
+        p["waits"] for p in props if p["wave"] > 1
+    )
+    # and the waits' schedule is never later than the wave rule's
+    old = copy.deepcopy(out)
+    for f in old["features"]:
+        del f["properties"]["waits"]
+    rule = timing(old, parse_motion(req["motion"])).makespan_s
+    assert out["summary"]["makespan_s"] <= rule + 1e-9
+
+
+def test_a_wait_part_way_starts_the_robot_when_the_other_is_there():
+    body = {
+        "summary": {"chord_error": 0.01},
+        "features": [
+            {
+                "geometry": {"coordinates": [[0, 0], [10, 0]]},
+                "properties": {
+                    "robot_id": rid,
+                    "status": "planned",
+                    "segments": [{"type": "line", "points": [[0, y], [10, y]]}],
+                    "waits": waits,
+                },
+            }
+            for rid, y, waits in (
+                ("a", 0, []),
+                ("b", 5, [{"at": 0.0, "robot_id": "a", "distance": 5.0}]),
+            )
+        ],
+    }
+    got = timing(body, Motion(1.0, 1.0, 1.0, 1.0))
+    a, b = got.robots["a"], got.robots["b"]
+    # a reaches 5 (half way) at its half time, by symmetry of its profile
+    assert b.start_s == pytest.approx(a.duration_s / 2)
+    assert got.makespan_s == pytest.approx(b.start_s + b.duration_s)
 
 
 def test_timing_does_not_change_its_input_and_is_deterministic():

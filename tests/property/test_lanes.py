@@ -66,17 +66,27 @@ def test_a_robot_goes_round_the_end_of_an_earlier_path_within_its_turning_radius
     assert b.bounds[0] < 0 or b.bounds[2] > 8
 
 
-def test_a_cross_wave_meeting_is_valid_and_one_inside_a_wave_is_caught():
-    # Under the thesis strategy the second robot cannot go round the first: wave 2.
+def test_a_cross_wave_meeting_is_held_by_a_wait_and_caught_without_it():
+    # Under the thesis strategy the second robot cannot go round the first: wave 2,
+    # which waits at its source for the first to arrive.
     body = request([], [((0, 0), (10, 10)), ((0, 10), (10, 0))], waves=True, strategy="thesis")
     out = nipath.plan_json(body)
     assert out["summary"]["verified"], out["summary"]["violations"]
     assert sorted(f["properties"]["wave"] for f in out["features"]) == [1, 2]
+    first, second = sorted(out["features"], key=lambda f: f["properties"]["wave"])
+    assert first["properties"]["waits"] == []
+    assert second["properties"]["waits"] == [
+        {"at": 0.0, "robot_id": first["id"], "distance": first["properties"]["length"]}
+    ]
+    # The wave number alone orders nothing: without the wait the paths cross.
     planted = copy.deepcopy(out)
     for f in planted["features"]:
-        f["properties"]["wave"] = 1
+        f["properties"]["waits"] = []
     verdict = nipath.verify(body, planted)
     assert not verdict.ok and {v.kind for v in verdict.violations} == {"crossing"}
+    for f in planted["features"]:
+        f["properties"]["wave"] = 1
+    assert {v.kind for v in nipath.verify(body, planted).violations} == {"crossing"}
 
 
 def test_a_path_that_passes_a_robot_standing_still_is_caught():
@@ -94,10 +104,15 @@ def test_a_path_that_passes_a_robot_standing_still_is_caught():
         length=10.0,
         min_turn_radius=None,
     )
+    # Waiting for the first to arrive does not help: it is parked on the way.
+    first = planted["features"][0]
+    second["properties"]["waits"] = [
+        {"at": 0.0, "robot_id": first["id"], "distance": first["properties"]["length"]}
+    ]
     verdict = nipath.verify(body, planted)
-    assert {v.kind for v in verdict.violations} == {"standing"}
-    # In wave 1 it would meet the first path as well.
-    second["properties"]["wave"] = 1
+    assert {v.kind for v in verdict.violations} == {"time_collision"}
+    # Not waiting, it meets the first path as well.
+    second["properties"]["waits"] = []
     kinds = {v.kind for v in nipath.verify(body, planted).violations}
     assert "crossing" in kinds
 

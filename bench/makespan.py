@@ -1,0 +1,78 @@
+"""Makespan of wave plans: ordered by waits against the old "wave k-1 has arrived" rule.
+
+    .venv/bin/python bench/makespan.py [--quick]
+
+For each floor (aisles and random convex obstacles, with footprints) and strategy
+(`thesis` and `lanes`, both with waves), it prints the robots planned, the waves, the
+holds, and three makespans divided by the lower bound (the longest trip of a planned
+robot alone on the map, each planned alone with the same options): the nominal
+schedule of the waits (what `plan_json` answers), and the wave rule on the same paths.
+Plans are the same in both columns: only the start times differ.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import time
+
+import nipath
+from nipath.motion import parse_motion, timing
+from nipath.scenarios import aisles, random_pairs
+
+MOTION = {"max_speed": 1.5, "max_accel": 0.5, "max_decel": 0.8, "max_lateral_accel": 0.3}
+
+
+def floors(quick: bool):
+    sizes = ((20, 24), (40, 50)) if quick else ((20, 24), (40, 50), (80, 100))
+    for racks, robots in sizes:
+        yield f"aisles-{racks}", aisles(racks, robots, seed=0).request
+    for obstacles, robots in ((25, 25),) if quick else ((25, 25), (50, 50)):
+        yield f"random-{obstacles}", random_pairs(obstacles, robots, seed=0).request
+
+
+def alone(request, robot):
+    req = {**request, "robots": [robot], "waves": False}
+    body = nipath.plan_json(req)
+    d = body["features"][0]["properties"].get("duration_s")
+    return d
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="the two smaller floors of each kind")
+    args = ap.parse_args()
+    motion = parse_motion(MOTION)
+    assert motion is not None
+    head = (
+        f"{'floor':12} {'strategy':8} {'planned':>9} {'waves':>5} {'holds':>5} "
+        f"{'waits/LB':>9} {'waves/LB':>9} {'plan s':>7}"
+    )
+    print(head)
+    print("-" * len(head))
+    for name, request in floors(args.quick):
+        for strategy in ("thesis", "lanes"):
+            req = {**request, "strategy": strategy, "waves": True, "motion": MOTION}
+            t0 = time.perf_counter()
+            body = nipath.plan_json(req)
+            dt = time.perf_counter() - t0
+            s = body["summary"]
+            assert s["verified"], s["violations"]
+            planned = [f for f in body["features"] if f["properties"]["status"] == "planned"]
+            by_id = {r["id"]: r for r in req["robots"]}
+            bound = max((alone(req, by_id[f["id"]]) or 0.0 for f in planned), default=0.0)
+            old = copy.deepcopy(body)
+            for f in old["features"]:
+                f["properties"].pop("waits", None)
+            wave_rule = timing(old, motion).makespan_s
+            holds = sum(len(f["properties"]["waits"]) for f in planned)
+            print(
+                f"{name:12} {strategy:8} {s['planned']:>4}/{s['robots']:<4} {s['waves']:>5} "
+                f"{holds:>5} {s['makespan_s'] / bound:>9.2f} {wave_rule / bound:>9.2f} "
+                f"{dt:>7.2f}"
+            )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
