@@ -8,10 +8,11 @@ trusting this module.
 
 Waves (``waves: true``) are ordered here by waits instead of by "wave k-1 has
 arrived": a robot of a later wave waits, at its source, only for the robots of
-earlier waves whose paths come near its own, and only for the last of them in a chain
-(a robot that waited for another's arrival arrives after it).  The waves' planner has
-already kept each path clear of the later waves' sources and the earlier waves'
-destinations, so holding at the source until the other has arrived is safe.
+earlier waves whose paths come near its own, and only until each of them is past the
+last point where it comes near (its arrival, if that is near the end).  The waves'
+planner has already kept each path clear of the later waves' sources and the earlier
+waves' destinations, so holding at the source until then is safe: the rest of the
+other's way keeps clear of this whole path.
 """
 
 from __future__ import annotations
@@ -64,30 +65,32 @@ def add_waits(problem: Problem, body: dict[str, Any]) -> None:
     lines = np.array([shapely.linestrings(features[k]["geometry"]["coordinates"]) for k in planned])
     tree = shapely.STRtree(lines)
     qi, ti = tree.query(lines, predicate="dwithin", distance=reach)
-    near: dict[int, set[int]] = {k: set() for k in planned}
-    for a, b in zip(qi.tolist(), ti.tolist(), strict=True):
+    waits: dict[int, list[dict[str, Any]]] = {k: [] for k in planned}
+    for a, b in sorted(zip(qi.tolist(), ti.tolist(), strict=True)):
         ka, kb = planned[a], planned[b]
         if wave[kb] < wave[ka]:
-            near[ka].add(kb)
-    # Earlier waves first, so that every robot's chain is known when a later one asks.
-    before: dict[int, set[int]] = {}
-    for k in sorted(planned, key=lambda k: (wave[k], k)):
-        kept: list[int] = []
-        seen: set[int] = set()
-        for j in sorted(near[k], key=lambda j: (-wave[j], j)):
-            if j in seen:
-                continue  # it arrived before a robot this one already waits for
-            kept.append(j)
-            seen |= {j} | before[j]
-        before[k] = seen
-        features[k]["properties"]["waits"] = [
-            {
-                "at": 0.0,
-                "robot_id": features[j]["id"],
-                "distance": float(features[j]["properties"]["length"]),
-            }
-            for j in sorted(kept)
-        ]
+            d = _past(lines[b], lines[a], reach, features[kb]["properties"]["length"])
+            waits[ka].append({"at": 0.0, "robot_id": features[kb]["id"], "distance": d})
+    for k in planned:
+        features[k]["properties"]["waits"] = waits[k]
+
+
+def _past(path: Any, other: Any, reach: float, length: float) -> float:
+    """Return the arc length of ``path`` past which it stays ``reach`` clear of ``other``.
+
+    The last point of ``path`` within ``reach`` of ``other``, projected on ``path``, plus
+    ``reach`` again (in case the drawn line cuts inside the curve); the whole length
+    when that is within ``reach`` of the end.  The drawn line is scaled to the exact
+    ``length`` (the two differ by the output chord at most).
+    """
+    near = shapely.intersection(path, shapely.buffer(other, reach))
+    if near.is_empty:
+        return float(length)
+    ends = shapely.get_coordinates(near)
+    drawn = float(path.length)
+    last = float(np.max(shapely.line_locate_point(path, shapely.points(ends))))
+    past = (last + reach) * (float(length) / drawn if drawn > 0 else 1.0)
+    return float(length) if past >= float(length) - reach else past
 
 
 def drop_waits_on(body: dict[str, Any], gone: set[str]) -> None:

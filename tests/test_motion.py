@@ -277,12 +277,22 @@ def check_starts_follow_the_waits(out):
     feats = {f["id"]: f["properties"] for f in out["features"]}
     planned = {k: p for k, p in feats.items() if p["status"] == "planned"}
     for p in planned.values():
-        arrivals = [
-            planned[w["robot_id"]]["start_s"] + planned[w["robot_id"]]["duration_s"]
-            for w in p["waits"]
-        ]
         assert all(w["at"] == 0.0 for w in p["waits"])
-        assert p["start_s"] == pytest.approx(max(arrivals, default=0.0))
+        if not p["waits"]:
+            assert p["start_s"] == 0.0
+            continue
+        reached = []
+        for w in p["waits"]:
+            o = planned[w["robot_id"]]
+            if w["distance"] >= o["length"]:
+                reached.append(o["start_s"] + o["duration_s"])
+            else:  # part way: while it drives
+                reached.append(None)
+                assert o["start_s"] <= p["start_s"]
+        known = [t for t in reached if t is not None]
+        assert p["start_s"] >= max(known, default=0.0) - 1e-9
+        if all(t is not None for t in reached):
+            assert p["start_s"] == pytest.approx(max(known))
     ends = [p["start_s"] + p["duration_s"] for p in planned.values()]
     assert out["summary"]["makespan_s"] == pytest.approx(max(ends))
 

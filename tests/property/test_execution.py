@@ -58,7 +58,7 @@ def test_random_executions_of_certified_wave_plans_keep_the_separation(floor, st
 
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(floor=FLOORS, strategy=st.sampled_from(["lanes", "thesis"]), data=st.data())
-def test_removing_a_wait_is_rejected_unless_the_two_paths_keep_apart(floor, strategy, data):
+def test_removing_a_wait_is_rejected_unless_nothing_depended_on_it(floor, strategy, data):
     _kind, request = floor
     req, body = _plan(request, strategy)
     assert body["summary"]["verified"]
@@ -69,16 +69,16 @@ def test_removing_a_wait_is_rejected_unless_the_two_paths_keep_apart(floor, stra
         return
     k, j = data.draw(st.sampled_from(waiting))
     bad = copy.deepcopy(body)
-    wait = bad["features"][k]["properties"]["waits"].pop(j)
+    bad["features"][k]["properties"]["waits"].pop(j)
     verdict = nipath.verify(req, bad)
     if verdict.ok:
-        # Then the wait was not needed: the two whole paths keep the separation.
-        other = next(f for f in body["features"] if f["id"] == wait["robot_id"])
-        a = shapely.LineString(body["features"][k]["geometry"]["coordinates"])
-        b = shapely.LineString(other["geometry"]["coordinates"])
+        # Then the wait was not needed: the two whole paths keep apart, or other waits
+        # still order the pair (through a third robot).  Random executions agree.
         sep = 2 * float(req.get("robot_radius", 0.0)) + float(req.get("clearance", 0.0))
-        chord = body["summary"]["chord_error"]
-        assert a.distance(b) >= sep - 4 * chord
+        rng = np.random.default_rng(len(waiting))
+        for _ in range(3):
+            run = simulate(req, bad, rng)
+            assert run.finished and run.closest >= sep - 1e-3, (run.closest, run.pair)
     else:
         assert {v.kind for v in verdict.violations} <= {"crossing", "time_collision"}
 

@@ -75,9 +75,10 @@ def test_a_cross_wave_meeting_is_held_by_a_wait_and_caught_without_it():
     assert sorted(f["properties"]["wave"] for f in out["features"]) == [1, 2]
     first, second = sorted(out["features"], key=lambda f: f["properties"]["wave"])
     assert first["properties"]["waits"] == []
-    assert second["properties"]["waits"] == [
-        {"at": 0.0, "robot_id": first["id"], "distance": first["properties"]["length"]}
-    ]
+    (wait,) = second["properties"]["waits"]
+    assert wait["at"] == 0.0 and wait["robot_id"] == first["id"]
+    # until the first is past the crossing (at half its length) by the separation
+    assert first["properties"]["length"] / 2 < wait["distance"] <= first["properties"]["length"]
     # The wave number alone orders nothing: without the wait the paths cross.
     planted = copy.deepcopy(out)
     for f in planted["features"]:
