@@ -567,10 +567,10 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
 
     Notes
     -----
-    With ``properties.waits`` (every body of :func:`nipath.plan_json`), a robot starts
-    as soon as every robot it waits for has reached the wait's ``distance``; a wait
-    held further along (``at > 0``) is held at the source instead, which honours it
-    too.  A body without waits is timed by waves: wave ``k`` starts when the last robot
+    With ``properties.waits`` (every body of :func:`nipath.plan_json`), each robot
+    drives its time-optimal profile and stops at rest where a wait holds it (braking as
+    late as it can), until every robot it waits for there has reached the wait's
+    ``distance``; ``times`` and ``duration_s`` include the holds.  A body without waits is timed by waves: wave ``k`` starts when the last robot
     of the wave before it has arrived; the first wave starts at 0.
     """
     chord = float(body["summary"]["chord_error"])
@@ -603,7 +603,7 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
         found.append((str(props["robot_id"]), _wave(props), duration, tuple(t.tolist())))
         stations[str(props["robot_id"])] = s - s[0]  # from its own source (laid end to end)
     if any("waits" in f["properties"] for f in planned):
-        return _timing_by_waits(planned, found, stations)
+        return _timing_by_waits(planned, paths, found, stations, motion)
     starts: dict[int, float] = {}
     clock = 0.0
     for wave in sorted({w for _, w, _, _ in found}):
@@ -616,44 +616,140 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
     return Timing(robots, clock)
 
 
+def _split_at(pieces: Sequence[Piece], at: Sequence[float]) -> tuple[list[Piece], list[int]]:
+    """Cut ``pieces`` at arc lengths ``at`` (map units, ascending, inside the path).
+
+    Returns the pieces and, per cut, the index of the piece that begins there (lines
+    are cut exactly, arcs by de Casteljau at the parameter found by bisection).
+    """
+    out = list(pieces)
+    begins: list[int] = []
+    for a in at:
+        arcs = _arcs(out)
+        ends = arcs.offsets + arcs.lengths
+        k = int(np.searchsorted(ends, a, side="left"))
+        k = min(k, len(out) - 1)
+        rest = a - float(arcs.offsets[k])
+        if rest <= 0.0:
+            begins.append(k)
+            continue
+        if rest >= float(arcs.lengths[k]):
+            begins.append(k + 1)
+            continue
+        lo, hi = 0.0, 1.0
+        kk = np.array([k])
+        for _ in range(60):
+            mid = (lo + hi) / 2.0
+            if float(arcs.along(kk, np.array([mid]))[0]) < rest:
+                lo = mid
+            else:
+                hi = mid
+        t = (lo + hi) / 2.0
+        p = out[k].points
+        if out[k].kind == "line":
+            m = p[0] + t * (p[1] - p[0])
+            first, second = Piece("line", np.array([p[0], m])), Piece("line", np.array([m, p[1]]))
+        else:
+            q1 = (1 - t) * p[0] + t * p[1]
+            r1 = (1 - t) * p[1] + t * p[2]
+            m = (1 - t) * q1 + t * r1
+            first = Piece("quadratic", np.array([p[0], q1, m]))
+            second = Piece("quadratic", np.array([m, r1, p[2]]))
+        out[k : k + 1] = [first, second]
+        begins.append(k + 1)
+    return out, begins
+
+
 def _timing_by_waits(
     planned: list[dict[str, Any]],
+    paths: list[tuple[Piece, ...]],
     found: list[tuple[str, int, float, tuple[float, ...]]],
     stations: dict[str, FloatArray],
+    motion: Motion,
 ) -> Timing:
-    """Start every robot once the robots it waits for are where its waits say."""
-    own = {rid: (wave, duration, times) for rid, wave, duration, times in found}
+    """The nominal execution of the waits: every robot drives its time-optimal profile
+    and stops where a wait holds it, braking as late as it can, until it is released.
+
+    Robots are settled in the order of their waits (a certified plan has no cycle).  A
+    robot's holds that bind (it would pass the point before its release) become stops
+    at rest in its profile; a stop can delay it past a later hold, which may then bind
+    too, so the stops are found again until none is added.
+    """
+    upm = motion.units_per_meter
+    ids = [str(f["properties"]["robot_id"]) for f in planned]
+    pieces = dict(zip(ids, paths, strict=True))
+    wave = {rid: w for rid, w, _, _ in found}
     waits = {
         str(f["properties"]["robot_id"]): [
-            (str(w["robot_id"]), float(w["distance"])) for w in f["properties"]["waits"] or []
+            (float(w["at"]), str(w["robot_id"]), float(w["distance"]))
+            for w in f["properties"]["waits"] or []
         ]
         for f in planned
     }
-    start: dict[str, float] = {}
+    clock: dict[str, Any] = {}  # rid -> function of arc length (map units) to time
 
-    def reached(rid: str, distance: float) -> float:
-        _, duration, times = own[rid]
+    def settle(rid: str) -> RobotTiming:
         s = stations[rid]
-        if distance >= s[-1]:
-            return start[rid] + duration
-        return start[rid] + float(np.interp(distance, s, np.asarray(times)))
+        length = float(s[-1])
+        release: dict[float, float] = {}
+        for at, other, d in waits[rid]:
+            release[at] = max(release.get(at, 0.0), clock[other](d))
+        start = release.pop(0.0, 0.0)
+        holds = sorted(a for a in release if 0.0 < a < length)
+        binding: list[float] = []
+        while True:
+            cut, begins = _split_at(pieces[rid], binding)
+            profile, nodes = _profile(_arcs(cut), motion, np.array(begins, dtype=np.int64))
+            extra = {}
+            late = 0.0
+            added = False
+            for a in holds:
+                arrive = start + late + float(profile.time_at(np.array([a / upm]))[0])
+                if a in binding:
+                    leave = max(arrive, release[a])
+                    extra[a] = leave - arrive
+                    late += leave - arrive
+                elif arrive < release[a]:
+                    binding = sorted([*binding, a])
+                    added = True
+                    break
+            if not added:
+                break
+        stops = np.array(sorted(extra), dtype=float)
+        waited = np.array([extra[a] for a in sorted(extra)], dtype=float)
 
+        def at_time(x: float, profile: SpeedProfile = profile) -> float:
+            # A distance equal to the length (the reported one, which may differ from
+            # these stations in the last digits) means arrived.
+            if x >= length * (1.0 - 1e-9):
+                return start + float(waited.sum()) + profile.duration
+            x = max(x, 0.0)
+            held = float(waited[stops < x].sum()) if len(stops) else 0.0
+            return start + held + float(profile.time_at(np.array([x / upm]))[0])
+
+        clock[rid] = at_time
+        t = profile.time_at(s / upm)
+        if len(stops):
+            t = t + np.array([float(waited[stops < x].sum()) for x in s])
+        # At rest at both ends: the last time is the profile's own end (near rest a
+        # rounding of the last station's length would move it by far more).
+        duration = profile.duration + float(waited.sum())
+        t[0], t[-1] = 0.0, duration
+        return RobotTiming(rid, wave[rid], start, duration, tuple(t.tolist()))
+
+    robots: dict[str, RobotTiming] = {}
     # The waits of a certified plan have no cycle: each round settles one robot at least.
-    for _ in range(len(own) + 1):
-        if len(start) == len(own):
+    for _ in range(len(ids) + 1):
+        if len(robots) == len(ids):
             break
-        for rid in own:
-            if rid in start or any(other not in start for other, _ in waits[rid]):
+        for rid in ids:
+            if rid in robots or any(other not in robots for _, other, _ in waits[rid]):
                 continue
-            start[rid] = max((reached(o, d) for o, d in waits[rid]), default=0.0)
-    if len(start) < len(own):
+            robots[rid] = settle(rid)
+    if len(robots) < len(ids):
         raise ValueError("the waits form a cycle: no execution brings every robot home")
-    robots = {
-        rid: RobotTiming(rid, wave, start[rid], duration, times)
-        for rid, (wave, duration, times) in own.items()
-    }
-    makespan = max((start[r] + own[r][1] for r in own), default=0.0)
-    return Timing(robots, makespan)
+    makespan = max((r.start_s + r.duration_s for r in robots.values()), default=0.0)
+    return Timing({rid: robots[rid] for rid in ids}, makespan)
 
 
 def add_timing(body: dict[str, Any], motion: Motion) -> None:

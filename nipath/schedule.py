@@ -7,12 +7,14 @@ robots apart; :mod:`nipath.coordination` certifies that for every plan, without
 trusting this module.
 
 Waves (``waves: true``) are ordered here by waits instead of by "wave k-1 has
-arrived": a robot of a later wave waits, at its source, only for the robots of
-earlier waves whose paths come near its own, and only until each of them is past the
-last point where it comes near (its arrival, if that is near the end).  The waves'
+arrived": a robot of a later wave waits only for the robots of earlier waves whose
+paths come near its own; it drives up to just before the first point where it comes
+near one (or holds at its source if that is near), and holds there until that robot
+is past the last point where it comes near this path (its arrival, if that is near
+the end).  Up to the hold, this path keeps clear of the other's whole path; past its
+point, the rest of the other's way keeps clear of this whole path.  The waves'
 planner has already kept each path clear of the later waves' sources and the earlier
-waves' destinations, so holding at the source until then is safe: the rest of the
-other's way keeps clear of this whole path.
+waves' destinations, so the two never need the same place at once.
 """
 
 from __future__ import annotations
@@ -70,9 +72,27 @@ def add_waits(problem: Problem, body: dict[str, Any]) -> None:
         ka, kb = planned[a], planned[b]
         if wave[kb] < wave[ka]:
             d = _past(lines[b], lines[a], reach, features[kb]["properties"]["length"])
-            waits[ka].append({"at": 0.0, "robot_id": features[kb]["id"], "distance": d})
+            at = _before(lines[a], lines[b], reach, features[ka]["properties"]["length"])
+            waits[ka].append({"at": at, "robot_id": features[kb]["id"], "distance": d})
     for k in planned:
         features[k]["properties"]["waits"] = waits[k]
+
+
+def _before(path: Any, other: Any, reach: float, length: float) -> float:
+    """Return the arc length of ``path`` before which it stays ``reach`` clear of ``other``.
+
+    The first point of ``path`` within ``reach`` of ``other``, projected on ``path``,
+    less ``reach`` again, and 0 when that is less than ``reach`` from the start (the
+    drawn line scaled to the exact ``length``, as in :func:`_past`).
+    """
+    near = shapely.intersection(path, shapely.buffer(other, reach))
+    if near.is_empty:
+        return 0.0
+    ends = shapely.get_coordinates(near)
+    drawn = float(path.length)
+    first = float(np.min(shapely.line_locate_point(path, shapely.points(ends))))
+    before = (first - reach) * (float(length) / drawn if drawn > 0 else 1.0)
+    return before if before >= reach else 0.0
 
 
 def _past(path: Any, other: Any, reach: float, length: float) -> float:

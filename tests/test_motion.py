@@ -273,16 +273,19 @@ def test_without_waves_every_robot_starts_at_zero():
         check_starts_follow_the_waits(out)
 
 
+MOTION_OF_TEST = Motion(1.5, 0.5, 0.5, 1.0)
+
+
 def check_starts_follow_the_waits(out):
     feats = {f["id"]: f["properties"] for f in out["features"]}
     planned = {k: p for k, p in feats.items() if p["status"] == "planned"}
     for p in planned.values():
-        assert all(w["at"] == 0.0 for w in p["waits"])
-        if not p["waits"]:
-            assert p["start_s"] == 0.0
+        at_start = [w for w in p["waits"] if w["at"] == 0.0]
+        if not at_start:
+            assert p["start_s"] == 0.0  # a robot that may leave does
             continue
         reached = []
-        for w in p["waits"]:
+        for w in at_start:
             o = planned[w["robot_id"]]
             if w["distance"] >= o["length"]:
                 reached.append(o["start_s"] + o["duration_s"])
@@ -293,6 +296,9 @@ def check_starts_follow_the_waits(out):
         assert p["start_s"] >= max(known, default=0.0) - 1e-9
         if all(t is not None for t in reached):
             assert p["start_s"] == pytest.approx(max(known))
+        # holds part way or not, it takes at least as long as its profile alone
+        alone = speed_profile(pieces_from_segments(p["segments"]), MOTION_OF_TEST).duration
+        assert p["duration_s"] >= alone * (1 - 1e-12)
     ends = [p["start_s"] + p["duration_s"] for p in planned.values()]
     assert out["summary"]["makespan_s"] == pytest.approx(max(ends))
 
@@ -305,10 +311,11 @@ def test_wave_robots_start_when_the_robots_they_wait_for_arrive(strategy):
         **aisles(20, 24, seed=0).request,
         "waves": True,
         "strategy": strategy,
-        "motion": {"max_speed": 1.5, "max_accel": 0.5},
+        "motion": {"max_speed": 1.5, "max_accel": 0.5, "max_decel": 0.5, "max_lateral_accel": 1.0},
     }
     out = nipath.plan_json(req)
     assert out["summary"]["waves"] > 1 and out["summary"]["verified"]
+    assert any(w["at"] > 0 for f in out["features"] for w in f["properties"]["waits"])
     check_starts_follow_the_waits(out)
     # Robots that wait for nobody start at once, whatever their wave.
     props = [f["properties"] for f in out["features"] if f["properties"]["status"] == "planned"]
@@ -401,3 +408,49 @@ def test_defaults_of_motion():
     m = parse_motion({"max_speed": 2, "max_accel": 0.5})
     assert (m.max_decel, m.max_lateral_accel, m.units_per_meter) == (0.5, 0.5, 1.0)
     assert parse_motion(None) is None
+
+
+def _two_lines(wait):
+    return {
+        "summary": {"chord_error": 0.01},
+        "features": [
+            {
+                "geometry": {"coordinates": [[0, y], [10, y]]},
+                "properties": {
+                    "robot_id": rid,
+                    "status": "planned",
+                    "segments": [{"type": "line", "points": [[0, y], [10, y]]}],
+                    "waits": waits,
+                },
+            }
+            for rid, y, waits in (("a", 0, []), ("b", 5, [wait]))
+        ],
+    }
+
+
+def test_a_hold_part_way_stops_the_robot_there_until_it_is_released():
+    # 1 m/s, 1 m/s^2: a reaches 8 m at 1 + 7.5 = 8.5 s.  b drives 3 m and stops (4 s),
+    # waits until 8.5 s, then drives the last 7 m (8 s): home at 16.5 s.
+    got = timing(_two_lines({"at": 3.0, "robot_id": "a", "distance": 8.0}), Motion(1, 1, 1, 1))
+    b = got.robots["b"]
+    assert b.start_s == 0.0
+    assert b.duration_s == pytest.approx(16.5)
+    assert b.times == pytest.approx((0.0, 16.5))
+    assert got.makespan_s == pytest.approx(16.5)
+
+
+def test_a_hold_released_before_the_robot_gets_there_does_not_stop_it():
+    # a reaches 1 m at 1.5 s; b would pass 3 m at 3.5 s: no stop, 11 s for 10 m.
+    got = timing(_two_lines({"at": 3.0, "robot_id": "a", "distance": 1.0}), Motion(1, 1, 1, 1))
+    assert got.robots["b"].duration_s == pytest.approx(11.0)
+
+
+def test_two_holds_on_one_path_each_stop_the_robot():
+    # a reaches 5 m at 5.5 s and 10 m at 11 s.  b: 0-2 m in 3 s, held to 5.5 s; 2-6 m
+    # in 5 s, at 6 m at 10.5 s, held to 11 s; 6-10 m in 5 s: home at 16 s.
+    body = _two_lines({"at": 2.0, "robot_id": "a", "distance": 5.0})
+    body["features"][1]["properties"]["waits"].append(
+        {"at": 6.0, "robot_id": "a", "distance": 10.0}
+    )
+    got = timing(body, Motion(1, 1, 1, 1))
+    assert got.robots["b"].duration_s == pytest.approx(16.0)

@@ -76,7 +76,9 @@ def test_a_cross_wave_meeting_is_held_by_a_wait_and_caught_without_it():
     first, second = sorted(out["features"], key=lambda f: f["properties"]["wave"])
     assert first["properties"]["waits"] == []
     (wait,) = second["properties"]["waits"]
-    assert wait["at"] == 0.0 and wait["robot_id"] == first["id"]
+    assert wait["robot_id"] == first["id"]
+    # it drives up to just before the crossing (half its length), and holds there
+    assert 0.0 < wait["at"] < second["properties"]["length"] / 2
     # until the first is past the crossing (at half its length) by the separation
     assert first["properties"]["length"] / 2 < wait["distance"] <= first["properties"]["length"]
     # The wave number alone orders nothing: without the wait the paths cross.
