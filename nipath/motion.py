@@ -570,8 +570,9 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
     With ``properties.waits`` (every body of :func:`nipath.plan_json`), each robot
     drives its time-optimal profile and stops at rest where a wait holds it (braking as
     late as it can), until every robot it waits for there has reached the wait's
-    ``distance``; ``times`` and ``duration_s`` include the holds.  A body without waits is timed by waves: wave ``k`` starts when the last robot
-    of the wave before it has arrived; the first wave starts at 0.
+    ``distance``; ``times`` and ``duration_s`` include the holds.  A body without
+    waits is timed by waves: wave ``k`` starts when the last robot of the wave before
+    it has arrived; the first wave starts at 0.
     """
     chord = float(body["summary"]["chord_error"])
     found: list[tuple[str, int, float, tuple[float, ...]]] = []
@@ -667,8 +668,10 @@ def _timing_by_waits(
     stations: dict[str, FloatArray],
     motion: Motion,
 ) -> Timing:
-    """The nominal execution of the waits: every robot drives its time-optimal profile
-    and stops where a wait holds it, braking as late as it can, until it is released.
+    """Time the nominal execution of the waits.
+
+    Every robot drives its time-optimal profile and stops where a wait holds it,
+    braking as late as it can, until it is released.
 
     Robots are settled in the order of their waits (a certified plan has no cycle).  A
     robot's holds that bind (it would pass the point before its release) become stops
@@ -699,7 +702,7 @@ def _timing_by_waits(
         binding: list[float] = []
         while True:
             cut, begins = _split_at(pieces[rid], binding)
-            profile, nodes = _profile(_arcs(cut), motion, np.array(begins, dtype=np.int64))
+            profile, _ = _profile(_arcs(cut), motion, np.array(begins, dtype=np.int64))
             extra = {}
             late = 0.0
             added = False
