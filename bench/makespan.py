@@ -1,13 +1,14 @@
-"""Makespan of wave plans: ordered by waits against the old "wave k-1 has arrived" rule.
+"""Makespan: `timed`, and wave plans ordered by waits against the "wave k-1 has arrived" rule.
 
     .venv/bin/python bench/makespan.py [--quick]
 
 For each floor (aisles and random convex obstacles, with footprints) and strategy
-(`thesis` and `lanes`, both with waves), it prints the robots planned, the waves, the
-holds, and three makespans divided by the lower bound (the longest trip of a planned
-robot alone on the map, each planned alone with the same options): the nominal
-schedule of the waits (what `plan_json` answers), and the wave rule on the same paths.
-Plans are the same in both columns: only the start times differ.
+(`thesis` and `lanes` with waves, and `timed`), it prints the robots planned (of those
+that plan alone), the waves, the holds, the makespan divided by the lower bound (the
+longest trip of a robot alone on the map, each planned alone with the same options)
+for the nominal schedule of the waits (what `plan_json` answers) and, for the wave
+strategies, under the wave rule on the same paths; the sum of trip times (holds
+included) over the sum of the trips alone; and the time to plan.
 """
 
 from __future__ import annotations
@@ -46,30 +47,39 @@ def main() -> int:
     assert motion is not None
     head = (
         f"{'floor':12} {'strategy':8} {'planned':>9} {'waves':>5} {'holds':>5} "
-        f"{'waits/LB':>9} {'waves/LB':>9} {'plan s':>7}"
+        f"{'waits/LB':>9} {'waves/LB':>9} {'sum/alone':>9} {'plan s':>7}"
     )
     print(head)
     print("-" * len(head))
     for name, request in floors(args.quick):
-        for strategy in ("thesis", "lanes"):
-            req = {**request, "strategy": strategy, "waves": True, "motion": MOTION}
+        solo = {r["id"]: alone({**request, "motion": MOTION}, r) for r in request["robots"]}
+        can = [k for k, d in solo.items() if d is not None]
+        bound = max((solo[k] for k in can), default=0.0)
+        for strategy in ("thesis", "lanes", "timed"):
+            req = {**request, "strategy": strategy, "waves": strategy != "timed"}
+            req["motion"] = MOTION
             t0 = time.perf_counter()
             body = nipath.plan_json(req)
             dt = time.perf_counter() - t0
             s = body["summary"]
             assert s["verified"], s["violations"]
             planned = [f for f in body["features"] if f["properties"]["status"] == "planned"]
-            by_id = {r["id"]: r for r in req["robots"]}
-            bound = max((alone(req, by_id[f["id"]]) or 0.0 for f in planned), default=0.0)
-            old = copy.deepcopy(body)
-            for f in old["features"]:
-                f["properties"].pop("waits", None)
-            wave_rule = timing(old, motion).makespan_s
+            trips = sum(f["properties"]["duration_s"] for f in planned)
+            alone_trips = sum(solo[f["id"]] or 0.0 for f in planned)
+            if strategy == "timed":
+                rule = "-"
+            else:
+                old = copy.deepcopy(body)
+                for f in old["features"]:
+                    f["properties"].pop("waits", None)
+                rule = f"{timing(old, motion).makespan_s / bound:.2f}"
             holds = sum(len(f["properties"]["waits"]) for f in planned)
+            ok = sum(f["id"] in can for f in planned)
             print(
-                f"{name:12} {strategy:8} {s['planned']:>4}/{s['robots']:<4} {s['waves']:>5} "
-                f"{holds:>5} {s['makespan_s'] / bound:>9.2f} {wave_rule / bound:>9.2f} "
-                f"{dt:>7.2f}"
+                f"{name:12} {strategy:8} {ok:>4}/{len(can):<4} {s['waves']:>5} "
+                f"{holds:>5} {s['makespan_s'] / bound:>9.2f} {rule:>9} "
+                f"{trips / alone_trips:>9.2f} {dt:>7.2f}",
+                flush=True,
             )
     return 0
 

@@ -16,7 +16,7 @@ from nipath.io import load_problem
 from nipath.motion import add_timing, parse_motion
 from nipath.pieces import sample_path
 from nipath.planner import Plan, Reason, RobotPlan, plan
-from nipath.problem import Problem
+from nipath.problem import Problem, Strategy
 from nipath.schedule import add_waits, drop_waits_on
 from nipath.vda5050 import parse_vda5050
 from nipath.verify import Verdict, verify
@@ -29,7 +29,7 @@ OUTPUT_CHORD_REL = 1e-4
 _GEOMETRY_DECIMALS = 6
 
 
-def _feature(r: RobotPlan, chord_error: float) -> dict[str, Any]:
+def _feature(r: RobotPlan, chord_error: float, ids: list[str]) -> dict[str, Any]:
     geometry = None
     segments = None
     if r.pieces is not None:
@@ -53,6 +53,13 @@ def _feature(r: RobotPlan, chord_error: float) -> dict[str, Any]:
             "segments": segments,
             "reason": None if r.reason is None else r.reason.value,
             "wave": r.wave,
+            "waits": [
+                {"at": w.at, "robot_id": ids[w.robot], "distance": w.distance}
+                for w in r.waits or ()
+            ],
+            "blocked_by": [
+                {"robot_id": ids[b.robot], "as": b.kind, "at": list(b.at)} for b in r.blocked_by
+            ],
         },
     }
 
@@ -72,7 +79,8 @@ def plan_to_geojson(problem: Problem, result: Plan) -> dict[str, Any]:
         ``summary``.
     """
     chord = OUTPUT_CHORD_REL * problem.tolerance.scale
-    features = [_feature(r, chord) for r in result.robots]
+    ids = [r.id for r in problem.robots]
+    features = [_feature(r, chord, ids) for r in result.robots]
     planned = sum(r.planned for r in result.robots)
     return {
         "type": "FeatureCollection",
@@ -176,7 +184,8 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     t1 = time.perf_counter()
     result = plan(problem, clock=time.perf_counter)
     body = plan_to_geojson(problem, result)
-    add_waits(problem, body)
+    if problem.options.strategy is not Strategy.TIMED:
+        add_waits(problem, body)
     t2 = time.perf_counter()
     verdict = _certify(problem, body)
     if motion is not None:

@@ -185,8 +185,11 @@ def _read_map(path: str) -> Any:
 def _planning_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--strategy",
-        choices=["lanes", "thesis"],
-        help="override the request's strategy: lanes (default) or the thesis's Stage I",
+        choices=["lanes", "thesis", "timed"],
+        help=(
+            "override the request's strategy: lanes (default), the thesis's Stage I, or "
+            "timed (shared aisles, ordered in time by waits)"
+        ),
     )
     parser.add_argument(
         "--order",

@@ -21,6 +21,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import StrEnum
+from typing import Any
 
 import numpy as np
 import shapely
@@ -69,6 +70,24 @@ class Reason(StrEnum):
     NOT_CERTIFIED = "not_certified"
 
 
+@dataclass(frozen=True, slots=True)
+class TimedWait:
+    """Hold at arc length ``at`` or before until robot ``robot`` is at ``distance``."""
+
+    at: float
+    robot: int
+    distance: float
+
+
+@dataclass(frozen=True, slots=True)
+class Blocker:
+    """What closed a robot's way: a robot, how (``parked``, ``source``, ``path``), where."""
+
+    robot: int
+    kind: str
+    at: tuple[float, float]
+
+
 @dataclass(frozen=True)
 class RobotPlan:
     """The outcome for one robot."""
@@ -84,6 +103,10 @@ class RobotPlan:
     reason: Reason | None
     #: The wave (from 1) the robot drives in; None when discarded.
     wave: int | None = None
+    #: Under ``timed``: its waits (set by :mod:`nipath.timed`), and what closed its way
+    #: when discarded there.
+    waits: tuple[TimedWait, ...] | None = None
+    blocked_by: tuple[Blocker, ...] = ()
 
     @property
     def planned(self) -> bool:
@@ -172,7 +195,7 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     timer.start("visibility_graph")
     sources = np.array([r.source for r in robots], dtype=float)
     destinations = np.array([r.destination for r in robots], dtype=float)
-    lanes = opts.strategy is Strategy.LANES
+    lanes = opts.strategy is not Strategy.THESIS
     # The thesis's graph keeps every visible pair, since its Stage I deletes the edges
     # that touch a path; the lanes need only one edge between corners in a row.
     graph = build_visibility_graph(
@@ -184,6 +207,16 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
         through_nodes=not lanes,
     )
     static = ObstacleSet(problem.merged, tol.linear) if lanes else None
+    if opts.strategy is Strategy.TIMED:
+        from nipath.timed import plan_timed  # the strategy module builds on this one
+
+        static = static or ObstacleSet(problem.merged, tol.linear)
+        stats = {"nodes": len(graph.coords), "edges": len(graph.edges), "searches": 0}
+        stats |= {"checks": 0, "lane_nodes": 0, "lane_edges": 0, "waves": 0}
+        checker = CollisionChecker(problem, separation=opts.separation)
+        timed = plan_timed(problem, graph, static, checker, timer, stats)
+        timer.stop()
+        return Plan(timed, dict(timer.totals), stats)
     timer.start("order")
     spacing = lane_spacing(opts.separation, tol)
     if opts.order is Order.SHORTEST_FIRST:
@@ -247,11 +280,21 @@ class _Wave:
         static: ObstacleSet | None,
         checker: CollisionChecker,
         arrived: set[int],
+        avoid: Coords | None = None,
     ) -> None:
         self.problem = problem
         robots = problem.robots
-        standing, owner = [], []
+        #: Paths alone (``timed``): only ``avoid`` stands, and accepted paths are no
+        #: obstacle to later ones.
+        self.independent = avoid is not None
+        standing: list[Any] = []
+        owner: list[int] = []
+        if avoid is not None:
+            standing = [tuple(p) for p in np.asarray(avoid, dtype=float).reshape(-1, 2)]
+            owner = [-1] * len(standing)
         for j, r in enumerate(robots):
+            if avoid is not None:
+                break
             if j in arrived:
                 standing.append(r.destination)
                 owner.append(-1)
@@ -428,6 +471,8 @@ class _Wave:
 
     def accept(self, i: int, nodes: IntArray, smoothed: Smoothed, samples: Samples) -> None:
         """Make an accepted path an obstacle for the rest of the wave."""
+        if self.independent:
+            return
         opts = self.problem.options
         tol = self.problem.tolerance
         self.checker.accept(samples)

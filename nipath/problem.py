@@ -89,6 +89,9 @@ class Strategy(StrEnum):
     LANES = "lanes"
     #: The thesis's Stage I: graph edges near the path are deleted for good.
     THESIS = "thesis"
+    #: Nothing: every robot drives its own shortest path, and waits order the robots
+    #: in time where paths meet (``nipath.timed``).
+    TIMED = "timed"
 
 
 class Order(StrEnum):

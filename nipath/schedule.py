@@ -26,7 +26,7 @@ import shapely
 
 from nipath.problem import Problem
 
-__all__ = ["add_waits", "drop_waits_on"]
+__all__ = ["add_waits", "clear_after", "clear_before", "drop_waits_on"]
 
 
 def add_waits(problem: Problem, body: dict[str, Any]) -> None:
@@ -71,19 +71,19 @@ def add_waits(problem: Problem, body: dict[str, Any]) -> None:
     for a, b in sorted(zip(qi.tolist(), ti.tolist(), strict=True)):
         ka, kb = planned[a], planned[b]
         if wave[kb] < wave[ka]:
-            d = _past(lines[b], lines[a], reach, features[kb]["properties"]["length"])
-            at = _before(lines[a], lines[b], reach, features[ka]["properties"]["length"])
+            d = clear_after(lines[b], lines[a], reach, features[kb]["properties"]["length"])
+            at = clear_before(lines[a], lines[b], reach, features[ka]["properties"]["length"])
             waits[ka].append({"at": at, "robot_id": features[kb]["id"], "distance": d})
     for k in planned:
         features[k]["properties"]["waits"] = waits[k]
 
 
-def _before(path: Any, other: Any, reach: float, length: float) -> float:
+def clear_before(path: Any, other: Any, reach: float, length: float) -> float:
     """Return the arc length of ``path`` before which it stays ``reach`` clear of ``other``.
 
     The first point of ``path`` within ``reach`` of ``other``, projected on ``path``,
     less ``reach`` again, and 0 when that is less than ``reach`` from the start (the
-    drawn line scaled to the exact ``length``, as in :func:`_past`).
+    drawn line scaled to the exact ``length``, as in :func:`clear_after`).
     """
     near = shapely.intersection(path, shapely.buffer(other, reach))
     if near.is_empty:
@@ -95,7 +95,7 @@ def _before(path: Any, other: Any, reach: float, length: float) -> float:
     return before if before >= reach else 0.0
 
 
-def _past(path: Any, other: Any, reach: float, length: float) -> float:
+def clear_after(path: Any, other: Any, reach: float, length: float) -> float:
     """Return the arc length of ``path`` past which it stays ``reach`` clear of ``other``.
 
     The last point of ``path`` within ``reach`` of ``other``, projected on ``path``, plus

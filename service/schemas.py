@@ -238,12 +238,14 @@ class PlanRequest(_Strict):
             "`2 * robot_radius + clearance` apart. Default 0."
         ),
     )
-    strategy: Literal["lanes", "thesis"] = Field(
+    strategy: Literal["lanes", "thesis", "timed"] = Field(
         "lanes",
         description=(
             "`lanes` (default): each accepted path's corridor becomes an obstacle for the "
             "robots planned after it. `thesis`: the thesis's Stage I, which deletes the "
-            "graph edges that touch an accepted path."
+            "graph edges that touch an accepted path. `timed`: every robot drives its own "
+            "shortest path; paths may cross and share aisles, and `properties.waits` order "
+            "the robots in time (a robot detours only where no order can make it safe)."
         ),
     )
     order: Literal["shortest_first", "fewest_crossings"] | None = Field(
@@ -425,7 +427,9 @@ class Summary(_Open):
         description="Milliseconds per phase: validation, visibility_graph, search, ... total."
     )
     stats: dict[str, int] = Field(description="Graph size, searches, collision checks.")
-    strategy: Literal["lanes", "thesis"] | None = Field(None, description="The strategy used.")
+    strategy: Literal["lanes", "thesis", "timed"] | None = Field(
+        None, description="The strategy used."
+    )
     order: Literal["shortest_first", "fewest_crossings"] | None = Field(
         None, description="The planning order used."
     )

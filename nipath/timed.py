@@ -1,0 +1,359 @@
+"""The ``timed`` strategy: every robot drives its own shortest path, ordered in time.
+
+Paths may cross and share aisles.  For two robots whose paths come near each other,
+"A before B" means that B drives up to just before the first point where its path
+comes near A's, and holds there until A is past the last point where A's path comes
+near B's (a wait on B).  That order is possible unless B's source is near A's path
+(B would stand in A's way while it waits) or A's destination is near B's path (A,
+parked, would close B's way for good).  So every pair is one of:
+
+* free (either order works): the order of a global priority decides;
+* forced (only one works): for example a robot whose destination lies deep in an
+  aisle goes before the robots that must pass it;
+* stuck (neither works: each one's destination on the other's route, or two robots
+  swapping ends of a single-lane aisle): one of the two is planned again, alone,
+  keeping clear of the other's source or destination, whichever makes an order
+  possible; a robot that finds no such path is discarded, ``blocked_by`` the other.
+
+The global order is a topological order of the forced pairs, longest trip first
+among the robots free to go; a robot left in a cycle of forced pairs is discarded,
+``blocked_by`` the robots of the cycle.  A discarded robot stands at its source for
+good: every path near it is planned again round it.  The verifier checks the result
+without trusting any of this (:mod:`nipath.coordination`).
+"""
+
+from __future__ import annotations
+
+import heapq
+from typing import Any
+
+import numpy as np
+import shapely
+
+from nipath.collision import CollisionChecker
+from nipath.pieces import sample_path
+from nipath.planner import (
+    Blocker,
+    Reason,
+    RobotPlan,
+    TimedWait,
+    _plan_one,
+    _Timer,
+    _Wave,
+)
+from nipath.priority import hull_hit_counts, priority_order, success_classes
+from nipath.problem import Problem
+from nipath.schedule import clear_after, clear_before
+from nipath.visibility import ObstacleSet, VisibilityGraph
+
+__all__ = ["plan_timed"]
+
+#: Rounds of detours and discards before what is left is ordered as it is.
+_ROUNDS = 4
+#: Chord of the drawn paths the pairs are judged on, relative to the map's scale.
+_CHORD_REL = 1e-4
+
+
+def plan_timed(
+    problem: Problem,
+    graph: VisibilityGraph,
+    static: ObstacleSet,
+    checker: CollisionChecker,
+    timer: _Timer,
+    stats: dict[str, int],
+) -> tuple[RobotPlan, ...]:
+    """Plan every robot alone, order them in time, and give each its waits.
+
+    Parameters
+    ----------
+    problem : Problem
+    graph : VisibilityGraph
+        The map's graph (as for ``lanes``).
+    static : ObstacleSet
+    checker : CollisionChecker
+    timer : _Timer
+    stats : dict
+        Counters, updated.
+
+    Returns
+    -------
+    tuple of RobotPlan
+        In request order; planned robots carry ``waits``, discarded ones ``blocked_by``.
+    """
+    robots = problem.robots
+    n = len(robots)
+    order = priority_order(robots)
+    rank = {i: k for k, i in enumerate(order)}
+    classes = success_classes(robots, order, hull_hit_counts(robots, problem.obstacles))
+    avoid: dict[int, list[tuple[float, float]]] = {i: [] for i in range(n)}
+    results: dict[int, RobotPlan] = {}
+    blocked: dict[int, list[Blocker]] = {}
+    shared = _Wave(problem, graph, static, checker, set(), avoid=np.zeros((0, 2)))
+
+    def plan(i: int) -> RobotPlan:
+        state = shared
+        if avoid[i]:
+            state = _Wave(problem, graph, static, checker, set(), avoid=np.array(avoid[i]))
+        return _plan_one(problem, state, i, rank[i], classes[i], 1, timer, stats)
+
+    for i in range(n):
+        results[i] = plan(i)
+    tol = problem.tolerance
+    chord = _CHORD_REL * tol.scale
+    reach = problem.options.separation + 4.0 * chord + tol.margin
+    src = [np.asarray(r.source, dtype=float) for r in robots]
+    dst = [np.asarray(r.destination, dtype=float) for r in robots]
+    pairs: dict[tuple[int, int], tuple[bool, bool]] = {}
+    lines: dict[int, Any] = {}
+    sequence: list[int] = []
+    for _round in range(_ROUNDS + 1):
+        timer.start("lanes")
+        live = [i for i in range(n) if results[i].planned and i not in blocked]
+        lines = {i: _line(results[i], chord) for i in live}
+        again: set[int] = set()
+        # Robots that will not drive stand at their sources: paths near them go round.
+        for j in range(n):
+            if j in live:
+                continue
+            spot = shapely.points(src[j])
+            for i in live:
+                if shapely.dwithin(lines[i], spot, reach) and tuple(src[j]) not in avoid[i]:
+                    avoid[i].append(tuple(src[j]))
+                    again.add(i)
+        pairs = _pairs(live, lines, src, dst, reach)
+        for (i, j), (i_first, j_first) in pairs.items():
+            if i_first or j_first or i in again or j in again:
+                continue
+            # Stuck: one of the two (the later in priority first) tries the ways round
+            # the other's source or destination that free an order, shortest first.
+            tried: list[tuple[float, int, list[tuple[float, float]], RobotPlan]] = []
+            for x, y in sorted(((i, j), (j, i)), key=lambda p: -rank[p[0]]):
+                for fix in _detours_for(x, y, lines, src, dst, reach):
+                    if fix in avoid[x]:
+                        continue
+                    keep = avoid[x]
+                    avoid[x] = [*keep, fix]
+                    r = plan(x)
+                    avoid[x] = keep
+                    if r.planned:
+                        tried.append((float(r.length or 0.0), x, [*keep, fix], r))
+                if tried:
+                    break
+            if tried:
+                _, x, way, r = min(tried, key=lambda t: (t[0], t[1]))
+                avoid[x] = way
+                results[x] = r
+                again.add(x)
+        if _round == _ROUNDS:
+            again.clear()  # no more detours: what is still stuck stays home
+        stuck = [p for p, (a, b) in pairs.items() if not (a or b)]
+        if again:
+            for i in sorted(again):
+                if results[i].planned and _avoids(results[i], avoid[i], chord, reach):
+                    continue  # planned round them already (a detour above)
+                results[i] = plan(i)
+                if not results[i].planned:
+                    blocked[i] = _blame(i, avoid[i], src, dst)
+            continue
+        for i, j in stuck:
+            if i not in blocked and j not in blocked:
+                later = max(i, j, key=lambda k: rank[k])
+                other = j if later == i else i
+                blocked[later] = [_blocker(other, later, lines, src, dst, reach)]
+        ordered = [i for i in live if i not in blocked]
+        sequence, cycles = _order(ordered, pairs, lines, rank)
+        for i, members in cycles.items():
+            blocked[i] = [_blocker(j, i, lines, src, dst, reach) for j in members]
+        if (not stuck and not cycles) or _round == _ROUNDS:
+            break
+        # Those left home stand at their sources: the next round plans round them.
+        sequence = []
+    place = {i: k for k, i in enumerate(sequence)}
+    waits: dict[int, list[TimedWait]] = {i: [] for i in sequence}
+    for (i, j), _ in sorted(pairs.items()):
+        if i not in place or j not in place:
+            continue
+        first, then = (i, j) if place[i] < place[j] else (j, i)
+        length = float(results[then].length or 0.0)
+        at = clear_before(lines[then], lines[first], reach, length)
+        d = clear_after(lines[first], lines[then], reach, float(results[first].length or 0.0))
+        waits[then].append(TimedWait(at, first, d))
+    out = []
+    for i in range(n):
+        r = results[i]
+        if i in place:
+            out.append(_with(r, waits=tuple(sorted(waits[i], key=lambda w: w.robot))))
+        elif r.planned or i in blocked:
+            out.append(
+                RobotPlan(
+                    r.robot, r.priority, r.success_class, r.budget, r.attempts, None,
+                    r.reference, None, r.reason or Reason.NO_PATH, None, None,
+                    tuple(blocked.get(i, ())),
+                )
+            )  # fmt: skip
+        else:
+            out.append(r)
+    return tuple(out)
+
+
+def _with(r: RobotPlan, *, waits: tuple[TimedWait, ...]) -> RobotPlan:
+    return RobotPlan(
+        r.robot, r.priority, r.success_class, r.budget, r.attempts, r.pieces,
+        r.reference, r.min_turn_radius, r.reason, None, waits, (),
+    )  # fmt: skip
+
+
+def _line(r: RobotPlan, chord: float) -> Any:
+    return shapely.linestrings(sample_path(r.pieces or (), chord))
+
+
+def _pairs(
+    live: list[int],
+    lines: dict[int, Any],
+    src: list[Any],
+    dst: list[Any],
+    reach: float,
+) -> dict[tuple[int, int], tuple[bool, bool]]:
+    """Each pair of paths that come near: whether ``i`` may go first, whether ``j`` may."""
+    if len(live) < 2:
+        return {}
+    geoms = np.array([lines[i] for i in live])
+    tree = shapely.STRtree(geoms)
+    qi, ti = tree.query(geoms, predicate="dwithin", distance=reach)
+    out: dict[tuple[int, int], tuple[bool, bool]] = {}
+    for a, b in zip(qi.tolist(), ti.tolist(), strict=True):
+        if a >= b:
+            continue
+        i, j = live[a], live[b]
+
+        def near(p: Any, line: Any) -> bool:
+            return bool(shapely.dwithin(shapely.points(p), line, reach))
+
+        # i first: j waits short of i's path (its source must not be on it) and i gets
+        # past j's path for good (its destination must not be on it).
+        i_first = not near(src[j], lines[i]) and not near(dst[i], lines[j])
+        j_first = not near(src[i], lines[j]) and not near(dst[j], lines[i])
+        out[(i, j)] = (i_first, j_first)
+    return out
+
+
+def _detours_for(
+    x: int, y: int, lines: dict[int, Any], src: list[Any], dst: list[Any], reach: float
+) -> list[tuple[float, float]]:
+    """Return the points of ``y`` that ``x``'s path may avoid to make an order possible.
+
+    ``x`` first needs ``y``'s source off ``x``'s path and ``x``'s destination off
+    ``y``'s (which ``x`` cannot change); ``y`` first needs ``x``'s source off ``y``'s
+    path (fixed) and ``y``'s destination off ``x``'s.
+    """
+
+    def near(p: Any, line: Any) -> bool:
+        return bool(shapely.dwithin(shapely.points(p), line, reach))
+
+    out = []
+    if not near(dst[x], lines[y]) and near(src[y], lines[x]):
+        out.append((float(src[y][0]), float(src[y][1])))
+    if not near(src[x], lines[y]) and near(dst[y], lines[x]):
+        out.append((float(dst[y][0]), float(dst[y][1])))
+    return out
+
+
+def _avoids(r: RobotPlan, points: list[tuple[float, float]], chord: float, reach: float) -> bool:
+    """Whether a planned path already keeps ``reach`` from every one of ``points``."""
+    if not points:
+        return True
+    line = _line(r, chord)
+    return not bool(shapely.dwithin(line, shapely.multipoints(points), reach).any())
+
+
+def _blocker(
+    other: int, me: int, lines: dict[int, Any], src: list[Any], dst: list[Any], reach: float
+) -> Blocker:
+    """Return how ``other`` closes the way of ``me``: parked, at its source, or its path."""
+    line = lines.get(me)
+    if line is not None:
+        if shapely.dwithin(shapely.points(dst[other]), line, reach):
+            return Blocker(other, "parked", (float(dst[other][0]), float(dst[other][1])))
+        if shapely.dwithin(shapely.points(src[other]), line, reach):
+            return Blocker(other, "source", (float(src[other][0]), float(src[other][1])))
+        theirs = lines.get(other)
+        if theirs is not None:
+            x, y = shapely.get_coordinates(shapely.shortest_line(line, theirs))[0]
+            return Blocker(other, "path", (float(x), float(y)))
+    return Blocker(other, "path", (float(src[other][0]), float(src[other][1])))
+
+
+def _blame(
+    i: int, avoided: list[tuple[float, float]], src: list[Any], dst: list[Any]
+) -> list[Blocker]:
+    """Return the robots whose sources or destinations robot ``i`` could not get round."""
+    out = []
+    for p in avoided:
+        for j in range(len(src)):
+            if j == i:
+                continue
+            if tuple(src[j]) == p:
+                out.append(Blocker(j, "source", p))
+            elif tuple(dst[j]) == p:
+                out.append(Blocker(j, "parked", p))
+    return out
+
+
+def _order(
+    live: list[int],
+    pairs: dict[tuple[int, int], tuple[bool, bool]],
+    lines: dict[int, Any],
+    rank: dict[int, int],
+) -> tuple[list[int], dict[int, list[int]]]:
+    """Return a topological order of the forced pairs, and the robots left in cycles.
+
+    Among the robots free to go, the longest path first (its trip sets the makespan);
+    a robot that no order can place (a cycle of forced pairs) is taken out, with the
+    robots that must go before it.
+    """
+    alive = set(live)
+    after: dict[int, set[int]] = {i: set() for i in live}
+    before: dict[int, set[int]] = {i: set() for i in live}
+    for (i, j), (i_first, j_first) in pairs.items():
+        if i not in alive or j not in alive:
+            continue
+        if i_first and not j_first:
+            after[i].add(j)
+            before[j].add(i)
+        elif j_first and not i_first:
+            after[j].add(i)
+            before[i].add(j)
+    length = {i: float(lines[i].length) for i in live}
+
+    def key(i: int) -> tuple[float, int]:
+        return (-length[i], rank[i])
+
+    sequence: list[int] = []
+    cycles: dict[int, list[int]] = {}
+    waiting = {i: len(before[i]) for i in live}
+    ready = [(key(i), i) for i in live if waiting[i] == 0]
+    heapq.heapify(ready)
+    left = set(live)
+    while left:
+        if not ready:
+            # A cycle: the lowest in priority of those left stays home.
+            drop = max(left, key=lambda k: rank[k])
+            cycles[drop] = sorted(before[drop] & left)
+            left.discard(drop)
+            for j in after[drop]:
+                if j in left:
+                    waiting[j] -= 1
+                    if waiting[j] == 0:
+                        heapq.heappush(ready, (key(j), j))
+            continue
+        _, i = heapq.heappop(ready)
+        if i not in left:
+            continue
+        left.discard(i)
+        sequence.append(i)
+        for j in after[i]:
+            if j in left:
+                waiting[j] -= 1
+                if waiting[j] == 0:
+                    heapq.heappush(ready, (key(j), j))
+    return sequence, cycles

@@ -1,0 +1,163 @@
+"""The ``timed`` strategy: shared aisles ordered in time, certified, and driven at random.
+
+First the cases a user tries: one robot and one obstacle; two robots whose straight
+lines cross; a robot whose way passes another's parking spot; two robots swapping ends
+of a single-lane aisle.  Then random floors, planned and driven by the randomised
+execution simulator (tests/execution.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import nipath
+from nipath.scenarios import aisles, random_pairs
+from tests.execution import simulate
+
+
+def _sep(req):
+    return 2 * float(req.get("robot_radius", 0.0)) + float(req.get("clearance", 0.0))
+
+
+def _plan(req):
+    body = nipath.plan_json({**req, "strategy": "timed"})
+    assert body["summary"]["verified"], body["summary"]["violations"]
+    assert body["summary"]["strategy"] == "timed"
+    return body
+
+
+def _props(body):
+    return {f["id"]: f["properties"] for f in body["features"]}
+
+
+def test_one_robot_and_one_obstacle():
+    req = {
+        "map": {"obstacles": [[[4, -1], [6, -1], [6, 1], [4, 1]]]},
+        "robots": [{"id": "a", "source": [0, 0], "destination": [10, 0]}],
+        "robot_radius": 0.3,
+        "clearance": 0.1,
+        "turning_radius": 1.0,
+    }
+    p = _props(_plan(req))["a"]
+    assert p["status"] == "planned" and p["waits"] == [] and p["wave"] is None
+    assert p["min_turn_radius"] >= 1.0 * (1 - 1e-9)
+
+
+def test_crossing_robots_keep_their_straight_lines_and_one_waits():
+    req = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "a", "source": [0, 0], "destination": [20, 0]},
+            {"id": "b", "source": [10, -10], "destination": [10, 10]},
+        ],
+        "robot_radius": 0.5,
+    }
+    body = _plan(req)
+    p = _props(body)
+    assert p["a"]["length"] == 20.0 and p["b"]["length"] == 20.0
+    waits = p["a"]["waits"] + p["b"]["waits"]
+    assert len(waits) == 1
+    w = waits[0]
+    # held short of the crossing (at 10) until the other is past it
+    assert 0 < w["at"] < 10 - 0.5 and 10 + 0.5 < w["distance"] <= 20
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        run = simulate(req, body, rng)
+        assert run.finished and run.closest >= _sep(req) - 1e-6
+
+
+def test_a_way_past_a_parking_spot_goes_before_the_robot_parks():
+    # a parks at (10, 0), on b's straight way: b passes first, a holds short of it.
+    req = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "a", "source": [0, 0], "destination": [10, 0]},
+            {"id": "b", "source": [10, -10], "destination": [10, 10]},
+        ],
+        "robot_radius": 0.5,
+    }
+    p = _props(_plan(req))
+    assert p["a"]["status"] == p["b"]["status"] == "planned"
+    assert p["b"]["waits"] == [] and [w["robot_id"] for w in p["a"]["waits"]] == ["b"]
+    assert p["b"]["length"] == 20.0  # no detour: time does it
+
+
+def test_two_robots_swapping_ends_of_a_single_lane_aisle():
+    # Racks above and below a lane 2 wide; room round the racks.  One of the two goes
+    # round (a detour), since neither order can share the lane.
+    req = {
+        "map": {
+            "obstacles": [
+                [[0, 1], [20, 1], [20, 3], [0, 3]],
+                [[0, -3], [20, -3], [20, -1], [0, -1]],
+            ],
+            "bounds": [-6, -8, 26, 8],
+        },
+        "robots": [
+            {"id": "a", "source": [-3, 0], "destination": [23, 0]},
+            {"id": "b", "source": [24, 0], "destination": [-4, 0]},
+        ],
+        "robot_radius": 0.35,
+        "clearance": 0.1,
+        "turning_radius": 0.6,
+    }
+    body = _plan(req)
+    p = _props(body)
+    assert p["a"]["status"] == p["b"]["status"] == "planned"
+    straight = {"a": 26.0, "b": 28.0}
+    longer = [k for k in "ab" if p[k]["length"] > straight[k] + 1.0]
+    assert len(longer) == 1  # exactly one goes round
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        run = simulate(req, body, rng)
+        assert run.finished and run.closest >= _sep(req) - 1e-6
+
+
+def test_every_robot_that_plans_alone_is_planned_on_the_aisles():
+    req = aisles(20, 24, seed=0).request
+    body = _plan(req)
+    assert body["summary"]["planned"] == 24
+    assert all(f["properties"]["wave"] is None for f in body["features"])
+
+
+def test_timed_is_deterministic():
+    req = {**random_pairs(9, 10, seed=4).request, "strategy": "timed"}
+    a, b = nipath.plan_json(req), nipath.plan_json(req)
+    for x in (a, b):
+        x["summary"].pop("timings_ms")
+    assert a == b
+
+
+FLOORS = st.one_of(
+    st.builds(
+        lambda seed, n, r: random_pairs(9, n, seed=seed, robot_radius=r).request,
+        st.integers(0, 10_000),
+        st.integers(4, 14),
+        st.sampled_from([0.3, 0.5, 0.8]),
+    ),
+    st.builds(
+        lambda seed, n: aisles(8, n, seed=seed).request, st.integers(0, 10_000), st.integers(4, 14)
+    ),
+)
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(req=FLOORS, seed=st.integers(0, 2**32 - 1))
+def test_random_executions_of_timed_plans_keep_the_separation(req, seed):
+    body = _plan(req)
+    rng = np.random.default_rng(seed)
+    for _ in range(3):
+        run = simulate(req, body, rng)
+        assert run.finished, "the waits deadlocked an execution"
+        assert run.closest >= _sep(req) - 1e-3, (run.closest, run.pair)
+    # discarded robots say what closed their way
+    for f in body["features"]:
+        p = f["properties"]
+        if p["status"] != "planned" and p["reason"] == "no_path":
+            for b in p["blocked_by"]:
+                assert b["as"] in {"parked", "source", "corridor", "path"}
+                assert all(math.isfinite(v) for v in b["at"])
