@@ -539,6 +539,16 @@ def _check_path(
         for k in np.flatnonzero(~sure).tolist():
             out += _check_joint(rid, k, pieces[k], pieces[k + 1], tol, radius)
     quads = [c for c in pieces if len(c) == 3]
+    if radius > 0:
+        # An arc whose control points lie on one line has no area and an infinite
+        # radius by the formula; with its middle point beyond an end it drives out and
+        # back, a turn of 180 degrees on the spot (its end tangents look fine).
+        for k, c in enumerate(pieces):
+            if len(c) != 3:
+                continue
+            a, b = c[0] - c[1], c[2] - c[1]
+            if float(a[0] * b[1] - a[1] * b[0]) == 0.0 and float(a @ b) > 0.0:
+                out.append(Violation(rid, "kink", f"segments[{k}] doubles back on itself"))
     rmin = min((r for r, _ in arcs), default=math.inf)
     props = feat.get("properties") or {}
     if prob.options.smoothing is Smoothing.CURVATURE and quads:
@@ -561,14 +571,24 @@ def _check_path(
                 Violation(rid, "curvature", f"arc {k} turns with radius {r:.9g} < {radius:g}")
             )
     reported = props.get("min_turn_radius")
+    # (A NaN compares false with everything: it must fail by being non-finite.)
     if (reported is None) != math.isinf(rmin) or (
-        reported is not None and abs(reported - rmin) > _REPORT_REL * max(rmin, 1.0)
+        reported is not None
+        and (
+            not isinstance(reported, int | float)
+            or not math.isfinite(reported)
+            or abs(reported - rmin) > _REPORT_REL * max(rmin, 1.0)
+        )
     ):
         out.append(Violation(rid, "report", f"min_turn_radius {reported} but it is {rmin:.9g}"))
     lengths = iter(arc_lengths)
     length = math.fsum(math.dist(c[0], c[1]) if len(c) == 2 else next(lengths) for c in pieces)
     rl = props.get("length")
-    if not isinstance(rl, int | float) or abs(rl - length) > _REPORT_REL * max(length, 1.0):
+    if (
+        not isinstance(rl, int | float)
+        or not math.isfinite(rl)
+        or abs(rl - length) > _REPORT_REL * max(length, 1.0)
+    ):
         out.append(Violation(rid, "report", f"length {rl} but it is {length:.9g}"))
     if prob.inner_bounds is not None:
         x0, y0, x1, y1 = prob.inner_bounds

@@ -371,10 +371,6 @@ def test_a_missing_or_invented_radius_is_misreported():
     assert _kinds(req, _plan(line)) == ["report"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="verifier bug: a NaN length is accepted (abs(nan - length) > tol is False)",
-)
 def test_a_nan_length_is_misreported():
     req = _straight()
     line = _feature("a", [_line((2, 0), (18, 0))])
@@ -382,11 +378,6 @@ def test_a_nan_length_is_misreported():
     assert _kinds(req, _plan(line)) == ["report"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="verifier bug: a NaN min_turn_radius of a path with arcs is accepted "
-    "(abs(nan - rmin) > tol is False)",
-)
 def test_a_nan_radius_is_misreported():
     req, feat, _, _ = _reported(1.0)
     feat["properties"]["min_turn_radius"] = math.nan
@@ -742,11 +733,6 @@ def test_a_reversal_as_a_polyline_is_fine_without_a_turning_radius():
     assert _kinds(_reversing(1.0)[0], lines) == ["kink"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="verifier bug: a quadratic with collinear control points that doubles back "
-    "(a cusp, a 180 deg turn on the spot) is certified with turning_radius > 0",
-)
 def test_a_quadratic_that_doubles_back_cannot_hide_a_kink():
     req, plan = _reversing(1.0)
     assert {"kink", "curvature", "degenerate"} & set(_kinds(req, plan))
