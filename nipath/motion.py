@@ -696,7 +696,9 @@ def _timing_by_waits(
         length = float(s[-1])
         release: dict[float, float] = {}
         for at, other, d in waits[rid]:
-            release[at] = max(release.get(at, 0.0), clock[other](d))
+            # Not timed yet: no later than 0 for now (raised when it is).
+            reach = clock[other](d) if other in clock else 0.0
+            release[at] = max(release.get(at, 0.0), reach)
         start = release.pop(0.0, 0.0)
         holds = sorted(a for a in release if 0.0 < a < length)
         binding: list[float] = []
@@ -740,17 +742,32 @@ def _timing_by_waits(
         t[0], t[-1] = 0.0, duration
         return RobotTiming(rid, wave[rid], start, duration, tuple(t.tolist()))
 
+    # Robots may wait for each other at different places (A for B here, B for A
+    # further on): time them until nothing changes.  Release times only grow, so this
+    # reaches the earliest timing the waits allow; the waits of a certified plan admit
+    # one, and a cycle of waits is caught by the bound on the rounds.
     robots: dict[str, RobotTiming] = {}
-    # The waits of a certified plan have no cycle: each round settles one robot at least.
-    for _ in range(len(ids) + 1):
-        if len(robots) == len(ids):
-            break
-        for rid in ids:
-            if rid in robots or any(other not in robots for _, other, _ in waits[rid]):
-                continue
-            robots[rid] = settle(rid)
-    if len(robots) < len(ids):
-        raise ValueError("the waits form a cycle: no execution brings every robot home")
+    waiting_on: dict[str, set[str]] = {rid: set() for rid in ids}
+    for rid in ids:
+        for _, other, _ in waits[rid]:
+            waiting_on[other].add(rid)
+    todo = list(ids)
+    queued = set(todo)
+    budget = (len(ids) + 1) * (sum(len(w) for w in waits.values()) + 2)
+    while todo:
+        budget -= 1
+        if budget < 0:
+            raise ValueError("the waits form a cycle: no execution brings every robot home")
+        rid = todo.pop(0)
+        queued.discard(rid)
+        new = settle(rid)
+        old = robots.get(rid)
+        robots[rid] = new
+        if old is None or old.start_s != new.start_s or old.times != new.times:
+            for later in sorted(waiting_on[rid]):
+                if later not in queued:
+                    todo.append(later)
+                    queued.add(later)
     makespan = max((r.start_s + r.duration_s for r in robots.values()), default=0.0)
     return Timing({rid: robots[rid] for rid in ids}, makespan)
 

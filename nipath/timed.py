@@ -168,16 +168,11 @@ def plan_timed(
             break
         # Those left home stand at their sources: the next round plans round them.
         sequence = []
-    place = {i: k for k, i in enumerate(sequence)}
-    waits: dict[int, list[TimedWait]] = {i: [] for i in sequence}
-    for (i, j), _ in sorted(pairs.items()):
-        if i not in place or j not in place:
-            continue
-        first, then = (i, j) if place[i] < place[j] else (j, i)
-        length = float(results[then].length or 0.0)
-        at = clear_before(lines[then], lines[first], reach, length)
-        d = clear_after(lines[first], lines[then], reach, float(results[first].length or 0.0))
-        waits[then].append(TimedWait(at, first, d))
+    lengths = {i: float(results[i].length or 0.0) for i in sequence}
+    waits, dropped = _waits(sequence, pairs, lines, lengths, reach)
+    for i, members in dropped.items():
+        blocked[i] = [_blocker(j, i, lines, src, dst, reach) for j in members]
+    place = {i: k for k, i in enumerate(sequence) if i not in dropped}
     out = []
     for i in range(n):
         r = results[i]
@@ -297,6 +292,127 @@ def _blame(
             elif tuple(dst[j]) == p:
                 out.append(Blocker(j, "parked", p))
     return out
+
+
+def _completes(
+    waits: dict[int, list[TimedWait]], lengths: dict[int, float], who: int, extra: TimedWait
+) -> bool:
+    """Whether every robot still gets home with ``extra`` added to ``who``'s waits.
+
+    Each robot drives as far as its unmet waits let it, again and again, until nothing
+    moves (the furthest state the waits allow); all must be home then.
+    """
+    pos = dict.fromkeys(lengths, 0.0)
+    ws = {i: list(w) for i, w in waits.items()}
+    ws.setdefault(who, []).append(extra)
+    for _ in range(sum(len(w) for w in ws.values()) + len(lengths) + 1):
+        moved = False
+        for i, length in lengths.items():
+            reach = min((w.at for w in ws.get(i, ()) if pos[w.robot] < w.distance), default=length)
+            if reach > pos[i]:
+                pos[i] = reach
+                moved = True
+        if not moved:
+            break
+    return all(pos[i] >= lengths[i] for i in lengths)
+
+
+class _Clock:
+    """A robot's nominal progress at unit speed, with its holds (arc length, release)."""
+
+    def __init__(self) -> None:
+        self.holds: list[tuple[float, float]] = []
+
+    def at(self, s: float) -> float:
+        """Return when the robot is at arc length ``s`` (having left every hold before)."""
+        t, pos = 0.0, 0.0
+        for a, release in self.holds:
+            if a >= s and not (a == 0.0 and s == 0.0):
+                break
+            t += a - pos
+            t = max(t, release)
+            pos = a
+        return t + (s - pos)
+
+    def hold(self, a: float, release: float) -> None:
+        self.holds.append((a, release))
+        self.holds.sort()
+
+
+def _waits(
+    sequence: list[int],
+    pairs: dict[tuple[int, int], tuple[bool, bool]],
+    lines: dict[int, Any],
+    lengths: dict[int, float],
+    reach: float,
+) -> tuple[dict[int, list[TimedWait]], dict[int, list[int]]]:
+    """Choose who goes first at each meeting, from a nominal timing, and the waits.
+
+    Robots are timed one by one in ``sequence`` (a topological order of the forced
+    pairs), driving at unit speed.  At each meeting with a robot timed before it, in the
+    order of its own path, a robot goes first when it may (no forced order against
+    it), when it is nominally past the meeting before the other reaches its hold
+    point (so the other's timing stands), and when that makes no cycle of waits;
+    otherwise it holds short of the meeting until the other is past.  Every wait
+    points along the nominal timeline, so the waits never form a cycle.  A robot
+    that could do neither (each way a cycle) is returned in ``dropped``, with the
+    robots concerned.
+    """
+    place = {i: k for k, i in enumerate(sequence)}
+    clock = {i: _Clock() for i in sequence}
+    waits: dict[int, list[TimedWait]] = {i: [] for i in sequence}
+    needs: dict[int, set[int]] = {i: set() for i in sequence}  # direct waits: i -> j
+    dropped: dict[int, list[int]] = {}
+    meets: dict[int, list[tuple[int, bool, bool]]] = {i: [] for i in sequence}
+    for (i, j), (i_first, j_first) in pairs.items():
+        if i in place and j in place:
+            later, earlier = (i, j) if place[i] > place[j] else (j, i)
+            may_later = i_first if later == i else j_first
+            may_earlier = j_first if later == i else i_first
+            meets[later].append((earlier, may_later, may_earlier))
+
+    def depends(a: int, b: int) -> bool:
+        """Whether ``a`` waits, directly or through others, for ``b``."""
+        seen, todo = {a}, [a]
+        while todo:
+            for nxt in needs[todo.pop()]:
+                if nxt == b:
+                    return True
+                if nxt not in seen:
+                    seen.add(nxt)
+                    todo.append(nxt)
+        return False
+
+    for x in sequence:
+        plan = []
+        for b, x_may, b_may in meets[x]:
+            hold_x = clear_before(lines[x], lines[b], reach, lengths[x])
+            plan.append((hold_x, b, x_may, b_may))
+        for hold_x, b, x_may, b_may in sorted(plan):
+            exit_x = clear_after(lines[x], lines[b], reach, lengths[x])
+            hold_b = clear_before(lines[b], lines[x], reach, lengths[b])
+            exit_b = clear_after(lines[b], lines[x], reach, lengths[b])
+            go = TimedWait(hold_b, x, exit_x)  # b waits: x goes first
+            stay = TimedWait(hold_x, b, exit_b)  # x waits: b goes first
+            can_go = x_may and (not depends(x, b) or _completes(waits, lengths, b, go))
+            can_stay = b_may and (not depends(b, x) or _completes(waits, lengths, x, stay))
+            ahead = can_go and clock[x].at(exit_x) <= clock[b].at(hold_b)
+            if ahead or (can_go and not can_stay):
+                waits[b].append(go)
+                needs[b].add(x)
+            elif can_stay:
+                waits[x].append(stay)
+                needs[x].add(b)
+                clock[x].hold(hold_x, clock[b].at(exit_b))
+            else:
+                dropped.setdefault(x, []).append(b)
+    if dropped:
+        # Their waits go, and waits on them: they stay home (the certifier checks it).
+        for i in dropped:
+            waits.pop(i, None)
+        for i in waits:
+            waits[i] = [w for w in waits[i] if w.robot not in dropped]
+    return waits, dropped
 
 
 def _order(
