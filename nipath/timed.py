@@ -43,7 +43,6 @@ from nipath.planner import (
 )
 from nipath.priority import hull_hit_counts, priority_order, success_classes
 from nipath.problem import Problem
-from nipath.schedule import clear_after, clear_before
 from nipath.visibility import ObstacleSet, VisibilityGraph
 
 __all__ = ["plan_timed"]
@@ -294,6 +293,49 @@ def _blame(
     return out
 
 
+def _meetings(
+    line: Any, other: Any, reach: float, length: float, other_length: float
+) -> list[tuple[float, float, float, float]]:
+    """Return where two paths meet: ``(x0, x1, y0, y1)`` for each stretch.
+
+    ``[x0, x1]`` is a stretch of ``line`` within ``reach`` of ``other`` (arc lengths,
+    the drawn line scaled to the exact ``length``), ``[y0, y1]`` the stretch of
+    ``other`` within ``reach`` of it; stretches whose partners overlap are one meeting.
+    A point at a path's very start or end is exactly 0 or its length.
+    """
+    near = shapely.intersection(line, shapely.buffer(other, reach))
+    parts = [p for p in shapely.get_parts(shapely.line_merge(near)) if not p.is_empty]
+    if near.geom_type == "Point":
+        parts = [near]
+    fx = length / line.length if line.length > 0 else 1.0
+    fy = other_length / other.length if other.length > 0 else 1.0
+    found = []
+    for part in parts:
+        pts = shapely.points(shapely.get_coordinates(part))
+        xs = shapely.line_locate_point(line, pts)
+        mate = shapely.intersection(other, shapely.buffer(part, reach))
+        if mate.is_empty:
+            continue
+        ys = shapely.line_locate_point(other, shapely.points(shapely.get_coordinates(mate)))
+        x0, x1 = float(xs.min()) * fx, float(xs.max()) * fx
+        y0, y1 = float(ys.min()) * fy, float(ys.max()) * fy
+        # The ends exactly: a stretch from a path's start or to its end.
+        x0 = 0.0 if x0 <= 1e-12 * length else x0
+        y0 = 0.0 if y0 <= 1e-12 * other_length else y0
+        x1 = length if x1 >= length * (1 - 1e-12) else x1
+        y1 = other_length if y1 >= other_length * (1 - 1e-12) else y1
+        found.append([x0, x1, y0, y1])
+    found.sort(key=lambda m: m[2])
+    merged: list[list[float]] = []
+    for m in found:
+        if merged and m[2] <= merged[-1][3]:
+            last = merged[-1]
+            last[:] = [min(last[0], m[0]), max(last[1], m[1]), last[2], max(last[3], m[3])]
+        else:
+            merged.append(m)
+    return [(a, b, c, d) for a, b, c, d in merged]
+
+
 def _completes(
     waits: dict[int, list[TimedWait]], lengths: dict[int, float], who: int, extra: TimedWait
 ) -> bool:
@@ -363,13 +405,14 @@ def _waits(
     waits: dict[int, list[TimedWait]] = {i: [] for i in sequence}
     needs: dict[int, set[int]] = {i: set() for i in sequence}  # direct waits: i -> j
     dropped: dict[int, list[int]] = {}
-    meets: dict[int, list[tuple[int, bool, bool]]] = {i: [] for i in sequence}
-    for (i, j), (i_first, j_first) in pairs.items():
+    # Per robot, its meetings with the robots timed before it: (other, x0, x1, y0, y1),
+    # its own stretch near the other's path and the other's stretch near that.
+    meets: dict[int, list[tuple[int, float, float, float, float]]] = {i: [] for i in sequence}
+    for i, j in sorted(pairs):
         if i in place and j in place:
-            later, earlier = (i, j) if place[i] > place[j] else (j, i)
-            may_later = i_first if later == i else j_first
-            may_earlier = j_first if later == i else i_first
-            meets[later].append((earlier, may_later, may_earlier))
+            x, b = (i, j) if place[i] > place[j] else (j, i)
+            for m in _meetings(lines[x], lines[b], reach, lengths[x], lengths[b]):
+                meets[x].append((b, *m))
 
     def depends(a: int, b: int) -> bool:
         """Whether ``a`` waits, directly or through others, for ``b``."""
@@ -383,15 +426,21 @@ def _waits(
                     todo.append(nxt)
         return False
 
+    def hold(start: float) -> float:
+        # Short of the stretch by the reach, or at the start if that is nearer.
+        return start - reach if start - reach >= reach else 0.0
+
+    def past(end: float, length: float) -> float:
+        return length if end + reach >= length - reach else end + reach
+
     for x in sequence:
-        plan = []
-        for b, x_may, b_may in meets[x]:
-            hold_x = clear_before(lines[x], lines[b], reach, lengths[x])
-            plan.append((hold_x, b, x_may, b_may))
-        for hold_x, b, x_may, b_may in sorted(plan):
-            exit_x = clear_after(lines[x], lines[b], reach, lengths[x])
-            hold_b = clear_before(lines[b], lines[x], reach, lengths[b])
-            exit_b = clear_after(lines[b], lines[x], reach, lengths[b])
+        for b, x0, x1, y0, y1 in sorted(meets[x], key=lambda m: (hold(m[1]), m[0])):
+            # x first: b must hold short of it (its source not in the stretch), and x
+            # must leave it (its destination not in it); b first the other way round.
+            x_may = y0 > 0.0 and x1 < lengths[x]
+            b_may = x0 > 0.0 and y1 < lengths[b]
+            hold_x, exit_x = hold(x0), past(x1, lengths[x])
+            hold_b, exit_b = hold(y0), past(y1, lengths[b])
             go = TimedWait(hold_b, x, exit_x)  # b waits: x goes first
             stay = TimedWait(hold_x, b, exit_b)  # x waits: b goes first
             can_go = x_may and (not depends(x, b) or _completes(waits, lengths, b, go))
