@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 import shapely
+from shapely.ops import substring
 
 from nipath.collision import CollisionChecker
 from nipath.pieces import sample_path
@@ -336,8 +337,55 @@ def _meetings(
     return [(a, b, c, d) for a, b, c, d in merged]
 
 
+def _follow(
+    line: Any,
+    leader: Any,
+    hold_at: float,
+    start: float,
+    end: float,
+    leader_past: float,
+    reach: float,
+    length: float,
+    leader_length: float,
+    leader_id: int,
+) -> list[TimedWait]:
+    """Return the waits that keep a robot behind ``leader`` along one meeting.
+
+    The robot holds at ``hold_at`` (short of its stretch ``[start, end]``), then at
+    points a step apart along the stretch; past each it needs the leader clear of
+    everything it may reach before the next one: the leader's last point within
+    ``reach`` of the robot's path up to there, plus ``reach``.  The last step needs the
+    leader past the whole meeting (``leader_past``).  Head-on, every step needs the
+    same and only the first is kept; following, the robot keeps a few steps behind.
+    """
+    step = max(2.0 * reach, (end - start) / 32.0)
+    points = [hold_at, *np.arange(start + step, end, step).tolist()]
+    scale = line.length / length if length > 0 else 1.0
+    to_leader = leader_length / leader.length if leader.length > 0 else 1.0
+    out: list[TimedWait] = []
+    last = 0.0
+    for k, p in enumerate(points):
+        if k + 1 < len(points):
+            ahead = substring(line, 0.0, min(points[k + 1] + reach, length) * scale)
+            near = shapely.intersection(leader, shapely.buffer(ahead, reach))
+            if near.is_empty:
+                continue  # nothing of the leader near the robot's way up to there
+            ys = shapely.line_locate_point(leader, shapely.points(shapely.get_coordinates(near)))
+            need = float(ys.max()) * to_leader + reach
+            need = leader_length if need >= leader_length - reach else need
+        else:
+            need = leader_past
+        if need > last:
+            out.append(TimedWait(p, leader_id, need))
+            last = need
+    return out
+
+
 def _completes(
-    waits: dict[int, list[TimedWait]], lengths: dict[int, float], who: int, extra: TimedWait
+    waits: dict[int, list[TimedWait]],
+    lengths: dict[int, float],
+    who: int,
+    extra: list[TimedWait],
 ) -> bool:
     """Whether every robot still gets home with ``extra`` added to ``who``'s waits.
 
@@ -346,7 +394,7 @@ def _completes(
     """
     pos = dict.fromkeys(lengths, 0.0)
     ws = {i: list(w) for i, w in waits.items()}
-    ws.setdefault(who, []).append(extra)
+    ws.setdefault(who, []).extend(extra)
     for _ in range(sum(len(w) for w in ws.values()) + len(lengths) + 1):
         moved = False
         for i, length in lengths.items():
@@ -441,18 +489,23 @@ def _waits(
             b_may = x0 > 0.0 and y1 < lengths[b]
             hold_x, exit_x = hold(x0), past(x1, lengths[x])
             hold_b, exit_b = hold(y0), past(y1, lengths[b])
-            go = TimedWait(hold_b, x, exit_x)  # b waits: x goes first
-            stay = TimedWait(hold_x, b, exit_b)  # x waits: b goes first
+            # b waits: x goes first; x waits: b goes first.  Each as a staircase, so
+            # that a robot driving the same way follows the other along the stretch.
+            go = _follow(lines[b], lines[x], hold_b, y0, y1, exit_x, reach, lengths[b],
+                         lengths[x], x)  # fmt: skip
+            stay = _follow(lines[x], lines[b], hold_x, x0, x1, exit_b, reach, lengths[x],
+                           lengths[b], b)  # fmt: skip
             can_go = x_may and (not depends(x, b) or _completes(waits, lengths, b, go))
             can_stay = b_may and (not depends(b, x) or _completes(waits, lengths, x, stay))
             ahead = can_go and clock[x].at(exit_x) <= clock[b].at(hold_b)
             if ahead or (can_go and not can_stay):
-                waits[b].append(go)
+                waits[b] += go
                 needs[b].add(x)
             elif can_stay:
-                waits[x].append(stay)
+                waits[x] += stay
                 needs[x].add(b)
-                clock[x].hold(hold_x, clock[b].at(exit_b))
+                for w in stay:
+                    clock[x].hold(w.at, clock[b].at(w.distance))
             else:
                 dropped.setdefault(x, []).append(b)
     if dropped:
