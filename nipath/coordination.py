@@ -32,6 +32,7 @@ budget runs out: then the pair is rejected.  "Unresolved" never means "clear".
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -155,13 +156,13 @@ class Closure:
     def __init__(self, waits: dict[int, list[Wait]]) -> None:
         # Each robot's waits sorted by ``at``: which ones apply past x is a prefix.
         self._waits = {i: sorted(ws, key=lambda w: w.at) for i, ws in waits.items() if ws}
-        self._ats = {i: np.array([w.at for w in ws]) for i, ws in self._waits.items()}
+        self._ats = {i: [w.at for w in ws] for i, ws in self._waits.items()}
         self._cache: dict[tuple[int, int], dict[int, float]] = {}
 
     def _applying(self, robot: int, x: float) -> int:
         """Return how many of ``robot``'s waits apply once it is at ``x`` (``at < x``)."""
         ats = self._ats.get(robot)
-        return 0 if ats is None else int(np.searchsorted(ats, x, side="left"))
+        return 0 if ats is None else bisect.bisect_left(ats, x)
 
     def lower(self, robot: int, x: float) -> dict[int, float]:
         """Return the least progress of every other robot while ``robot`` is at ``x`` or past.
