@@ -637,15 +637,20 @@ def _split_at(pieces: Sequence[Piece], at: Sequence[float]) -> tuple[list[Piece]
         if rest >= float(arcs.lengths[k]):
             begins.append(k + 1)
             continue
-        lo, hi = 0.0, 1.0
+        # The parameter at that arc length: bracketed on a grid (the length grows with
+        # t), then Newton's steps with the exact speed |B'(t)| = 2 |a + t c|.
+        grid = np.linspace(0.0, 1.0, 129)
+        along = arcs.along(np.full(len(grid), k), grid)
+        j = int(np.clip(np.searchsorted(along, rest), 1, len(grid) - 1))
+        span = along[j] - along[j - 1]
+        frac = (rest - along[j - 1]) / span if span > 0 else 0.0
+        t = float(grid[j - 1] + frac * (grid[j] - grid[j - 1]))
         kk = np.array([k])
-        for _ in range(60):
-            mid = (lo + hi) / 2.0
-            if float(arcs.along(kk, np.array([mid]))[0]) < rest:
-                lo = mid
-            else:
-                hi = mid
-        t = (lo + hi) / 2.0
+        for _ in range(4):
+            speed = 2.0 * float(np.hypot(*(arcs.a[k] + t * arcs.c[k])))
+            if speed <= 0.0:
+                break
+            t = min(1.0, max(0.0, t - (float(arcs.along(kk, np.array([t]))[0]) - rest) / speed))
         p = out[k].points
         if out[k].kind == "line":
             m = p[0] + t * (p[1] - p[0])
@@ -708,8 +713,9 @@ def _timing_by_waits(
             extra = {}
             late = 0.0
             added = False
-            for a in holds:
-                arrive = start + late + float(profile.time_at(np.array([a / upm]))[0])
+            drive = profile.time_at(np.array(holds, dtype=float) / upm).tolist() if holds else []
+            for a, alone in zip(holds, drive, strict=True):
+                arrive = start + late + alone
                 if a in binding:
                     leave = max(arrive, release[a])
                     extra[a] = leave - arrive
@@ -735,7 +741,9 @@ def _timing_by_waits(
         clock[rid] = at_time
         t = profile.time_at(s / upm)
         if len(stops):
-            t = t + np.array([float(waited[stops < x].sum()) for x in s])
+            # The holds passed before each station (stops sorted, strictly before).
+            held = np.concatenate([[0.0], np.cumsum(waited)])
+            t = t + held[np.searchsorted(stops, s, side="left")]
         # At rest at both ends: the last time is the profile's own end (near rest a
         # rounding of the last station's length would move it by far more).
         duration = profile.duration + float(waited.sum())
@@ -751,7 +759,18 @@ def _timing_by_waits(
     for rid in ids:
         for _, other, _ in waits[rid]:
             waiting_on[other].add(rid)
-    todo = list(ids)
+    # First in an order where robots come after those they wait for (Kahn's, taking
+    # the first left where a cycle of robots waiting at different places stops it), so
+    # that most are timed once.
+    todo: list[str] = []
+    blocking = {rid: {o for _, o, _ in waits[rid] if o != rid} for rid in ids}
+    left = list(ids)
+    while left:
+        free = [rid for rid in left if not (blocking[rid] & set(left))]
+        take = free or left[:1]
+        todo += take
+        taken = set(take)
+        left = [rid for rid in left if rid not in taken]
     queued = set(todo)
     budget = (len(ids) + 1) * (sum(len(w) for w in waits.values()) + 2)
     while todo:

@@ -389,22 +389,35 @@ def _completes(
 ) -> bool:
     """Whether every robot still gets home with ``extra`` added to ``who``'s waits.
 
-    Each robot drives as far as its unmet waits let it, again and again, until nothing
-    moves (the furthest state the waits allow); all must be home then.
+    The waits so far let every robot home (they are only added here when they do), so
+    a deadlock needs one of the new waits: ``who`` holding at ``a`` until a robot is at
+    ``d``, while getting that robot to ``d`` needs (through the waits it meets on the
+    way, and theirs, and so on) ``who`` past ``a``.  Only the waits on that way are
+    followed.
     """
-    pos = dict.fromkeys(lengths, 0.0)
-    ws = {i: list(w) for i, w in waits.items()}
-    ws.setdefault(who, []).extend(extra)
-    for _ in range(sum(len(w) for w in ws.values()) + len(lengths) + 1):
-        moved = False
-        for i, length in lengths.items():
-            reach = min((w.at for w in ws.get(i, ()) if pos[w.robot] < w.distance), default=length)
-            if reach > pos[i]:
-                pos[i] = reach
-                moved = True
-        if not moved:
-            break
-    return all(pos[i] >= lengths[i] for i in lengths)
+    mine = sorted([*waits.get(who, []), *extra], key=lambda w: w.at)
+
+    def of(r: int) -> list[TimedWait]:
+        return mine if r == who else sorted(waits.get(r, []), key=lambda w: w.at)
+
+    for e in extra:
+        need: dict[int, float] = {e.robot: e.distance}
+        done: dict[int, int] = {}
+        todo = [e.robot]
+        while todo:
+            r = todo.pop()
+            ws = of(r)
+            k = done.get(r, 0)
+            while k < len(ws) and ws[k].at < need[r]:
+                w = ws[k]
+                k += 1
+                if w.distance > need.get(w.robot, 0.0):
+                    need[w.robot] = w.distance
+                    if w.robot == who and w.distance > e.at:
+                        return False  # who must pass where it holds: a cycle
+                    todo.append(w.robot)
+            done[r] = k
+    return True
 
 
 class _Clock:
