@@ -395,10 +395,11 @@ def _completes(
     way, and theirs, and so on) ``who`` past ``a``.  Only the waits on that way are
     followed.
     """
+    # (Every robot's waits are kept sorted by ``at``.)
     mine = sorted([*waits.get(who, []), *extra], key=lambda w: w.at)
 
     def of(r: int) -> list[TimedWait]:
-        return mine if r == who else sorted(waits.get(r, []), key=lambda w: w.at)
+        return mine if r == who else waits.get(r, [])
 
     for e in extra:
         need: dict[int, float] = {e.robot: e.distance}
@@ -504,20 +505,32 @@ def _waits(
             hold_b, exit_b = hold(y0), past(y1, lengths[b])
             # b waits: x goes first; x waits: b goes first.  Each as a staircase, so
             # that a robot driving the same way follows the other along the stretch.
-            go = _follow(lines[b], lines[x], hold_b, y0, y1, exit_x, reach, lengths[b],
-                         lengths[x], x)  # fmt: skip
-            stay = _follow(lines[x], lines[b], hold_x, x0, x1, exit_b, reach, lengths[x],
-                           lengths[b], b)  # fmt: skip
-            can_go = x_may and (not depends(x, b) or _completes(waits, lengths, b, go))
-            can_stay = b_may and (not depends(b, x) or _completes(waits, lengths, x, stay))
+            # Made only when needed: most meetings need one of the two.
+            go_waits = stay_waits = None
+            can_go = x_may
+            if x_may and depends(x, b):
+                go_waits = _follow(lines[b], lines[x], hold_b, y0, y1, exit_x, reach,
+                                   lengths[b], lengths[x], x)  # fmt: skip
+                can_go = _completes(waits, lengths, b, go_waits)
             ahead = can_go and clock[x].at(exit_x) <= clock[b].at(hold_b)
+            can_stay = not ahead and b_may
+            if can_stay and depends(b, x):
+                stay_waits = _follow(lines[x], lines[b], hold_x, x0, x1, exit_b, reach,
+                                     lengths[x], lengths[b], b)  # fmt: skip
+                can_stay = _completes(waits, lengths, x, stay_waits)
             if ahead or (can_go and not can_stay):
-                waits[b] += go
+                if go_waits is None:
+                    go_waits = _follow(lines[b], lines[x], hold_b, y0, y1, exit_x, reach,
+                                       lengths[b], lengths[x], x)  # fmt: skip
+                waits[b] = sorted([*waits[b], *go_waits], key=lambda w: w.at)
                 needs[b].add(x)
             elif can_stay:
-                waits[x] += stay
+                if stay_waits is None:
+                    stay_waits = _follow(lines[x], lines[b], hold_x, x0, x1, exit_b, reach,
+                                         lengths[x], lengths[b], b)  # fmt: skip
+                waits[x] = sorted([*waits[x], *stay_waits], key=lambda w: w.at)
                 needs[x].add(b)
-                for w in stay:
+                for w in stay_waits:
                     clock[x].hold(w.at, clock[b].at(w.distance))
             else:
                 dropped.setdefault(x, []).append(b)
