@@ -29,7 +29,6 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.ops import substring
 
 from nipath.collision import CollisionChecker
 from nipath.pieces import sample_path
@@ -341,8 +340,8 @@ def _follow(
     line: Any,
     leader: Any,
     hold_at: float,
-    start: float,
-    end: float,
+    stretch: tuple[float, float],
+    leader_stretch: tuple[float, float],
     leader_past: float,
     reach: float,
     length: float,
@@ -351,27 +350,44 @@ def _follow(
 ) -> list[TimedWait]:
     """Return the waits that keep a robot behind ``leader`` along one meeting.
 
-    The robot holds at ``hold_at`` (short of its stretch ``[start, end]``), then at
-    points a step apart along the stretch; past each it needs the leader clear of
-    everything it may reach before the next one: the leader's last point within
-    ``reach`` of the robot's path up to there, plus ``reach``.  The last step needs the
-    leader past the whole meeting (``leader_past``).  Head-on, every step needs the
-    same and only the first is kept; following, the robot keeps a few steps behind.
+    The robot holds at ``hold_at`` (short of its ``stretch``), then at points a step
+    apart along the stretch; past each it needs the leader clear of everything it may
+    reach before the next one: the leader's last point within ``reach`` of the robot's
+    path up to there, plus ``reach``.  The last step needs the leader past the whole
+    meeting (``leader_past``).  Head-on, every step needs the same and only the first
+    is kept; following, the robot keeps a few steps behind.  Both paths are sampled a
+    quarter of ``reach`` apart, and a sample counts as near within ``reach`` plus that.
     """
+    start, end = stretch
     step = max(2.0 * reach, (end - start) / 32.0)
     points = [hold_at, *np.arange(start + step, end, step).tolist()]
-    scale = line.length / length if length > 0 else 1.0
-    to_leader = leader_length / leader.length if leader.length > 0 else 1.0
     out: list[TimedWait] = []
+    if len(points) > 1:
+        gap = reach / 4.0
+        fw = line.length / length if length > 0 else 1.0
+        fl = leader.length / leader_length if leader_length > 0 else 1.0
+        # Only the robot's own stretch can come near the leader's (the meeting holds
+        # every part of it near that stretch).
+        ws = np.arange(max(0.0, start - reach), min(end + 2.0 * reach, length) + gap, gap)
+        lo, hi = max(0.0, leader_stretch[0] - reach), min(leader_length, leader_stretch[1] + reach)
+        ys = np.arange(lo, hi + gap, gap)
+        pw = shapely.get_coordinates(shapely.line_interpolate_point(line, ws * fw))
+        pl = shapely.get_coordinates(shapely.line_interpolate_point(leader, ys * fl))
+        d = np.hypot(pl[:, None, 0] - pw[None, :, 0], pl[:, None, 1] - pw[None, :, 1])
+        near = d <= reach + gap
+        # Where the robot first comes near each leader sample, and the furthest leader
+        # sample it has come near by each point of its own way.
+        first = np.where(near.any(axis=1), ws[np.argmax(near, axis=1)], np.inf)
+        order = np.argsort(first, kind="stable")
+        reached = np.maximum.accumulate(ys[order])
+        firsts = first[order]
     last = 0.0
     for k, p in enumerate(points):
         if k + 1 < len(points):
-            ahead = substring(line, 0.0, min(points[k + 1] + reach, length) * scale)
-            near = shapely.intersection(leader, shapely.buffer(ahead, reach))
-            if near.is_empty:
+            n = int(np.searchsorted(firsts, points[k + 1] + reach, side="right"))
+            if n == 0:
                 continue  # nothing of the leader near the robot's way up to there
-            ys = shapely.line_locate_point(leader, shapely.points(shapely.get_coordinates(near)))
-            need = float(ys.max()) * to_leader + reach
+            need = float(reached[n - 1]) + gap + reach
             need = leader_length if need >= leader_length - reach else need
         else:
             need = leader_past
@@ -509,25 +525,25 @@ def _waits(
             go_waits = stay_waits = None
             can_go = x_may
             if x_may and depends(x, b):
-                go_waits = _follow(lines[b], lines[x], hold_b, y0, y1, exit_x, reach,
-                                   lengths[b], lengths[x], x)  # fmt: skip
+                go_waits = _follow(lines[b], lines[x], hold_b, (y0, y1), (x0, x1), exit_x,
+                                   reach, lengths[b], lengths[x], x)  # fmt: skip
                 can_go = _completes(waits, lengths, b, go_waits)
             ahead = can_go and clock[x].at(exit_x) <= clock[b].at(hold_b)
             can_stay = not ahead and b_may
             if can_stay and depends(b, x):
-                stay_waits = _follow(lines[x], lines[b], hold_x, x0, x1, exit_b, reach,
-                                     lengths[x], lengths[b], b)  # fmt: skip
+                stay_waits = _follow(lines[x], lines[b], hold_x, (x0, x1), (y0, y1), exit_b,
+                                     reach, lengths[x], lengths[b], b)  # fmt: skip
                 can_stay = _completes(waits, lengths, x, stay_waits)
             if ahead or (can_go and not can_stay):
                 if go_waits is None:
-                    go_waits = _follow(lines[b], lines[x], hold_b, y0, y1, exit_x, reach,
-                                       lengths[b], lengths[x], x)  # fmt: skip
+                    go_waits = _follow(lines[b], lines[x], hold_b, (y0, y1), (x0, x1), exit_x,
+                                       reach, lengths[b], lengths[x], x)  # fmt: skip
                 waits[b] = sorted([*waits[b], *go_waits], key=lambda w: w.at)
                 needs[b].add(x)
             elif can_stay:
                 if stay_waits is None:
-                    stay_waits = _follow(lines[x], lines[b], hold_x, x0, x1, exit_b, reach,
-                                         lengths[x], lengths[b], b)  # fmt: skip
+                    stay_waits = _follow(lines[x], lines[b], hold_x, (x0, x1), (y0, y1), exit_b,
+                                         reach, lengths[x], lengths[b], b)  # fmt: skip
                 waits[x] = sorted([*waits[x], *stay_waits], key=lambda w: w.at)
                 needs[x].add(b)
                 for w in stay_waits:
