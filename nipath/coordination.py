@@ -158,6 +158,9 @@ class Closure:
         self._waits = {i: sorted(ws, key=lambda w: w.at) for i, ws in waits.items() if ws}
         self._ats = {i: [w.at for w in ws] for i, ws in self._waits.items()}
         self._cache: dict[tuple[int, int], dict[int, float]] = {}
+        # Per robot, the prefix lengths whose closure is made, and its state then.
+        self._known: dict[int, list[int]] = {}
+        self._state: dict[tuple[int, int], tuple[dict[int, float], dict[int, int]]] = {}
 
     def _applying(self, robot: int, x: float) -> int:
         """Return how many of ``robot``'s waits apply once it is at ``x`` (``at < x``)."""
@@ -176,11 +179,18 @@ class Closure:
         hit = self._cache.get(key)
         if hit is not None:
             return hit
+        # The closure for fewer of the robot's waits is a start (bounds only grow):
+        # from the nearest one already made, follow only the waits added since.
+        known = self._known.setdefault(robot, [])
+        at = bisect.bisect_left(known, k)
         low: dict[int, float] = {}
+        followed: dict[int, int] = {robot: 0}
+        if at > 0:
+            before, done = self._state[(robot, known[at - 1])]
+            low, followed = dict(before), dict(done)
         todo = [(robot, k)]
         # How many waits of each robot have been followed: bounds only grow, so a
         # robot's applying prefix only grows and each wait is followed once.
-        followed: dict[int, int] = {robot: 0}
         while todo:
             r, n = todo.pop()
             ws = self._waits.get(r, [])
@@ -194,6 +204,8 @@ class Closure:
                         todo.append((w.robot, m))
             followed[r] = max(followed.get(r, 0), n)
         self._cache[key] = low
+        self._state[key] = (low, followed)
+        known.insert(at, k)
         return low
 
     def related(self, n: int) -> BoolArray:
