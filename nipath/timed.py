@@ -214,21 +214,26 @@ def _pairs(
     geoms = np.array([lines[i] for i in live])
     tree = shapely.STRtree(geoms)
     qi, ti = tree.query(geoms, predicate="dwithin", distance=reach)
-    out: dict[tuple[int, int], tuple[bool, bool]] = {}
-    for a, b in zip(qi.tolist(), ti.tolist(), strict=True):
-        if a >= b:
-            continue
-        i, j = live[a], live[b]
+    keep = qi < ti
+    ia = np.array(live)[qi[keep]]
+    ja = np.array(live)[ti[keep]]
+    if not len(ia):
+        return {}
+    s = shapely.points(np.array(src))
+    d = shapely.points(np.array(dst))
+    li, lj = geoms[qi[keep]], geoms[ti[keep]]
 
-        def near(p: Any, line: Any) -> bool:
-            return bool(shapely.dwithin(shapely.points(p), line, reach))
+    def near(points: Any, paths: Any) -> Any:
+        return shapely.dwithin(points, paths, reach)
 
-        # i first: j waits short of i's path (its source must not be on it) and i gets
-        # past j's path for good (its destination must not be on it).
-        i_first = not near(src[j], lines[i]) and not near(dst[i], lines[j])
-        j_first = not near(src[i], lines[j]) and not near(dst[j], lines[i])
-        out[(i, j)] = (i_first, j_first)
-    return out
+    # i first: j waits short of i's path (its source must not be on it) and i gets past
+    # j's path for good (its destination must not be on it); j first the other way.
+    i_first = ~near(s[ja], li) & ~near(d[ia], lj)
+    j_first = ~near(s[ia], lj) & ~near(d[ja], li)
+    return {
+        (int(i), int(j)): (bool(a), bool(b))
+        for i, j, a, b in zip(ia, ja, i_first, j_first, strict=True)
+    }
 
 
 def _detours_for(
