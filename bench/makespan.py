@@ -15,11 +15,16 @@ from __future__ import annotations
 
 import argparse
 import copy
+import json
 import time
+from pathlib import Path
 
 import nipath
+from nipath.cli import _read_map
 from nipath.motion import parse_motion, timing
 from nipath.scenarios import aisles, random_pairs
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 MOTION = {"max_speed": 1.5, "max_accel": 0.5, "max_decel": 0.8, "max_lateral_accel": 0.3}
 
@@ -30,6 +35,11 @@ def floors(quick: bool):
         yield f"aisles-{racks}", aisles(racks, robots, seed=0).request
     for obstacles, robots in ((25, 25),) if quick else ((25, 25), (50, 50)):
         yield f"random-{obstacles}", random_pairs(obstacles, robots, seed=0).request
+    # The hand-drawn hall (examples/hall.svg): single-lane aisles, docks, chargers.
+    hall = json.loads((EXAMPLES / "hall.json").read_text())
+    hall.pop("strategy", None)
+    hall.pop("motion", None)
+    yield "hall", {**hall, "map": _read_map(str(EXAMPLES / "hall.svg"))}
 
 
 def alone(request, robot):

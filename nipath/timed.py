@@ -48,7 +48,7 @@ from nipath.visibility import ObstacleSet, VisibilityGraph
 __all__ = ["plan_timed"]
 
 #: Rounds of detours and discards before what is left is ordered as it is.
-_ROUNDS = 4
+_ROUNDS = 12
 #: Chord of the drawn paths the pairs are judged on, relative to the map's scale.
 _CHORD_REL = 1e-4
 
@@ -116,8 +116,9 @@ def plan_timed(
                 continue
             spot = shapely.points(src[j])
             for i in live:
-                if shapely.dwithin(lines[i], spot, reach) and tuple(src[j]) not in avoid[i]:
-                    avoid[i].append(tuple(src[j]))
+                home = (float(src[j][0]), float(src[j][1]))
+                if shapely.dwithin(lines[i], spot, reach) and home not in avoid[i]:
+                    avoid[i].append(home)
                     again.add(i)
         pairs = _pairs(live, lines, src, dst, reach)
         for (i, j), (i_first, j_first) in pairs.items():
@@ -125,7 +126,7 @@ def plan_timed(
                 continue
             # Stuck: one of the two (the later in priority first) tries the ways round
             # the other's source or destination that free an order, shortest first.
-            tried: list[tuple[float, int, list[tuple[float, float]], RobotPlan]] = []
+            tried: list[tuple[int, float, int, list[tuple[float, float]], RobotPlan]] = []
             for x, y in sorted(((i, j), (j, i)), key=lambda p: -rank[p[0]]):
                 for fix in _detours_for(x, y, lines, src, dst, reach):
                     if fix in avoid[x]:
@@ -135,11 +136,16 @@ def plan_timed(
                     r = plan(x)
                     avoid[x] = keep
                     if r.planned:
-                        tried.append((float(r.length or 0.0), x, [*keep, fix], r))
+                        # The way that leaves it stuck with the fewest robots, then the
+                        # shortest: a detour that only moves the problem helps nobody.
+                        mine = {**lines, x: _line(r, chord)}
+                        left = _pairs(live, mine, src, dst, reach)
+                        stuck_with = sum(1 for p, (a, b) in left.items() if x in p and not (a or b))
+                        tried.append((stuck_with, float(r.length or 0.0), x, [*keep, fix], r))
                 if tried:
                     break
             if tried:
-                _, x, way, r = min(tried, key=lambda t: (t[0], t[1]))
+                _, _, x, way, r = min(tried, key=lambda t: (t[0], t[1], t[2]))
                 avoid[x] = way
                 results[x] = r
                 again.add(x)
@@ -291,10 +297,11 @@ def _blame(
         for j in range(len(src)):
             if j == i:
                 continue
+            where = (float(p[0]), float(p[1]))
             if tuple(src[j]) == p:
-                out.append(Blocker(j, "source", p))
+                out.append(Blocker(j, "source", where))
             elif tuple(dst[j]) == p:
-                out.append(Blocker(j, "parked", p))
+                out.append(Blocker(j, "parked", where))
     return out
 
 

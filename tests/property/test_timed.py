@@ -161,3 +161,28 @@ def test_random_executions_of_timed_plans_keep_the_separation(req, seed):
             for b in p["blocked_by"]:
                 assert b["as"] in {"parked", "source", "corridor", "path"}
                 assert all(math.isfinite(v) for v in b["at"])
+
+
+def test_the_hall_example_plans_certified_and_every_discard_names_its_blocker():
+    import json
+    from pathlib import Path
+
+    import orjson
+
+    from nipath.cli import _read_map
+
+    root = Path(__file__).resolve().parents[2]
+    req = json.loads((root / "examples" / "hall.json").read_text())
+    req["map"] = _read_map(str(root / "examples" / "hall.svg"))
+    body = _plan(req)
+    orjson.dumps(body)  # every value is plain JSON (no numpy scalars)
+    planned = [f for f in body["features"] if f["properties"]["status"] == "planned"]
+    assert len(planned) >= 8
+    for f in body["features"]:
+        p = f["properties"]
+        if p["status"] != "planned" and p["reason"] == "no_path":
+            assert p["blocked_by"], f["id"]
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        run = simulate(req, body, rng)
+        assert run.finished and run.closest >= _sep(req) - 1e-3
