@@ -13,11 +13,12 @@ from typing import Any
 import numpy as np
 
 from nipath.io import load_problem
-from nipath.motion import add_timing, parse_motion
+from nipath.motion import Motion, add_timing, parse_motion, speed_profile
 from nipath.pieces import sample_path
 from nipath.planner import Plan, Reason, RobotPlan, plan
 from nipath.problem import Problem, Strategy
 from nipath.schedule import add_waits, drop_waits_on
+from nipath.timed import plan_alone
 from nipath.vda5050 import parse_vda5050
 from nipath.verify import Verdict, verify
 
@@ -142,6 +143,12 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
     return verdict
 
 
+def _lower_bound(problem: Problem, motion: Motion) -> float:
+    """The longest trip of a robot alone on the map (0 if none has a path alone)."""
+    alone = [r.pieces for r in plan_alone(problem) if r.pieces is not None]
+    return max((speed_profile(p, motion).duration for p in alone), default=0.0)
+
+
 def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     """Plan a request body and return the verified response body (docs/design.md §5).
 
@@ -190,6 +197,7 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     verdict = _certify(problem, body)
     if motion is not None:
         add_timing(body, motion)
+        body["summary"]["makespan_lower_bound_s"] = _lower_bound(problem, motion)
     t3 = time.perf_counter()
     summary = body["summary"]
     summary["verified"] = verdict.ok

@@ -43,14 +43,61 @@ from nipath.planner import (
 )
 from nipath.priority import hull_hit_counts, priority_order, success_classes
 from nipath.problem import Problem
-from nipath.visibility import ObstacleSet, VisibilityGraph
+from nipath.visibility import ObstacleSet, VisibilityGraph, build_visibility_graph
 
-__all__ = ["plan_timed"]
+__all__ = ["plan_alone", "plan_timed"]
 
 #: Rounds of detours and discards before what is left is ordered as it is.
 _ROUNDS = 12
 #: Chord of the drawn paths the pairs are judged on, relative to the map's scale.
 _CHORD_REL = 1e-4
+
+
+def plan_alone(problem: Problem) -> tuple[RobotPlan, ...]:
+    """Plan every robot alone on the map, as ``timed`` does before ordering them.
+
+    Each robot's path avoids the obstacles only: no other robot, path or endpoint.
+
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    tuple of RobotPlan
+        In request order.
+
+    Examples
+    --------
+    >>> from nipath.problem import make_problem
+    >>> p = make_problem({"map": {"obstacles": []}, "robots": [
+    ...     {"id": "a", "source": [0, 0], "destination": [10, 0]},
+    ...     {"id": "b", "source": [5, -5], "destination": [5, 5]}]})
+    >>> [r.length for r in plan_alone(p)]
+    [10.0, 10.0]
+    """
+    robots = problem.robots
+    tol = problem.tolerance
+    graph = build_visibility_graph(
+        problem.merged,
+        np.array([r.source for r in robots], dtype=float),
+        np.array([r.destination for r in robots], dtype=float),
+        bounds=problem.inner_bounds,
+        tolerance=tol,
+        through_nodes=False,
+    )
+    static = ObstacleSet(problem.merged, tol.linear)
+    checker = CollisionChecker(problem, separation=problem.options.separation)
+    order = priority_order(robots)
+    rank = {i: k for k, i in enumerate(order)}
+    classes = success_classes(robots, order, hull_hit_counts(robots, problem.obstacles))
+    state = _Wave(problem, graph, static, checker, set(), avoid=np.zeros((0, 2)))
+    timer = _Timer(lambda: 0.0)
+    stats = {"searches": 0, "checks": 0}
+    return tuple(
+        _plan_one(problem, state, i, rank[i], classes[i], 1, timer, stats)
+        for i in range(len(robots))
+    )
 
 
 def plan_timed(

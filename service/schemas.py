@@ -437,6 +437,14 @@ class Summary(_Open):
     makespan_s: float | None = Field(
         None, ge=0, description="With `motion`: when the last robot arrives (s)."
     )
+    makespan_lower_bound_s: float | None = Field(
+        None,
+        ge=0,
+        description=(
+            "With `motion`: the longest trip of a robot planned alone on the map (s), "
+            "which no schedule can beat."
+        ),
+    )
 
 
 class PlanResponse(_Open):

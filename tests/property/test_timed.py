@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -186,3 +187,21 @@ def test_the_hall_example_plans_certified_and_every_discard_names_its_blocker():
     for _ in range(3):
         run = simulate(req, body, rng)
         assert run.finished and run.closest >= _sep(req) - 1e-3
+
+
+def test_the_lower_bound_is_the_longest_trip_alone_and_no_schedule_beats_it():
+    req = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "a", "source": [0, 0], "destination": [20, 0]},
+            {"id": "b", "source": [10, -10], "destination": [10, 6]},
+        ],
+        "robot_radius": 0.5,
+        "motion": {"max_speed": 1.0, "max_accel": 1.0},
+    }
+    for strategy in ("timed", "lanes", "thesis"):
+        body = nipath.plan_json({**req, "strategy": strategy, "waves": True})
+        s = body["summary"]
+        # a: 20 m at 1 m/s with 1 m/s^2 (1 s up, 19 s cruise, 1 s down) = 21 s
+        assert s["makespan_lower_bound_s"] == pytest.approx(21.0)
+        assert s["makespan_s"] >= s["makespan_lower_bound_s"] - 1e-9
