@@ -144,7 +144,7 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
 
 
 def _lower_bound(problem: Problem, motion: Motion) -> float:
-    """The longest trip of a robot alone on the map (0 if none has a path alone)."""
+    """Return the longest trip of a robot alone on the map (0 if none has a path alone)."""
     alone = [r.pieces for r in plan_alone(problem) if r.pieces is not None]
     return max((speed_profile(p, motion).duration for p in alone), default=0.0)
 
