@@ -23,7 +23,7 @@ import orjson
 
 from nipath.api import plan_json
 from nipath.errors import InputError
-from nipath.render import reason_text, render_svg
+from nipath.render import blocked_text, reason_text, render_svg
 from nipath.vda5050 import to_vda5050
 
 __all__ = ["main"]
@@ -124,7 +124,12 @@ def robot_table(body: dict[str, Any]) -> str:
                 str(p.get("status", "")),
                 "-" if length is None else f"{length:.2f}",
                 "-" if wave is None else str(wave),
-                reason_text(p.get("reason")) or "-",
+                "; ".join(
+                    t
+                    for t in (reason_text(p.get("reason")), blocked_text(p.get("blocked_by")))
+                    if t
+                )
+                or "-",
             )
         )
     widths = [max(len(r[i]) for r in rows) for i in range(4)]

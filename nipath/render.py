@@ -56,6 +56,48 @@ _DISCARD = "#d00000"
 _NOT_XML = re.compile("[^\t\n\r\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 
 
+#: How a robot closes another's way, in words (``blocked_by[].as``).
+BLOCKER_TEXT = {
+    "parked": "parked at",
+    "source": "at its source",
+    "corridor": "in the corridor at",
+    "path": "whose path meets it at",
+}
+
+
+def blocked_text(blocked_by: Any) -> str:
+    """Say what closed a robot's way (``properties.blocked_by``) in a short sentence.
+
+    Parameters
+    ----------
+    blocked_by : list of dict or None
+        ``{"robot_id", "as", "at"}`` items of a response feature.
+
+    Returns
+    -------
+    str
+        ``""`` when there is nothing to say.
+
+    Examples
+    --------
+    >>> blocked_text([{"robot_id": "in-6", "as": "parked", "at": [10.2, 1.85]}])
+    'blocked by in-6, parked at (10.2, 1.85)'
+    >>> blocked_text([])
+    ''
+    """
+    if not isinstance(blocked_by, list) or not blocked_by:
+        return ""
+    parts = []
+    for b in blocked_by[:3]:
+        if not isinstance(b, dict):
+            continue
+        x, y = (b.get("at") or [0.0, 0.0])[:2]
+        how = BLOCKER_TEXT.get(str(b.get("as")), str(b.get("as")))
+        parts.append(f"{b.get('robot_id')}, {how} ({x:.3g}, {y:.3g})")
+    more = f" and {len(blocked_by) - 3} more" if len(blocked_by) > 3 else ""
+    return "blocked by " + "; ".join(parts) + more if parts else ""
+
+
 def reason_text(reason: str | None) -> str:
     """Say a discard reason in words.
 
@@ -272,6 +314,8 @@ def _tooltip(rid: str, props: dict[str, Any]) -> str:
         parts.append(f"length {props['length']:.2f}")
     if props.get("reason"):
         parts.append(reason_text(props["reason"]))
+    if props.get("blocked_by"):
+        parts.append(blocked_text(props["blocked_by"]))
     if props.get("success_class"):
         parts.append(f"class {props['success_class']}")
     if props.get("attempts") is not None:
@@ -451,7 +495,9 @@ def render_svg(
                 f'<polyline class="straight" points="{line}" fill="none" '
                 f'stroke="{_DISCARD}" stroke-width="1.5" stroke-dasharray="2 3"/>'
             )
-            discarded.append((robot.id, reason_text(props.get("reason")) or "not planned"))
+            why = reason_text(props.get("reason")) or "not planned"
+            blocker = blocked_text(props.get("blocked_by"))
+            discarded.append((robot.id, f"{why}; {blocker}" if blocker else why))
         sx, sy = frame.px(*robot.source)
         dx, dy = frame.px(*robot.destination)
         body.append(

@@ -205,3 +205,22 @@ def test_the_lower_bound_is_the_longest_trip_alone_and_no_schedule_beats_it():
         # a: 20 m at 1 m/s with 1 m/s^2 (1 s up, 19 s cruise, 1 s down) = 21 s
         assert s["makespan_lower_bound_s"] == pytest.approx(21.0)
         assert s["makespan_s"] >= s["makespan_lower_bound_s"] - 1e-9
+
+
+def test_the_table_and_the_picture_say_what_closed_a_robots_way():
+    import json
+    from pathlib import Path
+
+    from nipath.cli import _read_map, robot_table
+
+    root = Path(__file__).resolve().parents[2]
+    req = json.loads((root / "examples" / "hall.json").read_text())
+    req["map"] = _read_map(str(root / "examples" / "hall.svg"))
+    body = nipath.plan_json(req)
+    blocked = [f for f in body["features"] if f["properties"]["blocked_by"]]
+    assert blocked
+    first = blocked[0]["properties"]["blocked_by"][0]
+    table = robot_table(body)
+    assert f"blocked by {first['robot_id']}" in table
+    picture = nipath.render_svg(req, body)
+    assert f"blocked by {first['robot_id']}" in picture
