@@ -1,0 +1,730 @@
+"""Mutation testing of the certifiers with cosmic-ray (run it as ``scripts/mutation``).
+
+Each module is mutated one small change at a time and the tests that exercise it are run
+against every mutant; a mutant the tests still pass on has *survived*: a change to the
+certifier that no test notices.  The modules and their tests are in ``TARGETS``.
+
+The operators are four families, chosen with ``--ops`` (all four by default):
+
+- ``comparison``: ``<``/``<=``/``>``/``>=`` to their boundary and their negation
+  (``<`` to ``<=`` and to ``>=``), ``==``/``!=`` and ``is``/``is not`` swapped
+  (cosmic-ray's own ``ReplaceComparisonOperator`` operators);
+- ``boolean``: a ``not`` added to an ``if``/``while``/``assert``/ternary condition or
+  a ``not`` removed, ``and``/``or`` swapped, ``True``/``False`` swapped (cosmic-ray's);
+- ``constant``: a numeric literal in an expression changed, an integer by one either
+  way, a float tenfold either way (a tolerance loosened or tightened by ten); literals in
+  subscripts, shapes and ``axis=`` arguments are left alone (their mutants only crash),
+  and so are those in f-strings;
+- ``statement``: a statement replaced by ``pass``: a bare call (``out.append(v)``), an
+  augmented assignment, ``return``, ``raise``, ``continue`` and ``break``.
+
+The last two are operators of this file, given to cosmic-ray as an operator provider.
+Nothing mutates a string literal or a docstring, and a line with ``# pragma: no mutate``
+is left alone.  ``--ops`` also takes ``arithmetic`` (``+``/``-`` and ``*``/``/``
+swapped), which is off by default.
+
+Nothing in the work tree is touched: the mutants are made in a temporary clone
+(``git clone`` of HEAD, or with ``--worktree`` a copy of the work tree's files, committed
+or not) that is removed afterwards, so a crash cannot leave a mutated source behind.
+The tests run one mutant at a time, ``pytest -x`` with the ``ci`` Hypothesis profile
+(derandomised), each in a fresh interpreter.  A first run of the unmutated tests under
+coverage records which tests run each line; a mutant then runs only the tests that run
+its line (all of them for a line run only at import, a module constant say, and none
+for a line that no test runs: that mutant survives without a run).  ``--all-tests``
+runs every test on every mutant instead, about three times slower.
+
+``--sample N --seed S`` runs a seeded random sample of N mutants of each module (the
+same seed and source give the same sample).  For each module it writes
+``bench/out/mutation-<module>.txt`` (the score and every survivor: location, function,
+operator and the changed line), ``.json`` (the same, for tests) and ``.sqlite`` (the
+cosmic-ray session: ``cr-report bench/out/mutation-verify.sqlite`` reads it), and
+prints a table.  Exit status 0 unless the tool itself failed (an unmutated module fails
+its tests, say); ``--min-score`` makes a score below it fail too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import difflib
+import json
+import os
+import random
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+import parso.python.tree as pt
+import parso.tree
+from cosmic_ray import plugins
+from cosmic_ray.ast import ast_nodes, get_ast_from_path
+from cosmic_ray.ast.ast_query import ASTQuery
+from cosmic_ray.mutating import mutate_and_test
+from cosmic_ray.operators.operator import Example, Operator
+from cosmic_ray.work_db import WorkDB, use_db
+from cosmic_ray.work_item import MutationSpec, TestOutcome, WorkerOutcome, WorkItem, WorkResult
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@dataclass(frozen=True)
+class Target:
+    """A module to mutate and the tests that exercise it."""
+
+    path: str
+    tests: tuple[str, ...]
+    # Also run every test file that imports the module (found with a grep).
+    importers: bool = False
+    doctests: tuple[str, ...] = field(default_factory=tuple)
+
+
+_VERIFY_TESTS = (
+    "tests/unit/test_verify*.py",
+    "tests/property/test_verify_footprint.py",
+    "tests/property/test_execution.py",
+)
+TARGETS = {
+    # The verifier and the time certifier it calls: the same tests, and both modules'
+    # doctests.
+    "verify": Target(
+        "nipath/verify.py", _VERIFY_TESTS, doctests=("nipath/verify.py", "nipath/coordination.py")
+    ),
+    "coordination": Target(
+        "nipath/coordination.py",
+        _VERIFY_TESTS,
+        doctests=("nipath/verify.py", "nipath/coordination.py"),
+    ),
+    "collision": Target(
+        "nipath/collision.py",
+        ("tests/property/test_collision_head.py", "tests/unit/test_scale_limits.py"),
+        importers=True,
+        doctests=("nipath/collision.py",),
+    ),
+}
+
+
+# -- the operators this file adds ---------------------------------------------------------
+
+
+_SHAPE_CALLS = ("reshape", "empty", "zeros", "ones", "full")
+
+
+def _left_alone(leaf: parso.tree.NodeOrLeaf) -> bool:
+    """Whether a literal is one the constant operator leaves alone.
+
+    That is one in a subscript, a shape (``reshape``, ``np.empty`` and the like) or an
+    ``axis=`` argument, whose mutants only crash, or in an f-string (a message).
+    """
+    node = leaf.parent
+    child: parso.tree.NodeOrLeaf = leaf
+    while node is not None and node.type not in ("simple_stmt", "suite", "file_input"):
+        if node.type == "fstring":
+            return True
+        if node.type == "trailer" and node.children[0].type == "operator":
+            bracket = node.children[0].value  # type: ignore[attr-defined]
+            if bracket == "[":
+                return True
+            before = node.get_previous_sibling()
+            if bracket == "(" and before is not None and before.type == "trailer":
+                before = before.children[-1]  # type: ignore[attr-defined]
+            if bracket == "(" and getattr(before, "value", None) in _SHAPE_CALLS:
+                return True
+        if node.type == "argument" and node.children[0].type == "name":
+            name = node.children[0].value  # type: ignore[attr-defined]
+            if name in ("axis", "dtype", "ndmin", "maxsplit") and child is node.children[-1]:
+                return True
+        child, node = node, node.parent
+    return False
+
+
+def _constant_mutants(value: str) -> list[str]:
+    """Return the replacements of a numeric literal: an int by one, a float tenfold."""
+    try:
+        number = ast.literal_eval(value)
+    except (SyntaxError, ValueError):
+        return []
+    if isinstance(number, bool) or not isinstance(number, int | float):
+        return []
+    if isinstance(number, int):
+        return [repr(number + 1), repr(number - 1)]
+    if number == 0.0:
+        return ["1.0"]
+    return [repr(number * 10.0), repr(number / 10.0)]
+
+
+class ScaleConstant(Operator):
+    """An integer literal by one either way, a float literal tenfold either way."""
+
+    def mutation_positions(self, node: Any) -> Iterator[tuple[Any, Any]]:
+        """Yield a position for each replacement of a numeric literal."""
+        if isinstance(node, pt.Number) and not _left_alone(node):
+            for _ in _constant_mutants(node.value):
+                yield (node.start_pos, node.end_pos)
+
+    def mutate(self, node: Any, index: int) -> Any:
+        """Return the literal's ``index``-th replacement."""
+        new = _constant_mutants(node.value)[index]
+        return pt.Number(new, node.start_pos, prefix=node.prefix)
+
+    @classmethod
+    def examples(cls) -> tuple[Example, ...]:
+        """Show what the operator does."""
+        return (
+            Example("x = y * 2", "x = y * 3"),
+            Example("x = y * 2", "x = y * 1", occurrence=1),
+            Example("x = y < 1e-09", "x = y < 1e-08"),
+            Example("x = y < 1e-09", "x = y < 1e-10", occurrence=1),
+        )
+
+
+_REMOVABLE = {"return_stmt", "raise_stmt"}
+
+
+def _removable(stmt: parso.tree.NodeOrLeaf) -> bool:
+    """Whether a simple statement is one that statement removal takes out."""
+    if stmt.type in _REMOVABLE:
+        return True
+    if stmt.type == "keyword":
+        return stmt.value in ("continue", "break")  # type: ignore[attr-defined]
+    if stmt.type == "expr_stmt":
+        op = stmt.children[1]  # type: ignore[attr-defined]
+        return op.type == "operator" and op.value not in ("=", ":") and op.value.endswith("=")
+    if stmt.type == "atom_expr":  # a bare call: out.append(v)
+        last = stmt.children[-1]  # type: ignore[attr-defined]
+        return last.type == "trailer" and last.children[0].value == "("
+    return False
+
+
+class RemoveStatement(Operator):
+    """A bare call, augmented assignment, return, raise, continue or break made ``pass``."""
+
+    def mutation_positions(self, node: Any) -> Iterator[tuple[Any, Any]]:
+        """Yield the position of a removable statement."""
+        if node.type == "simple_stmt" and len(node.children) == 2 and _removable(node.children[0]):
+            stmt = node.children[0]
+            yield (stmt.start_pos, stmt.end_pos)
+
+    def mutate(self, node: Any, index: int) -> Any:
+        """Replace the statement by ``pass``, keeping its indentation and comments."""
+        stmt = node.children[0]
+        prefix = stmt.get_first_leaf().prefix
+        node.children[0] = pt.Keyword("pass", stmt.start_pos, prefix=prefix)
+        node.children[0].parent = node
+        return node
+
+    @classmethod
+    def examples(cls) -> tuple[Example, ...]:
+        """Show what the operator does."""
+        return (
+            Example("out.append(v)\n", "pass\n"),
+            Example("def f():\n    return 1\n", "def f():\n    pass\n"),
+            Example("n += 1\n", "pass\n"),
+        )
+
+
+class _Provider:
+    """The operators of this file, as a cosmic-ray operator provider (``nipath/...``)."""
+
+    _OPERATORS: ClassVar[dict[str, type[Operator]]] = {
+        "ScaleConstant": ScaleConstant,
+        "RemoveStatement": RemoveStatement,
+    }
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._OPERATORS)
+
+    def __getitem__(self, name: str) -> type[Operator]:
+        return self._OPERATORS[name]
+
+
+# cosmic-ray finds its providers through entry points; this one is registered here, in the
+# process that enumerates and applies the mutants (the local distributor runs in-process).
+plugins.OPERATOR_PROVIDERS["nipath"] = _Provider()
+
+_CMP = ("Lt_LtE", "Lt_GtE", "LtE_Lt", "LtE_Gt", "Gt_GtE", "Gt_LtE", "GtE_Gt", "GtE_Lt")
+FAMILIES: dict[str, tuple[str, ...]] = {
+    "comparison": tuple(f"core/ReplaceComparisonOperator_{p}" for p in _CMP)
+    + tuple(
+        f"core/ReplaceComparisonOperator_{p}"
+        for p in ("Eq_NotEq", "NotEq_Eq", "Is_IsNot", "IsNot_Is")
+    ),
+    "boolean": (
+        "core/AddNot",
+        "core/ReplaceUnaryOperator_Delete_Not",
+        "core/ReplaceAndWithOr",
+        "core/ReplaceOrWithAnd",
+        "core/ReplaceTrueWithFalse",
+        "core/ReplaceFalseWithTrue",
+    ),
+    "constant": ("nipath/ScaleConstant",),
+    "statement": ("nipath/RemoveStatement",),
+    "arithmetic": tuple(
+        f"core/ReplaceBinaryOperator_{p}" for p in ("Add_Sub", "Sub_Add", "Mul_Div", "Div_Mul")
+    ),
+}
+DEFAULT_FAMILIES = ("comparison", "boolean", "constant", "statement")
+
+
+# -- enumerating, sampling and running ----------------------------------------------------
+
+
+def enumerate_mutants(module: str, operators: Sequence[str]) -> list[WorkItem]:
+    """Every mutant of ``module`` (a path relative to the cwd) by the given operators."""
+    tree = get_ast_from_path(Path(module))
+    lines = Path(module).read_text(encoding="utf-8").splitlines()
+    items = []
+    for name in operators:
+        operator = plugins.get_operator(name)()
+        positions = (
+            (node, start, end)
+            for node in ast_nodes(tree)
+            for start, end in operator.mutation_positions(node)
+        )
+        for occurrence, (node, start, end) in enumerate(positions):
+            if "pragma: no mutate" in lines[start[0] - 1]:
+                continue
+            spec = MutationSpec(
+                module_path=module,
+                operator_name=name,
+                operator_args={},
+                occurrence=occurrence,
+                start_pos=start,
+                end_pos=end,
+                definition_name=ASTQuery(node).get_definition_name(),
+            )
+            items.append(WorkItem.single(job_id=f"{name}#{occurrence}", mutation=spec))
+    items.sort(key=lambda w: (w.mutations[0].start_pos, w.job_id))
+    return items
+
+
+def sample(items: list[WorkItem], n: int | None, seed: int) -> list[WorkItem]:
+    """Return a seeded random sample of ``n`` items (all when ``n`` is None), in order."""
+    if n is None or n >= len(items):
+        return items
+    chosen = set(random.Random(seed).sample(range(len(items)), n))
+    return [w for k, w in enumerate(items) if k in chosen]
+
+
+def test_files(target: Target, root: Path) -> list[str]:
+    """The test files (relative to ``root``) that run against ``target``."""
+    files: set[str] = set()
+    for pattern in target.tests:
+        found = sorted(str(p.relative_to(root)) for p in root.glob(pattern))
+        if not found:
+            raise SystemExit(f"mutation: no test matches {pattern}")
+        files.update(found)
+    if target.importers:
+        mod = target.path.removesuffix(".py").replace("/", ".")
+        pkg, _, name = mod.rpartition(".")
+        pat = re.compile(
+            rf"^\s*(from {re.escape(mod)} import|import {re.escape(mod)}\b|"
+            rf"from {re.escape(pkg)} import .*\b{name}\b)",
+            re.M,
+        )
+        for p in sorted(root.glob("tests/**/*.py")):
+            if pat.search(p.read_text(encoding="utf-8")):
+                files.add(str(p.relative_to(root)))
+    return sorted(files) + list(target.doctests)
+
+
+def make_copy(dest: Path, worktree: bool) -> None:
+    """Put the project into ``dest``: a clone of HEAD, or a copy of the work tree's files."""
+    if worktree:
+        _copy_worktree(dest)
+    else:
+        subprocess.run(["git", "clone", "-q", "--no-hardlinks", str(ROOT), str(dest)], check=True)
+    _copy_kernel_cache(dest)
+
+
+def _copy_kernel_cache(dest: Path) -> None:
+    """Give the copy the work tree's compiled kernels, where their sources are the same.
+
+    numba keys its cache on the source file's modification time and size, so the copied
+    source takes the original's time too.  Without this the first test run of the copy
+    compiles every kernel (about a minute).  Only numba's files are copied, no bytecode:
+    the mutated modules are always compiled from their source.
+    """
+    for cache in sorted((ROOT / "nipath").glob("**/__pycache__")):
+        files = sorted(cache.glob("*.nbi")) + sorted(cache.glob("*.nbc"))
+        if not files:
+            continue
+        folder = cache.parent.relative_to(ROOT)
+        for src in sorted(cache.parent.glob("*.py")):
+            mine = dest / folder / src.name
+            if mine.is_file() and mine.read_bytes() == src.read_bytes():
+                stat = src.stat()
+                os.utime(mine, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+        (dest / folder / "__pycache__").mkdir(parents=True, exist_ok=True)
+        for f in files:
+            shutil.copy2(f, dest / folder / "__pycache__" / f.name)
+
+
+def _copy_worktree(dest: Path) -> None:
+    """Copy the work tree's files (tracked or not, but not ignored) into ``dest``."""
+    listed = subprocess.run(
+        ["git", "-C", str(ROOT), "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        check=True,
+        capture_output=True,
+    ).stdout.decode()
+    dest.mkdir(parents=True, exist_ok=True)
+    for rel in filter(None, listed.split("\0")):
+        src = ROOT / rel
+        if src.is_file():
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / rel)
+
+
+def _changed_line(result: WorkResult) -> tuple[str, str]:
+    """Return the first removed and added lines of a mutant's diff."""
+    old = new = ""
+    for line in (result.diff or "").splitlines():
+        if line.startswith("-") and not line.startswith("---") and not old:
+            old = line[1:].strip()
+        elif line.startswith("+") and not line.startswith("+++") and not new:
+            new = line[1:].strip()
+    return old, new
+
+
+def _outcome(result: WorkResult) -> str:
+    if result.worker_outcome == WorkerOutcome.NO_TEST:
+        return "no-mutation"
+    if result.worker_outcome != WorkerOutcome.NORMAL:
+        return "error"
+    if result.test_outcome == TestOutcome.SURVIVED:
+        return "survived"
+    if result.test_outcome == TestOutcome.KILLED:
+        return "timeout" if result.output == "timeout" else "killed"
+    return "error"
+
+
+def _say(text: str) -> None:
+    sys.stdout.write(text + "\n")
+    sys.stdout.flush()
+
+
+_COVERAGE_PLUGIN = """
+# Written by scripts/mutation: which test runs which line of the module to mutate.
+import os
+
+import coverage
+import pytest
+
+_cov = coverage.Coverage(
+    data_file=os.environ["NIPATH_MUTATION_COVERAGE"],
+    include=[os.environ["NIPATH_MUTATION_SOURCE"]],
+)
+_cov.start()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    _cov.switch_context(item.nodeid)
+    yield
+    _cov.switch_context("")
+
+
+def pytest_unconfigure(config):
+    _cov.stop()
+    _cov.save()
+"""
+
+
+def _statement_lines(source: str) -> dict[int, tuple[int, ...]]:
+    """Map each line to the lines of the innermost statement it belongs to.
+
+    For a compound statement those are the lines of its header (up to its body).
+    Coverage records a line of a multi-line statement, not necessarily the mutated one.
+    """
+    own: dict[int, tuple[int, ...]] = {}
+    for node in ast.walk(ast.parse(source)):
+        if not isinstance(node, ast.stmt):
+            continue
+        last = node.end_lineno or node.lineno
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.AST):
+            first_inner = min(
+                [body[0].lineno, *(d.lineno for d in getattr(node, "decorator_list", []))]
+            )
+            last = max(node.lineno, first_inner - 1)
+        lines = tuple(range(node.lineno, last + 1))
+        for line in lines:
+            if line not in own or len(lines) <= len(own[line]):
+                own[line] = lines
+    return own
+
+
+def _coverage(work: Path, target: Target, command: list[str]) -> tuple[dict[int, set[str]], float]:
+    """Run the unmutated tests once under coverage: the tests that run each line."""
+    import coverage
+
+    with tempfile.TemporaryDirectory(prefix="nipath-mutation-cov-") as tmp:
+        Path(tmp, "_nipath_mutation_coverage.py").write_text(_COVERAGE_PLUGIN, encoding="utf-8")
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join([tmp, env.get("PYTHONPATH", "")])
+        env["NIPATH_MUTATION_COVERAGE"] = str(Path(tmp, "coverage"))
+        env["NIPATH_MUTATION_SOURCE"] = str((work / target.path).resolve())
+        started = time.monotonic()
+        run = subprocess.run(
+            [*command, "-p", "_nipath_mutation_coverage"], capture_output=True, text=True, env=env
+        )
+        seconds = time.monotonic() - started
+        if run.returncode != 0:
+            tail = "\n".join((run.stdout + run.stderr).splitlines()[-30:])
+            raise SystemExit(f"mutation: the unmutated {target.path} fails its tests:\n{tail}")
+        data = coverage.CoverageData(basename=str(Path(tmp, "coverage")))
+        data.read()
+        files = list(data.measured_files())
+        if len(files) != 1:
+            raise SystemExit(f"mutation: coverage measured {files}, not {target.path}")
+        by_line = {line: set(ctx) for line, ctx in data.contexts_by_lineno(files[0]).items()}
+    return by_line, seconds
+
+
+def _tests_for(
+    spec: MutationSpec, own: dict[int, tuple[int, ...]], by_line: dict[int, set[str]] | None
+) -> list[str] | None:
+    """Return the tests to run on a mutant: [] for none (none runs its line), None for all."""
+    if by_line is None:
+        return None
+    line = spec.start_pos[0]
+    contexts: set[str] = set()
+    for covered in own.get(line, (line,)):
+        contexts |= by_line.get(covered, set())
+    if not contexts:
+        return []
+    if contexts == {""}:  # run at import only (a module constant, say): every test uses it
+        return None
+    return sorted(contexts - {""})
+
+
+def _diff(source: str, spec: MutationSpec) -> str:
+    """Return the diff a mutation makes, without applying it to a file."""
+    from cosmic_ray.mutating import mutate_code
+
+    mutated = mutate_code(source, plugins.get_operator(spec.operator_name)(), spec.occurrence)
+    if mutated is None:
+        return ""
+    return "\n".join(
+        difflib.unified_diff(source.split("\n"), mutated.split("\n"), lineterm="", n=0)
+    )
+
+
+def run_module(
+    key: str,
+    target: Target,
+    work: Path,
+    out: Path,
+    args: argparse.Namespace,
+    operators: Sequence[str],
+) -> dict[str, Any]:
+    """Mutate one module inside ``work`` (the cwd) and write its report to ``out``."""
+    tests = test_files(target, work)
+    command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"]
+    _say(f"mutation: {target.path} against {len(tests)} test files")
+
+    if args.all_tests:
+        started = time.monotonic()
+        base = subprocess.run([*command, *tests], capture_output=True, text=True)
+        baseline = time.monotonic() - started
+        if base.returncode != 0:
+            tail = "\n".join((base.stdout + base.stderr).splitlines()[-30:])
+            raise SystemExit(f"mutation: the unmutated {target.path} fails its tests:\n{tail}")
+        by_line = None
+    else:
+        by_line, baseline = _coverage(work, target, [*command, *tests])
+    timeout = max(60.0, 5.0 * baseline)
+    _say(f"mutation: baseline {baseline:.1f} s, timeout per mutant {timeout:.0f} s")
+
+    source = (work / target.path).read_text(encoding="utf-8")
+    pristine = (work / target.path).read_bytes()
+    own = _statement_lines(source)
+    items = enumerate_mutants(target.path, operators)
+    chosen = sample(items, args.sample, args.seed)
+    session = out / f"mutation-{key}.sqlite"
+    session.unlink(missing_ok=True)
+    outcomes: list[dict[str, Any]] = []
+    with use_db(str(session), WorkDB.Mode.create) as db:
+        db.add_work_items(chosen)
+        for k, item in enumerate(chosen, 1):
+            spec = item.mutations[0]
+            selected = _tests_for(spec, own, by_line)
+            t0 = time.monotonic()
+            if selected == []:
+                result = WorkResult(
+                    output="not run: no test runs this line",
+                    diff=_diff(source, spec),
+                    test_outcome=TestOutcome.SURVIVED,
+                    worker_outcome=WorkerOutcome.NORMAL,
+                )
+            else:
+                run = [*command, *(tests if selected is None else selected)]
+                result = mutate_and_test(item.mutations, shlex.join(run), timeout)
+            seconds = time.monotonic() - t0
+            db.set_result(item.job_id, result)
+            old, new = _changed_line(result)
+            row = {
+                "outcome": _outcome(result),
+                "module": str(spec.module_path),
+                "line": spec.start_pos[0],
+                "col": spec.start_pos[1],
+                "function": spec.definition_name or "<module>",
+                "operator": spec.operator_name,
+                "occurrence": spec.occurrence,
+                "before": old,
+                "after": new,
+                "tests": "none" if selected == [] else "all" if selected is None else len(selected),
+                "seconds": round(seconds, 2),
+            }
+            if row["outcome"] == "error":
+                row["output"] = (result.output or "")[-2000:]
+            outcomes.append(row)
+            _say(
+                f"  [{k}/{len(chosen)}] {row['outcome']:<8} {seconds:5.1f} s  "
+                f"{spec.module_path}:{row['line']} {spec.operator_name} (tests: {row['tests']})"
+            )
+    # cosmic-ray restores the file after every mutant (and this is only a copy): check it.
+    if (work / target.path).read_bytes() != pristine:
+        raise SystemExit(f"mutation: {target.path} was not restored")
+    summary = _summary(key, target, items, chosen, outcomes, baseline, args)
+    _write_report(out, key, summary)
+    return summary
+
+
+def _summary(
+    key: str,
+    target: Target,
+    items: list[WorkItem],
+    chosen: list[WorkItem],
+    outcomes: list[dict[str, Any]],
+    baseline: float,
+    args: argparse.Namespace,
+) -> dict[str, Any]:
+    count = {o: sum(r["outcome"] == o for r in outcomes) for o in ("killed", "timeout", "survived")}
+    count["error"] = sum(r["outcome"] in ("error", "no-mutation") for r in outcomes)
+    count["not_run"] = sum(r["outcome"] == "survived" and r["tests"] == "none" for r in outcomes)
+    scored = count["killed"] + count["timeout"] + count["survived"]
+    seconds = sum(r["seconds"] for r in outcomes)
+    return {
+        "module": target.path,
+        "key": key,
+        "mutants": len(items),
+        "run": len(chosen),
+        "sample": args.sample,
+        "seed": args.seed,
+        "operators": sorted({w.mutations[0].operator_name for w in items}),
+        **count,
+        "score": (count["killed"] + count["timeout"]) / scored if scored else None,
+        "baseline_seconds": round(baseline, 1),
+        "seconds": round(seconds, 1),
+        "seconds_per_mutant": round(seconds / len(chosen), 1) if chosen else None,
+        "results": outcomes,
+    }
+
+
+def _write_report(out: Path, key: str, s: dict[str, Any]) -> None:
+    (out / f"mutation-{key}.json").write_text(json.dumps(s, indent=1) + "\n", encoding="utf-8")
+    score = "n/a" if s["score"] is None else f"{100 * s['score']:.0f} %"
+    which = f"a sample of {s['run']} (seed {s['seed']})" if s["run"] < s["mutants"] else "all"
+    lines = [
+        f"mutation testing of {s['module']}: {which} of {s['mutants']} mutants",
+        f"killed {s['killed']}, timed out {s['timeout']}, survived {s['survived']} "
+        f"({s['not_run']} on lines no test runs), tool errors {s['error']}; score {score}",
+        f"{s['seconds']:.0f} s, {s['seconds_per_mutant']} s a mutant "
+        f"(the unmutated tests: {s['baseline_seconds']} s)",
+        "",
+        "survivors (module:line:col  function  operator, the line before and after;",
+        "'not run': no test runs the line, so no test was run on the mutant):",
+    ]
+    for r in s["results"]:
+        if r["outcome"] == "survived":
+            note = "  (not run)" if r["tests"] == "none" else ""
+            lines.append(
+                f"  {r['module']}:{r['line']}:{r['col']}  {r['function']}  {r['operator']}{note}\n"
+                f"      - {r['before']}\n      + {r['after']}"
+            )
+    errors = [r for r in s["results"] if r["outcome"] in ("error", "no-mutation")]
+    if errors:
+        lines += ["", "tool errors (not scored):"]
+        lines += [f"  {r['module']}:{r['line']}  {r['operator']}  {r['outcome']}" for r in errors]
+    (out / f"mutation-{key}.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the mutation tests of the chosen modules and print the table."""
+    parser = argparse.ArgumentParser(prog="scripts/mutation", description=__doc__.split("\n")[0])
+    parser.add_argument("--module", action="append", choices=sorted(TARGETS), help="repeatable")
+    parser.add_argument("--sample", type=int, help="run a random sample of N mutants a module")
+    parser.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
+    parser.add_argument("--ops", default=",".join(DEFAULT_FAMILIES), help="operator families")
+    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "out", help="report folder")
+    parser.add_argument("--worktree", action="store_true", help="mutate the work tree, not HEAD")
+    parser.add_argument("--list", action="store_true", help="list the mutants, run nothing")
+    parser.add_argument(
+        "--all-tests",
+        action="store_true",
+        help="run every test on every mutant (default: the tests that run the mutated line)",
+    )
+    parser.add_argument("--min-score", type=float, help="exit 1 when a score is below it (0-1)")
+    args = parser.parse_args(argv)
+    families = [f.strip() for f in args.ops.split(",") if f.strip()]
+    unknown = sorted(set(families) - set(FAMILIES))
+    if unknown:
+        parser.error(f"unknown operator families {unknown}; known: {sorted(FAMILIES)}")
+    operators = [op for f in families for op in FAMILIES[f]]
+    keys = args.module or sorted(TARGETS)
+    out = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+
+    with tempfile.TemporaryDirectory(prefix="nipath-mutation-") as tmp:
+        work = Path(tmp) / "repo"
+        make_copy(work, args.worktree)
+        os.chdir(work)
+        # The copy's own nipath, not the work tree's (the venv installs that one editable).
+        os.environ["PYTHONPATH"] = os.pathsep.join(
+            filter(None, [str(work), os.environ.get("PYTHONPATH")])
+        )
+        os.environ["HYPOTHESIS_PROFILE"] = "ci"
+        if args.list:
+            for key in keys:
+                for w in sample(
+                    enumerate_mutants(TARGETS[key].path, operators), args.sample, args.seed
+                ):
+                    m = w.mutations[0]
+                    _say(f"{m.module_path}:{m.start_pos[0]}:{m.start_pos[1]} {m.operator_name}")
+            return 0
+        found = subprocess.run(
+            [sys.executable, "-c", "import nipath; print(nipath.__file__)"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+        if not Path(found).resolve().is_relative_to(work.resolve()):
+            raise SystemExit(f"mutation: the tests would import {found}, not the copy's nipath")
+        summaries = [run_module(k, TARGETS[k], work, out, args, operators) for k in keys]
+
+    _say("")
+    head = ("module", "mutants", "run", "killed", "survived", "score", "s/mutant")
+    _say(f"{head[0]:<24} " + " ".join(f"{h:>8}" for h in head[1:]))
+    for s in summaries:
+        score = "n/a" if s["score"] is None else f"{100 * s['score']:.0f} %"
+        row = (s["mutants"], s["run"], s["killed"] + s["timeout"], s["survived"], score)
+        row += (s["seconds_per_mutant"],)
+        _say(f"{s['module']:<24} " + " ".join(f"{v!s:>8}" for v in row))
+    _say(f"reports: {out}/mutation-<module>.txt")
+    if args.min_score is not None and any(
+        s["score"] is not None and s["score"] < args.min_score for s in summaries
+    ):
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

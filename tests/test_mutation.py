@@ -1,0 +1,124 @@
+"""scripts/mutation: the operators it uses, and a seeded sample of mutants of the verifier.
+
+The slow test runs 30 mutants of nipath/verify.py against the verifier's tests and holds
+the mutation score on that sample; the others check, in well under a second each, that
+the operators make the mutants they document and none of a string or a docstring.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import io
+import json
+import subprocess
+import sys
+import tokenize
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("mutation", ROOT / "scripts" / "mutation.py")
+assert _spec is not None and _spec.loader is not None
+mutation = importlib.util.module_from_spec(_spec)
+sys.modules["mutation"] = mutation  # its dataclasses look their module up
+_spec.loader.exec_module(mutation)
+
+OPERATORS = [op for family in mutation.DEFAULT_FAMILIES for op in mutation.FAMILIES[family]]
+
+
+@pytest.mark.parametrize("operator", [mutation.ScaleConstant, mutation.RemoveStatement])
+def test_the_operators_make_the_mutants_they_document(operator):
+    from cosmic_ray.mutating import mutate_code
+
+    for example in operator.examples():
+        got = mutate_code(example.pre_mutation_code, operator(), example.occurrence)
+        assert got == example.post_mutation_code
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "x = y[0]\n",
+        "x = y[1:3]\n",
+        "x = np.sum(y, axis=1)\n",
+        "x = y.reshape(-1, 2)\n",
+        "x = np.empty((n, 2, 2))\n",
+        'x = f"{k + 1}"\n',
+        '"""A docstring with 1.5 in it."""\n',
+        "x = f(v)\n",
+    ],
+)
+def test_what_the_operators_leave_alone(code):
+    from cosmic_ray.mutating import mutate_code
+
+    for operator in (mutation.ScaleConstant, mutation.RemoveStatement):
+        assert mutate_code(code, operator(), 0) is None
+
+
+@pytest.mark.parametrize("key", sorted(mutation.TARGETS))
+def test_no_mutant_touches_a_string_or_a_docstring(key, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    path = mutation.TARGETS[key].path
+    source = (ROOT / path).read_text(encoding="utf-8")
+    strings = []
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type == tokenize.STRING or tok.type == getattr(tokenize, "FSTRING_START", -1):
+            strings.append((tok.start, tok.end))
+    items = mutation.enumerate_mutants(path, OPERATORS)
+    assert items
+    for item in items:
+        m = item.mutations[0]
+        for start, end in strings:
+            assert not (start <= tuple(m.start_pos) < end), (m.operator_name, m.start_pos)
+
+
+def test_the_sample_is_seeded(monkeypatch):
+    monkeypatch.chdir(ROOT)
+    items = mutation.enumerate_mutants(mutation.TARGETS["verify"].path, OPERATORS)
+    ids = [w.job_id for w in mutation.sample(items, 30, 1)]
+    assert len(ids) == len(set(ids)) == 30
+    assert ids == [w.job_id for w in mutation.sample(items, 30, 1)]
+    assert ids != [w.job_id for w in mutation.sample(items, 30, 2)]
+
+
+def test_collision_runs_against_every_test_that_imports_it():
+    files = mutation.test_files(mutation.TARGETS["collision"], ROOT)
+    for name in ("test_collision_head.py", "test_scale_limits.py", "test_grid_index.py"):
+        assert any(f.endswith(name) for f in files)
+    assert "nipath/collision.py" in files  # its doctests
+
+
+# Measured at 9347718 on 2 cores (shared): 19 of these 30 mutants killed (63 %), in
+# 3 min 50 s (6.6 s a mutant; with --all-tests 18.5 s a mutant).  The issue's target is
+# 90 %: raise MIN_SCORE as the corruption tests kill the survivors that are real bugs.
+# The sample moves when verify.py changes (it is drawn from the mutants of the source as
+# it is), hence the margin.
+SAMPLE, SEED, MIN_SCORE = 30, 1, 0.5
+
+
+@pytest.mark.slow
+def test_a_seeded_sample_of_verify_mutants_is_killed(tmp_path):
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "scripts" / "mutation.py"),
+            "--module",
+            "verify",
+            "--sample",
+            str(SAMPLE),
+            "--seed",
+            str(SEED),
+            "--worktree",
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=14 * 60,
+    )
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    report = json.loads((tmp_path / "mutation-verify.json").read_text())
+    assert report["run"] == SAMPLE
+    assert report["error"] == 0, (tmp_path / "mutation-verify.txt").read_text()
+    assert report["score"] >= MIN_SCORE, (tmp_path / "mutation-verify.txt").read_text()
