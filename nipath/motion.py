@@ -58,6 +58,7 @@ __all__ = [
     "parse_motion",
     "pieces_from_segments",
     "speed_profile",
+    "split_at",
     "timing",
 ]
 
@@ -617,11 +618,28 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
     return Timing(robots, clock)
 
 
-def _split_at(pieces: Sequence[Piece], at: Sequence[float]) -> tuple[list[Piece], list[int]]:
+def split_at(pieces: Sequence[Piece], at: Sequence[float]) -> tuple[list[Piece], list[int]]:
     """Cut ``pieces`` at arc lengths ``at`` (map units, ascending, inside the path).
 
-    Returns the pieces and, per cut, the index of the piece that begins there (lines
-    are cut exactly, arcs by de Casteljau at the parameter found by bisection).
+    Parameters
+    ----------
+    pieces : sequence of Piece
+    at : sequence of float
+
+    Returns
+    -------
+    pieces : list of Piece
+        The same path; the two halves of a cut piece share their joining point exactly
+        (lines cut exactly, arcs by de Casteljau at the parameter of that length).
+    begins : list of int
+        Per cut, the index of the piece that begins there.
+
+    Examples
+    --------
+    >>> line = Piece("line", np.array([[0.0, 0.0], [10.0, 0.0]]))
+    >>> parts, begins = split_at([line], [4.0])
+    >>> [p.points.tolist() for p in parts], begins
+    ([[[0.0, 0.0], [4.0, 0.0]], [[4.0, 0.0], [10.0, 0.0]]], [1])
     """
     out = list(pieces)
     begins: list[int] = []
@@ -708,7 +726,7 @@ def _timing_by_waits(
         holds = sorted(a for a in release if 0.0 < a < length)
         binding: list[float] = []
         while True:
-            cut, begins = _split_at(pieces[rid], binding)
+            cut, begins = split_at(pieces[rid], binding)
             profile, _ = _profile(_arcs(cut), motion, np.array(begins, dtype=np.int64))
             extra = {}
             late = 0.0

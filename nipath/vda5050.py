@@ -32,7 +32,7 @@ from scipy.spatial import cKDTree
 from nipath._types import Coords, FloatArray
 from nipath.errors import InputError
 from nipath.io import resolve_map
-from nipath.motion import Motion, parse_motion, pieces_from_segments, timing
+from nipath.motion import Motion, parse_motion, pieces_from_segments, split_at, timing
 from nipath.pieces import Piece
 
 __all__ = [
@@ -586,6 +586,7 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
     ctrls: dict[str, FloatArray] = {}
     spans: dict[str, FloatArray] = {}
     waves: dict[str, int] = {}
+    waits: dict[str, list[dict[str, Any]]] = {}
     discarded = []
     for feature in response["features"]:
         props = feature["properties"]
@@ -598,40 +599,97 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
         ctrls[rid] = _controls(planned[rid])
         spans[rid] = _lengths(ctrls[rid])
         waves[rid] = 1 if props.get("wave") is None else int(props["wave"])
+        waits[rid] = list(props.get("waits") or [])
+    # Ordered by waits, robots of any wave may drive at once: every path narrows every
+    # other's corridor (a plan from before waits keeps its waves apart).
+    timed = any("waits" in f["properties"] for f in response["features"])
+    together = dict.fromkeys(waves, 1) if timed else waves
     corridors = _corridor_widths(
         ctrls,
         spans,
-        waves,
+        together,
         obstacles=floor.get("obstacles") or [],
         bounds=floor.get("bounds"),
         robot_radius=float(request.get("robot_radius") or 0.0),
         clearance=float(request.get("clearance") or 0.0),
-        parked=_parked(request, waves),
+        parked=_parked(request, together),
     )
+    # Where each path is cut into nodes: its own holds, and the distances that other
+    # robots wait for on it (a master control sees nodes passed, not arc lengths).
+    cuts: dict[str, set[float]] = {rid: set() for rid in planned}
+    for rid, ws in waits.items():
+        for w in ws:
+            if 0.0 < float(w["at"]) < lengths[rid]:
+                cuts[rid].add(float(w["at"]))
+            other = str(w["robot_id"])
+            if other in cuts and 0.0 < float(w["distance"]) < lengths[other]:
+                cuts[other].add(float(w["distance"]))
+    nodes_at: dict[str, list[tuple[float, str]]] = {}
+    for rid in planned:
+        at = sorted(cuts[rid])
+        nodes_at[rid] = (
+            [(0.0, f"{rid}:source")]
+            + [(a, f"{rid}:at-{k + 1}") for k, a in enumerate(at)]
+            + [(float(lengths[rid]), f"{rid}:destination")]
+        )
     orders = []
     for rid, pieces in planned.items():
         theta0, theta1 = _end_headings(pieces)
-        src, dst = f"{rid}:source", f"{rid}:destination"
-        edge: dict[str, Any] = {
-            "edgeId": f"{rid}:path",
-            "sequenceId": 1,
-            "released": True,
-            "startNodeId": src,
-            "endNodeId": dst,
-            "length": float(lengths[rid]) / upm,
-            "trajectory": _nurbs(ctrls[rid], spans[rid], upm),
-            "actions": [],
-        }
-        if motion is not None:
-            edge["maxSpeed"] = motion.max_speed
-        left, right = corridors[rid]
-        # VDA 5050 6.6.5: no corridor at all, rather than one of zero width.
-        if left > 0.0 or right > 0.0:
-            edge["corridor"] = {
-                "leftWidth": left / upm,
-                "rightWidth": right / upm,
-                "corridorRefPoint": "KINEMATICCENTER",
+        marks = nodes_at[rid]
+        # The order is released up to its first hold; the rest is its horizon.
+        first_hold = min((float(w["at"]) for w in waits[rid]), default=math.inf)
+        parts, begins = split_at(pieces, [a for a, _ in marks[1:-1]])
+        bounds = [0, *begins, len(parts)]
+        nodes = []
+        edges = []
+        for k, (a, node_id) in enumerate(marks):
+            if k == 0:
+                xy, theta = pieces[0].start, theta0
+            elif k == len(marks) - 1:
+                xy, theta = pieces[-1].end, theta1
+            else:
+                head = parts[bounds[k]].points
+                xy = head[0]
+                theta = _heading(head[0], head[1] if np.any(head[1] != head[0]) else head[-1])
+            node = _node(node_id, 2 * k, xy, theta, upm, opts.map_id)
+            node["released"] = a <= first_hold
+            nodes.append(node)
+        for k in range(len(marks) - 1):
+            sub_ctrl = _controls(parts[bounds[k] : bounds[k + 1]])
+            sub_len = _lengths(sub_ctrl)
+            edge: dict[str, Any] = {
+                "edgeId": f"{rid}:path" if len(marks) == 2 else f"{rid}:path-{k + 1}",
+                "sequenceId": 2 * k + 1,
+                "released": marks[k][0] < first_hold,
+                "startNodeId": marks[k][1],
+                "endNodeId": marks[k + 1][1],
+                "length": (marks[k + 1][0] - marks[k][0]) / upm,
+                "trajectory": _nurbs(sub_ctrl, sub_len, upm),
+                "actions": [],
             }
+            if motion is not None:
+                edge["maxSpeed"] = motion.max_speed
+            left, right = corridors[rid]
+            # VDA 5050 6.6.5: no corridor at all, rather than one of zero width.
+            if left > 0.0 or right > 0.0:
+                edge["corridor"] = {
+                    "leftWidth": left / upm,
+                    "rightWidth": right / upm,
+                    "corridorRefPoint": "KINEMATICCENTER",
+                }
+            edges.append(edge)
+        releases = []
+        for w in sorted(waits[rid], key=lambda w: (float(w["at"]), str(w["robot_id"]))):
+            other = str(w["robot_id"])
+            hold, d = float(w["at"]), float(w["distance"])
+            seq = 2 * next(k for k, (a, _) in enumerate(marks) if a == hold) if hold > 0 else 0
+            node_id = next((n for a, n in nodes_at[other] if a >= d), f"{other}:destination")
+            releases.append(
+                {
+                    "node_sequence_id": seq,
+                    "after": {"robot_id": other, "node_id": node_id, "distance_m": d / upm},
+                }
+            )
         order = {
             "headerId": 0,
             "timestamp": stamp,
@@ -640,11 +698,8 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
             "serialNumber": opts.serial_numbers.get(rid, rid),
             "orderId": f"{opts.order_id_prefix}{rid}",
             "orderUpdateId": 0,
-            "nodes": [
-                _node(src, 0, pieces[0].start, theta0, upm, opts.map_id),
-                _node(dst, 2, pieces[-1].end, theta1, upm, opts.map_id),
-            ],
-            "edges": [edge],
+            "nodes": nodes,
+            "edges": edges,
         }
         start, duration = (None, None) if times is None else times[rid]
         orders.append(
@@ -654,6 +709,7 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
                 "start_s": start,
                 "duration_s": duration,
                 "order": order,
+                "releases": releases,
             }
         )
     return {"orders": orders, "discarded": discarded}

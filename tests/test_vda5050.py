@@ -235,9 +235,15 @@ def test_corridor_splits_the_gap_to_another_robot_of_the_same_wave():
     # 4 apart, footprints 2 * 0.5 + 0.2: each may take half of the remaining 2.8.
     for rid, side in (("r0", "rightWidth"), ("r1", "leftWidth")):
         assert 1.4 - 1.5 * h <= corridor(out, rid)[side] <= 1.4
-    # In different waves their paths do not narrow each other, but r1 waits at its
-    # source while r0 drives: r0 keeps the full separation from it.
+    # Ordered by waits, a robot of another wave may drive at the same time: the gap
+    # stays split whatever the wave.
     body["features"][1]["properties"]["wave"] = 2
+    out = to_vda5050(req, body)
+    assert 1.4 - 1.5 * h <= corridor(out, "r0")["rightWidth"] <= 1.4
+    # A body from before waits keeps its waves apart: their paths do not narrow each
+    # other, but r1 waits at its source while r0 drives: r0 keeps the full separation.
+    for f in body["features"]:
+        del f["properties"]["waits"]
     out = to_vda5050(req, body)
     assert 2.8 - h <= corridor(out, "r0")["rightWidth"] <= 2.8
     # And r0 has arrived when r1 drives: r1's room is up to r0's destination.
@@ -414,3 +420,49 @@ def test_piece_boundaries_sit_at_their_fraction_of_the_length(demo_orders):
         knots = entry["order"]["edges"][0]["trajectory"]["knotVector"]
         np.testing.assert_allclose(knots[3:-3:2], want, rtol=1e-12, atol=1e-15)
         assert knots[3:-3:2] == knots[4:-3:2]  # each boundary knot is doubled
+
+
+def test_a_hold_is_a_node_the_order_is_released_up_to_and_a_release_says_when():
+    # Two robots cross: under timed one holds short of the crossing until the other is
+    # past it.  The waiting robot's order has a node at the hold and is released up to
+    # it; the other's order has a node at the distance waited for.
+    req = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "a", "source": [0, 0], "destination": [20, 0]},
+            {"id": "b", "source": [10, -10], "destination": [10, 10]},
+        ],
+        "robot_radius": 0.5,
+        "strategy": "timed",
+        "motion": {"max_speed": 1.0, "max_accel": 0.5},
+        "vda5050": {"timestamp": "2026-01-01T00:00:00Z"},
+    }
+    body = nipath.plan_json(req)
+    out = to_vda5050(req, body)
+    by = {o["robot_id"]: o for o in out["orders"]}
+    waiter = next(f for f in body["features"] if f["properties"]["waits"])
+    (wait,) = waiter["properties"]["waits"]
+    mine, theirs = by[waiter["id"]], by[wait["robot_id"]]
+    for o in (mine, theirs):
+        VALIDATOR.validate(o["order"])
+        edges = o["order"]["edges"]
+        # the split edges join exactly, and their lengths add up
+        for e, f in zip(edges, edges[1:]):
+            assert e["trajectory"]["controlPoints"][-1] == f["trajectory"]["controlPoints"][0]
+        total = next(x for x in body["features"] if x["id"] == o["robot_id"])
+        assert sum(e["length"] for e in edges) == pytest.approx(total["properties"]["length"])
+    nodes = mine["order"]["nodes"]
+    assert [n["released"] for n in nodes] == [True, True, False]
+    assert [e["released"] for e in mine["order"]["edges"]] == [True, False]
+    hold = nodes[1]["nodePosition"]
+    assert math.dist((hold["x"], hold["y"]), (0, 0) if waiter["id"] == "a" else (10, -10)) == (
+        pytest.approx(wait["at"])
+    )
+    (release,) = mine["releases"]
+    assert release["node_sequence_id"] == 2
+    assert release["after"]["robot_id"] == wait["robot_id"]
+    assert release["after"]["distance_m"] == pytest.approx(wait["distance"])
+    their_ids = [n["nodeId"] for n in theirs["order"]["nodes"]]
+    assert release["after"]["node_id"] in their_ids[1:]
+    # the robot waited for is fully released and has no releases of its own
+    assert all(n["released"] for n in theirs["order"]["nodes"]) and theirs["releases"] == []
