@@ -272,6 +272,12 @@ FAMILIES: dict[str, tuple[str, ...]] = {
 }
 DEFAULT_FAMILIES = ("comparison", "boolean", "constant", "statement")
 
+# Survivors shown to be equivalent (no input tells the mutant from the original), each
+# with the reason, which the report prints beside it.  The key is the module and the
+# changed line before and after (stripped), so that it survives edits elsewhere:
+#   ("nipath/verify.py", "if b > a:", "if b >= a:"): "b == a is an empty interval",
+EQUIVALENT: dict[tuple[str, str, str], str] = {}
+
 
 # -- enumerating, sampling and running ----------------------------------------------------
 
@@ -585,6 +591,8 @@ def run_module(
             }
             if row["outcome"] == "error":
                 row["output"] = (result.output or "")[-2000:]
+            if row["outcome"] == "survived":
+                row["equivalent"] = EQUIVALENT.get((row["module"], old, new))
             outcomes.append(row)
             _say(
                 f"  [{k}/{len(chosen)}] {row['outcome']:<8} {seconds:5.1f} s  "
@@ -610,6 +618,7 @@ def _summary(
     count = {o: sum(r["outcome"] == o for r in outcomes) for o in ("killed", "timeout", "survived")}
     count["error"] = sum(r["outcome"] in ("error", "no-mutation") for r in outcomes)
     count["not_run"] = sum(r["outcome"] == "survived" and r["tests"] == "none" for r in outcomes)
+    count["equivalent"] = sum(bool(r.get("equivalent")) for r in outcomes)
     scored = count["killed"] + count["timeout"] + count["survived"]
     seconds = sum(r["seconds"] for r in outcomes)
     return {
@@ -636,7 +645,8 @@ def _write_report(out: Path, key: str, s: dict[str, Any]) -> None:
     lines = [
         f"mutation testing of {s['module']}: {which} of {s['mutants']} mutants",
         f"killed {s['killed']}, timed out {s['timeout']}, survived {s['survived']} "
-        f"({s['not_run']} on lines no test runs), tool errors {s['error']}; score {score}",
+        f"({s['not_run']} on lines no test runs, {s['equivalent']} shown equivalent), "
+        f"tool errors {s['error']}; score {score}",
         f"{s['seconds']:.0f} s, {s['seconds_per_mutant']} s a mutant "
         f"(the unmutated tests: {s['baseline_seconds']} s)",
         "",
@@ -650,6 +660,8 @@ def _write_report(out: Path, key: str, s: dict[str, Any]) -> None:
                 f"  {r['module']}:{r['line']}:{r['col']}  {r['function']}  {r['operator']}{note}\n"
                 f"      - {r['before']}\n      + {r['after']}"
             )
+            if r.get("equivalent"):
+                lines.append(f"      equivalent: {r['equivalent']}")
     errors = [r for r in s["results"] if r["outcome"] in ("error", "no-mutation")]
     if errors:
         lines += ["", "tool errors (not scored):"]

@@ -89,6 +89,33 @@ def test_collision_runs_against_every_test_that_imports_it():
     assert "nipath/collision.py" in files  # its doctests
 
 
+def test_the_report_lists_each_survivor_with_its_change(tmp_path, monkeypatch):
+    import argparse
+
+    monkeypatch.chdir(ROOT)
+    target = mutation.TARGETS["verify"]
+    items = mutation.enumerate_mutants(target.path, OPERATORS)[:3]
+    row = {"module": target.path, "col": 4, "function": "f", "occurrence": 0, "seconds": 1.0}
+    outcomes = [
+        {**row, "outcome": "killed", "line": 1, "operator": "a", "before": "", "after": ""},
+        {**row, "outcome": "survived", "line": 2, "operator": "core/AddNot", "tests": 3}
+        | {"before": "if b > a:", "after": "if not b > a:", "equivalent": "because"},
+        {**row, "outcome": "survived", "line": 3, "operator": "b", "tests": "none"}
+        | {"before": "return x", "after": "pass"},
+    ]
+    args = argparse.Namespace(sample=3, seed=1)
+    summary = mutation._summary("verify", target, items, items, outcomes, 9.0, args)
+    assert (summary["killed"], summary["survived"], summary["not_run"]) == (1, 2, 1)
+    assert summary["score"] == pytest.approx(1 / 3)
+    mutation._write_report(tmp_path, "verify", summary)
+    text = (tmp_path / "mutation-verify.txt").read_text()
+    assert "score 33 %" in text
+    assert f"{target.path}:2:4  f  core/AddNot\n      - if b > a:\n      + if not b > a:" in text
+    assert "equivalent: because" in text
+    assert f"{target.path}:3:4  f  b  (not run)" in text
+    assert json.loads((tmp_path / "mutation-verify.json").read_text())["survived"] == 2
+
+
 # Measured at 9347718 on 2 cores (shared): 19 of these 30 mutants killed (63 %), in
 # 3 min 50 s (6.6 s a mutant; with --all-tests 18.5 s a mutant).  The target is
 # 90 %: raise MIN_SCORE as the corruption tests kill the survivors that are real bugs.
