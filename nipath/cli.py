@@ -1,4 +1,4 @@
-"""The ``nipath`` command line: ``plan``, ``demo``, ``serve`` and ``bench thesis``.
+"""The ``nipath`` command line: ``plan``, ``demo``, ``serve`` and ``bench`` (thesis, capacity, makespan).
 
 A thin shell over :func:`nipath.plan_json`: it reads files, prints, and maps
 :class:`~nipath.errors.InputError` to a one-line message on stderr and exit status 2.
@@ -277,6 +277,29 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
         " and thesis.json"
     )
     return 0 if not unverified else 1
+
+
+def _cmd_bench_makespan(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from nipath import makespan
+
+    chosen = list(makespan.floors(quick=args.quick, hall=Path(args.hall)))
+    with tqdm(
+        total=len(chosen) * len(makespan.STRATEGIES), desc="makespan", file=sys.stderr
+    ) as bar:
+        rows = makespan.measure(chosen, progress=bar.update)
+    outdir = Path(args.out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    (outdir / "makespan.json").write_bytes(
+        orjson.dumps([dataclasses.asdict(r) for r in rows], option=orjson.OPT_INDENT_2)
+    )
+    print(makespan.markdown(rows))
+    if args.plot:
+        print(f"\nfigure: {makespan.plot(rows, Path(args.plot))}")
+    bad = [r for r in rows if not r.verified]
+    print(f"\n{len(rows)} plans, {len(bad)} not verified; written to {outdir / 'makespan.json'}")
+    return 0 if not bad else 1
 
 
 def _cmd_bench_capacity(args: argparse.Namespace) -> int:
@@ -584,6 +607,25 @@ def _parser() -> argparse.ArgumentParser:
         help="also draw PNG figures into DIR (needs matplotlib: pip install 'nipath[bench]')",
     )
     ca.set_defaults(func=_cmd_bench_capacity)
+    ms = bsub.add_parser(
+        "makespan",
+        help="how long a fleet takes under each strategy (waits, waves, timed)",
+        description="Plan the aisles, random and thesis floors and the hall with thesis "
+        "and lanes (with waves) and timed, all with the same motion limits, and print per "
+        "floor and strategy: robots planned of those that plan alone, makespan over its "
+        "lower bound (and under the old wave rule), trips over trips alone, holds, time.",
+    )
+    ms.add_argument("--quick", action="store_true", help="the smaller floors only")
+    ms.add_argument(
+        "--hall", default="examples", help="folder with hall.svg and hall.json (examples)"
+    )
+    ms.add_argument("--out", default="bench/out", help="folder for makespan.json (bench/out)")
+    ms.add_argument(
+        "--plot",
+        metavar="PNG",
+        help="also draw makespan over its lower bound against floor size (needs matplotlib)",
+    )
+    ms.set_defaults(func=_cmd_bench_makespan)
     return p
 
 

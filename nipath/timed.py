@@ -422,7 +422,11 @@ def _follow(
     points = [hold_at, *np.arange(start + step, end, step).tolist()]
     out: list[TimedWait] = []
     if len(points) > 1:
-        gap = reach / 4.0
+        # A quarter of the reach apart, but no more than about 256 samples a stretch
+        # (point robots have a reach of a few tolerances: near counts within reach
+        # plus the spacing, so a coarser spacing only asks for a little more room).
+        longest = max(end - start, leader_stretch[1] - leader_stretch[0]) + 4.0 * reach
+        gap = max(reach / 4.0, longest / 256.0)
         fw = line.length / length if length > 0 else 1.0
         fl = leader.length / leader_length if leader_length > 0 else 1.0
         # Only the robot's own stretch can come near the leader's (the meeting holds
