@@ -1,4 +1,4 @@
-"""The ``nipath`` command line: ``plan``, ``demo``, ``serve`` and ``bench`` (thesis, capacity, makespan).
+"""The ``nipath`` command line: ``plan``, ``demo``, ``serve`` and ``bench``.
 
 A thin shell over :func:`nipath.plan_json`: it reads files, prints, and maps
 :class:`~nipath.errors.InputError` to a one-line message on stderr and exit status 2.

@@ -718,10 +718,16 @@ def _timing_by_waits(
         s = stations[rid]
         length = float(s[-1])
         release: dict[float, float] = {}
+        # When each robot waited for is where the waits say, asked once per robot.
+        asked: dict[str, list[tuple[float, float]]] = {}
         for at, other, d in waits[rid]:
+            asked.setdefault(other, []).append((at, d))
+        for other, pairs in asked.items():
             # Not timed yet: no later than 0 for now (raised when it is).
-            reach = clock[other](d) if other in clock else 0.0
-            release[at] = max(release.get(at, 0.0), reach)
+            dist = np.array([d for _, d in pairs])
+            when = clock[other](dist) if other in clock else np.zeros(len(pairs))
+            for (at, _), t_other in zip(pairs, when.tolist(), strict=True):
+                release[at] = max(release.get(at, 0.0), t_other)
         start = release.pop(0.0, 0.0)
         holds = sorted(a for a in release if 0.0 < a < length)
         binding: list[float] = []
@@ -747,14 +753,18 @@ def _timing_by_waits(
         stops = np.array(sorted(extra), dtype=float)
         waited = np.array([extra[a] for a in sorted(extra)], dtype=float)
 
-        def at_time(x: float, profile: SpeedProfile = profile) -> float:
+        def at_time(xs: FloatArray, profile: SpeedProfile = profile) -> FloatArray:
             # A distance equal to the length (the reported one, which may differ from
             # these stations in the last digits) means arrived.
-            if x >= length * (1.0 - 1e-9):
-                return start + float(waited.sum()) + profile.duration
-            x = max(x, 0.0)
-            held = float(waited[stops < x].sum()) if len(stops) else 0.0
-            return start + held + float(profile.time_at(np.array([x / upm]))[0])
+            xs = np.maximum(np.asarray(xs, dtype=float), 0.0)
+            done = xs >= length * (1.0 - 1e-9)
+            held = np.concatenate([[0.0], np.cumsum(waited)])
+            passed = held[np.searchsorted(stops, xs, side="left")] if len(stops) else 0.0
+            driving = start + passed + profile.time_at(np.minimum(xs, length) / upm)
+            out: FloatArray = np.where(
+                done, start + float(waited.sum()) + profile.duration, driving
+            )
+            return out
 
         clock[rid] = at_time
         t = profile.time_at(s / upm)

@@ -447,7 +447,7 @@ def test_a_hold_is_a_node_the_order_is_released_up_to_and_a_release_says_when():
         VALIDATOR.validate(o["order"])
         edges = o["order"]["edges"]
         # the split edges join exactly, and their lengths add up
-        for e, f in zip(edges, edges[1:]):
+        for e, f in itertools.pairwise(edges):
             assert e["trajectory"]["controlPoints"][-1] == f["trajectory"]["controlPoints"][0]
         total = next(x for x in body["features"] if x["id"] == o["robot_id"])
         assert sum(e["length"] for e in edges) == pytest.approx(total["properties"]["length"])
