@@ -511,11 +511,14 @@ class RobotTiming:
     wave : int
         1-based.
     start_s : float
-        When its wave starts, s after the first wave's start.
+        When it leaves its source, s after the first start.
     duration_s : float
-        From leaving its source to arriving at rest, s.
+        From leaving its source to arriving at rest, s (holds included).
     times : tuple of float
         One time per ``geometry`` coordinate, s from the robot's own start.
+    holds : tuple of (float, float, float)
+        Where it stands still part way and when: ``(at, from_s, until_s)``, arc length
+        in map units and times from its own start.
     """
 
     robot_id: str
@@ -523,6 +526,7 @@ class RobotTiming:
     start_s: float
     duration_s: float
     times: tuple[float, ...]
+    holds: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -776,7 +780,14 @@ def _timing_by_waits(
         # rounding of the last station's length would move it by far more).
         duration = profile.duration + float(waited.sum())
         t[0], t[-1] = 0.0, duration
-        return RobotTiming(rid, wave[rid], start, duration, tuple(t.tolist()))
+        arrive = profile.time_at(stops / upm) if len(stops) else np.zeros(0)
+        before = np.concatenate([[0.0], np.cumsum(waited)])[: len(stops)]
+        stood = tuple(
+            (float(a), float(t0 + b), float(t0 + b + w))
+            for a, t0, b, w in zip(stops, arrive, before, waited, strict=True)
+            if w > 0.0
+        )
+        return RobotTiming(rid, wave[rid], start, duration, tuple(t.tolist()), stood)
 
     # Robots may wait for each other at different places (A for B here, B for A
     # further on): time them until nothing changes.  Release times only grow, so this
@@ -822,9 +833,9 @@ def _timing_by_waits(
 def add_timing(body: dict[str, Any], motion: Motion) -> None:
     """Write the timing into a response body, in place.
 
-    Every feature gets ``properties.start_s``, ``properties.duration_s`` and
-    ``properties.times`` (``null`` for discarded robots), and the summary gets
-    ``makespan_s``.
+    Every feature gets ``properties.start_s``, ``properties.duration_s``,
+    ``properties.times`` and ``properties.holds`` (``null`` for discarded robots), and
+    the summary gets ``makespan_s``.
 
     Parameters
     ----------
@@ -848,4 +859,12 @@ def add_timing(body: dict[str, Any], motion: Motion) -> None:
         props["start_s"] = None if r is None else r.start_s
         props["duration_s"] = None if r is None else r.duration_s
         props["times"] = None if r is None else list(r.times)
+        props["holds"] = (
+            None
+            if r is None
+            else [
+                {"at": a, "from_s": r.start_s + t0, "until_s": r.start_s + t1}
+                for a, t0, t1 in r.holds
+            ]
+        )
     body["summary"]["makespan_s"] = result.makespan_s

@@ -309,6 +309,14 @@ class Wait(_Open):
     distance: float = Field(gt=0, description="Arc length of that robot's path, map units.")
 
 
+class Hold(_Open):
+    """Where and when a robot stands still part way in the nominal schedule."""
+
+    at: float = Field(ge=0, description="Arc length of its path, map units.")
+    from_s: float = Field(ge=0, description="When it stops there, s after the first start.")
+    until_s: float = Field(ge=0, description="When it leaves, s after the first start.")
+
+
 class LineString(_Open):
     """The path sampled within ``summary.chord_error`` of the exact pieces."""
 
@@ -382,6 +390,13 @@ class FeatureProperties(_Open):
         ge=0,
         description=(
             "With `motion`: from leaving its source to arriving at rest, s; null when discarded."
+        ),
+    )
+    holds: list[Hold] | None = Field(
+        None,
+        description=(
+            "With `motion`: where the robot stands still part way in the nominal schedule "
+            "and when (a wait that binds); null when discarded."
         ),
     )
     times: list[float] | None = Field(

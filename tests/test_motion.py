@@ -454,3 +454,13 @@ def test_two_holds_on_one_path_each_stop_the_robot():
     )
     got = timing(body, Motion(1, 1, 1, 1))
     assert got.robots["b"].duration_s == pytest.approx(16.0)
+
+
+def test_a_binding_hold_is_reported_with_when_the_robot_stands_there():
+    # As above: b stops at 3 m at 4 s and leaves at 8.5 s.
+    got = timing(_two_lines({"at": 3.0, "robot_id": "a", "distance": 8.0}), Motion(1, 1, 1, 1))
+    ((at, t0, t1),) = got.robots["b"].holds
+    assert at == 3.0 and t0 == pytest.approx(4.0) and t1 == pytest.approx(8.5)
+    # released before it gets there: no hold
+    got = timing(_two_lines({"at": 3.0, "robot_id": "a", "distance": 1.0}), Motion(1, 1, 1, 1))
+    assert got.robots["b"].holds == ()

@@ -26,7 +26,14 @@ const state = {
   response: null,
   requestBody: null,
   vda5050: false,
+  extra: {},        // fields of a loaded request that the form does not show (motion, ...)
+  t: 0,             // the time slider, s
+  playing: null,    // the animation frame of Play, while it plays
 };
+// What the form sets: everything else of a loaded request is kept as it was.
+const FORM_FIELDS = ["map", "robots", "turning_radius", "robot_radius", "clearance", "max_attempts",
+  "smoothing", "strategy", "order", "waves"];
+const DEFAULT_MOTION = { max_speed: 1.5, max_accel: 0.5 };
 
 const $ = (id) => document.getElementById(id);
 
@@ -262,11 +269,116 @@ function draw() {
     g.addEventListener("mouseenter", () => highlight(robot, props, g));
     g.addEventListener("mouseleave", () => highlight(null));
   });
+  drawRobotsAt(svg, f, features, radius);
   if (state.pending) {
     const [px, py] = f.px(...state.pending);
     el("circle", { id: "pending-source", cx: px, cy: py, r: 5, fill: "none", stroke: "#333", "stroke-width": 2 }, svg);
   }
   svg.__frame = f;
+}
+
+// ----- time ---------------------------------------------------------------------------------
+
+function timed() {
+  const r = state.response;
+  return Boolean(r && r.summary && typeof r.summary.makespan_s === "number" && r.summary.makespan_s > 0);
+}
+
+// Where a planned robot is at time t (s), on its drawn path, and whether it is holding:
+// at its source before its start while it waits there, or where a hold stops it
+// (properties.holds: {at, from_s, until_s}, times in s since the first start).
+function positionAt(props, t) {
+  const pts = props.geometry_coordinates;
+  const times = props.times;
+  if (!pts || !times || props.start_s === null || props.start_s === undefined) return null;
+  // (arc length, time) along the drawn path, with each hold as a stop in it.
+  const cum = [0];
+  for (let k = 1; k < pts.length; k++) {
+    cum.push(cum[k - 1] + Math.hypot(pts[k][0] - pts[k - 1][0], pts[k][1] - pts[k - 1][1]));
+  }
+  const scale = props.length && cum[cum.length - 1] > 0 ? cum[cum.length - 1] / props.length : 1;
+  const st = cum.map((c, k) => [c, props.start_s + times[k]]);
+  for (const h of props.holds || []) {
+    const s = h.at * scale;
+    st.push([s, h.from_s], [s, h.until_s]);
+  }
+  st.sort((a, b) => a[1] - b[1] || a[0] - b[0]);
+  let s;
+  let holding = false;
+  if (t <= st[0][1]) {
+    s = 0;
+    holding = t > 0 && Boolean(props.waits && props.waits.length);
+  } else if (t >= st[st.length - 1][1]) {
+    s = cum[cum.length - 1];
+  } else {
+    let k = 1;
+    while (st[k][1] < t) k++;
+    const [s0, t0] = st[k - 1], [s1, t1] = st[k];
+    s = t1 > t0 ? s0 + ((t - t0) / (t1 - t0)) * (s1 - s0) : s1;
+    holding = s1 === s0 && t1 > t0;
+  }
+  let k = 1;
+  while (k < cum.length - 1 && cum[k] < s) k++;
+  const seg = cum[k] - cum[k - 1];
+  const u = seg > 0 ? Math.min(1, Math.max(0, (s - cum[k - 1]) / seg)) : 0;
+  const a = pts[k - 1], b = pts[k];
+  return { xy: [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])], holding };
+}
+
+function drawRobotsAt(svg, f, features, radius) {
+  const clock = $("clock");
+  if (!timed()) {
+    clock.hidden = true;
+    return;
+  }
+  clock.hidden = false;
+  const makespan = state.response.summary.makespan_s;
+  $("time").max = makespan;
+  state.t = Math.min(state.t, makespan);
+  $("time").value = state.t;
+  $("time-label").textContent = `t = ${state.t.toFixed(1)} s of ${makespan.toFixed(1)} s`;
+  const layer = el("g", { id: "moving" }, svg);
+  const r = Math.max(5, radius * f.scale);
+  features.forEach((ft, i) => {
+    const props = ft.properties;
+    if (props.status !== "planned" || !ft.geometry) return;
+    props.geometry_coordinates = ft.geometry.coordinates;
+    const at = positionAt(props, state.t);
+    if (!at) return;
+    const [x, y] = f.px(at.xy[0], at.xy[1]);
+    const colour = PALETTE[i % PALETTE.length];
+    const c = el("circle", { class: at.holding ? "robot-now holding" : "robot-now", cx: x, cy: y, r,
+      fill: at.holding ? "white" : colour, stroke: colour, "stroke-width": 2 }, layer);
+    if (at.holding) c.setAttribute("stroke-dasharray", "3 2");
+    c.dataset.robot = ft.id;
+  });
+}
+
+function setTime(t) {
+  state.t = t;
+  draw();
+}
+
+function togglePlay() {
+  if (state.playing) {
+    cancelAnimationFrame(state.playing);
+    state.playing = null;
+    $("play").textContent = "Play";
+    return;
+  }
+  const makespan = state.response.summary.makespan_s;
+  if (state.t >= makespan) state.t = 0;
+  // The whole schedule in about 20 s of wall time.
+  const rate = makespan / 20;
+  let last = performance.now();
+  $("play").textContent = "Pause";
+  const step = (now) => {
+    setTime(Math.min(makespan, state.t + ((now - last) / 1000) * rate));
+    last = now;
+    if (state.t < makespan && state.playing) state.playing = requestAnimationFrame(step);
+    else togglePlay();
+  };
+  state.playing = requestAnimationFrame(step);
 }
 
 function highlight(robot, props, group) {
@@ -393,6 +505,9 @@ function applyRequest(req) {
   for (const k of ["smoothing", "strategy"]) if (req[k]) $(k).value = req[k];
   $("order").value = req.order || "";
   $("waves").checked = Boolean(req.waves);
+  state.extra = {};
+  for (const [k, v] of Object.entries(req)) if (!FORM_FIELDS.includes(k)) state.extra[k] = v;
+  $("timing").checked = Boolean(req.motion);
 }
 
 async function readFile(file) {
@@ -476,7 +591,10 @@ function buildRequest() {
     waves: $("waves").checked,
   };
   if ($("order").value) req.order = $("order").value;
-  return req;
+  const extra = { ...state.extra };
+  if ($("timing").checked) extra.motion = extra.motion || DEFAULT_MOTION;
+  else delete extra.motion;
+  return { ...extra, ...req };
 }
 
 async function plan() {
@@ -497,6 +615,7 @@ async function plan() {
       showError(await problemText(resp));
     } else {
       state.response = await resp.json();
+      state.t = 0;
       state.requestBody = body;
     }
   } catch (err) {
@@ -558,6 +677,8 @@ function setup() {
     state.response = null;
     refresh();
   });
+  $("time").addEventListener("input", () => setTime(Number($("time").value)));
+  $("play").addEventListener("click", togglePlay);
   $("plan").addEventListener("click", plan);
   $("download-response").addEventListener("click", () =>
     save("plan.geojson", new Blob([JSON.stringify(state.response, null, 2) + "\n"], { type: "application/geo+json" })));

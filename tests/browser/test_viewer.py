@@ -270,3 +270,61 @@ def test_paths_take_the_colour_of_their_wave(page, server, tmp_path):
         # by wave when the response has waves, else one colour per robot
         k = waves[rid] - 1 if has_waves else index[rid]
         assert stroke == PALETTE[k % len(PALETTE)], (rid, waves)
+
+
+TIMED = {
+    "map": {"obstacles": [], "bounds": [-2, -12, 22, 12]},
+    "robots": [
+        {"id": "a", "source": [0, 0], "destination": [20, 0]},
+        {"id": "b", "source": [10, -10], "destination": [10, 10]},
+    ],
+    "robot_radius": 0.5,
+    "strategy": "timed",
+    "motion": {"max_speed": 2.0, "max_accel": 1.0},
+    "vda5050": {"manufacturer": "acme"},
+}
+
+
+def test_the_time_slider_moves_the_robots_and_shows_who_holds(page, server, tmp_path):
+    path = tmp_path / "timed.json"
+    path.write_text(json.dumps(TIMED))
+    page.goto(server.url + "/viewer")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#request-file", str(path))
+    expect(page.locator("#robots li")).to_have_count(2)
+    expect(page.locator("#strategy")).to_have_value("timed")
+    expect(page.locator("#timing")).to_be_checked()  # the loaded request's motion is kept
+    page.click("#plan")
+    expect(page.locator("#summary")).to_have_attribute("data-planned", "2")
+    expect(page.locator("#clock")).to_be_visible()
+    movers = page.locator("#moving circle.robot-now")
+    expect(movers).to_have_count(2)
+
+    def centres():
+        return movers.evaluate_all(
+            "cs => cs.map(c => [c.dataset.robot, Number(c.getAttribute('cx')),"
+            " Number(c.getAttribute('cy')), c.classList.contains('holding')])"
+        )
+
+    start = centres()
+    makespan = float(page.get_attribute("#time", "max"))
+    assert makespan > 0
+    # one of the two holds short of the crossing while the other passes
+    holding = []
+    for k in range(1, 20):
+        page.eval_on_selector(
+            "#time",
+            "(el, v) => { el.value = v; el.dispatchEvent(new Event('input')); }",
+            makespan * k / 20,
+        )
+        holding += [c[0] for c in centres() if c[3]]
+    assert len(set(holding)) == 1
+    page.eval_on_selector(
+        "#time", "(el, v) => { el.value = v; el.dispatchEvent(new Event('input')); }", makespan
+    )
+    end = centres()
+    assert all(abs(a[1] - b[1]) + abs(a[2] - b[2]) > 10 for a, b in zip(start, end, strict=True))
+    assert "of" in page.text_content("#time-label")
+    # the request that was sent kept the fields the form does not show
+    sent = page.evaluate("JSON.stringify(state.requestBody)")
+    assert json.loads(sent)["vda5050"] == {"manufacturer": "acme"}
