@@ -25,6 +25,7 @@ without trusting any of this (:mod:`nipath.coordination`).
 from __future__ import annotations
 
 import heapq
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -585,28 +586,27 @@ def _waits(
             # b waits: x goes first; x waits: b goes first.  Each as a staircase, so
             # that a robot driving the same way follows the other along the stretch.
             # Made only when needed: most meetings need one of the two.
+            # Each staircase is made at most once, and only when needed.
+            make_go = partial(_follow, lines[b], lines[x], hold_b, (y0, y1), (x0, x1),
+                              exit_x, reach, lengths[b], lengths[x], x)  # fmt: skip
+            make_stay = partial(_follow, lines[x], lines[b], hold_x, (x0, x1), (y0, y1),
+                                exit_b, reach, lengths[x], lengths[b], b)  # fmt: skip
             go_waits = stay_waits = None
             can_go = x_may
             if x_may and depends(x, b):
-                go_waits = _follow(lines[b], lines[x], hold_b, (y0, y1), (x0, x1), exit_x,
-                                   reach, lengths[b], lengths[x], x)  # fmt: skip
+                go_waits = make_go()
                 can_go = _completes(waits, lengths, b, go_waits)
             ahead = can_go and clock[x].at(exit_x) <= clock[b].at(hold_b)
             can_stay = not ahead and b_may
             if can_stay and depends(b, x):
-                stay_waits = _follow(lines[x], lines[b], hold_x, (x0, x1), (y0, y1), exit_b,
-                                     reach, lengths[x], lengths[b], b)  # fmt: skip
+                stay_waits = make_stay()
                 can_stay = _completes(waits, lengths, x, stay_waits)
             if ahead or (can_go and not can_stay):
-                if go_waits is None:
-                    go_waits = _follow(lines[b], lines[x], hold_b, (y0, y1), (x0, x1), exit_x,
-                                       reach, lengths[b], lengths[x], x)  # fmt: skip
+                go_waits = make_go() if go_waits is None else go_waits
                 waits[b] = sorted([*waits[b], *go_waits], key=lambda w: w.at)
                 needs[b].add(x)
             elif can_stay:
-                if stay_waits is None:
-                    stay_waits = _follow(lines[x], lines[b], hold_x, (x0, x1), (y0, y1), exit_b,
-                                         reach, lengths[x], lengths[b], b)  # fmt: skip
+                stay_waits = make_stay() if stay_waits is None else stay_waits
                 waits[x] = sorted([*waits[x], *stay_waits], key=lambda w: w.at)
                 needs[x].add(b)
                 for w in stay_waits:
@@ -657,26 +657,25 @@ def _order(
     ready = [(key(i), i) for i in live if waiting[i] == 0]
     heapq.heapify(ready)
     left = set(live)
-    while left:
-        if not ready:
-            # A cycle: the lowest in priority of those left stays home.
-            drop = max(left, key=lambda k: rank[k])
-            cycles[drop] = sorted(before[drop] & left)
-            left.discard(drop)
-            for j in after[drop]:
-                if j in left:
-                    waiting[j] -= 1
-                    if waiting[j] == 0:
-                        heapq.heappush(ready, (key(j), j))
-            continue
-        _, i = heapq.heappop(ready)
-        if i not in left:
-            continue
+
+    def settle(i: int) -> None:
+        """Take ``i`` out; the robots that went after it may now be ready."""
         left.discard(i)
-        sequence.append(i)
         for j in after[i]:
             if j in left:
                 waiting[j] -= 1
                 if waiting[j] == 0:
                     heapq.heappush(ready, (key(j), j))
+
+    while left:
+        if not ready:
+            # A cycle: the lowest in priority of those left stays home.
+            drop = max(left, key=lambda k: rank[k])
+            cycles[drop] = sorted(before[drop] & left)
+            settle(drop)
+            continue
+        _, i = heapq.heappop(ready)
+        if i in left:
+            sequence.append(i)
+            settle(i)
     return sequence, cycles
