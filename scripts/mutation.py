@@ -276,7 +276,32 @@ DEFAULT_FAMILIES = ("comparison", "boolean", "constant", "statement")
 # with the reason, which the report prints beside it.  The key is the module and the
 # changed line before and after (stripped), so that it survives edits elsewhere:
 #   ("nipath/verify.py", "if b > a:", "if b >= a:"): "b == a is an empty interval",
-EQUIVALENT: dict[tuple[str, str, str], str] = {}
+_GRID = (
+    "grid= only changes how an index finds its candidates: SegmentIndex and PointIndex "
+    "give the same answers either way (nipath/geometry/index.py)"
+)
+EQUIVALENT: dict[tuple[str, str, str], str] = {
+    (
+        "nipath/collision.py",
+        "self._obstacles = SegmentIndex(ea, eb, grid=True)",
+        "self._obstacles = SegmentIndex(ea, eb, grid=False)",
+    ): _GRID,
+    (
+        "nipath/collision.py",
+        "self._standing = PointIndex(pts, grid=True) if len(pts) else None",
+        "self._standing = PointIndex(pts, grid=False) if len(pts) else None",
+    ): _GRID,
+    (
+        "nipath/collision.py",
+        "self._accepted = SegmentIndex(np.zeros((0, 2)), np.zeros((0, 2)), grid=True)",
+        "self._accepted = SegmentIndex(np.zeros((0, 2)), np.zeros((0, 2)), grid=False)",
+    ): _GRID,
+    (
+        "nipath/collision.py",
+        "self._accepted = SegmentIndex(self._aa, self._ab, grid=True)",
+        "self._accepted = SegmentIndex(self._aa, self._ab, grid=False)",
+    ): _GRID,
+}
 
 
 # -- enumerating, sampling and running ----------------------------------------------------
