@@ -33,6 +33,7 @@ budget runs out: then the pair is rejected.  "Unresolved" never means "clear".
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -267,12 +268,29 @@ def _point(ctrl: FloatArray, t: FloatArray) -> FloatArray:
 
 
 def _arc_length(ctrl: FloatArray, t0: FloatArray, t1: FloatArray) -> FloatArray:
-    """Lengths of the arcs ``ctrl[k]`` between parameters ``t0[k]`` and ``t1[k]``."""
+    """Lengths of the arcs ``ctrl[k]`` between parameters ``t0[k]`` and ``t1[k]``.
+
+    The speed ``|B'(t)|`` is smooth on each side of its minimum, where it may have a
+    kink (at zero, for an arc that turns back): each side is integrated on its own,
+    or one rule across it would be off by a thousandth.  Near the minimum of a tight
+    arc the speed bends sharply, so each side is cut again at 1/64 and 1/8 of its span
+    from the minimum (graded towards it).
+    """
     d0, d1 = 2 * (ctrl[:, 1] - ctrl[:, 0]), 2 * (ctrl[:, 2] - ctrl[:, 1])
-    tt = t0[:, None] + (t1 - t0)[:, None] * _NODES[None, :]
-    vx = (1 - tt) * d0[:, None, 0] + tt * d1[:, None, 0]
-    vy = (1 - tt) * d0[:, None, 1] + tt * d1[:, None, 1]
-    out: FloatArray = (t1 - t0) * (np.hypot(vx, vy) @ _WEIGHTS)
+    dd = d1 - d0
+    den = np.einsum("ij,ij->i", dd, dd)
+    raw = -np.einsum("ij,ij->i", d0, dd) / np.where(den > 0, den, 1.0)
+    cut = np.clip(np.where(den > 0, raw, t0), t0, t1)
+    out: FloatArray = np.zeros(len(ctrl))
+    spans = []
+    for near, far in ((cut, t0), (cut, t1)):
+        marks = [near + f * (far - near) for f in (0.0, 1 / 64, 1 / 8, 1.0)]
+        spans += [(np.minimum(a, b), np.maximum(a, b)) for a, b in itertools.pairwise(marks)]
+    for lo, hi in spans:
+        tt = lo[:, None] + (hi - lo)[:, None] * _NODES[None, :]
+        vx = (1 - tt) * d0[:, None, 0] + tt * d1[:, None, 0]
+        vy = (1 - tt) * d0[:, None, 1] + tt * d1[:, None, 1]
+        out += (hi - lo) * (np.hypot(vx, vy) @ _WEIGHTS)
     return out
 
 
