@@ -33,6 +33,10 @@ its line (all of them for a line run only at import, a module constant say, and 
 for a line that no test runs: that mutant survives without a run).  ``--all-tests``
 runs every test on every mutant instead, about three times slower.
 
+Each mutant's result is appended to ``bench/out/mutation-<module>.progress.jsonl`` as it
+comes, and ``--resume`` goes on with a stopped run where it stopped (the module's source
+and the options must be the same).
+
 ``--sample N --seed S`` runs a seeded random sample of N mutants of each module (the
 same seed and source give the same sample).  For each module it writes
 ``bench/out/mutation-<module>.txt`` (the score and every survivor: location, function,
@@ -47,12 +51,14 @@ from __future__ import annotations
 import argparse
 import ast
 import difflib
+import hashlib
 import json
 import os
 import random
 import re
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -548,6 +554,86 @@ def _diff(source: str, spec: MutationSpec) -> str:
     )
 
 
+def _progress(
+    path: Path, source: str, operators: Sequence[str], args: argparse.Namespace
+) -> tuple[dict[str, dict[str, Any]], bool]:
+    """Start the module's progress file, or with ``--resume`` read the mutants it has done.
+
+    Its first line says what the run was (the module's source, the operators, the sample
+    and the test selection); a run can be resumed only with all of them unchanged.
+    """
+    head = {
+        "source_sha256": hashlib.sha256(source.encode()).hexdigest(),
+        "operators": list(operators),
+        "sample": args.sample,
+        "seed": args.seed,
+        "all_tests": args.all_tests,
+    }
+    done: dict[str, dict[str, Any]] = {}
+    if args.resume and path.exists():
+        lines = path.read_text(encoding="utf-8").splitlines()
+        if not lines or json.loads(lines[0]) != head:
+            raise SystemExit(
+                f"mutation: cannot resume {path.name}: the module or the options changed"
+            )
+        for line in lines[1:]:
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:  # the last line of a run that was stopped
+                continue
+            done[row["job_id"]] = row
+        _say(f"mutation: resuming, {len(done)} mutants done")
+        return done, True
+    path.write_text(json.dumps(head) + "\n", encoding="utf-8")
+    return done, False
+
+
+def _run_mutant(
+    item: WorkItem,
+    source: str,
+    command: list[str],
+    tests: list[str],
+    own: dict[int, tuple[int, ...]],
+    by_line: dict[int, set[str]] | None,
+    timeout: float,
+    db: WorkDB,
+) -> dict[str, Any]:
+    """Run the selected tests on one mutant; record it in the session and return its row."""
+    spec = item.mutations[0]
+    selected = _tests_for(spec, own, by_line)
+    t0 = time.monotonic()
+    if selected == []:
+        result = WorkResult(
+            output="not run: no test runs this line",
+            diff=_diff(source, spec),
+            test_outcome=TestOutcome.SURVIVED,
+            worker_outcome=WorkerOutcome.NORMAL,
+        )
+    else:
+        run = [*command, *(tests if selected is None else selected)]
+        result = mutate_and_test(item.mutations, shlex.join(run), timeout)
+    seconds = time.monotonic() - t0
+    db.set_result(item.job_id, result)
+    old, new = _changed_line(result)
+    row = {
+        "job_id": item.job_id,
+        "outcome": _outcome(result),
+        "module": str(spec.module_path),
+        "line": spec.start_pos[0],
+        "col": spec.start_pos[1],
+        "function": spec.definition_name or "<module>",
+        "operator": spec.operator_name,
+        "occurrence": spec.occurrence,
+        "before": old,
+        "after": new,
+        "tests": "none" if selected == [] else "all" if selected is None else len(selected),
+        "seconds": round(seconds, 2),
+    }
+    if row["outcome"] == "error":
+        row["output"] = (result.output or "")[-2000:]
+    return row
+
+
 def run_module(
     key: str,
     target: Target,
@@ -560,6 +646,9 @@ def run_module(
     tests = test_files(target, work)
     command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"]
     _say(f"mutation: {target.path} against {len(tests)} test files")
+    source = (work / target.path).read_text(encoding="utf-8")
+    pristine = (work / target.path).read_bytes()
+    done, resumed = _progress(out / f"mutation-{key}.progress.jsonl", source, operators, args)
 
     if args.all_tests:
         started = time.monotonic()
@@ -574,60 +663,46 @@ def run_module(
     timeout = max(60.0, 5.0 * baseline)
     _say(f"mutation: baseline {baseline:.1f} s, timeout per mutant {timeout:.0f} s")
 
-    source = (work / target.path).read_text(encoding="utf-8")
-    pristine = (work / target.path).read_bytes()
     own = _statement_lines(source)
     items = enumerate_mutants(target.path, operators)
     chosen = sample(items, args.sample, args.seed)
     session = out / f"mutation-{key}.sqlite"
-    session.unlink(missing_ok=True)
+    if not resumed:
+        session.unlink(missing_ok=True)
     outcomes: list[dict[str, Any]] = []
-    with use_db(str(session), WorkDB.Mode.create) as db:
-        db.add_work_items(chosen)
-        for k, item in enumerate(chosen, 1):
-            spec = item.mutations[0]
-            selected = _tests_for(spec, own, by_line)
-            t0 = time.monotonic()
-            if selected == []:
-                result = WorkResult(
-                    output="not run: no test runs this line",
-                    diff=_diff(source, spec),
-                    test_outcome=TestOutcome.SURVIVED,
-                    worker_outcome=WorkerOutcome.NORMAL,
-                )
-            else:
-                run = [*command, *(tests if selected is None else selected)]
-                result = mutate_and_test(item.mutations, shlex.join(run), timeout)
-            seconds = time.monotonic() - t0
-            db.set_result(item.job_id, result)
-            old, new = _changed_line(result)
-            row = {
-                "outcome": _outcome(result),
-                "module": str(spec.module_path),
-                "line": spec.start_pos[0],
-                "col": spec.start_pos[1],
-                "function": spec.definition_name or "<module>",
-                "operator": spec.operator_name,
-                "occurrence": spec.occurrence,
-                "before": old,
-                "after": new,
-                "tests": "none" if selected == [] else "all" if selected is None else len(selected),
-                "seconds": round(seconds, 2),
-            }
-            if row["outcome"] == "error":
-                row["output"] = (result.output or "")[-2000:]
-            if row["outcome"] == "survived":
-                row["equivalent"] = EQUIVALENT.get((row["module"], old, new))
-            outcomes.append(row)
-            _say(
-                f"  [{k}/{len(chosen)}] {row['outcome']:<8} {seconds:5.1f} s  "
-                f"{spec.module_path}:{row['line']} {spec.operator_name} (tests: {row['tests']})"
-            )
+    stopped = False
+    with (
+        use_db(str(session), WorkDB.Mode.create) as db,
+        (out / f"mutation-{key}.progress.jsonl").open("a", encoding="utf-8") as progress,
+    ):
+        if not db.num_work_items:
+            db.add_work_items(chosen)
+        try:
+            for k, item in enumerate(chosen, 1):
+                if item.job_id in done:
+                    row = done[item.job_id]
+                else:
+                    row = _run_mutant(item, source, command, tests, own, by_line, timeout, db)
+                    progress.write(json.dumps(row) + "\n")
+                    progress.flush()
+                    _say(
+                        f"  [{k}/{len(chosen)}] {row['outcome']:<8} {row['seconds']:5.1f} s  "
+                        f"{row['module']}:{row['line']} {row['operator']} (tests: {row['tests']})"
+                    )
+                if row["outcome"] == "survived":
+                    key3 = (row["module"], row["before"], row["after"])
+                    row["equivalent"] = EQUIVALENT.get(key3)
+                outcomes.append(row)
+        except KeyboardInterrupt:  # Ctrl-C or SIGTERM: report what was done
+            stopped = True
     # cosmic-ray restores the file after every mutant (and this is only a copy): check it.
     if (work / target.path).read_bytes() != pristine:
         raise SystemExit(f"mutation: {target.path} was not restored")
     summary = _summary(key, target, items, chosen, outcomes, baseline, args)
     _write_report(out, key, summary)
+    if stopped:
+        _say(f"mutation: stopped; {out}/mutation-{key}.txt has what was done (--resume)")
+        raise SystemExit(130)
     return summary
 
 
@@ -650,7 +725,8 @@ def _summary(
         "module": target.path,
         "key": key,
         "mutants": len(items),
-        "run": len(chosen),
+        "run": len(outcomes),
+        "planned": len(chosen),
         "sample": args.sample,
         "seed": args.seed,
         "operators": sorted({w.mutations[0].operator_name for w in items}),
@@ -658,7 +734,7 @@ def _summary(
         "score": (count["killed"] + count["timeout"]) / scored if scored else None,
         "baseline_seconds": round(baseline, 1),
         "seconds": round(seconds, 1),
-        "seconds_per_mutant": round(seconds / len(chosen), 1) if chosen else None,
+        "seconds_per_mutant": round(seconds / len(outcomes), 1) if outcomes else None,
         "results": outcomes,
     }
 
@@ -666,9 +742,11 @@ def _summary(
 def _write_report(out: Path, key: str, s: dict[str, Any]) -> None:
     (out / f"mutation-{key}.json").write_text(json.dumps(s, indent=1) + "\n", encoding="utf-8")
     score = "n/a" if s["score"] is None else f"{100 * s['score']:.0f} %"
-    which = f"a sample of {s['run']} (seed {s['seed']})" if s["run"] < s["mutants"] else "all"
-    lines = [
-        f"mutation testing of {s['module']}: {which} of {s['mutants']} mutants",
+    which = f"a sample of {s['planned']} (seed {s['seed']})" if s["sample"] else "all"
+    lines = [f"mutation testing of {s['module']}: {which} of {s['mutants']} mutants"]
+    if s["run"] < s["planned"]:
+        lines.append(f"STOPPED after {s['run']} of them (scripts/mutation --resume goes on)")
+    lines += [
         f"killed {s['killed']}, timed out {s['timeout']}, survived {s['survived']} "
         f"({s['not_run']} on lines no test runs, {s['equivalent']} shown equivalent), "
         f"tool errors {s['error']}; score {score}",
@@ -694,6 +772,11 @@ def _write_report(out: Path, key: str, s: dict[str, Any]) -> None:
     (out / f"mutation-{key}.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    """Turn SIGTERM into KeyboardInterrupt: the mutant is restored, the report written."""
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the mutation tests of the chosen modules and print the table."""
     parser = argparse.ArgumentParser(prog="scripts/mutation", description=__doc__.split("\n")[0])
@@ -705,12 +788,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--worktree", action="store_true", help="mutate the work tree, not HEAD")
     parser.add_argument("--list", action="store_true", help="list the mutants, run nothing")
     parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="go on with a stopped run (same module source and options), skipping what it did",
+    )
+    parser.add_argument(
         "--all-tests",
         action="store_true",
         help="run every test on every mutant (default: the tests that run the mutated line)",
     )
     parser.add_argument("--min-score", type=float, help="exit 1 when a score is below it (0-1)")
     args = parser.parse_args(argv)
+    signal.signal(signal.SIGTERM, _interrupt)
     families = [f.strip() for f in args.ops.split(",") if f.strip()]
     unknown = sorted(set(families) - set(FAMILIES))
     if unknown:

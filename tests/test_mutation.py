@@ -116,6 +116,25 @@ def test_the_report_lists_each_survivor_with_its_change(tmp_path, monkeypatch):
     assert json.loads((tmp_path / "mutation-verify.json").read_text())["survived"] == 2
 
 
+def test_a_stopped_run_resumes_only_with_the_same_source_and_options(tmp_path):
+    import argparse
+
+    path = tmp_path / "mutation-verify.progress.jsonl"
+    args = argparse.Namespace(sample=30, seed=1, all_tests=False, resume=False)
+    assert mutation._progress(path, "x = 1\n", OPERATORS, args) == ({}, False)
+    with path.open("a") as f:
+        f.write(json.dumps({"job_id": "core/AddNot#0", "outcome": "killed"}) + "\n")
+        f.write('{"job_id": "core/AddNot#1", "outc')  # stopped mid-line
+    args.resume = True
+    done, resumed = mutation._progress(path, "x = 1\n", OPERATORS, args)
+    assert resumed and list(done) == ["core/AddNot#0"]
+    with pytest.raises(SystemExit, match="cannot resume"):
+        mutation._progress(path, "x = 2\n", OPERATORS, args)
+    args.seed = 2
+    with pytest.raises(SystemExit, match="cannot resume"):
+        mutation._progress(path, "x = 1\n", OPERATORS, args)
+
+
 # Measured at 9347718 on 2 cores (shared): 19 of these 30 mutants killed (63 %), in
 # 3 min 50 s (6.6 s a mutant; with --all-tests 18.5 s a mutant).  The issue's target is
 # 90 %: raise MIN_SCORE as the corruption tests kill the survivors that are real bugs.
