@@ -136,10 +136,10 @@ def test_a_stopped_run_resumes_only_with_the_same_source_and_options(tmp_path):
 
 
 # Measured at 9347718 on 2 cores (shared): 19 of these 30 mutants killed (63 %), in
-# 3 min 50 s (6.6 s a mutant; with --all-tests 18.5 s a mutant).  The target is
-# 90 %: raise MIN_SCORE as the corruption tests kill the survivors that are real bugs.
-# The sample moves when verify.py changes (it is drawn from the mutants of the source as
-# it is), hence the margin.
+# 3 min 50 s (6 min 20 s with the other cores busy; 6.6 s a mutant, --all-tests 18.5 s).
+# The target is 90 %: raise MIN_SCORE as the corruption tests kill the survivors
+# that are real bugs.  The sample moves when verify.py changes (it is drawn from the
+# mutants of the source as it is), hence the margin.
 SAMPLE, SEED, MIN_SCORE = 30, 1, 0.5
 
 
