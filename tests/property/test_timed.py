@@ -164,17 +164,23 @@ def test_random_executions_of_timed_plans_keep_the_separation(req, seed):
                 assert all(math.isfinite(v) for v in b["at"])
 
 
-def test_the_hall_example_plans_certified_and_every_discard_names_its_blocker():
+def _hall():
+    """examples/hall.json with its map read from examples/hall.svg."""
     import json
     from pathlib import Path
-
-    import orjson
 
     from nipath.cli import _read_map
 
     root = Path(__file__).resolve().parents[2]
     req = json.loads((root / "examples" / "hall.json").read_text())
     req["map"] = _read_map(str(root / "examples" / "hall.svg"))
+    return req
+
+
+def test_the_hall_example_plans_certified_and_every_discard_names_its_blocker():
+    import orjson
+
+    req = _hall()
     body = _plan(req)
     orjson.dumps(body)  # every value is plain JSON (no numpy scalars)
     planned = [f for f in body["features"] if f["properties"]["status"] == "planned"]
@@ -208,14 +214,9 @@ def test_the_lower_bound_is_the_longest_trip_alone_and_no_schedule_beats_it():
 
 
 def test_the_table_and_the_picture_say_what_closed_a_robots_way():
-    import json
-    from pathlib import Path
+    from nipath.cli import robot_table
 
-    from nipath.cli import _read_map, robot_table
-
-    root = Path(__file__).resolve().parents[2]
-    req = json.loads((root / "examples" / "hall.json").read_text())
-    req["map"] = _read_map(str(root / "examples" / "hall.svg"))
+    req = _hall()
     body = nipath.plan_json(req)
     blocked = [f for f in body["features"] if f["properties"]["blocked_by"]]
     assert blocked
