@@ -12,9 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from nipath.fleet import Committed, Parked
 from nipath.io import load_problem
 from nipath.motion import Motion, add_timing, parse_motion, speed_profile
-from nipath.pieces import sample_path
+from nipath.pieces import path_length, sample_path
 from nipath.planner import Plan, Reason, RobotPlan, plan
 from nipath.problem import Problem, Strategy
 from nipath.schedule import add_waits, drop_waits_on
@@ -65,6 +66,33 @@ def _feature(r: RobotPlan, chord_error: float, ids: list[str]) -> dict[str, Any]
     }
 
 
+def _committed_feature(c: Committed, chord_error: float) -> dict[str, Any]:
+    pts = np.round(sample_path(c.pieces, chord_error), _GEOMETRY_DECIMALS)
+    return {
+        "type": "Feature",
+        "id": c.id,
+        "geometry": {"type": "LineString", "coordinates": pts.tolist()},
+        "properties": {
+            "robot_id": c.id,
+            "status": "committed",
+            "length": path_length(c.pieces),
+            "offset": c.offset,
+            "speed": c.speed,
+            "segments": [{"type": p.kind, "points": p.points.tolist()} for p in c.pieces],
+            "waits": [{"at": a, "robot_id": rid, "distance": d} for a, rid, d in c.waits],
+        },
+    }
+
+
+def _parked_feature(p: Parked) -> dict[str, Any]:
+    return {
+        "type": "Feature",
+        "id": p.id,
+        "geometry": {"type": "Point", "coordinates": list(p.position)},
+        "properties": {"robot_id": p.id, "status": "parked"},
+    }
+
+
 def plan_to_geojson(problem: Problem, result: Plan) -> dict[str, Any]:
     """Return the response body for a plan (without verification or timings).
 
@@ -76,12 +104,15 @@ def plan_to_geojson(problem: Problem, result: Plan) -> dict[str, Any]:
     Returns
     -------
     dict
-        A GeoJSON FeatureCollection, one feature per robot in request order, and a
-        ``summary``.
+        A GeoJSON FeatureCollection, one feature per robot in request order (then the
+        committed robots, then the parked ones), and a ``summary``.
     """
     chord = OUTPUT_CHORD_REL * problem.tolerance.scale
     ids = [r.id for r in problem.robots]
+    ids += [c.id for c in problem.committed] + [p.id for p in problem.parked]
     features = [_feature(r, chord, ids) for r in result.robots]
+    features += [_committed_feature(c, chord) for c in problem.committed]
+    features += [_parked_feature(p) for p in problem.parked]
     planned = sum(r.planned for r in result.robots)
     return {
         "type": "FeatureCollection",
@@ -90,6 +121,8 @@ def plan_to_geojson(problem: Problem, result: Plan) -> dict[str, Any]:
             "robots": len(result.robots),
             "planned": planned,
             "discarded": len(result.robots) - planned,
+            "committed": len(problem.committed),
+            "parked": len(problem.parked),
             "verified": None,
             "chord_error": chord,
             "smoothing": problem.options.smoothing.value,
@@ -138,7 +171,9 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
         summary = body["summary"]
         summary["planned"] -= len(hit)
         summary["discarded"] += len(hit)
-        summary["waves"] = max((f["properties"]["wave"] or 0 for f in body["features"]), default=0)
+        summary["waves"] = max(
+            (f["properties"].get("wave") or 0 for f in body["features"]), default=0
+        )
         verdict = verify(problem, body)
     return verdict
 

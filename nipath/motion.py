@@ -471,13 +471,17 @@ def speed_profile(pieces: Sequence[Piece], motion: Motion) -> SpeedProfile:
     return _profile(_arcs(pieces), motion, np.zeros(0, dtype=np.int64))[0]
 
 
-def _profile(arcs: _Arcs, motion: Motion, stops: IntArray) -> tuple[SpeedProfile, IntArray]:
+def _profile(
+    arcs: _Arcs, motion: Motion, stops: IntArray, v0: float = 0.0
+) -> tuple[SpeedProfile, IntArray]:
     """Return the profile along pieces laid end to end, at rest where ``stops`` begin.
 
     ``stops`` are indices of pieces that begin a new path: so the paths of many robots
     are timed in one vectorised pass, one after the other on a single arc-length axis
     (a stop at rest between two paths cuts every influence of one on the other).
-    Also returns the node index where each stop's path begins.
+    Also returns the node index where each stop's path begins.  ``v0`` (m/s) is the
+    speed at the very start (a robot already driving), capped by the first cell's
+    limit and by what the brakes allow before the next stop.
     """
     upm = motion.units_per_meter
     k, lo, hi = arcs.cells()
@@ -485,7 +489,7 @@ def _profile(arcs: _Arcs, motion: Motion, stops: IntArray) -> tuple[SpeedProfile
     radius = arcs.min_radius(k, lo, hi) / upm
     c = np.minimum(motion.max_speed, np.sqrt(motion.max_lateral_accel * radius))
     # Node caps: the smaller of the two cells they join; at rest at both ends.
-    u = np.concatenate([[0.0], np.minimum(c[:-1], c[1:]), [0.0]])
+    u = np.concatenate([[min(v0, float(c[0]))], np.minimum(c[:-1], c[1:]), [0.0]])
     # Node i begins cell i: the first cell of each stop's first piece.
     starts = np.searchsorted(k, stops)
     u[starts] = 0.0
@@ -493,7 +497,9 @@ def _profile(arcs: _Arcs, motion: Motion, stops: IntArray) -> tuple[SpeedProfile
     fwd = 2.0 * a * s + np.minimum.accumulate(u * u - 2.0 * a * s)
     bwd = -2.0 * d * s + np.minimum.accumulate((u * u + 2.0 * d * s)[::-1])[::-1]
     v = np.sqrt(np.maximum(0.0, np.minimum(fwd, bwd)))
-    v[0] = v[-1] = 0.0
+    v[-1] = 0.0
+    if v0 <= 0.0:
+        v[0] = 0.0
     v[starts] = 0.0
     lengths = np.diff(s)
     dt, _ = _cell_motion(v[:-1], v[1:], c, lengths, a, d, lengths)
@@ -550,7 +556,7 @@ def _wave(props: dict[str, Any]) -> int:
     return 1 if wave is None else int(wave)
 
 
-def timing(body: dict[str, Any], motion: Motion) -> Timing:
+def timing(body: dict[str, Any], motion: Motion, *, clocks: dict[str, Any] | None = None) -> Timing:
     """Return the speed-profile timing of every planned robot of a response body.
 
     Parameters
@@ -559,6 +565,11 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
         A response body of :func:`nipath.plan_json` (not modified).  Features without a
         ``properties.wave`` count as wave 1.
     motion : Motion
+    clocks : dict, optional
+        Filled, for a body with waits, with each robot's clock: a function from arc
+        lengths (map units, an array) to the times (s from the plan's start) it is
+        there, having left every hold before (:func:`nipath.chaining.advance` inverts
+        it).
 
     Returns
     -------
@@ -582,7 +593,9 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
     chord = float(body["summary"]["chord_error"])
     found: list[tuple[str, int, float, tuple[float, ...]]] = []
     stations: dict[str, FloatArray] = {}
-    planned = [f for f in body["features"] if f["properties"].get("status") == "planned"]
+    planned = [
+        f for f in body["features"] if f["properties"].get("status") in ("planned", "committed")
+    ]
     paths = [pieces_from_segments(f["properties"]["segments"]) for f in planned]
     if paths:
         # Every path in one pass, laid end to end (see _profile).
@@ -609,7 +622,7 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
         found.append((str(props["robot_id"]), _wave(props), duration, tuple(t.tolist())))
         stations[str(props["robot_id"])] = s - s[0]  # from its own source (laid end to end)
     if any("waits" in f["properties"] for f in planned):
-        return _timing_by_waits(planned, paths, found, stations, motion)
+        return _timing_by_waits(planned, paths, found, stations, motion, clocks)
     starts: dict[int, float] = {}
     clock = 0.0
     for wave in sorted({w for _, w, _, _ in found}):
@@ -620,6 +633,35 @@ def timing(body: dict[str, Any], motion: Motion) -> Timing:
         for rid, wave, duration, times in found
     }
     return Timing(robots, clock)
+
+
+def arc_stations(pieces: Sequence[Piece], chord_error: float) -> FloatArray:
+    """Return the arc length (map units) at every point :func:`sample_path` gives.
+
+    Parameters
+    ----------
+    pieces : sequence of Piece
+    chord_error : float
+        As for the response's ``geometry`` (``summary.chord_error``).
+
+    Returns
+    -------
+    ndarray of float
+        One arc length per ``geometry`` coordinate, from 0 to the path's length: what
+        ``properties.times`` is aligned with.
+
+    Examples
+    --------
+    >>> line = Piece("line", np.array([[0.0, 0.0], [10.0, 0.0]]))
+    >>> arc_stations([line, line], 0.01).tolist()
+    [0.0, 10.0, 20.0]
+    """
+    arcs = _arcs(pieces)
+    n = np.array([steps_for(p, chord_error) for p in pieces])
+    k = np.repeat(np.arange(len(n)), n)
+    u = (np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n) + 1) / n[k]
+    out: FloatArray = np.concatenate([[0.0], arcs.offsets[k] + arcs.along(k, u)])
+    return out
 
 
 def split_at(pieces: Sequence[Piece], at: Sequence[float]) -> tuple[list[Piece], list[int]]:
@@ -694,6 +736,7 @@ def _timing_by_waits(
     found: list[tuple[str, int, float, tuple[float, ...]]],
     stations: dict[str, FloatArray],
     motion: Motion,
+    clocks: dict[str, Any] | None = None,
 ) -> Timing:
     """Time the nominal execution of the waits.
 
@@ -716,6 +759,12 @@ def _timing_by_waits(
         ]
         for f in planned
     }
+    # A committed robot may be driving already (its speed now, m/s).
+    moving = {
+        str(f["properties"]["robot_id"]): float(f["properties"].get("speed") or 0.0)
+        for f in planned
+        if f["properties"].get("status") == "committed"
+    }
     clock: dict[str, Any] = {}  # rid -> function of arc length (map units) to time
 
     def settle(rid: str) -> RobotTiming:
@@ -733,11 +782,13 @@ def _timing_by_waits(
             for (at, _), t_other in zip(pairs, when.tolist(), strict=True):
                 release[at] = max(release.get(at, 0.0), t_other)
         start = release.pop(0.0, 0.0)
+        # Held where it is now: it stands, whatever its speed was.
+        v0 = moving.get(rid, 0.0) if start <= 0.0 else 0.0
         holds = sorted(a for a in release if 0.0 < a < length)
         binding: list[float] = []
         while True:
             cut, begins = split_at(pieces[rid], binding)
-            profile, _ = _profile(_arcs(cut), motion, np.array(begins, dtype=np.int64))
+            profile, _ = _profile(_arcs(cut), motion, np.array(begins, dtype=np.int64), v0)
             extra = {}
             late = 0.0
             added = False
@@ -827,6 +878,8 @@ def _timing_by_waits(
                     todo.append(later)
                     queued.add(later)
     makespan = max((r.start_s + r.duration_s for r in robots.values()), default=0.0)
+    if clocks is not None:
+        clocks.update(clock)
     return Timing({rid: robots[rid] for rid in ids}, makespan)
 
 

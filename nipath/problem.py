@@ -27,6 +27,7 @@ from shapely.geometry import Point, Polygon
 
 from nipath._types import XY, Coords
 from nipath.errors import InputError
+from nipath.fleet import Committed, Parked, parse_fleet
 from nipath.geometry import (
     MergedObstacle,
     Region,
@@ -77,6 +78,9 @@ _TOP_LEVEL_KEYS = {
     # Read by nipath.motion / nipath.vda5050 (timing and fleet orders), not the planner.
     "motion",
     "vda5050",
+    # Robots already on the floor (nipath.fleet).
+    "committed",
+    "parked",
 }
 _MAP_KEYS = {"obstacles", "bounds"}
 _ROBOT_KEYS = {"id", "source", "destination"}
@@ -162,6 +166,11 @@ class Problem:
         The obstacles grown by the robot radius, before merging (the obstacles as given
         when it is 0): what ``merged`` merges, for a planner that adds obstacles of its
         own (robots standing) and merges again.
+    committed : tuple of Committed
+        Robots already driving (``nipath.fleet``): never planned, never waiting for
+        new robots; their paths and waits are the rest of an earlier plan.
+    parked : tuple of Parked
+        Robots standing still for the whole plan.
     """
 
     obstacles: tuple[Coords, ...]
@@ -171,6 +180,10 @@ class Problem:
     options: Options
     tolerance: Tolerance = field(repr=False)
     grown: tuple[Coords | Polygon, ...] = field(default=(), repr=False)
+    #: Robots driving an earlier plan (``strategy: "timed"``), from where they are now.
+    committed: tuple[Committed, ...] = ()
+    #: Robots standing still for the whole plan.
+    parked: tuple[Parked, ...] = ()
 
     @property
     def inner_bounds(self) -> tuple[float, float, float, float] | None:
@@ -348,7 +361,15 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         # extent of 0, and that error would blame the map.
         if robot.source == robot.destination:
             raise InputError(f"robots[{i}].destination", "equals the robot's own source")
+    committed, parked = parse_fleet(request, [r.id for r in robots])
+    if (committed or parked) and options.strategy is not Strategy.TIMED:
+        raise InputError(
+            "committed" if committed else "parked",
+            "needs strategy 'timed': robots already on the floor are passed in time",
+        )
     coords = list(obstacles) + [np.array([r.source, r.destination]) for r in robots]
+    coords += [np.array([c.position, c.destination]) for c in committed]
+    coords += [np.array([p.position]) for p in parked]
     if bounds is not None:
         coords.append(np.array([bounds[:2], bounds[2:]]))
     tol = _tolerance(np.concatenate(coords), options)
@@ -362,7 +383,10 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         _check_merged(robots, merged, tol, names)
         if options.clearance > 0:
             _check_footprints(robots, bounds, options, tol)
-        return Problem(obstacles, merged, bounds, robots, options, tol, obstacles)
+        _check_parked(parked, robots, merged, bounds, options, tol)
+        return Problem(
+            obstacles, merged, bounds, robots, options, tol, obstacles, committed, parked
+        )
     grown = grow_obstacles(list(obstacles), options.robot_radius, keep_out=_endpoints(robots))
     merged = merge_obstacles(grown, tolerance=tol.linear, bounds=_shrunk(bounds, options))
     try:
@@ -376,7 +400,62 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         _check_footprints(robots, bounds, options, tol)
         raise
     _check_footprints(robots, bounds, options, tol)
-    return Problem(obstacles, merged, bounds, robots, options, tol, tuple(grown))
+    _check_parked(parked, robots, merged, bounds, options, tol)
+    return Problem(obstacles, merged, bounds, robots, options, tol, tuple(grown), committed, parked)
+
+
+def _check_parked(
+    parked: tuple[Parked, ...],
+    robots: tuple[Robot, ...],
+    merged: tuple[MergedObstacle, ...],
+    bounds: tuple[float, float, float, float] | None,
+    options: Options,
+    tol: Tolerance,
+) -> None:
+    """Reject parked robots off the floor, in an obstacle or on a new robot's endpoint."""
+    if not parked:
+        return
+    pts = np.array([p.position for p in parked], dtype=float)
+    inner = _shrunk(bounds, options)
+    if inner is not None:
+        x0, y0, x1, y1 = inner
+        for k, (x, y) in enumerate(pts.tolist()):
+            if not (
+                x0 - tol.linear <= x <= x1 + tol.linear and y0 - tol.linear <= y <= y1 + tol.linear
+            ):
+                raise InputError(
+                    f"parked[{k}].position",
+                    f"{[x, y]} is outside map.bounds (less robot_radius {options.robot_radius:g})",
+                )
+    if merged:
+        inside = Region(merged).strictly_contains(pts, tolerance=tol.linear)
+        if inside.any():
+            k = int(np.argmax(inside))
+            raise InputError(
+                f"parked[{k}].position",
+                f"{pts[k].tolist()} lies in an obstacle (grown by robot_radius)",
+            )
+    ends = _endpoints(robots)
+    sep = options.separation
+    # As between two robots' endpoints: a quarter of a tolerance under the separation.
+    need = max(sep - tol.separation / 4.0, tol.linear)
+    for k, xy in enumerate(pts):
+        d = np.hypot(*(ends - xy).T)
+        c = int(np.argmin(d))
+        if d[c] < need:
+            which = f"robots[{c // 2}].{'source' if c % 2 == 0 else 'destination'}"
+            raise InputError(
+                f"parked[{k}].position",
+                f"{xy.tolist()} is {d[c]:.6g} from {which}; robots need "
+                f"2 * robot_radius + clearance = {sep:g} between them",
+            )
+        if k:
+            dp = np.hypot(*(pts[:k] - xy).T)
+            c = int(np.argmin(dp))
+            if dp[c] < need:
+                raise InputError(
+                    f"parked[{k}].position", f"{xy.tolist()} is {dp[c]:.6g} from parked[{c}]"
+                )
 
 
 def check_map(

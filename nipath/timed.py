@@ -42,8 +42,8 @@ from nipath.planner import (
     _Timer,
     _Wave,
 )
-from nipath.priority import hull_hit_counts, priority_order, success_classes
-from nipath.problem import Problem
+from nipath.priority import SuccessClass, hull_hit_counts, priority_order, success_classes
+from nipath.problem import Problem, Robot
 from nipath.visibility import ObstacleSet, VisibilityGraph, build_visibility_graph
 
 __all__ = ["plan_alone", "plan_timed"]
@@ -126,9 +126,19 @@ def plan_timed(
     -------
     tuple of RobotPlan
         In request order; planned robots carry ``waits``, discarded ones ``blocked_by``.
+
+    Notes
+    -----
+    Committed robots (``problem.committed``) are robots ``n`` to ``n + m - 1`` here,
+    parked ones follow them (as :class:`Blocker` and wait targets count them): a
+    committed robot drives first wherever it meets a new one, since it waits for no
+    new robot, and committed destinations and parked robots stand for good.
     """
     robots = problem.robots
     n = len(robots)
+    fleet = problem.committed
+    fixed = set(range(n, n + len(fleet)))
+    everyone = n + len(fleet)
     order = priority_order(robots)
     rank = {i: k for k, i in enumerate(order)}
     classes = success_classes(robots, order, hull_hit_counts(robots, problem.obstacles))
@@ -150,33 +160,52 @@ def plan_timed(
     reach = problem.options.separation + 4.0 * chord + tol.margin
     src = [np.asarray(r.source, dtype=float) for r in robots]
     dst = [np.asarray(r.destination, dtype=float) for r in robots]
+    src += [np.asarray(c.position, dtype=float) for c in fleet]
+    dst += [np.asarray(c.destination, dtype=float) for c in fleet]
+    for k, c in enumerate(fleet):
+        results[n + k] = RobotPlan(
+            Robot(c.id, c.position, c.destination), -1, SuccessClass.HIGH,
+            0, 0, c.pieces, None, None, None,
+        )  # fmt: skip
+    # What stands for good: committed robots' destinations and parked robots (they
+    # wait for no one, so a new path near them could never pass).
+    spots = [(c.destination, n + k) for k, c in enumerate(fleet)]
+    spots += [(p.position, everyone + k) for k, p in enumerate(problem.parked)]
+    fixed_lines = {i: _line(results[i], chord) for i in sorted(fixed)}
     pairs: dict[tuple[int, int], tuple[bool, bool]] = {}
     lines: dict[int, Any] = {}
     sequence: list[int] = []
     for _round in range(_ROUNDS + 1):
         timer.start("lanes")
-        live = [i for i in range(n) if results[i].planned and i not in blocked]
-        lines = {i: _line(results[i], chord) for i in live}
+        movers = [i for i in range(n) if results[i].planned and i not in blocked]
+        live = movers + sorted(fixed)
+        lines = {i: _line(results[i], chord) for i in movers} | fixed_lines
         again: set[int] = set()
-        # Robots that will not drive stand at their sources: paths near them go round.
-        for j in range(n):
-            if j in live:
-                continue
-            spot = shapely.points(src[j])
-            for i in live:
-                home = (float(src[j][0]), float(src[j][1]))
-                if shapely.dwithin(lines[i], spot, reach) and home not in avoid[i]:
-                    avoid[i].append(home)
-                    again.add(i)
-        pairs = _pairs(live, lines, src, dst, reach)
+        # Robots that will not drive stand at their sources, parked ones and committed
+        # ones at their destinations: paths near them go round.
+        standing = [(src[j], j) for j in range(n) if j not in live]
+        standing += [(np.asarray(xy, dtype=float), j) for xy, j in spots]
+        if standing and movers:
+            where = shapely.points(np.array([xy for xy, _ in standing]))
+            tree = shapely.STRtree(where)
+            for i in movers:
+                for k in tree.query(lines[i], predicate="dwithin", distance=reach).tolist():
+                    xy = standing[k][0]
+                    home = (float(xy[0]), float(xy[1]))
+                    if home not in avoid[i]:
+                        avoid[i].append(home)
+                        again.add(i)
+        pairs = _pairs(live, lines, src, dst, reach, movers=movers, fixed=fixed)
         for (i, j), (i_first, j_first) in pairs.items():
             if i_first or j_first or i in again or j in again:
                 continue
             # Stuck: one of the two (the later in priority first) tries the ways round
             # the other's source or destination that free an order, shortest first.
+            # A committed robot is never planned again.
             tried: list[tuple[int, float, int, list[tuple[float, float]], RobotPlan]] = []
-            for x, y in sorted(((i, j), (j, i)), key=lambda p: -rank[p[0]]):
-                for fix in _detours_for(x, y, lines, src, dst, reach):
+            ways = [(x, y) for x, y in ((i, j), (j, i)) if x not in fixed]
+            for x, y in sorted(ways, key=lambda p: -rank[p[0]]):
+                for fix in _detours_for(x, y, lines, src, dst, reach, y_first_only=y in fixed):
                     if fix in avoid[x]:
                         continue
                     keep = avoid[x]
@@ -206,15 +235,19 @@ def plan_timed(
                     continue  # planned round them already (a detour above)
                 results[i] = plan(i)
                 if not results[i].planned:
-                    blocked[i] = _blame(i, avoid[i], src, dst)
+                    blocked[i] = _blame(i, avoid[i], src, dst, spots)
             continue
         for i, j in stuck:
             if i not in blocked and j not in blocked:
-                later = max(i, j, key=lambda k: rank[k])
+                if j in fixed:
+                    later = i
+                else:
+                    later = max(i, j, key=lambda k: rank[k])
                 other = j if later == i else i
                 blocked[later] = [_blocker(other, later, lines, src, dst, reach)]
-        ordered = [i for i in live if i not in blocked]
+        ordered = [i for i in movers if i not in blocked]
         sequence, cycles = _order(ordered, pairs, lines, rank)
+        sequence = _committed_order(fleet, n) + sequence
         for i, members in cycles.items():
             blocked[i] = [_blocker(j, i, lines, src, dst, reach) for j in members]
         if (not stuck and not cycles) or _round == _ROUNDS:
@@ -222,10 +255,14 @@ def plan_timed(
         # Those left home stand at their sources: the next round plans round them.
         sequence = []
     lengths = {i: float(results[i].length or 0.0) for i in sequence}
-    waits, dropped = _waits(sequence, pairs, lines, lengths, reach)
+    index = {c.id: n + k for k, c in enumerate(fleet)}
+    given = {
+        n + k: [TimedWait(a, index[rid], d) for a, rid, d in c.waits] for k, c in enumerate(fleet)
+    }
+    waits, dropped = _waits(sequence, pairs, lines, lengths, reach, given)
     for i, members in dropped.items():
         blocked[i] = [_blocker(j, i, lines, src, dst, reach) for j in members]
-    place = {i: k for k, i in enumerate(sequence) if i not in dropped}
+    place = {i: k for k, i in enumerate(sequence) if i not in dropped and i not in fixed}
     out = []
     for i in range(n):
         r = results[i]
@@ -261,13 +298,24 @@ def _pairs(
     src: list[Any],
     dst: list[Any],
     reach: float,
+    *,
+    movers: list[int] | None = None,
+    fixed: set[int] | frozenset[int] = frozenset(),
 ) -> dict[tuple[int, int], tuple[bool, bool]]:
-    """Each pair of paths that come near: whether ``i`` may go first, whether ``j`` may."""
+    """Each pair of paths that come near: whether ``i`` may go first, whether ``j`` may.
+
+    With ``movers``, only pairs with one of them (the others' pairs are settled); a
+    robot in ``fixed`` (committed: it waits for no one) never lets the other go first,
+    and two fixed robots make no pair.  Fixed robots come after the movers in ``live``.
+    """
     if len(live) < 2:
         return {}
     geoms = np.array([lines[i] for i in live])
     tree = shapely.STRtree(geoms)
-    qi, ti = tree.query(geoms, predicate="dwithin", distance=reach)
+    ask = np.arange(len(live)) if movers is None else np.arange(len(movers))
+    qi, ti = tree.query(geoms[ask], predicate="dwithin", distance=reach)
+    qi = ask[qi]
+    # Each pair once (fixed robots come after every mover).
     keep = qi < ti
     ia = np.array(live)[qi[keep]]
     ja = np.array(live)[ti[keep]]
@@ -284,6 +332,8 @@ def _pairs(
     # j's path for good (its destination must not be on it); j first the other way.
     i_first = ~near(s[ja], li) & ~near(d[ia], lj)
     j_first = ~near(s[ia], lj) & ~near(d[ja], li)
+    if fixed:
+        i_first &= ~np.isin(ja, list(fixed))
     return {
         (int(i), int(j)): (bool(a), bool(b))
         for i, j, a, b in zip(ia, ja, i_first, j_first, strict=True)
@@ -291,20 +341,28 @@ def _pairs(
 
 
 def _detours_for(
-    x: int, y: int, lines: dict[int, Any], src: list[Any], dst: list[Any], reach: float
+    x: int,
+    y: int,
+    lines: dict[int, Any],
+    src: list[Any],
+    dst: list[Any],
+    reach: float,
+    *,
+    y_first_only: bool = False,
 ) -> list[tuple[float, float]]:
     """Return the points of ``y`` that ``x``'s path may avoid to make an order possible.
 
     ``x`` first needs ``y``'s source off ``x``'s path and ``x``'s destination off
     ``y``'s (which ``x`` cannot change); ``y`` first needs ``x``'s source off ``y``'s
-    path (fixed) and ``y``'s destination off ``x``'s.
+    path (fixed) and ``y``'s destination off ``x``'s.  ``y_first_only``: ``y`` waits
+    for no one (committed), so only the second can help.
     """
 
     def near(p: Any, line: Any) -> bool:
         return bool(shapely.dwithin(shapely.points(p), line, reach))
 
     out = []
-    if not near(dst[x], lines[y]) and near(src[y], lines[x]):
+    if not y_first_only and not near(dst[x], lines[y]) and near(src[y], lines[x]):
         out.append((float(src[y][0]), float(src[y][1])))
     if not near(src[x], lines[y]) and near(dst[y], lines[x]):
         out.append((float(dst[y][0]), float(dst[y][1])))
@@ -337,19 +395,51 @@ def _blocker(
 
 
 def _blame(
-    i: int, avoided: list[tuple[float, float]], src: list[Any], dst: list[Any]
+    i: int,
+    avoided: list[tuple[float, float]],
+    src: list[Any],
+    dst: list[Any],
+    spots: list[tuple[tuple[float, float], int]] = (),  # type: ignore[assignment]
 ) -> list[Blocker]:
-    """Return the robots whose sources or destinations robot ``i`` could not get round."""
+    """Return the robots whose sources or destinations robot ``i`` could not get round.
+
+    ``spots`` are where robots stand for good (committed destinations, parked robots),
+    with their indices.
+    """
     out = []
+    stand = {(float(xy[0]), float(xy[1])): j for xy, j in spots}
     for p in avoided:
+        where = (float(p[0]), float(p[1]))
+        if where in stand:
+            out.append(Blocker(stand[where], "parked", where))
+            continue
         for j in range(len(src)):
             if j == i:
                 continue
-            where = (float(p[0]), float(p[1]))
             if tuple(src[j]) == p:
                 out.append(Blocker(j, "source", where))
             elif tuple(dst[j]) == p:
                 out.append(Blocker(j, "parked", where))
+    return out
+
+
+def _committed_order(fleet: Any, n: int) -> list[int]:
+    """Return the committed robots (``n`` on), each after the robots it waits for.
+
+    Their waits were certified free of cycles; should they not be, the rest follow in
+    request order (the certifier then reports the deadlock).
+    """
+    index = {c.id: n + k for k, c in enumerate(fleet)}
+    need = {n + k: {index[rid] for _, rid, _ in c.waits} for k, c in enumerate(fleet)}
+    out: list[int] = []
+    done: set[int] = set()
+    left = list(need)
+    while left:
+        free = [i for i in left if need[i] <= done]
+        take = free or left[:1]
+        out += take
+        done.update(take)
+        left = [i for i in left if i not in done]
     return out
 
 
@@ -529,6 +619,7 @@ def _waits(
     lines: dict[int, Any],
     lengths: dict[int, float],
     reach: float,
+    given: dict[int, list[TimedWait]] | None = None,
 ) -> tuple[dict[int, list[TimedWait]], dict[int, list[int]]]:
     """Choose who goes first at each meeting, from a nominal timing, and the waits.
 
@@ -541,11 +632,21 @@ def _waits(
     points along the nominal timeline, so the waits never form a cycle.  A robot
     that could do neither (each way a cycle) is returned in ``dropped``, with the
     robots concerned.
+
+    ``given`` holds the waits of committed robots (first in ``sequence``): they keep
+    them, get no more, and go first at every meeting with a robot after them.
     """
+    given = given or {}
     place = {i: k for k, i in enumerate(sequence)}
     clock = {i: _Clock() for i in sequence}
-    waits: dict[int, list[TimedWait]] = {i: [] for i in sequence}
-    needs: dict[int, set[int]] = {i: set() for i in sequence}  # direct waits: i -> j
+    waits: dict[int, list[TimedWait]] = {
+        i: sorted(given.get(i, []), key=lambda w: w.at) for i in sequence
+    }
+    needs: dict[int, set[int]] = {i: {w.robot for w in waits[i]} for i in sequence}
+    for i in sequence:
+        for w in waits[i]:
+            if w.robot in clock:
+                clock[i].hold(w.at, clock[w.robot].at(w.distance))
     dropped: dict[int, list[int]] = {}
     # Per robot, its meetings with the robots timed before it: (other, x0, x1, y0, y1),
     # its own stretch near the other's path and the other's stretch near that.
@@ -579,7 +680,7 @@ def _waits(
         for b, x0, x1, y0, y1 in sorted(meets[x], key=lambda m: (hold(m[1]), m[0])):
             # x first: b must hold short of it (its source not in the stretch), and x
             # must leave it (its destination not in it); b first the other way round.
-            x_may = y0 > 0.0 and x1 < lengths[x]
+            x_may = y0 > 0.0 and x1 < lengths[x] and b not in given
             b_may = x0 > 0.0 and y1 < lengths[b]
             hold_x, exit_x = hold(x0), past(x1, lengths[x])
             hold_b, exit_b = hold(y0), past(y1, lengths[b])

@@ -374,12 +374,20 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
     robots = prob.robots
     bad: list[Violation] = []
     features = plan.get("features") if isinstance(plan, dict) else None
-    if not isinstance(features, list) or len(features) != len(robots):
+    # Then one per committed robot and one per parked robot, in request order.
+    others = [c.id for c in prob.committed] + [p.id for p in prob.parked]
+    if not isinstance(features, list) or len(features) != len(robots) + len(others):
         return Verdict((Violation("", "structure", "the plan needs one feature per robot"),))
+    for k, rid in enumerate(others):
+        feat = features[len(robots) + k]
+        if not isinstance(feat, dict) or feat.get("id") != rid:
+            bad.append(
+                Violation(rid, "structure", f"features[{len(robots) + k}] must be robot {rid!r}")
+            )
     radius = prob.options.turning_radius
     paths: dict[int, list[FloatArray]] = {}
     pending: list[tuple[int, int, dict[str, Any]]] = []
-    for i, (robot, feat) in enumerate(zip(robots, features, strict=True)):
+    for i, (robot, feat) in enumerate(zip(robots, features[: len(robots)], strict=True)):
         rid = robot.id
         if not isinstance(feat, dict) or feat.get("id") != rid:
             bad.append(Violation(rid, "structure", f"features[{i}] must be robot {rid!r}"))
@@ -426,6 +434,13 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
     return Verdict(tuple(bad))
 
 
+def _names(prob: Problem) -> list[str]:
+    """Every robot's id by index: the new robots, then committed, then parked ones."""
+    return (
+        [r.id for r in prob.robots] + [c.id for c in prob.committed] + [p.id for p in prob.parked]
+    )
+
+
 def _check_time(
     prob: Problem, paths: dict[int, list[FloatArray]], features: list[Any], chords: _ChordSet
 ) -> list[Violation]:
@@ -435,39 +450,53 @@ def _check_time(
     whole paths must keep apart (:func:`_check_separation`).  The others are checked in
     their coordination space (:func:`nipath.coordination.check_pairs`).
     """
-    robots = prob.robots
     tol = prob.tolerance
-    ids = {r.id: i for i, r in enumerate(robots)}
+    n = len(prob.robots)
+    names = _names(prob)
+    ids = {r: i for i, r in enumerate(names[: n + len(prob.committed)])}
+    # Committed robots drive the rest of their certified paths, with their waits (on
+    # each other only): checked with the new robots, not again among themselves.
+    fleet = {n + k: [p.points for p in c.pieces] for k, c in enumerate(prob.committed)}
+    if fleet:
+        paths = {**paths, **fleet}
+        chords = _ChordSet(paths)
     lengths = path_lengths(paths)
     waits: dict[int, list[Wait]] = {}
     out: list[Violation] = []
     for i in paths:
+        if i >= n:
+            waits[i] = [Wait(a, ids[rid], d) for a, rid, d in prob.committed[i - n].waits]
+            continue
         props = features[i].get("properties") or {}
         ws, problems = parse_waits(
             props.get("waits"), i, ids, set(paths), lengths, slack=tol.linear
         )
         waits[i] = ws
-        out += [Violation(robots[i].id, "wait", p) for p in problems]
+        out += [Violation(names[i], "wait", p) for p in problems]
     for i, at in sorted(incomplete(waits, lengths).items()):
-        on = sorted({robots[w.robot].id for w in waits[i] if w.at <= at})
+        on = sorted({names[w.robot] for w in waits[i] if w.at <= at})
         out.append(
             Violation(
-                robots[i].id,
+                names[i],
                 "deadlock",
                 f"no execution of the waits brings it home: it stays at {at:.9g} "
                 f"waiting for {', '.join(repr(r) for r in on)}",
             )
         )
-    related = Closure(waits).related(len(robots))
+    related = Closure(waits).related(n + len(fleet))
     either = related | related.T
-    out += _check_separation(prob, paths, chords, apart=~either)
+    apart = ~either
+    if fleet:
+        related[n:, n:] = False
+        apart[n:, n:] = False
+    out += _check_separation(prob, paths, chords, apart=apart)
     if either.any():
         sep = prob.options.separation
         gap = sep - tol.separation if sep > 0 else tol.separation
         step = max(2.0 * gap, tol.scale / 64.0)
         res = tol.separation / 8.0
         for i, j in sorted(check_pairs(paths, waits, related, gap, step, res)):
-            ri, rj = robots[i].id, robots[j].id
+            ri, rj = names[i], names[j]
             out.append(
                 Violation(
                     ri,
@@ -828,9 +857,12 @@ def _check_standing(
     robots = prob.robots
     src = np.array([r.source for r in robots], dtype=float).reshape(-1, 2)
     standing = np.array([i not in paths for i in range(len(robots))], dtype=bool)
+    # Parked robots stand still too (committed ones are the time check's).
+    parked = np.array([p.position for p in prob.parked], dtype=float).reshape(-1, 2)
+    still = np.concatenate([src[standing], parked])
     targets = {}
-    if standing.any():
-        spots = shapely.multipoints(src[standing])
+    if len(still):
+        spots = shapely.multipoints(still)
         for i in paths:
             targets[i] = spots
     if not targets:
@@ -926,6 +958,6 @@ def _check_separation(
     failed |= {key(a, b) for a, b in pairs}
     out = []
     for i, j in sorted(failed):
-        ri, rj = prob.robots[i].id, prob.robots[j].id
+        ri, rj = _names(prob)[i], _names(prob)[j]
         out.append(Violation(ri, "crossing", f"the paths of {ri!r} and {rj!r} meet"))
     return out
