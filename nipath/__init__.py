@@ -7,6 +7,7 @@ The public surface::
     load_problem(request) -> Problem    the same for any map format (SVG, GeoJSON)
     plan(problem) -> Plan               the planner, a pure function
     verify(problem, response) -> Verdict  the independent checker
+    advance(request, response, t)       the committed and parked robots at time t
     to_vda5050(request, response)       VDA 5050 orders, one per planned robot
     InputError, NipathError             errors
     scenarios                           the thesis benchmark suite
@@ -14,6 +15,7 @@ The public surface::
 
 from nipath import scenarios
 from nipath.api import plan_json, plan_to_geojson
+from nipath.chaining import advance
 from nipath.errors import InputError, NipathError
 from nipath.io import load_problem
 from nipath.kernels import warm_up
@@ -41,6 +43,7 @@ __all__ = [
     "Verdict",
     "Violation",
     "__version__",
+    "advance",
     "load_problem",
     "make_problem",
     "plan",

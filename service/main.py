@@ -28,7 +28,7 @@ from starlette.datastructures import UploadFile
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.responses import FileResponse, HTMLResponse, JSONResponse, Response
 
-from nipath import InputError
+from nipath import InputError, advance
 from nipath.render import map_outline
 from service.config import Settings, get_settings
 from service.metrics import Metrics
@@ -38,6 +38,7 @@ from service.pool import Outcome, PlanPool, QueueFull, ShuttingDown
 from service.problems import problem
 from service.schemas import (
     REQUEST_EXAMPLES,
+    AdvanceRequest,
     MapRequest,
     ObstacleMap,
     PlanRequest,
@@ -307,6 +308,15 @@ def _limits(req: PlanRequest, settings: Settings) -> Response | None:
             (
                 "robots",
                 f"{len(req.robots)} robots exceed this service's limit of "
+                f"{settings.max_robots} (NIPATH_MAX_ROBOTS)",
+            )
+        )
+    others = len(req.committed or []) + len(req.parked or [])
+    if others > settings.max_robots:
+        msgs.append(
+            (
+                "committed",
+                f"{others} committed and parked robots exceed this service's limit of "
                 f"{settings.max_robots} (NIPATH_MAX_ROBOTS)",
             )
         )
@@ -586,6 +596,57 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 "200": {
                     "description": "The obstacles the planner reads from the map",
                     "content": {JSON: {"schema": {"$ref": "#/components/schemas/MapOutline"}}},
+                },
+                **{
+                    str(code): {"description": _ERRORS[code], "content": _PROBLEM}
+                    for code in (401, 413, 415, 422)
+                },
+            },
+        },
+    )
+
+    async def plan_advance(request: Request) -> Response:
+        """Where every robot of a timed plan is at time `t`: the next request's fleet.
+
+        Send `{"request": ..., "response": ..., "t": seconds}` (a request with `motion`
+        and `strategy: timed`, and its response). The answer,
+        `{"committed": [...], "parked": [...]}`, goes into the next request as it is:
+        robots still driving are committed, robots that arrived are parked at their
+        destinations, robots that were discarded at their sources.
+        """
+        parsed = await _read_request(request, robots=False)
+        if isinstance(parsed, Response):
+            return parsed
+        try:
+            AdvanceRequest.model_validate(parsed)
+        except ValidationError as err:
+            return _validation_problem([dict(e) for e in err.errors()], AdvanceRequest)
+        try:
+            state = await run_in_threadpool(
+                advance, parsed["request"], parsed["response"], parsed["t"]
+            )
+        except InputError as err:
+            return _invalid(err.location, err.message)
+        return JsonLine(state)
+
+    app.add_api_route(
+        "/plan/advance",
+        plan_advance,
+        methods=["POST"],
+        tags=["plan"],
+        summary="Advance a timed plan",
+        response_class=Response,
+        openapi_extra={
+            "requestBody": {
+                "required": True,
+                "content": {
+                    "application/json": {"schema": {"$ref": "#/components/schemas/AdvanceRequest"}}
+                },
+            },
+            "responses": {
+                "200": {
+                    "description": "The committed and parked robots at time t",
+                    "content": {JSON: {"schema": {"type": "object"}}},
                 },
                 **{
                     str(code): {"description": _ERRORS[code], "content": _PROBLEM}

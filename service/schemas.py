@@ -192,6 +192,52 @@ class Vda5050Options(_Strict):
     )
 
 
+class PathSegment(_Strict):
+    """One exact piece of a committed path, as a response's ``segments`` give it."""
+
+    type: Literal["line", "quadratic"] = Field(description="`line` (2 points) or `quadratic` (3).")
+    points: list[Point] = Field(min_length=2, max_length=3, description="Map units.")
+
+
+class CommittedWait(_Strict):
+    """A wait of a committed robot still ahead of it, as in the response that planned it."""
+
+    at: Annotated[float, Field(allow_inf_nan=False)] = Field(
+        description="Arc length of its given path, map units."
+    )
+    robot_id: str = Field(description="Another committed robot.")
+    distance: Annotated[float, Field(allow_inf_nan=False)] = Field(
+        description="Arc length of that robot's given path, map units."
+    )
+
+
+class CommittedRobot(_Strict):
+    """A robot already driving a plan: new robots are planned round it, in time."""
+
+    id: str = Field(min_length=1, description="Unique among robots, committed and parked.")
+    segments: list[PathSegment] = Field(
+        min_length=1, description="Its exact path, as `properties.segments` of a response."
+    )
+    distance: Annotated[float, Field(ge=0, allow_inf_nan=False)] = Field(
+        description="How far along `segments` it is now, map units (short of the end)."
+    )
+    waits: list[CommittedWait] = Field(
+        default_factory=list,
+        description="Its waits still ahead, naming committed robots only (it never waits "
+        "for a new one).",
+    )
+    speed: Annotated[float, Field(ge=0, allow_inf_nan=False)] = Field(
+        0.0, description="Its speed now, m/s. Default 0: it resumes from rest."
+    )
+
+
+class ParkedRobot(_Strict):
+    """A robot standing still for the whole plan."""
+
+    id: str = Field(min_length=1, description="Unique among robots, committed and parked.")
+    position: Point = Field(description="Where it stands, map units.")
+
+
 class PlanRequest(_Strict):
     """The body of ``POST /plan`` (docs/design.md section 5)."""
 
@@ -276,6 +322,31 @@ class PlanRequest(_Strict):
     vda5050: Vda5050Options | None = Field(
         None, description="Order header fields for `POST /plan/vda5050` (ignored by `/plan`)."
     )
+    committed: list[CommittedRobot] | None = Field(
+        None,
+        description=(
+            "Robots already driving an earlier plan (`strategy: timed` only): new robots' "
+            "paths and waits keep clear of them in time; they come back as features with "
+            "`status: committed`, their path from where they are now."
+        ),
+    )
+    parked: list[ParkedRobot] | None = Field(
+        None,
+        description=(
+            "Robots standing still for the whole plan (`strategy: timed` only): new paths "
+            "keep the separation from them; they come back as `status: parked` features."
+        ),
+    )
+
+
+class AdvanceRequest(_Strict):
+    """The body of ``POST /plan/advance``: a timed plan and a time."""
+
+    request: dict[str, Any] = Field(description="The request that was planned (with `motion`).")
+    response: dict[str, Any] = Field(description="Its response body, as `POST /plan` gave it.")
+    t: Annotated[float, Field(ge=0, allow_inf_nan=False)] = Field(
+        description="Seconds after the plan's start."
+    )
 
 
 class MapRequest(_Strict):
@@ -330,8 +401,12 @@ class FeatureProperties(_Open):
     """What happened to one robot."""
 
     robot_id: str = Field(description="The robot's id, as in the request.")
-    status: Literal["planned", "discarded"] = Field(
-        description="`discarded` robots have `geometry: null` and a `reason`."
+    status: Literal["planned", "discarded", "committed", "parked"] = Field(
+        description=(
+            "`discarded` robots have `geometry: null` and a `reason`; `committed` and "
+            "`parked` ones are the request's robots already on the floor (a `parked` "
+            "feature's geometry is its Point)."
+        )
     )
     reason: Literal["no_path", "attempts_exhausted", "turning_radius_unmet", "not_certified"] | (
         None

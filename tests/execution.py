@@ -4,7 +4,8 @@ and start delays that honour its waits, and measure how close any two robots com
 It shares nothing with the verifier: positions come from the pieces sampled densely,
 waits are honoured against the other robot's position at the previous step (a valid,
 slightly late, reading of "until B is at d"), and every robot that is not planned
-stands at its source throughout.
+stands at its source throughout.  Committed robots (robots already driving, from a
+request's ``committed``) drive like planned ones; parked ones stand still.
 """
 
 from __future__ import annotations
@@ -40,11 +41,15 @@ def _polyline(segments, per_piece=64):
 
 def simulate(request, body, rng, *, step=None, max_steps=200_000) -> Run:
     """One random execution of ``body``'s plan; see the module docstring."""
-    robots = request["robots"]
     feats = body["features"]
+    source = {r["id"]: r["source"] for r in request["robots"]}
+    for f in feats:
+        if f["properties"]["status"] == "parked":
+            source[f["properties"]["robot_id"]] = f["geometry"]["coordinates"]
     sep = 2 * float(request.get("robot_radius", 0.0)) + float(request.get("clearance", 0.0))
-    ids = [r["id"] for r in robots]
-    planned = [k for k, f in enumerate(feats) if f["properties"]["status"] == "planned"]
+    ids = [f["properties"]["robot_id"] for f in feats]
+    moving = ("planned", "committed")
+    planned = [k for k, f in enumerate(feats) if f["properties"]["status"] in moving]
     lines = {}
     length = {}
     for k in planned:
@@ -66,7 +71,7 @@ def simulate(request, body, rng, *, step=None, max_steps=200_000) -> Run:
     dt = step / vmax
     delay = {k: rng.uniform(0, 5) * dt * rng.integers(0, 2) for k in planned}
     pos = dict.fromkeys(planned, 0.0)
-    standing = np.array([robots[k]["source"] for k in range(len(robots)) if k not in pos])
+    standing = np.array([source[ids[k]] for k in range(len(feats)) if k not in pos])
     closest, pair = math.inf, None
     t = 0.0
     steps = 0
@@ -90,7 +95,7 @@ def simulate(request, body, rng, *, step=None, max_steps=200_000) -> Run:
                 closest = m
                 a, b = np.unravel_index(int(d.argmin()), d.shape)
                 names = [ids[k] for k in planned] + [
-                    ids[k] for k in range(len(robots)) if k not in pos
+                    ids[k] for k in range(len(feats)) if k not in pos
                 ]
                 pair = (names[a], names[b])
         if all(pos[k] >= length[k] for k in planned):
