@@ -25,10 +25,19 @@ from nipath._types import FloatArray
 from nipath.io import load_problem, resolve_map
 from nipath.problem import Problem, check_map
 
-__all__ = ["PALETTE", "REASON_TEXT", "map_outline", "reason_text", "render_svg"]
+__all__ = [
+    "PALETTE",
+    "REASON_TEXT",
+    "map_outline",
+    "place_labels",
+    "reason_text",
+    "render_svg",
+    "robot_colours",
+]
 
-#: Colours of the paths, by wave (or by robot when the response has no waves): a
-#: colour-blind-safe palette, then repeated.
+#: The first colours of the robots, one per robot: Okabe and Ito's colour-blind-safe
+#: set (without its yellow, too faint on white) and Paul Tol's dark ones.  Robots past
+#: these get colours of their own from :func:`robot_colours`.
 PALETTE = (
     "#0072b2",
     "#e69f00",
@@ -36,9 +45,66 @@ PALETTE = (
     "#cc79a7",
     "#56b4e9",
     "#d55e00",
-    "#8c6d1f",
-    "#000000",
+    "#332288",
+    "#117733",
+    "#882255",
+    "#44aa99",
+    "#999933",
+    "#aa4499",
 )
+
+
+def _hsl_hex(hue: float, sat: float, light: float) -> str:
+    """Return the ``#rrggbb`` of an HSL colour (hue in degrees, the others in 0..1)."""
+    c = (1 - abs(2 * light - 1)) * sat
+    h = (hue % 360) / 60
+    x = c * (1 - abs(h % 2 - 1))
+    r, g, b = [(c, x, 0), (x, c, 0), (0, c, x), (0, x, c), (x, 0, c), (c, 0, x)][int(h) % 6]
+    m = light - c / 2
+    # floor(v + 0.5), not round(): JavaScript's Math.round, so both give the same hex
+    return "#" + "".join(f"{math.floor((v + m) * 255 + 0.5):02x}" for v in (r, g, b))
+
+
+def robot_colours(n: int) -> list[str]:
+    """Return ``n`` distinct colours, one per robot, the same for the same ``n``.
+
+    The first are :data:`PALETTE`; then hues step by the golden angle (so that
+    neighbours in the list are far apart on the colour wheel) at three lightnesses.
+    The viewer (``service/static/viewer.js``) computes the same list.
+
+    Parameters
+    ----------
+    n : int
+        How many robots.
+
+    Returns
+    -------
+    list of str
+        ``#rrggbb`` colours, all different.
+
+    Examples
+    --------
+    >>> robot_colours(2)
+    ['#0072b2', '#e69f00']
+    >>> len(set(robot_colours(500)))
+    500
+    """
+    out = list(PALETTE[:n])
+    seen = set(out)
+    for i in range(len(PALETTE), n):
+        hue, light = i * 137.508, (0.32, 0.45, 0.58)[i % 3]
+        while True:
+            colour = _hsl_hex(hue, 0.7, light)
+            if colour not in seen:
+                break
+            # the same hex after rounding (a few thousand robots): move on the wheel and
+            # in lightness, so that the search always reaches a colour not yet used
+            hue += 7.3
+            light = 0.25 + (light - 0.25 + 0.013) % 0.4
+        seen.add(colour)
+        out.append(colour)
+    return out
+
 
 #: Why a robot was discarded, in words (the response carries the codes).
 REASON_TEXT = {
@@ -50,6 +116,7 @@ REASON_TEXT = {
 
 _MAP_PX = 640  # the map's longer side, in pixels
 _LEFT, _TOP, _BOTTOM, _GAP, _PANEL = 64, 62, 46, 24, 300
+_KEY_ROWS = 40  # robots listed in the picture's colour key
 _FONT = 'font-family="DejaVu Sans, Arial, sans-serif"'
 _DISCARD = "#d00000"
 # Characters XML 1.0 does not allow anywhere in a document (section 2.2 of the standard).
@@ -166,13 +233,106 @@ def _tick_label(v: float, step: float) -> str:
     return "0" if float(text) == 0 else text
 
 
-def _text_box(x: float, y: float, text: str, size: float) -> tuple[float, float, float, float]:
-    """Return a generous box around a left-aligned text whose baseline starts at (x, y)."""
-    return (x, y - size, x + 0.62 * size * len(text), y + 0.25 * size)
-
-
 def _overlaps(a: Sequence[float], b: Sequence[float]) -> bool:
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+#: Where a label may go round its point: first beside it, then further out (a leader
+#: line joins a label placed away from its point).  Directions are tried right first.
+_LABEL_RINGS = (7.0, 16.0, 28.0, 44.0, 64.0)
+_LABEL_DIRECTIONS = ((1, -1), (1, 1), (-1, -1), (-1, 1), (1, 0), (-1, 0), (0, -1), (0, 1))
+
+
+class _BoxGrid:
+    """Boxes in a uniform grid of cells, so that each overlap test reads a few of them."""
+
+    def __init__(self, cell: float) -> None:
+        self.cell = cell
+        self.cells: dict[tuple[int, int], list[tuple[float, float, float, float]]] = {}
+
+    def _keys(self, box: Sequence[float]) -> Iterable[tuple[int, int]]:
+        c = self.cell
+        for i in range(math.floor(box[0] / c), math.floor(box[2] / c) + 1):
+            for j in range(math.floor(box[1] / c), math.floor(box[3] / c) + 1):
+                yield i, j
+
+    def add(self, box: tuple[float, float, float, float]) -> None:
+        for key in self._keys(box):
+            self.cells.setdefault(key, []).append(box)
+
+    def hits(self, box: Sequence[float]) -> bool:
+        return any(
+            _overlaps(box, other) for key in self._keys(box) for other in self.cells.get(key, ())
+        )
+
+
+def place_labels(
+    points: Sequence[tuple[float, float]],
+    widths: Sequence[float],
+    height: float,
+    area: tuple[float, float, float, float],
+    *,
+    marker: float = 5.0,
+) -> list[tuple[float, float, float, float] | None]:
+    """Place one label box next to each point so that no two boxes overlap.
+
+    Each label tries the places round its point nearest first (:data:`_LABEL_RINGS`
+    pixels out, eight directions each), and takes the first that stays inside ``area``
+    and overlaps no label placed before it and no point's marker.  A label that finds
+    no place is left out (its robot's tooltip still names it).
+
+    Parameters
+    ----------
+    points : sequence of (x, y)
+        The labelled points, in pixels, in the order they are placed.
+    widths : sequence of float
+        Each label's width in pixels.
+    height : float
+        The labels' height in pixels.
+    area : (x0, y0, x1, y1)
+        Where labels may go.
+    marker : float, default 5
+        Half the size of the square kept free round every point.
+
+    Returns
+    -------
+    list of (x0, y0, x1, y1) or None
+        Each label's box, or None when it has no place.
+
+    Examples
+    --------
+    >>> a, b = place_labels([(50, 50), (52, 50)], [30, 30], 10, (0, 0, 200, 200))
+    >>> a[2] <= b[0] or b[2] <= a[0] or a[3] <= b[1] or b[3] <= a[1]
+    True
+    """
+    grid = _BoxGrid(max(32.0, 2 * height))
+    for x, y in points:
+        grid.add((x - marker, y - marker, x + marker, y + marker))
+    out: list[tuple[float, float, float, float] | None] = []
+    for (x, y), w in zip(points, widths, strict=True):
+        chosen = None
+        for ring in _LABEL_RINGS:
+            for dx, dy in _LABEL_DIRECTIONS:
+                # the box's corner or side nearest the point sits ``ring`` px from it
+                x0 = x + ring if dx > 0 else x - ring - w if dx < 0 else x - w / 2
+                y0 = y + ring if dy > 0 else y - ring - height if dy < 0 else y - height / 2
+                box = (x0, y0, x0 + w, y0 + height)
+                inside = box[0] >= area[0] and box[1] >= area[1]
+                if inside and box[2] <= area[2] and box[3] <= area[3] and not grid.hits(box):
+                    chosen = box
+                    break
+            if chosen is not None:
+                break
+        if chosen is not None:
+            grid.add(chosen)
+        out.append(chosen)
+    return out
+
+
+def _leader(x: float, y: float, box: Sequence[float]) -> tuple[float, float] | None:
+    """Return the point of ``box`` nearest (x, y) when the box is far enough to need a line."""
+    nx, ny = min(max(x, box[0]), box[2]), min(max(y, box[1]), box[3])
+    return (nx, ny) if math.hypot(nx - x, ny - y) > _LABEL_RINGS[0] * 1.5 else None
 
 
 def _wrap(text: str, width: int) -> list[str]:
@@ -256,17 +416,6 @@ def map_outline(map_: dict[str, Any]) -> dict[str, Any]:
         "bounds": None if bounds is None else list(bounds),
         "y_up": not _is_svg_map({"map": map_}),
     }
-
-
-def _colours(features: list[dict[str, Any]]) -> tuple[list[str], list[int]]:
-    """Return the colour of each robot, and the waves present (empty when none)."""
-    waves = [(f.get("properties") or {}).get("wave") for f in features]
-    present = sorted({w for w in waves if isinstance(w, int)})
-    if present:
-        return [
-            PALETTE[(w - 1) % len(PALETTE)] if isinstance(w, int) else _DISCARD for w in waves
-        ], (present)
-    return [PALETTE[i % len(PALETTE)] for i in range(len(features))], []
 
 
 def _segments_d(frame: _Frame, segments: list[dict[str, Any]]) -> str:
@@ -395,11 +544,13 @@ def render_svg(
     -------
     str
         An SVG 1.1 document: a title line (planned / total, verified, strategy, waves),
-        axes with ticks in map units, the obstacles in grey, each planned path in the
-        colour of its wave (or its own colour) over a faint band of its footprint, the
-        last attempt's reference paths dashed, sources (circles) and destinations
-        (squares), and a side panel with the legend and each discarded robot and why, in
-        words.  Each robot's group carries ``data-robot`` and a ``<title>`` tooltip.
+        axes with ticks in map units, the obstacles in grey, each planned path in its
+        robot's own colour (:func:`robot_colours`) over a faint band of its footprint,
+        the last attempt's reference paths dashed, sources (circles) and destinations
+        (squares) labelled with the robot's id (no two labels overlap; a leader line
+        joins a label placed away from its point), and a side panel with the legend,
+        the key of the colours (each robot's id and wave) and each discarded robot and
+        why, in words.  Each robot's group carries ``data-robot`` and a ``<title>`` tooltip.
 
     Examples
     --------
@@ -425,7 +576,8 @@ def render_svg(
         pts.append(np.array([prob.bounds[:2], prob.bounds[2:]], dtype=float))
     allp = np.concatenate(pts)
     frame = _Frame(allp.min(axis=0), allp.max(axis=0), y_up=y_up)
-    colours, waves = _colours(features)
+    colours = robot_colours(len(prob.robots))
+    waves = [w for w in ((f.get("properties") or {}).get("wave") for f in features) if w]
     radius, clearance = prob.options.robot_radius, prob.options.clearance
     half_sep = radius + clearance / 2
 
@@ -451,9 +603,9 @@ def render_svg(
     body += [f'<polygon points="{frame.pts(np.asarray(o)[:, :2])}"/>' for o in prob.obstacles]
     body.append("</g>")
 
-    labels: list[tuple[float, float, float, float]] = []
     plot_box = (_LEFT, _TOP, _LEFT + frame.width, _TOP + frame.height)
     discarded: list[tuple[str, str]] = []
+    ends: list[tuple[float, float]] = []
     for i, (robot, feat) in enumerate(zip(prob.robots, features, strict=False)):
         props = feat.get("properties") or {}
         colour = colours[i]
@@ -500,6 +652,7 @@ def render_svg(
             discarded.append((robot.id, f"{why}; {blocker}" if blocker else why))
         sx, sy = frame.px(*robot.source)
         dx, dy = frame.px(*robot.destination)
+        ends += [(sx, sy), (dx, dy)]
         body.append(
             f'<circle class="source" cx="{_fmt(sx)}" cy="{_fmt(sy)}" r="4.5" '
             f'fill="{colour}" stroke="white" stroke-width="1"/>'
@@ -508,21 +661,14 @@ def render_svg(
             f'<rect class="destination" x="{_fmt(dx - 4)}" y="{_fmt(dy - 4)}" '
             f'width="8" height="8" fill="{colour}" stroke="white" stroke-width="1"/>'
         )
-        label = _short(robot.id, 24)
-        for ox, oy in ((7, -7), (7, 15), (-7, -7), (-7, 15)):
-            x = sx + ox if ox > 0 else sx + ox - 0.62 * 11 * len(label)
-            box = _text_box(x, sy + oy, label, 11)
-            inside = box[0] >= plot_box[0] and box[2] <= plot_box[2] and box[1] >= plot_box[1]
-            if inside and box[3] <= plot_box[3] and not any(_overlaps(box, b) for b in labels):
-                labels.append(box)
-                body.append(
-                    f'<text class="label" x="{_fmt(x)}" y="{_fmt(sy + oy)}" '
-                    f'font-size="11" {_FONT}>{_text(label)}</text>'
-                )
-                break
         body.append("</g>")
+    body += _labels(prob.robots, ends, plot_box)
 
-    panel, panel_height = _panel(frame, waves, radius, half_sep, clearance, discarded)
+    keys = [
+        (robot.id, colours[i], (feat.get("properties") or {}))
+        for i, (robot, feat) in enumerate(zip(prob.robots, features, strict=False))
+    ]
+    panel, panel_height = _panel(frame, keys, bool(waves), radius, half_sep, clearance, discarded)
     width = _LEFT + frame.width + _GAP + _PANEL
     height = max(_TOP + frame.height + _BOTTOM, panel_height)
     out = [
@@ -537,9 +683,45 @@ def render_svg(
     return "\n".join(out) + "\n"
 
 
+def _labels(
+    robots: Sequence[Any], ends: list[tuple[float, float]], area: tuple[float, float, float, float]
+) -> list[str]:
+    """Label every source and destination with its robot's id, no two labels overlapping."""
+    size = 11.0
+    texts = [_short(r.id, 24) for r in robots]
+    # sources first (where robots start is what a reader looks for), then destinations
+    order = [2 * i for i in range(len(robots))] + [2 * i + 1 for i in range(len(robots))]
+    boxes = place_labels(
+        [ends[k] for k in order],
+        [0.62 * size * len(texts[k // 2]) for k in order],
+        1.25 * size,
+        area,
+    )
+    out = [f'<g id="labels" font-size="{_fmt(size)}" {_FONT}>']
+    for k, box in zip(order, boxes, strict=True):
+        if box is None:
+            continue
+        x, y = ends[k]
+        end = "source" if k % 2 == 0 else "destination"
+        rid = _attr(robots[k // 2].id)
+        lead = _leader(x, y, box)
+        if lead is not None:
+            out.append(
+                f'<line class="leader" x1="{_fmt(x)}" y1="{_fmt(y)}" x2="{_fmt(lead[0])}" '
+                f'y2="{_fmt(lead[1])}" stroke="#777" stroke-width="0.8" data-robot="{rid}"/>'
+            )
+        out.append(
+            f'<text class="label" x="{_fmt(box[0])}" y="{_fmt(box[3] - 0.25 * size)}" '
+            f'data-robot="{rid}" data-end="{end}">{_text(texts[k // 2])}</text>'
+        )
+    out.append("</g>")
+    return out
+
+
 def _panel(
     frame: _Frame,
-    waves: list[int],
+    keys: list[tuple[str, str, dict[str, Any]]],
+    waves: bool,
     radius: float,
     half_sep: float,
     clearance: float,
@@ -565,21 +747,11 @@ def _panel(
         '<rect x="{cx}" y="{y}" width="8" height="8" fill="#555" transform="translate(-4 -4)"/>',
         "destination",
     )
-    if waves:
-        for w in waves[:8]:
-            item(
-                f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="'
-                f'{PALETTE[(w - 1) % len(PALETTE)]}" stroke-width="2.5"/>',
-                f"planned path, wave {w}",
-            )
-        if len(waves) > 8:
-            item("", f"(colours repeat after wave {len(PALETTE)})")
-    else:
-        item(
-            f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="{path_colour}" '
-            'stroke-width="2.5"/>',
-            "planned path (one colour per robot)",
-        )
+    item(
+        f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="{path_colour}" '
+        'stroke-width="2.5"/>',
+        "planned path (one colour per robot, below)",
+    )
     if radius > 0:
         item(
             f'<line x1="{{x}}" y1="{{y}}" x2="{{x2}}" y2="{{y}}" stroke="{path_colour}" '
@@ -607,6 +779,29 @@ def _panel(
         'transform="translate(0 -5)"/>',
         "obstacle",
     )
+    out.append("</g>")
+
+    # The key of the colours: each robot's colour, id, and wave (or status).
+    y += 34
+    out.append(f'<g id="robot-key" font-size="12" {_FONT}>')
+    out.append(f'<text x="{_fmt(x)}" y="{_fmt(y)}" font-weight="bold">Robots ({len(keys)})</text>')
+    for rid, colour, props in keys[:_KEY_ROWS]:
+        y += 16
+        wave = props.get("wave")
+        what = f"wave {wave}" if waves and isinstance(wave, int) else str(props.get("status", ""))
+        out.append(
+            f'<rect x="{_fmt(x)}" y="{_fmt(y - 9)}" width="14" height="10" fill="{colour}"/>'
+        )
+        out.append(
+            f'<text class="key" x="{_fmt(x + 20)}" y="{_fmt(y)}" data-robot="{_attr(rid)}">'
+            f"{_text(_short(rid, 28))} \u00b7 {_text(what)}</text>"
+        )
+    if len(keys) > _KEY_ROWS:
+        y += 16
+        out.append(
+            f'<text x="{_fmt(x)}" y="{_fmt(y)}" fill="#444">and {len(keys) - _KEY_ROWS} more '
+            "(each robot's tooltip names it)</text>"
+        )
     out.append("</g>")
 
     y += 34

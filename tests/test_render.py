@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 import nipath
 from nipath.cli import demo_request, main
-from nipath.render import REASON_TEXT, reason_text
+from nipath.render import REASON_TEXT, place_labels, reason_text, robot_colours
 
 cairosvg = pytest.importorskip("cairosvg")
 
@@ -242,7 +242,15 @@ def test_no_footprint_band_for_point_robots():
     assert "footprint" not in classes and "corridor" not in classes
 
 
-def test_paths_are_coloured_by_wave_when_the_response_has_waves():
+def route_colours(root):
+    return {
+        g.get("data-robot"): next(e for e in g.iter() if e.get("class") == "route").get("stroke")
+        for g in root.iter(f"{NS}g")
+        if "planned" in (g.get("class") or "").split()
+    }
+
+
+def test_every_robot_has_its_own_colour_and_the_key_gives_its_wave():
     req = {
         "map": {"obstacles": [], "bounds": [0, 0, 10, 10]},
         "robots": [
@@ -255,16 +263,93 @@ def test_paths_are_coloured_by_wave_when_the_response_has_waves():
         f["properties"]["wave"] = wave
     out["summary"].update(waves=2, strategy="lanes")
     root = ET.fromstring(nipath.render_svg(req, out))
-
-    def colour(rid):
-        g = robot_group(root, rid)
-        return next(e for e in g.iter() if e.get("class") == "route").get("stroke")
-
-    assert colour("r0") == colour("r2") != colour("r1")
-    legend = " ".join(texts(root, "legend"))
-    assert "wave 1" in legend and "wave 2" in legend
+    colours = route_colours(root)
+    # two robots of one wave still differ
+    assert len(set(colours.values())) == 3, colours
+    key = texts(root, "robot-key")
+    assert any(t.startswith("r1 ") and t.endswith("wave 2") for t in key), key
+    assert "wave 2" in robot_group(root, "r1").find(f"{NS}title").text
     sub = root.find(".//*[@id='subtitle']").text
     assert "strategy lanes" in sub and "2 waves" in sub
+
+
+def test_twenty_robots_without_waves_get_twenty_distinct_colours():
+    # 20 robots in two rows, every one planned in the first wave (no waves asked)
+    req = {
+        "map": {"obstacles": [], "bounds": [0, 0, 40, 12]},
+        "robots": [
+            {"id": f"amr-{i}", "source": [1 + 2 * i, 1], "destination": [1 + 2 * i, 11]}
+            for i in range(20)
+        ],
+    }
+    out = nipath.plan_json(req)
+    assert out["summary"]["planned"] == 20
+    colours = route_colours(ET.fromstring(nipath.render_svg(req, out)))
+    assert len(colours) == 20
+    assert len(set(colours.values())) >= 12
+    assert len(set(colours.values())) == 20
+
+
+@settings(max_examples=30, deadline=None)
+@given(n=st.integers(min_value=1, max_value=3000))
+def test_robot_colours_are_distinct_hex_colours(n):
+    colours = robot_colours(n)
+    assert len(colours) == n and len(set(colours)) == n
+    assert all(re.fullmatch("#[0-9a-f]{6}", c) for c in colours)
+
+
+def label_boxes(root):
+    # an independent estimate of each label's extent (0.6 em a character, ascent 0.8 em)
+    out = []
+    for t in root.iter(f"{NS}text"):
+        if t.get("class") == "label":
+            x, y = float(t.get("x")), float(t.get("y"))
+            out.append((x, y - 0.8 * 11, x + 0.6 * 11 * len(t.text), y, t))
+    return out
+
+
+def test_crowded_sources_and_destinations_are_all_labelled_apart():
+    # eight chargers side by side, a robot each, far closer than a label is wide
+    req = {
+        "map": {"obstacles": [[[10, 4], [20, 4], [20, 6], [10, 6]]], "bounds": [0, 0, 30, 10]},
+        "robots": [
+            {"id": f"chg-{i}", "source": [1 + 0.2 * i, 1], "destination": [28, 2 + 0.9 * i]}
+            for i in range(8)
+        ],
+    }
+    out = nipath.plan_json(req)
+    root = ET.fromstring(nipath.render_svg(req, out))
+    found = label_boxes(root)
+    ends = {(t.get("data-robot"), t.get("data-end")) for *_, t in found}
+    assert ends == {(f"chg-{i}", e) for i in range(8) for e in ("source", "destination")}
+    for i, a in enumerate(found):
+        for b in found[i + 1 :]:
+            overlap = a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+            assert not overlap, (a[-1].text, b[-1].text)
+    # the sources are 0.2 apart (a few pixels): some labels sit away, joined by a line
+    leaders = [e for e in root.iter(f"{NS}line") if e.get("class") == "leader"]
+    assert leaders
+    for line in leaders:
+        # each leader runs from its robot's marker to the edge of that robot's label
+        x2, y2 = float(line.get("x2")), float(line.get("y2"))
+        assert any(
+            b[-1].get("data-robot") == line.get("data-robot")
+            and b[0] - 1 <= x2 <= b[0] + 0.7 * 11 * len(b[-1].text)
+            and b[1] - 3 <= y2 <= b[3] + 3
+            for b in found
+        ), line.attrib
+
+
+def test_place_labels_keeps_boxes_apart_and_inside():
+    rng = np.random.default_rng(3)
+    pts = [tuple(map(float, p)) for p in rng.uniform(100, 140, size=(30, 2))]
+    area = (0.0, 0.0, 400.0, 300.0)
+    boxes = [b for b in place_labels(pts, [40.0] * 30, 12.0, area) if b is not None]
+    assert len(boxes) >= 25
+    for i, a in enumerate(boxes):
+        assert area[0] <= a[0] and a[2] <= area[2] and area[1] <= a[1] and a[3] <= area[3]
+        for b in boxes[i + 1 :]:
+            assert not (a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3])
 
 
 HOSTILE = [
