@@ -83,7 +83,8 @@ def test_response_schemas_list_status_and_reason_values():
     top = resolve(resp["schema"])
     feature = resolve(top["properties"]["features"]["items"])
     props = resolve(feature["properties"]["properties"])
-    assert set(props["properties"]["status"]["enum"]) == {"planned", "discarded"}
+    assert set(props["properties"]["status"]["enum"]) == {
+        "planned", "discarded", "committed", "parked"}  # fmt: skip
     reasons = {v for alt in props["properties"]["reason"]["anyOf"] for v in alt.get("enum", [])}
     assert reasons == set(REASON_TEXT)
     summary = resolve(top["properties"]["summary"])
@@ -177,7 +178,7 @@ def test_unknown_fields_list_the_allowed_ones_and_every_error_is_reported(client
     body = r.json()
     by_loc = {e["location"]: e["detail"] for e in body["errors"]}
     assert set(by_loc) == {"turning_raduis", "robots[1].sorce", "map.bound", "max_attempts"}
-    assert "allowed: clearance, map, max_attempts" in by_loc["turning_raduis"]
+    assert "allowed: clearance, committed, map, max_attempts" in by_loc["turning_raduis"]
     assert "turning_radius" in by_loc["turning_raduis"]
     assert by_loc["robots[1].sorce"] == "unknown field; allowed: destination, id, source"
     assert by_loc["map.bound"] == "unknown field; allowed: bounds, obstacles"
