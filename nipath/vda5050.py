@@ -482,6 +482,7 @@ def _parked(request: dict[str, Any], waves: Mapping[str, int]) -> dict[int, Coor
             for r in request["robots"]
             if waves.get(str(r["id"])) != w
         ]
+        spots += [p["position"] for p in request.get("parked") or []]
         out[w] = np.asarray(spots, dtype=float).reshape(-1, 2)
     return out
 
@@ -574,7 +575,11 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
     opts = parse_vda5050(request.get("vda5050"), robot_ids)
     if response["summary"].get("verified") is False:
         raise ValueError("the plan was not verified: no orders are built from it")
-    if [str(f["properties"]["robot_id"]) for f in response["features"]] != robot_ids:
+    # Robots already on the floor (committed, parked) follow the new ones; they have
+    # orders of their own already and get none here.
+    fleet = [str(c["id"]) for c in request.get("committed") or []]
+    fleet += [str(p["id"]) for p in request.get("parked") or []]
+    if [str(f["properties"]["robot_id"]) for f in response["features"]] != robot_ids + fleet:
         raise ValueError("the response's robots are not the request's")
     # The map as plain obstacles (SVG and GeoJSON maps are read again, not re-validated).
     floor = resolve_map(request)[0]["map"]
@@ -588,9 +593,20 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
     waves: dict[str, int] = {}
     waits: dict[str, list[dict[str, Any]]] = {}
     discarded = []
+    # Committed robots' paths from where they are now, and how far along their own
+    # orders' paths that is.
+    offsets: dict[str, float] = {}
+    others: dict[str, FloatArray] = {}
+    for feature in response["features"]:
+        props = feature["properties"]
+        if props.get("status") == "committed":
+            offsets[str(props["robot_id"])] = float(props["offset"])
+            others[str(props["robot_id"])] = _controls(pieces_from_segments(props["segments"]))
     for feature in response["features"]:
         props = feature["properties"]
         rid = str(props["robot_id"])
+        if props.get("status") in ("committed", "parked"):
+            continue
         if props.get("status") != "planned":
             discarded.append({"robot_id": rid, "reason": props.get("reason")})
             continue
@@ -604,10 +620,11 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
     # other's corridor (a plan from before waits keeps its waves apart).
     timed = any("waits" in f["properties"] for f in response["features"])
     together = dict.fromkeys(waves, 1) if timed else waves
+    # Committed robots drive at the same time: their paths narrow the corridors too.
     corridors = _corridor_widths(
-        ctrls,
-        spans,
-        together,
+        {**ctrls, **others},
+        {**spans, **{rid: _lengths(c) for rid, c in others.items()}},
+        {**together, **dict.fromkeys(others, 1)},
         obstacles=floor.get("obstacles") or [],
         bounds=floor.get("bounds"),
         robot_radius=float(request.get("robot_radius") or 0.0),
@@ -683,13 +700,15 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
             other = str(w["robot_id"])
             hold, d = float(w["at"]), float(w["distance"])
             seq = 2 * next(k for k, (a, _) in enumerate(marks) if a == hold) if hold > 0 else 0
-            node_id = next((n for a, n in nodes_at[other] if a >= d), f"{other}:destination")
-            releases.append(
-                {
-                    "node_sequence_id": seq,
-                    "after": {"robot_id": other, "node_id": node_id, "distance_m": d / upm},
-                }
-            )
+            if other in offsets:
+                # A committed robot: its order is not this call's, so no node id; the
+                # distance is along its own order's path.
+                after = {"robot_id": other, "node_id": None,
+                         "distance_m": (d + offsets[other]) / upm}  # fmt: skip
+            else:
+                node_id = next((n for a, n in nodes_at[other] if a >= d), f"{other}:destination")
+                after = {"robot_id": other, "node_id": node_id, "distance_m": d / upm}
+            releases.append({"node_sequence_id": seq, "after": after})
         order = {
             "headerId": 0,
             "timestamp": stamp,

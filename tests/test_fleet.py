@@ -283,3 +283,20 @@ def test_random_dispatch_chains_are_certified_and_execute_apart(seed):
     for k, (req, body) in enumerate(_dispatch_chain(seed, steps=2, first=5, batch=2, racks=8)):
         assert body["summary"]["verified"], body["summary"]["violations"]
         _executions_keep_apart(req, body, runs=2, seed=seed + k)
+
+
+def test_vda5050_orders_go_to_the_new_robots_and_release_on_committed_progress():
+    req = _floor(
+        robots=[{"id": "a", "source": [1, 5], "destination": [19, 5]}],
+        committed=[{"id": "c", "segments": [LINE], "distance": 2.0, "waits": []}],
+        parked=[{"id": "p", "position": [15, 8]}],
+        vda5050={"timestamp": "2026-01-01T00:00:00Z"},
+    )
+    body = nipath.plan_json(req)
+    out = nipath.to_vda5050(req, body)
+    assert [o["robot_id"] for o in out["orders"]] == ["a"] and out["discarded"] == []
+    (release,) = out["orders"][0]["releases"]
+    wait = body["features"][0]["properties"]["waits"][0]
+    # Along the committed robot's own order (its given path), not its rest of path.
+    assert release["after"] == {"robot_id": "c", "node_id": None,
+                                "distance_m": pytest.approx(wait["distance"] + 2.0)}  # fmt: skip
