@@ -31,6 +31,7 @@ from nipath._types import BoolArray, Coords, IntArray
 from nipath.collision import CollisionChecker, Samples, sample_smoothed
 from nipath.geometry import Tolerance, merge_obstacles, near_segments, quad_min_radius
 from nipath.lanes import Roadmap, corridor, footprint, lane_spacing
+from nipath.mapcache import part
 from nipath.pieces import Piece, path_length
 from nipath.priority import (
     SuccessClass,
@@ -44,7 +45,7 @@ from nipath.problem import Options, Order, Problem, Robot, Smoothing, Strategy
 from nipath.rounding import FINE_PIECE_TURN, MAX_PIECE_TURN, round_corners
 from nipath.search import Adjacency, independent_paths, shortest_path
 from nipath.smoothing import Misfit, Smoothed, shift_path, smooth_path
-from nipath.visibility import ObstacleSet, VisibilityGraph, build_visibility_graph
+from nipath.visibility import ObstacleSet, VisibilityGraph, build_visibility_graph, map_graph
 
 __all__ = ["Plan", "Reason", "RobotPlan", "plan"]
 
@@ -193,27 +194,18 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     opts = problem.options
     tol = problem.tolerance
     timer.start("visibility_graph")
-    sources = np.array([r.source for r in robots], dtype=float)
-    destinations = np.array([r.destination for r in robots], dtype=float)
     lanes = opts.strategy is not Strategy.THESIS
     # The thesis's graph keeps every visible pair, since its Stage I deletes the edges
     # that touch a path; the lanes need only one edge between corners in a row.
-    graph = build_visibility_graph(
-        problem.merged,
-        sources,
-        destinations,
-        bounds=problem.inner_bounds,
-        tolerance=tol,
-        through_nodes=not lanes,
-    )
-    static = ObstacleSet(problem.merged, tol.linear) if lanes else None
+    graph = robots_graph(problem, through_nodes=not lanes)
+    static = map_obstacles(problem) if lanes else None
     if opts.strategy is Strategy.TIMED:
         from nipath.timed import plan_timed  # the strategy module builds on this one
 
-        static = static or ObstacleSet(problem.merged, tol.linear)
+        static = static or map_obstacles(problem)
         stats = {"nodes": len(graph.coords), "edges": len(graph.edges), "searches": 0}
         stats |= {"checks": 0, "lane_nodes": 0, "lane_edges": 0, "waves": 0}
-        checker = CollisionChecker(problem, separation=opts.separation)
+        checker = map_checker(problem)
         timed = plan_timed(problem, graph, static, checker, timer, stats)
         timer.stop()
         return Plan(timed, dict(timer.totals), stats)
@@ -232,7 +224,7 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     waiting = list(order)
     wave = 0
     timer.start("collision")
-    checker = CollisionChecker(problem, separation=opts.separation)
+    checker = map_checker(problem)
     while waiting:
         wave += 1
         arrived = {i for i, r in results.items() if r.planned}
@@ -263,6 +255,67 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     out = Plan(tuple(results[i] for i in range(len(robots))), dict(timer.totals), stats)
     stats["waves"] = out.waves
     return out
+
+
+def robots_graph(problem: Problem, *, through_nodes: bool) -> VisibilityGraph:
+    """Return the visibility graph of the map and every robot's endpoints.
+
+    The map's part comes from the problem's cache entry (built there once per map);
+    the graph itself is new, so a plan may grow its copy.
+
+    Parameters
+    ----------
+    problem : Problem
+    through_nodes : bool
+        As for :func:`nipath.visibility.build_visibility_graph`.
+
+    Returns
+    -------
+    VisibilityGraph
+    """
+    tol = problem.tolerance
+    bounds = problem.inner_bounds
+    base = part(
+        problem.map_entry,
+        ("graph", through_nodes),
+        lambda: map_graph(
+            problem.merged, bounds=bounds, tolerance=tol, through_nodes=through_nodes
+        ),
+    )
+    robots = problem.robots
+    return build_visibility_graph(
+        problem.merged,
+        np.array([r.source for r in robots], dtype=float),
+        np.array([r.destination for r in robots], dtype=float),
+        bounds=bounds,
+        tolerance=tol,
+        through_nodes=through_nodes,
+        base=base,
+    )
+
+
+def map_obstacles(problem: Problem) -> ObstacleSet:
+    """Return the map's obstacles prepared for segment queries (shared, read only)."""
+    tol = problem.tolerance.linear
+    return part(problem.map_entry, "obstacles", lambda: ObstacleSet(problem.merged, tol))
+
+
+def map_checker(problem: Problem) -> CollisionChecker:
+    """Return a collision checker of the map with the robots' endpoints standing.
+
+    The map's obstacle index is built once per map (the cache entry's checker, which
+    no plan changes); :meth:`CollisionChecker.fresh` gives this problem its own, as
+    ``CollisionChecker(problem, ...)`` would.
+    """
+    sep = problem.options.separation
+    proto = part(
+        problem.map_entry,
+        ("checker", sep),
+        lambda: CollisionChecker(problem, separation=sep),
+    )
+    robots = problem.robots
+    ends = np.array([xy for r in robots for xy in (r.source, r.destination)], dtype=float)
+    return proto.fresh(ends, np.repeat(np.arange(len(robots)), 2))
 
 
 class _Wave:

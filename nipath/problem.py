@@ -16,7 +16,7 @@ Decisions taken here (see README, "Maps"):
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, TypeVar
@@ -37,6 +37,7 @@ from nipath.geometry import (
     polygons,
 )
 from nipath.geometry.tolerance import MAX_OFFSET_RATIO
+from nipath.mapcache import MapEntry, cache, map_key, raw_key
 
 __all__ = [
     "Options",
@@ -171,6 +172,10 @@ class Problem:
         new robots; their paths and waits are the rest of an earlier plan.
     parked : tuple of Parked
         Robots standing still for the whole plan.
+    map_entry : MapEntry or None
+        The map's entry in this process's cache (:mod:`nipath.mapcache`), whose parts
+        (graph corners, grids) are what ``merged`` gives; None when the problem's
+        obstacles are its own (a mitre rounded for an endpoint, the cache off).
     """
 
     obstacles: tuple[Coords, ...]
@@ -184,6 +189,8 @@ class Problem:
     committed: tuple[Committed, ...] = ()
     #: Robots standing still for the whole plan.
     parked: tuple[Parked, ...] = ()
+    #: The parts of ``merged`` built once per process (see ``nipath.mapcache``).
+    map_entry: MapEntry | None = field(default=None, repr=False, compare=False)
 
     @property
     def inner_bounds(self) -> tuple[float, float, float, float] | None:
@@ -352,7 +359,17 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         raise InputError("", "the request must be a JSON object")
     _unknown(request.keys(), _TOP_LEVEL_KEYS, "")
     options = _options(request)
-    obstacles, bounds = check_map(request.get("map"), obstacle_names=obstacle_names)
+    # A map seen before (the same JSON) was valid then: it is not parsed again.
+    sent = raw_key(request.get("map"))
+    raw = cache().parsed(sent)
+    if raw is None:
+        obstacles, bounds = check_map(request.get("map"), obstacle_names=obstacle_names)
+        key = map_key(obstacles, bounds)
+        for arr in obstacles:
+            arr.setflags(write=False)
+        cache().keep_parsed(sent, (obstacles, bounds, key))
+    else:
+        obstacles, bounds, key = raw
     names = obstacle_names or [f"map.obstacles[{i}]" for i in range(len(obstacles))]
     robots = _robots(request.get("robots"))
 
@@ -373,22 +390,39 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
     if bounds is not None:
         coords.append(np.array([bounds[:2], bounds[2:]]))
     tol = _tolerance(np.concatenate(coords), options)
+    entry: MapEntry | None = cache().entry(_entry_key(key, options, tol))
 
-    polys = polygons(obstacles)
-    for arr in obstacles:
-        arr.setflags(write=False)
+    polys = list(_part(entry, "polygons", lambda: tuple(polygons(obstacles))))
     _check_robots(robots, polys, bounds, tol, names)
     if options.robot_radius <= 0:
-        merged = merge_obstacles(list(obstacles), tolerance=tol.linear, bounds=bounds)
+        merged = _part(
+            entry,
+            "merged",
+            lambda: _frozen(merge_obstacles(list(obstacles), tolerance=tol.linear, bounds=bounds)),
+        )
         _check_merged(robots, merged, tol, names)
         if options.clearance > 0:
             _check_footprints(robots, bounds, options, tol)
         _check_parked(parked, robots, merged, bounds, options, tol)
         return Problem(
-            obstacles, merged, bounds, robots, options, tol, obstacles, committed, parked
+            obstacles, merged, bounds, robots, options, tol, obstacles, committed, parked, entry
         )
-    grown = grow_obstacles(list(obstacles), options.robot_radius, keep_out=_endpoints(robots))
-    merged = merge_obstacles(grown, tolerance=tol.linear, bounds=_shrunk(bounds, options))
+    radius = options.robot_radius
+    inner = _shrunk(bounds, options)
+    # Mitred growth, merged, once per map; a request with an endpoint that a mitre
+    # would cover (grow_obstacles then rounds that obstacle) grows its own.
+    mitred = _part(entry, "grown", lambda: _mitred(obstacles, radius))
+    if _mitre_covers(polys, mitred, _endpoints(robots), radius):
+        entry = None
+        grown = grow_obstacles(list(obstacles), radius, keep_out=_endpoints(robots))
+        merged = merge_obstacles(grown, tolerance=tol.linear, bounds=inner)
+    else:
+        grown = list(mitred[0])
+        merged = _part(
+            entry,
+            "merged",
+            lambda: _frozen(merge_obstacles(grown, tolerance=tol.linear, bounds=inner)),
+        )
     try:
         _check_grown(robots, merged, tol, names, options.robot_radius, polys, bounds)
     except InputError:
@@ -401,7 +435,63 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         raise
     _check_footprints(robots, bounds, options, tol)
     _check_parked(parked, robots, merged, bounds, options, tol)
-    return Problem(obstacles, merged, bounds, robots, options, tol, tuple(grown), committed, parked)
+    return Problem(
+        obstacles, merged, bounds, robots, options, tol, tuple(grown), committed, parked, entry
+    )
+
+
+_P = TypeVar("_P")
+
+
+def _part(entry: MapEntry | None, name: str, build: Callable[[], _P]) -> _P:
+    return build() if entry is None else entry.part(name, build)
+
+
+def _frozen(merged: tuple[MergedObstacle, ...]) -> tuple[MergedObstacle, ...]:
+    """Make the rings of ``merged`` read-only (every plan on the map shares them)."""
+    for ob in merged:
+        for ring in ob.rings:
+            ring.setflags(write=False)
+    return merged
+
+
+def _entry_key(key: bytes, options: Options, tol: Tolerance) -> bytes:
+    """Return the key of a map with the options and tolerances that shape its geometry."""
+    shape = (options.robot_radius, options.clearance, tol.scale, tol.magnitude)
+    return key + np.array(shape, dtype=np.float64).tobytes()
+
+
+def _mitred(obstacles: tuple[Coords, ...], radius: float) -> tuple[list[Any], Any, Any]:
+    """Grow with mitres only; with the grown shapes as polygons and their tree."""
+    grown = grow_obstacles(list(obstacles), radius)
+    for g in grown:
+        if isinstance(g, np.ndarray):
+            g.setflags(write=False)
+    shapes = [g if isinstance(g, Polygon) else Polygon(g) for g in grown]
+    return grown, np.array(shapes, dtype=object), shapely.STRtree(shapes)
+
+
+def _mitre_covers(
+    polys: list[Polygon], mitred: tuple[list[Any], Any, Any], ends: Coords, radius: float
+) -> bool:
+    """Tell whether ``grow_obstacles(..., keep_out=ends)`` would round some obstacle.
+
+    The same questions as it asks (an endpoint properly inside a mitred obstacle, and
+    farther than the radius from the bare one), all at once.
+    """
+    _, shapes, tree = mitred
+    if not len(ends) or not len(shapes):
+        return False
+    pts = shapely.points(ends)
+    qi, ti = tree.query(pts)
+    if not len(qi):
+        return False
+    inside = shapely.contains_properly(shapes[ti], pts[qi])
+    qi, ti = qi[inside], ti[inside]
+    if not len(qi):
+        return False
+    bare = np.array(polys, dtype=object)
+    return bool(np.any(shapely.distance(bare[ti], pts[qi]) > radius))
 
 
 def _check_parked(

@@ -41,10 +41,13 @@ from nipath.planner import (
     _plan_one,
     _Timer,
     _Wave,
+    map_checker,
+    map_obstacles,
+    robots_graph,
 )
 from nipath.priority import SuccessClass, hull_hit_counts, priority_order, success_classes
 from nipath.problem import Problem, Robot
-from nipath.visibility import ObstacleSet, VisibilityGraph, build_visibility_graph
+from nipath.visibility import ObstacleSet, VisibilityGraph
 
 __all__ = ["plan_alone", "plan_timed"]
 
@@ -78,17 +81,10 @@ def plan_alone(problem: Problem) -> tuple[RobotPlan, ...]:
     [10.0, 10.0]
     """
     robots = problem.robots
-    tol = problem.tolerance
-    graph = build_visibility_graph(
-        problem.merged,
-        np.array([r.source for r in robots], dtype=float),
-        np.array([r.destination for r in robots], dtype=float),
-        bounds=problem.inner_bounds,
-        tolerance=tol,
-        through_nodes=False,
-    )
-    static = ObstacleSet(problem.merged, tol.linear)
-    checker = CollisionChecker(problem, separation=problem.options.separation)
+    # The map's parts (graph corners, grids) from the problem's cache entry.
+    graph = robots_graph(problem, through_nodes=False)
+    static = map_obstacles(problem)
+    checker = map_checker(problem)
     order = priority_order(robots)
     rank = {i: k for k, i in enumerate(order)}
     classes = success_classes(robots, order, hull_hit_counts(robots, problem.obstacles))

@@ -30,10 +30,12 @@ from nipath.geometry import EnvelopeIndex, MergedObstacle, Region, Tolerance, cr
 from nipath.kernels import EdgeGrid, chain_pairs
 
 __all__ = [
+    "MapGraph",
     "ObstacleEdges",
     "ObstacleSet",
     "VisibilityGraph",
     "build_visibility_graph",
+    "map_graph",
     "obstacle_edges",
     "tangent_pairs",
 ]
@@ -454,6 +456,95 @@ def tangent_pairs(
     return _tangent(u, v, u_prev, u_next, tol) & _tangent(v, u, v_prev, v_next, tol)
 
 
+@dataclass(frozen=True)
+class MapGraph:
+    """The part of the visibility graph that depends on the map alone.
+
+    Built once per map (:mod:`nipath.mapcache` keeps it) and shared by every request:
+    :func:`build_visibility_graph` adds the robots' endpoints to it and copies what it
+    returns, so nothing here is ever changed.
+
+    Attributes
+    ----------
+    static : ObstacleSet
+        The obstacles, with a grid over the corners and the bounds (robots' endpoints
+        lie in the bounds; without bounds, endpoints outside the corners' box take the
+        kernel's plain loop: the same answers).
+    keep : (m,) ndarray of bool
+        Per obstacle edge, whether its start vertex is a node (convex, in the bounds).
+    cv, cp, cq : (c, 2) ndarray of float
+        The corner nodes and their ring neighbours before and after.
+    ki, kj : (k,) ndarray of int
+        The visible corner pairs, tangent at both ends.
+    stop : (m,) ndarray of bool or None
+        What the pairs were found with (see ``through_nodes`` and ``chains``).
+    through_nodes, chains : bool
+        The variant this is.
+    """
+
+    static: ObstacleSet
+    keep: BoolArray
+    cv: Coords
+    cp: Coords
+    cq: Coords
+    ki: IntArray
+    kj: IntArray
+    stop: BoolArray | None
+    through_nodes: bool
+    chains: bool
+
+
+def map_graph(
+    obstacles: tuple[MergedObstacle, ...],
+    *,
+    bounds: tuple[float, float, float, float] | None,
+    tolerance: Tolerance,
+    through_nodes: bool = True,
+    chains: bool = True,
+) -> MapGraph:
+    """Build the map's part of the visibility graph: corners and their visible pairs.
+
+    Parameters
+    ----------
+    obstacles, bounds, tolerance, through_nodes, chains
+        As for :func:`build_visibility_graph`.
+
+    Returns
+    -------
+    MapGraph
+        Read-only arrays.
+    """
+    tol = tolerance.linear
+    edges = obstacle_edges(obstacles, tolerance=tol)
+    keep = edges.convex.copy()
+    if bounds is not None:
+        x0, y0, x1, y1 = bounds
+        ca = edges.a
+        keep &= (ca[:, 0] >= x0) & (ca[:, 0] <= x1) & (ca[:, 1] >= y0) & (ca[:, 1] <= y1)
+    corner = np.flatnonzero(keep)
+    cp, cq, cv = edges.prev[corner], edges.b[corner], edges.a[corner]
+    # The grid spans the corners and the bounds, where every endpoint of a request
+    # lies: a map-only extent, so that the grid serves every request on the map.
+    box = [cv] if len(cv) else []
+    if bounds is not None:
+        box.append(np.array([bounds[:2], bounds[2:]], dtype=float))
+    extent = None
+    if box:
+        pts = np.concatenate(box)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        extent = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+    static = ObstacleSet(obstacles, tol, extent)
+    # Corner pairs: tangency and visibility in one compiled loop, memory linear.  The
+    # pairs through a node come from chains of the others when asked (the kernel stops
+    # a segment at the first node it passes cleanly, which costs nothing to reject).
+    derive = through_nodes and chains
+    stop = None if through_nodes and not derive else keep
+    ki, kj = static.cross_edges(cv, cp, cq, cv, cp, cq, stop=stop)
+    for arr in (keep, cv, cp, cq, ki, kj):
+        arr.setflags(write=False)
+    return MapGraph(static, keep, cv, cp, cq, ki, kj, stop, through_nodes, chains)
+
+
 def build_visibility_graph(
     obstacles: tuple[MergedObstacle, ...],
     sources: Coords,
@@ -463,6 +554,7 @@ def build_visibility_graph(
     tolerance: Tolerance,
     through_nodes: bool = True,
     chains: bool = True,
+    base: MapGraph | None = None,
 ) -> VisibilityGraph:
     """Build the reduced visibility graph of docs/design.md §2.2.
 
@@ -487,6 +579,10 @@ def build_visibility_graph(
         a fraction of the cost where corners stand in rows; where a corner lies near
         a pair's line but not clearly on or off it, every pair is tested after all.
         False tests every pair.
+    base : MapGraph, optional
+        The map's part, from :func:`map_graph` with these same obstacles, bounds,
+        tolerance, ``through_nodes`` and ``chains`` (a cache's); built here if not
+        given.  The graph is the same either way.
 
     Returns
     -------
@@ -498,7 +594,8 @@ def build_visibility_graph(
     for visibility in one compiled loop (:meth:`nipath.kernels.EdgeGrid.cross_edges`):
     O(c^2 + r c) pairs (``c`` convex corners, ``r`` robots) on small maps, and on big
     ones each node tries only the nodes that obstacle edges near it do not certainly
-    hide (the same edges; random convex floors grow as obstacles^1.4).
+    hide (the same edges; random convex floors grow as obstacles^1.4).  The corner
+    pairs depend on the map alone (:func:`map_graph`).
 
     Examples
     --------
@@ -511,29 +608,21 @@ def build_visibility_graph(
     (6, 8)
     """
     tol = tolerance.linear
-    edges = obstacle_edges(obstacles, tolerance=tol)
-    keep = edges.convex.copy()
-    if bounds is not None:
-        x0, y0, x1, y1 = bounds
-        ca = edges.a
-        keep &= (ca[:, 0] >= x0) & (ca[:, 0] <= x1) & (ca[:, 1] >= y0) & (ca[:, 1] <= y1)
-    corner = np.flatnonzero(keep)
-    cp, cq, cv = edges.prev[corner], edges.b[corner], edges.a[corner]
-    nc = len(corner)
+    if base is None:
+        base = map_graph(
+            obstacles, bounds=bounds, tolerance=tolerance, through_nodes=through_nodes,
+            chains=chains,
+        )  # fmt: skip
+    static, stop = base.static, base.stop
+    cv, cp, cq = base.cv, base.cp, base.cq
+    derive = through_nodes and chains
+    nc = len(cv)
     r = len(sources)
     robot_pts = np.empty((2 * r, 2))
     robot_pts[0::2] = sources
     robot_pts[1::2] = destinations
     coords = np.concatenate([cv, robot_pts])
-
-    lo, hi = coords.min(axis=0), coords.max(axis=0)
-    static = ObstacleSet(obstacles, tol, (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
-    # Corner pairs: tangency and visibility in one compiled loop, memory linear.  The
-    # pairs through a node come from chains of the others when asked (the kernel stops
-    # a segment at the first node it passes cleanly, which costs nothing to reject).
-    derive = through_nodes and chains
-    stop = None if through_nodes and not derive else keep
-    ki, kj = static.cross_edges(cv, cp, cq, cv, cp, cq, stop=stop)
+    ki, kj = base.ki, base.kj
     cand_i: list[IntArray] = []
     cand_j: list[IntArray] = []
     if nc:
