@@ -7,11 +7,13 @@ The CLI and the service are thin shells over it.
 
 from __future__ import annotations
 
+import os
 import time
 from typing import Any
 
 import numpy as np
 
+from nipath import mapcache
 from nipath.fleet import Committed, Parked
 from nipath.io import load_problem
 from nipath.motion import Motion, add_timing, parse_motion, speed_profile
@@ -178,10 +180,33 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
     return verdict
 
 
-def _lower_bound(problem: Problem, motion: Motion) -> float:
-    """Return the longest trip of a robot alone on the map (0 if none has a path alone)."""
-    alone = [r.pieces for r in plan_alone(problem) if r.pieces is not None]
-    return max((speed_profile(p, motion).duration for p in alone), default=0.0)
+def _alone(problem: Problem, motion: Motion) -> list[float | None]:
+    """Return each robot's trip alone on the map, s (None where it has no path alone)."""
+    return [
+        None if r.pieces is None else speed_profile(r.pieces, motion).duration
+        for r in plan_alone(problem)
+    ]
+
+
+#: Whether the map cache's size was read from ``NIPATH_MAP_CACHE_BYTES`` yet.
+_cache_sized = False
+
+
+def _size_map_cache() -> None:
+    """Size this process's map cache from ``NIPATH_MAP_CACHE_BYTES``, once."""
+    global _cache_sized
+    if _cache_sized:
+        return
+    _cache_sized = True
+    raw = os.environ.get("NIPATH_MAP_CACHE_BYTES", "").strip()
+    if raw:
+        try:
+            size = int(raw)
+        except ValueError:
+            raise ValueError(
+                f"NIPATH_MAP_CACHE_BYTES must be a number of bytes (0: no cache), got {raw!r}"
+            ) from None
+        mapcache.configure(size)
 
 
 def plan_json(request: dict[str, Any]) -> dict[str, Any]:
@@ -219,6 +244,7 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     ['line', 'quadratic', 'line', 'quadratic', 'line']
     """
     t0 = time.perf_counter()
+    _size_map_cache()
     problem = load_problem(request)
     # Timing and order options are checked before planning, not after.
     motion = parse_motion(request.get("motion"))
@@ -232,7 +258,14 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     verdict = _certify(problem, body)
     if motion is not None:
         add_timing(body, motion)
-        body["summary"]["makespan_lower_bound_s"] = _lower_bound(problem, motion)
+        alone = _alone(problem, motion)
+        # Each new robot's trip alone (what waits and detours cost it is measured
+        # against this); the longest bounds the makespan from below.
+        for feat, trip in zip(body["features"], alone, strict=False):
+            feat["properties"]["alone_s"] = trip
+        body["summary"]["makespan_lower_bound_s"] = max(
+            (a for a in alone if a is not None), default=0.0
+        )
     t3 = time.perf_counter()
     summary = body["summary"]
     summary["verified"] = verdict.ok
