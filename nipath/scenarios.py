@@ -20,8 +20,10 @@ import numpy as np
 import shapely
 
 __all__ = [
+    "READINGS",
     "SHAPES",
     "Floor",
+    "Reading",
     "Scenario",
     "aisles",
     "aisles_suite",
@@ -40,6 +42,50 @@ SHAPES: dict[str, tuple[int, float]] = {
 KS = tuple(range(2, 10))
 PATTERNS = (1, 2)
 FORMATIONS = (1, 2, 3, 4)
+PHASES = ("in", "counter")
+
+
+@dataclass(frozen=True, slots=True)
+class Reading:
+    """One reading of the thesis's experiment (Figs. 3.1-3.2): what its text leaves open.
+
+    ``obstacle_radius`` ``None`` means ``0.35`` of the grid cell; the other fields are
+    :func:`scenario`'s parameters of the same names.
+    """
+
+    robots: int
+    obstacle_radius: float | None
+    zigzag: float
+    phase: str
+
+    def kwargs(self) -> dict[str, Any]:
+        """Return the reading as keyword arguments of :func:`scenario` and :func:`suite`.
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> READINGS["original"].kwargs()
+        {'robots': 40, 'obstacle_radius': None, 'zigzag': 30.0, 'phase': 'in'}
+        """
+        return {
+            "robots": self.robots,
+            "obstacle_radius": self.obstacle_radius,
+            "zigzag": self.zigzag,
+            "phase": self.phase,
+        }
+
+
+#: The readings ``nipath bench thesis --reading`` knows.  ``calibrated`` (its default) is
+#: the one that reproduces the thesis's 24 published fits best (docs/design.md §6);
+#: ``original`` is the suite's first guess, which :func:`scenario`'s defaults keep and the
+#: capacity and makespan benches still plan.
+READINGS: dict[str, Reading] = {
+    "calibrated": Reading(robots=100, obstacle_radius=20.0, zigzag=30.0, phase="in"),
+    "original": Reading(robots=40, obstacle_radius=None, zigzag=30.0, phase="in"),
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,10 +99,10 @@ class Scenario:
     request: dict[str, Any]
 
 
-def _obstacles(shape: str, k: int) -> list[list[list[float]]]:
+def _obstacles(shape: str, k: int, radius: float | None) -> list[list[list[float]]]:
     sides, first = SHAPES[shape]
     c = 800.0 / k
-    r = 0.35 * c
+    r = 0.35 * c if radius is None else radius
     out = []
     for row in range(k):
         for col in range(k):
@@ -69,13 +115,21 @@ def _obstacles(shape: str, k: int) -> list[list[list[float]]]:
     return out
 
 
-def _robots(n: int, pattern: int, formation: int) -> list[dict[str, Any]]:
+def _robots(
+    n: int, pattern: int, formation: int, zigzag: float, phase: str
+) -> list[dict[str, Any]]:
     pos = [100.0 + 800.0 * (i + 0.5) / n for i in range(n)]
     robots = []
     for i in range(n):
         near, far = (20.0, 980.0)
-        if pattern == 2 and i % 2 == 1:
-            near, far = (50.0, 950.0)
+        if pattern == 2:
+            # Odd robots start on the inner line; in phase they also end on the inner
+            # line, in counter-phase on the outer one (and even robots on the inner).
+            odd = i % 2 == 1
+            if odd:
+                near = 20.0 + zigzag
+            if odd == (phase == "in"):
+                far = 980.0 - zigzag
         j = i if formation in (1, 2) else n - 1 - i
         if formation in (1, 3):
             src, dst = [near, pos[i]], [far, pos[j]]
@@ -95,6 +149,9 @@ def scenario(
     turning_radius: float = 10.0,
     max_attempts: int = 40,
     smoothing: str = "curvature",
+    obstacle_radius: float | None = None,
+    zigzag: float = 30.0,
+    phase: str = "in",
 ) -> Scenario:
     """Return one case of the thesis suite as a request body.
 
@@ -104,13 +161,22 @@ def scenario(
     k : int
         Grid size: ``k x k`` obstacles filling ``[100, 900]^2``.
     pattern : {1, 2}
-        1: endpoints on one line per side; 2: zigzag between two lines 30 apart.
+        1: endpoints on one line per side; 2: zigzag between two lines ``zigzag`` apart.
     formation : {1, 2, 3, 4}
         1: left to right, 2: top to bottom, 3 and 4: the same with reversed order.
     robots : int, default 40
     turning_radius : float, default 10
     max_attempts : int, default 40
     smoothing : str, default "curvature"
+    obstacle_radius : float, optional
+        Every obstacle's circumradius; by default ``0.35`` of the grid cell
+        (``800 / k``), so obstacles grow as the grid thins.  Below half a cell.
+    zigzag : float, default 30
+        Pattern 2: how far the inner lines (odd robots' sources) lie inside the outer
+        ones (x or y = 20 and 980), between 0 and 80 exclusive.
+    phase : {"in", "counter"}, default "in"
+        Pattern 2: ``"in"``, a robot starting on the inner line ends on the inner line;
+        ``"counter"``, it ends on the outer line (and even robots end on the inner).
 
     Returns
     -------
@@ -119,7 +185,8 @@ def scenario(
     Raises
     ------
     ValueError
-        For an unknown shape, pattern or formation.
+        For an unknown shape, pattern, formation or phase, an obstacle radius that is
+        not positive or not below half a cell, or a zigzag outside ``(0, 80)``.
 
     Examples
     --------
@@ -128,12 +195,28 @@ def scenario(
     (81, 40)
     >>> s.request["robots"][0]["source"], s.request["robots"][0]["destination"]
     ([20.0, 110.0], [980.0, 890.0])
+    >>> z = scenario("square", 2, 2, 1, robots=2, zigzag=60, phase="counter").request
+    >>> [(r["source"][0], r["destination"][0]) for r in z["robots"]]
+    [(20.0, 920.0), (80.0, 980.0)]
     """
     if shape not in SHAPES or pattern not in PATTERNS or formation not in FORMATIONS:
         raise ValueError(f"unknown case {shape!r}, pattern {pattern}, formation {formation}")
+    if phase not in PHASES:
+        raise ValueError(f"unknown zigzag phase {phase!r}; choose from {', '.join(PHASES)}")
+    if not 0.0 < zigzag < 80.0:
+        # Past 80 the inner lines would reach the obstacles' square [100, 900].
+        raise ValueError(f"zigzag must lie in (0, 80), got {zigzag}")
+    if obstacle_radius is not None and not 0.0 < obstacle_radius < 400.0 / k:
+        raise ValueError(
+            f"obstacle_radius must lie in (0, {400.0 / k:g}) on a {k} x {k} grid "
+            f"(half a cell), got {obstacle_radius}"
+        )
     request = {
-        "map": {"obstacles": _obstacles(shape, k), "bounds": [0.0, 0.0, 1000.0, 1000.0]},
-        "robots": _robots(robots, pattern, formation),
+        "map": {
+            "obstacles": _obstacles(shape, k, obstacle_radius),
+            "bounds": [0.0, 0.0, 1000.0, 1000.0],
+        },
+        "robots": _robots(robots, pattern, formation, zigzag, phase),
         "turning_radius": turning_radius,
         "max_attempts": max_attempts,
         "smoothing": smoothing,

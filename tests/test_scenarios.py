@@ -1,6 +1,8 @@
 import math
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import nipath
 from nipath import scenarios
@@ -77,3 +79,64 @@ def test_aisles_rejects_an_empty_row():
     with pytest.raises(ValueError, match="per_row"):
         scenarios.aisles(20, 10, per_row=0)
     assert scenarios.aisles(20, 10).request == scenarios.aisles(20, 10, per_row=8).request
+
+
+@given(
+    k=st.integers(2, 9),
+    radius=st.floats(1.0, 44.0),
+    shape=st.sampled_from(sorted(scenarios.SHAPES)),
+)
+def test_a_fixed_obstacle_radius_is_every_obstacles_circumradius(k, radius, shape):
+    obs = scenarios.scenario(shape, k, 1, 1, robots=4, obstacle_radius=radius).request["map"]
+    c = 800 / k
+    for i, poly in enumerate(obs["obstacles"]):
+        row, col = divmod(i, k)
+        centre = (100 + c * (col + 0.5), 100 + c * (row + 0.5))
+        for x, y in poly:
+            assert math.hypot(x - centre[0], y - centre[1]) == pytest.approx(radius)
+
+
+def test_obstacle_radius_none_keeps_the_cell_sized_obstacles():
+    base = scenarios.scenario("hexagon", 5, 2, 3)
+    assert scenarios.scenario("hexagon", 5, 2, 3, obstacle_radius=None) == base
+    assert base == scenarios.scenario("hexagon", 5, 2, 3, **scenarios.READINGS["original"].kwargs())
+
+
+@pytest.mark.parametrize(
+    ("phase", "sources", "destinations"),
+    [
+        ("in", [20, 80, 20, 80], [980, 920, 980, 920]),
+        ("counter", [20, 80, 20, 80], [920, 980, 920, 980]),
+    ],
+)
+def test_zigzag_amplitude_and_phase(phase, sources, destinations):
+    rs = scenarios.scenario("square", 3, 2, 1, robots=4, zigzag=60, phase=phase).request["robots"]
+    assert [r["source"][0] for r in rs] == sources
+    assert [r["destination"][0] for r in rs] == destinations
+    # formation 2 zigzags in y, the same way
+    rs = scenarios.scenario("square", 3, 2, 2, robots=4, zigzag=60, phase=phase).request["robots"]
+    assert [r["source"][1] for r in rs] == sources
+    assert [r["destination"][1] for r in rs] == destinations
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"phase": "sideways"}, "phase"),
+        ({"zigzag": 0.0}, "zigzag"),
+        ({"zigzag": 80.0}, "zigzag"),
+        ({"obstacle_radius": 0.0}, "obstacle_radius"),
+        ({"obstacle_radius": 400 / 3}, "obstacle_radius"),
+    ],
+)
+def test_bad_readings_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        scenarios.scenario("triangle", 3, 2, 1, **kwargs)
+
+
+def test_every_case_of_the_calibrated_reading_is_a_valid_request():
+    # (the original reading is scenario()'s defaults: test_every_case_is_a_valid_request)
+    reading = scenarios.READINGS["calibrated"]
+    for case in scenarios.suite(**reading.kwargs()):
+        assert len(case.request["robots"]) == reading.robots
+        nipath.make_problem(case.request)
