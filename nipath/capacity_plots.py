@@ -1,8 +1,10 @@
-"""Figures for ``nipath bench capacity --plot DIR`` (matplotlib, the ``[bench]`` extra).
+"""Figures for ``nipath bench capacity --plot DIR`` and ``nipath bench thesis --plot DIR``.
 
-One figure per obstacle shape and pattern, one panel per formation: robots planned in
-wave 1 against the number of obstacles, both strategies on one panel, as the thesis
-draws its Figs. 3.3-3.26.  Also one picture of a lanes plan on an aisles floor.
+Matplotlib, the ``[bench]`` extra.  Capacity: one figure per obstacle shape and pattern,
+one panel per formation, robots planned in wave 1 against the number of obstacles, both
+strategies on one panel, as the thesis draws its Figs. 3.3-3.26; also one picture of a
+lanes plan on an aisles floor.  Thesis: the same panels with our planned counts and the
+thesis's published curve (:func:`draw_thesis`).
 """
 
 from __future__ import annotations
@@ -13,8 +15,67 @@ from nipath.api import plan_json
 from nipath.capacity import CapacityRow
 from nipath.render import render_svg
 from nipath.scenarios import aisles
+from nipath.thesis import PUBLISHED, Row
 
-__all__ = ["draw"]
+__all__ = ["draw", "draw_thesis"]
+
+
+def draw_thesis(rows: list[Row], outdir: Path) -> list[Path]:
+    """Draw our planned counts against the thesis's curves, one figure per shape and pattern.
+
+    Parameters
+    ----------
+    rows : list of Row
+        From :func:`nipath.thesis.run_suite`; each smoothing mode gets its own markers.
+    outdir : Path
+
+    Returns
+    -------
+    list of Path
+        The files written, ``thesis-<shape>-p<pattern>.png``.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    outdir.mkdir(parents=True, exist_ok=True)
+    written = []
+    robots = max((r.robots for r in rows), default=0)
+    xs = np.linspace(4, 81, 200)
+    for shape in sorted({r.shape for r in rows}):
+        for pattern in sorted({r.pattern for r in rows if r.shape == shape}):
+            fig, axes = plt.subplots(1, 4, figsize=(16, 4))
+            for pub in (p for p in PUBLISHED if (p.shape, p.pattern) == (shape, pattern)):
+                ax = axes[pub.formation - 1]
+                ys = np.array([pub.at(x) for x in xs])
+                ax.plot(xs, ys, "k-", label=f"thesis, Fig. {pub.figure}")
+                # The band of nipath.thesis.agrees: within max(0.4 y, 2) of the curve.
+                band = np.maximum(0.4 * ys, 2.0)
+                ax.fill_between(xs, ys - band, ys + band, color="k", alpha=0.08, label="agrees")
+                for mode, style in (("thesis", "o"), ("curvature", "x")):
+                    pts = sorted(
+                        (r.obstacles, r.planned)
+                        for r in rows
+                        if (r.shape, r.pattern, r.formation, r.smoothing)
+                        == (shape, pattern, pub.formation, mode)
+                    )
+                    if pts:
+                        ax.plot(*zip(*pts, strict=True), style, label=f"ours, {mode} smoothing")
+                ax.set_title(f"formation {pub.formation}")
+                ax.set_xlabel("obstacles")
+                ax.set_ylim(bottom=0)
+                ax.grid(alpha=0.3)
+                ax.legend(fontsize="small")
+            axes[0].set_ylabel(f"robots planned (of {robots})")
+            fig.suptitle(f"{shape}s, pattern {pattern}: ours against the thesis")
+            fig.tight_layout()
+            path = outdir / f"thesis-{shape}-p{pattern}.png"
+            fig.savefig(path, dpi=100)
+            plt.close(fig)
+            written.append(path)
+    return written
 
 
 def draw(rows: list[CapacityRow], outdir: Path) -> list[Path]:

@@ -246,12 +246,16 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
 
     from nipath import scenarios, thesis
 
+    reading = scenarios.READINGS[args.reading].kwargs()
+    if args.robots is not None:
+        reading["robots"] = args.robots
+    ks = args.ks or (list(thesis.QUICK_KS) if args.quick else None)
     cases = [
         c
-        for c in scenarios.suite(robots=args.robots)
-        if (not args.shapes or c.shape in args.shapes) and (not args.ks or c.k in args.ks)
+        for c in scenarios.suite(**reading)
+        if (not args.shapes or c.shape in args.shapes) and (not ks or c.k in ks)
     ]
-    modes = args.smoothing or ["curvature", "thesis"]
+    modes = args.smoothing or (["thesis"] if args.quick else ["curvature", "thesis"])
     with tqdm(total=len(cases) * len(modes), desc="thesis suite", file=sys.stderr) as bar:
         rows = thesis.run_suite(smoothings=modes, cases=cases, progress=bar.update)
     outdir = Path(args.out)
@@ -261,22 +265,33 @@ def _cmd_bench_thesis(args: argparse.Namespace) -> int:
         writer.writeheader()
         writer.writerows(dataclasses.asdict(r) for r in rows)
     fitted = thesis.fits(rows)
+    comps = thesis.compare(rows) if "thesis" in modes else []
     (outdir / "thesis.json").write_bytes(
         orjson.dumps(
             {
+                "reading": dict(reading, name=args.reading),
                 "rows": [dataclasses.asdict(r) for r in rows],
                 "fits": [dataclasses.asdict(f) for f in fitted],
+                "comparisons": [dataclasses.asdict(c) | {"agree": c.agree} for c in comps],
             },
             option=orjson.OPT_INDENT_2,
         )
     )
-    _print_thesis_tables(rows, fitted, modes, args.robots)
+    _print_thesis_tables(rows, fitted, modes, reading["robots"])
+    print(f"\nreading {args.reading!r}: {thesis.describe_reading(reading)}")
+    verdict, judged_ok = thesis.judgement(rows, comps)
+    print(f"\n{verdict}")
+    if args.plot:
+        from nipath import capacity_plots
+
+        written = capacity_plots.draw_thesis(rows, Path(args.plot))
+        print(f"\nfigures: {', '.join(str(p) for p in written)}")
     unverified = [r for r in rows if not r.verified]
     print(
         f"\n{len(rows)} plans, {len(unverified)} not verified; written to {outdir}/thesis.csv"
         " and thesis.json"
     )
-    return 0 if not unverified else 1
+    return 0 if not unverified and judged_ok else 1
 
 
 def _cmd_bench_makespan(args: argparse.Namespace) -> int:
@@ -548,10 +563,31 @@ def _parser() -> argparse.ArgumentParser:
         help="the thesis suite: planned counts and power-law fits",
         description="Plan the thesis benchmark suite (3 shapes x k = 2..9 x 2 patterns x 4 "
         "formations) and print the planned counts, power-law fits and whether each follows "
-        "the thesis's trend.",
+        "the thesis's trend, and each of the thesis's 24 published fits next to ours.  "
+        "Exits 1 when a plan is not verified, or when fewer than 20 of the 24 fits agree "
+        "with the thesis strategy and thesis smoothing (in proportion on a slice).",
     )
     th.add_argument(
-        "--robots", type=int, default=40, help="robots per case (default 40, as the suite)"
+        "--reading",
+        choices=["calibrated", "original"],
+        default="calibrated",
+        help="the experiment's geometry: calibrated (default; robots, obstacle size and "
+        "zigzag fitted to the thesis's 24 curves) or original (40 robots, obstacles 0.35 "
+        "of the cell, as the capacity and makespan benches); docs/design.md section 6",
+    )
+    th.add_argument(
+        "--robots", type=int, help="robots per case (default: the reading's, 100 or 40)"
+    )
+    th.add_argument(
+        "--quick",
+        action="store_true",
+        help="k = 2, 5, 9 and the thesis smoothing only (unless --k or --smoothing say)",
+    )
+    th.add_argument(
+        "--plot",
+        metavar="DIR",
+        help="also draw our counts and the thesis's curves, one PNG per shape and pattern, "
+        "into DIR (needs matplotlib: pip install 'nipath[bench]')",
     )
     th.add_argument(
         "--shape",
