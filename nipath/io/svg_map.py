@@ -34,7 +34,6 @@ from __future__ import annotations
 import copy
 import io
 import math
-import re
 import xml.etree.ElementTree as ET
 from typing import Any
 
@@ -60,6 +59,8 @@ from svgelements import (
 
 from nipath._types import FloatArray
 from nipath.errors import InputError
+from nipath.io.svg_text import NUMBER as _NUMBER
+from nipath.io.svg_text import canonical_document, path_segments, split_length
 
 __all__ = [
     "MAX_COORDINATE",
@@ -94,7 +95,6 @@ _SVG_NS = "http://www.w3.org/2000/svg"
 _XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
 # Containers whose children are templates, never drawn in place (SVG 1.1, 2).
 _TEMPLATES = {"symbol", "mask", "marker", "clipPath", "pattern"}
-_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
 def _label(element: Any) -> str:
@@ -245,19 +245,63 @@ def _check_expansion(root: ET.Element) -> None:
     measure(root, 1)
 
 
+def _hidden(node: ET.Element) -> bool:
+    style = (node.get("style") or "").replace(" ", "").lower()
+    return (node.get("display") or "").strip().lower() == "none" or "display:none" in style
+
+
+def _drawn_minimum(root: ET.Element) -> tuple[int, int]:
+    """Return at least how many obstacles and vertices the drawing makes, from its text.
+
+    Counted through ``<use>`` (each element once, its count reused), outside ``<defs>``
+    and hidden elements: a map over a caller's size limits is refused before
+    svgelements builds anything (which costs tens of microseconds a segment).
+    """
+    ids = {n.get("id"): n for n in root.iter() if n.get("id")}
+    memo: dict[int, tuple[int, int]] = {}
+
+    def count(node: ET.Element, depth: int) -> tuple[int, int]:
+        key = id(node)
+        if key in memo:
+            return memo[key]
+        name = _local(node.tag)
+        shapes = vertices = 0
+        if name in ("defs", *_TEMPLATES) or _hidden(node) or depth > MAX_SVG_DEPTH:
+            memo[key] = (0, 0)
+            return memo[key]
+        if name in ("rect", "circle", "ellipse"):
+            shapes, vertices = 1, 4
+        elif name in ("polygon", "polyline"):
+            pairs = len(_NUMBER.findall(node.get("points", ""))) // 2
+            shapes, vertices = int(pairs >= 3), pairs
+        elif name == "path":
+            segments = path_segments(node.get("d", "")) or 0
+            shapes, vertices = int(segments > 0), segments
+        children = list(node)
+        target = ids.get(_href(node)) if name == "use" else None
+        if target is not None:
+            children.append(target)
+        for child in children:
+            s, v = count(child, depth + 1)
+            shapes, vertices = shapes + s, vertices + v
+        memo[key] = (shapes, vertices)
+        return memo[key]
+
+    return count(root, 1)
+
+
 # CSS px per unit of an SVG length (96 px per inch).
 _PX = {"": 1.0, "px": 1.0, "in": 96.0, "cm": 96 / 2.54, "mm": 96 / 25.4, "pt": 96 / 72, "pc": 16.0}
-_LENGTH = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(%|[a-z]*)\s*")
 
 
 def _length(node: ET.Element, attr: str, default: str, reference: float | None) -> float:
     """Return a viewport length in the parent's user units (``%`` of ``reference``)."""
     text = node.get(attr, default)
-    match = _LENGTH.fullmatch(text)
-    unit = match.group(2) if match else None
+    match = split_length(text)
+    value, unit = match if match else (0.0, None)
     if match is None or (unit != "%" and unit not in _PX):
-        raise InputError(_WHERE, f"{_node_label(node)} has {attr}={text!r}: not a length")
-    value = float(match.group(1))
+        shown = repr(text) if len(text) <= 40 else f"{text[:40]!r}... ({len(text)} characters)"
+        raise InputError(_WHERE, f"{_node_label(node)} has {attr}={shown}: not a length")
     if unit == "%":
         if reference is None:
             raise InputError(
@@ -285,9 +329,8 @@ def _viewport_size(node: ET.Element) -> tuple[float | None, float | None]:
         return box[2], box[3]
     sizes = []
     for attr in ("width", "height"):
-        match = _LENGTH.fullmatch(node.get(attr, ""))
-        ok = match is not None and match.group(2) in _PX
-        sizes.append(float(match.group(1)) * _PX[match.group(2)] if ok and match else None)
+        match = split_length(node.get(attr, ""))
+        sizes.append(match[0] * _PX[match[1]] if match and match[1] in _PX else None)
     return sizes[0], sizes[1]
 
 
@@ -622,9 +665,13 @@ def load_svg_map(
     ):
         raise InputError("map.tolerance", "must be a number > 0")
     root = _parse_xml(text)
+    # First: every later reader, nipath's and svgelements', sees only canonical text.
+    canonical_document(root)
     _hoist_templates(root)
     _check_expansion(root)
     _nested_viewports(root)
+    if max_obstacles is not None or max_vertices is not None:
+        _check_size(*_drawn_minimum(root), max_obstacles, max_vertices)
     ppi = _UNITS[units]
     if ppi is None:
         _user_viewport(root)
