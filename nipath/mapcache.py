@@ -147,8 +147,10 @@ class MapEntry:
         self._owner = owner
         self._parts: dict[Hashable, Any] = {}
         self._lock = threading.Lock()
-        #: The estimated size of the parts, in bytes (see :meth:`MapCache.settle`).
+        #: The estimated size of the parts, in bytes, each measured when it is made
+        #: (an object that two parts share counted once).
         self.nbytes = 0
+        self._seen: set[int] = set()
 
     def part(self, name: Hashable, build: Callable[[], _T]) -> _T:
         """Return the part ``name``, building it with ``build()`` the first time.
@@ -171,9 +173,14 @@ class MapEntry:
                 return self._parts[name]  # type: ignore[no-any-return]
         value = build()
         with self._lock:
-            value = self._parts.setdefault(name, value)
-        if self._owner is not None:
-            self._owner.settle(self)
+            if name in self._parts:
+                return self._parts[name]  # type: ignore[no-any-return]
+            self._parts[name] = value
+            # The parts keep what they hold alive, so the ids seen stay theirs.
+            self.nbytes += _nbytes(value, self._seen)
+        owner = self._owner
+        if owner is not None:
+            owner.settle()
         return value
 
     def has(self, name: Hashable) -> bool:
@@ -181,10 +188,11 @@ class MapEntry:
         return name in self._parts
 
     def measure(self) -> int:
-        """Estimate the bytes the parts hold now (lazy grids included once built)."""
+        """Estimate the bytes the parts hold now, afresh (objects built lazily included)."""
         with self._lock:
             parts = list(self._parts.values())
-        return sum(_nbytes(p, set()) for p in parts) if parts else 0
+        seen: set[int] = set()
+        return sum(_nbytes(p, seen) for p in parts)
 
 
 class MapCache:
@@ -239,11 +247,9 @@ class MapCache:
                 self._entries[key] = made
             return made
 
-    def settle(self, entry: MapEntry) -> None:
-        """Measure ``entry`` again and evict least recently used entries past the bound."""
-        size = entry.measure()
+    def settle(self) -> None:
+        """Evict least recently used entries while the cache holds more than its bound."""
         with self._lock:
-            entry.nbytes = size
             self._evict()
 
     def _evict(self) -> None:

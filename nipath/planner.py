@@ -297,7 +297,7 @@ def robots_graph(problem: Problem, *, through_nodes: bool) -> VisibilityGraph:
 def map_obstacles(problem: Problem) -> ObstacleSet:
     """Return the map's obstacles prepared for segment queries (shared, read only)."""
     tol = problem.tolerance.linear
-    return part(problem.map_entry, "obstacles", lambda: ObstacleSet(problem.merged, tol))
+    return part(problem.map_entry, "obstacles", lambda: ObstacleSet(problem.merged, tol).prepare())
 
 
 def map_checker(problem: Problem) -> CollisionChecker:

@@ -810,13 +810,22 @@ def _endpoint_inside(
         for key in ("source", "destination")
     ]
     pts = np.array([xy for _, xy in ends], dtype=float).reshape(-1, 2)
-    for ob in obstacles:
-        # Only endpoints inside the outer ring's box can be inside: on a floor of
-        # a thousand racks this skips nearly every (obstacle, endpoint) pair.
-        lo, hi = ob.rings[0].min(axis=0), ob.rings[0].max(axis=0)
-        near = np.flatnonzero(np.all((pts >= lo) & (pts <= hi), axis=1))
-        if not len(near):
-            continue
+    obs = list(obstacles)
+    if not obs:
+        return None
+    # Only endpoints inside the outer ring's box can be inside: on a floor of a
+    # thousand racks this skips nearly every (obstacle, endpoint) pair.  The boxes of
+    # all outer rings at once, and the pairs in one comparison.
+    outer = [ob.rings[0] for ob in obs]
+    first = np.cumsum([0] + [len(r) for r in outer[:-1]])
+    flat = np.concatenate(outer)
+    lo, hi = np.minimum.reduceat(flat, first), np.maximum.reduceat(flat, first)
+    in_box = np.all(
+        (pts[None, :, :] >= lo[:, None, :]) & (pts[None, :, :] <= hi[:, None, :]), axis=2
+    )
+    for k in np.flatnonzero(in_box.any(axis=1)).tolist():
+        ob = obs[k]
+        near = np.flatnonzero(in_box[k])
         inside = Region((ob,)).strictly_contains(pts[near], tolerance=tol.linear)
         if inside.any():
             where, xy = ends[int(near[int(np.argmax(inside))])]

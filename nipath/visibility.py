@@ -295,6 +295,11 @@ class ObstacleSet:
         self._extent = extent
         self._stop_memo: tuple[BoolArray, FloatArray] | None = None
 
+    def prepare(self) -> ObstacleSet:
+        """Build the grid and the region now (a set shared by many plans); return it."""
+        _ = self._grid, self._region
+        return self
+
     # The region, the envelope index and the grid are built on first use: the lanes
     # make two sets per accepted corridor and ask each only some of the questions.
     @cached_property
