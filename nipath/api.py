@@ -180,10 +180,12 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
     return verdict
 
 
-def _lower_bound(problem: Problem, motion: Motion) -> float:
-    """Return the longest trip of a robot alone on the map (0 if none has a path alone)."""
-    alone = [r.pieces for r in plan_alone(problem) if r.pieces is not None]
-    return max((speed_profile(p, motion).duration for p in alone), default=0.0)
+def _alone(problem: Problem, motion: Motion) -> list[float | None]:
+    """Return each robot's trip alone on the map, s (None where it has no path alone)."""
+    return [
+        None if r.pieces is None else speed_profile(r.pieces, motion).duration
+        for r in plan_alone(problem)
+    ]
 
 
 #: Whether the map cache's size was read from ``NIPATH_MAP_CACHE_BYTES`` yet.
@@ -256,7 +258,14 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     verdict = _certify(problem, body)
     if motion is not None:
         add_timing(body, motion)
-        body["summary"]["makespan_lower_bound_s"] = _lower_bound(problem, motion)
+        alone = _alone(problem, motion)
+        # Each new robot's trip alone (what waits and detours cost it is measured
+        # against this); the longest bounds the makespan from below.
+        for feat, trip in zip(body["features"], alone, strict=False):
+            feat["properties"]["alone_s"] = trip
+        body["summary"]["makespan_lower_bound_s"] = max(
+            (a for a in alone if a is not None), default=0.0
+        )
     t3 = time.perf_counter()
     summary = body["summary"]
     summary["verified"] = verdict.ok
