@@ -25,28 +25,30 @@ __all__ = ["advance"]
 #: Closer than this to its destination (relative to the path's length, as
 #: :func:`nipath.fleet.parse_fleet` takes it) a robot counts as arrived.
 _ARRIVED_REL = 1e-6
-#: Halvings of the path's length that find where a robot is (to 2**-60 of it).
-_BISECTIONS = 60
+#: Where a robot is: its clock on a grid of this many cells, narrowed this many times
+#: (to 1024**-5, about 1e-15, of its path's length).
+_GRID = 1024
+_ZOOMS = 5
 
 
 def _progress(clock: Any, length: float, t: float) -> tuple[float, float, bool]:
     """Return arc length and speed (map units/s) at time ``t``, and whether it arrived.
 
     The latest arc length the robot's clock (:func:`nipath.motion.timing`) reaches by
-    ``t``, by bisection: a robot standing at a hold is there exactly (the clock jumps
-    past its release just after the hold point).
+    ``t``, by narrowing a grid: a robot standing at a hold is there to the last digits
+    (the clock jumps past its release just after the hold point).
     """
     if float(clock(np.array([length]))[0]) <= t:
         return length, 0.0, True
-    lo, hi = 0.0, length
     if float(clock(np.array([0.0]))[0]) > t:
         return 0.0, 0.0, False
-    for _ in range(_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        if float(clock(np.array([mid]))[0]) <= t:
-            lo = mid
-        else:
-            hi = mid
+    # The bracket narrowed by a grid of the clock at once, a few times over.
+    lo, hi = 0.0, length
+    for _ in range(_ZOOMS):
+        grid = np.linspace(lo, hi, _GRID + 1)
+        k = int(np.searchsorted(clock(grid), t, side="right")) - 1
+        k = min(max(k, 0), _GRID - 1)
+        lo, hi = float(grid[k]), float(grid[k + 1])
     if length - lo <= _ARRIVED_REL * max(1.0, length):
         return length, 0.0, True  # as near as a request could say: arrived
     # The speed over the next little way (0 where it holds).
