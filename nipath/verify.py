@@ -40,6 +40,7 @@ from nipath._types import BoolArray, FloatArray
 from nipath.coordination import Closure, Wait, check_pairs, incomplete, parse_waits, path_lengths
 from nipath.geometry import Tolerance, polygons, shrink
 from nipath.io import load_problem
+from nipath.mapcache import part
 from nipath.problem import Problem, Smoothing
 
 __all__ = ["Verdict", "Violation", "verify"]
@@ -683,26 +684,12 @@ def _check_obstacles(
         return []
     tol = prob.tolerance
     radius = prob.options.robot_radius
-    if radius > 0:
-        # The robot's disk must not overlap an obstacle: its centre keeps >= radius
-        # from the obstacles as given (not from the planner's grown polygons).  The
-        # distance to their union is the least distance to any of them, so they are
-        # not merged (a floor of racks: the union was most of this check).
-        parts = np.array(polygons(prob.obstacles), dtype=object)
-        reach = radius - tol.separation
-    else:
-        # The interior shrunk by the tolerance: of the union, since two obstacles that
-        # touch share no boundary a path may run along.  Far out about a point of the
-        # map: GEOS shrank far-off walls to nothing in place, and with no core left no
-        # obstacle was checked at all.
-        region = shapely.unary_union(polygons(prob.obstacles))
-        x, y = (float(v) for v in prob.obstacles[0][0])
-        core = shrink(region, tol.separation, origin=(x, y) if tol.noisy else None)
-        reach = 0.0
-        if core.is_empty:
-            return []
-        parts = shapely.get_parts(core)
-    tree = shapely.STRtree(parts)
+    reach = radius - tol.separation if radius > 0 else 0.0
+    # The map's own part, kept with the map between plans (nipath.mapcache).
+    material = part(prob.map_entry, "verify.material", lambda: _material(prob))
+    if material is None:
+        return []
+    parts, tree = material
     # The first round, every chord of every path, on the arrays at once.
     idx = np.arange(len(chords.err))
     d0 = _distance_within(tree, parts, chords.table, chords.err + reach, tol.separation)
@@ -732,6 +719,32 @@ def _check_obstacles(
         else "enters the interior of an obstacle"
     )
     return [Violation(prob.robots[i].id, "obstacle", what) for i in sorted(failed)]
+
+
+def _material(prob: Problem) -> tuple[Any, shapely.STRtree] | None:
+    """Return what a path is measured against, and its tree (None: nothing to miss).
+
+    It depends on the map, the robot's radius and the tolerances alone.
+    """
+    tol = prob.tolerance
+    if prob.options.robot_radius > 0:
+        # The robot's disk must not overlap an obstacle: its centre keeps >= radius
+        # from the obstacles as given (not from the planner's grown polygons).  The
+        # distance to their union is the least distance to any of them, so they are
+        # not merged (a floor of racks: the union was most of this check).
+        parts = np.array(polygons(prob.obstacles), dtype=object)
+    else:
+        # The interior shrunk by the tolerance: of the union, since two obstacles that
+        # touch share no boundary a path may run along.  Far out about a point of the
+        # map: GEOS shrank far-off walls to nothing in place, and with no core left no
+        # obstacle was checked at all.
+        region = shapely.unary_union(polygons(prob.obstacles))
+        x, y = (float(v) for v in prob.obstacles[0][0])
+        core = shrink(region, tol.separation, origin=(x, y) if tol.noisy else None)
+        if core.is_empty:
+            return None
+        parts = shapely.get_parts(core)
+    return parts, shapely.STRtree(parts)
 
 
 def _contacts(prob: Problem) -> Any:
@@ -776,7 +789,7 @@ def _check_pinches(
     """
     if prob.options.robot_radius > 0 or not paths:
         return []
-    where = _contacts(prob)
+    where = part(prob.map_entry, "verify.contacts", lambda: _contacts(prob))
     if where is None:
         return []
     failed = _clear(chords, dict.fromkeys(paths, where), 0.0, prob.tolerance.separation)
