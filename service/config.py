@@ -64,6 +64,11 @@ class Settings(BaseSettings):
         30.0, gt=0, description="seconds a client may take to send its whole body"
     )
     max_uploads: int = Field(16, ge=1, description="request bodies read at the same time")
+    map_cache_bytes: int = Field(
+        256 * 1024 * 1024,
+        ge=0,
+        description="bytes each worker keeps of maps already built (0: build every map anew)",
+    )
     max_connections: int = Field(
         256, ge=1, description="connections and requests served at once (503 past it)"
     )

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import os
 import threading
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -390,6 +391,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        # The workers size their map cache from the environment they inherit.
+        os.environ["NIPATH_MAP_CACHE_BYTES"] = str(cfg.map_cache_bytes)
         pool = PlanPool(
             cfg.workers,
             cfg.queue_size,
@@ -736,6 +739,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if outcome.kind == "ok":
             metrics.robots.labels("planned").inc(outcome.robots[0])
             metrics.robots.labels("discarded").inc(outcome.robots[1])
+            metrics.count_map_cache(*outcome.map_cache)
             if picture:
                 return Response(outcome.body, media_type=SVG)
             return Response(outcome.body + b"\n", media_type=answer)

@@ -46,6 +46,21 @@ class Metrics:
             "cap, or stopped because their client left",
             registry=self.registry,
         )
+        self.map_cache = Counter(
+            "nipath_map_cache_total",
+            "Map cache lookups of the workers (hit: the map was built already), and "
+            "entries evicted to stay within NIPATH_MAP_CACHE_BYTES",
+            ["event"],
+            registry=self.registry,
+        )
+        for event in ("hit", "miss", "eviction"):
+            self.map_cache.labels(event)  # shown at 0 before the first plan
+
+    def count_map_cache(self, hits: int, misses: int, evictions: int) -> None:
+        """Add a worker's map cache counts since its last answer."""
+        for event, n in (("hit", hits), ("miss", misses), ("eviction", evictions)):
+            if n:
+                self.map_cache.labels(event).inc(n)
 
     def render(self) -> bytes:
         """Return the metrics in the Prometheus text format."""

@@ -64,6 +64,8 @@ class Outcome:
     message: str = ""
     seconds: float = 0.0
     robots: tuple[int, int] = (0, 0)  # planned, discarded
+    #: The worker's map cache since its last answer: hits, misses, evictions.
+    map_cache: tuple[int, int, int] = (0, 0, 0)
 
 
 @dataclass
@@ -152,7 +154,23 @@ def _answer(request: Any, picture: bool, limits: Any, vda5050: bool) -> tuple[An
         data = nipath.render_svg(request, body).encode()
     else:
         data = orjson.dumps(body)
-    return ("ok", data, s["planned"], s["discarded"])
+    return ("ok", data, s["planned"], s["discarded"], _map_cache_counts())
+
+
+#: The worker's map cache counters when it last answered.
+_map_cache_sent = (0, 0, 0)
+
+
+def _map_cache_counts() -> tuple[int, int, int]:
+    """Return the map cache's hits, misses and evictions since the last answer."""
+    global _map_cache_sent
+    from nipath import mapcache
+
+    s = mapcache.stats()
+    now = (s["hits"], s["misses"], s["evictions"])
+    delta = (now[0] - _map_cache_sent[0], now[1] - _map_cache_sent[1], now[2] - _map_cache_sent[2])
+    _map_cache_sent = now
+    return delta
 
 
 def _loads(raw: bytes) -> Any:
@@ -460,7 +478,10 @@ class PlanPool:
             worker.wait_ready()
             return Outcome("input_error", location="", message=TOO_LARGE, seconds=elapsed)
         if msg[0] == "ok":
-            return Outcome("ok", body=msg[1], seconds=elapsed, robots=(msg[2], msg[3]))
+            counts = msg[4] if len(msg) > 4 else (0, 0, 0)
+            return Outcome(
+                "ok", body=msg[1], seconds=elapsed, robots=(msg[2], msg[3]), map_cache=counts
+            )
         if msg[0] == "input_error":
             return Outcome("input_error", location=msg[1], message=msg[2], seconds=elapsed)
         return Outcome("error", message=msg[1], seconds=elapsed)
