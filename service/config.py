@@ -69,6 +69,27 @@ class Settings(BaseSettings):
         ge=0,
         description="bytes each worker keeps of maps already built (0: build every map anew)",
     )
+    min_upload_rate: int = Field(
+        10 * 1024,
+        ge=0,
+        description="bytes per second a body must average after upload_grace (0: any)",
+    )
+    upload_grace: float = Field(
+        2.0, ge=0, description="seconds a body may arrive slower than min_upload_rate"
+    )
+    # 64 MiB of request bodies become about 0.6 GiB of parsed JSON in the server.
+    max_pending_bytes: int = Field(
+        64 * 1024 * 1024,
+        ge=1024,
+        description="bytes of request bodies read, parsed or waiting for a worker at once "
+        "(503 past it)",
+    )
+    stop_grace: float = Field(
+        5.0,
+        ge=0,
+        description="seconds a worker has to stop a plan past its budget (or whose client "
+        "left) before it is killed and replaced",
+    )
     max_connections: int = Field(
         256, ge=1, description="connections and requests served at once (503 past it)"
     )

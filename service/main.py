@@ -30,11 +30,17 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.responses import FileResponse, HTMLResponse, JSONResponse, Response
 
 from nipath import InputError, advance
-from nipath.render import map_outline
 from service.config import Settings, get_settings
 from service.metrics import Metrics
-from service.middleware import CLIENT_GONE, AccessLog, ApiKeys, BodyLimit, client_gone
-from service.parsing import off_loop
+from service.middleware import (
+    CLIENT_GONE,
+    AccessLog,
+    ApiKeys,
+    BodyLimit,
+    HeadAsGet,
+    client_gone,
+)
+from service.parsing import DuplicateKey, loads, off_loop
 from service.pool import Outcome, PlanPool, QueueFull, ShuttingDown
 from service.problems import problem
 from service.schemas import (
@@ -71,15 +77,17 @@ _PROBLEM = {"application/problem+json": {"schema": {"$ref": "#/components/schema
 _ERRORS = {
     400: "The body could not be parsed (title 'The request could not be parsed'): multipart "
     "without a boundary, a form field over 1 MB, more than 1000 parts",
-    408: "The body did not arrive within NIPATH_READ_TIMEOUT seconds",
+    408: "The body did not arrive within NIPATH_READ_TIMEOUT seconds, or arrived slower "
+    "than NIPATH_MIN_UPLOAD_RATE",
     401: "API keys are configured and the request has none, or a wrong one",
     406: "The Accept header allows none of application/geo+json, application/json, image/svg+xml",
     413: "The body is over NIPATH_MAX_BODY_BYTES",
     415: "The content type is neither application/json nor multipart/form-data",
     422: "The request is invalid: `errors` lists each location and what is wrong",
     500: "The worker planning the request died, or an internal error",
-    503: "Every worker is busy and the queue is full, or the service is stopping (see Retry-After)",
-    504: "The plan exceeded its time budget; its worker was replaced",
+    503: "Every worker is busy and the queue is full, the request bodies held are at "
+    "NIPATH_MAX_PENDING_BYTES, or the service is stopping (see Retry-After)",
+    504: "The plan exceeded its time budget and was stopped",
 }
 #: The answer to REQUEST_EXAMPLES["straight"] (a test compares it with the library's).
 _EXAMPLE_RESPONSE: dict[str, Any] = {
@@ -233,8 +241,10 @@ async def _read_request(request: Request, *, robots: bool = True) -> dict[str, A
         raw = await request.body()
         try:
             # Off the event loop: a large body parses for a while (health checks wait).
-            data = await off_loop(orjson.loads, raw)
-        except orjson.JSONDecodeError as err:
+            data = await off_loop(loads, raw)
+        except DuplicateKey as err:
+            return _duplicate("", err)
+        except ValueError as err:
             return _invalid("", f"the body is not valid JSON: {err}", str(err))
     elif ctype == "multipart/form-data":
         async with request.form() as form:
@@ -253,8 +263,10 @@ async def _read_request(request: Request, *, robots: bool = True) -> dict[str, A
                 "missing",
             )
         try:
-            data = orjson.loads(parts.get("request", "{}"))
-        except orjson.JSONDecodeError as err:
+            data = loads(parts.get("request", "{}"))
+        except DuplicateKey as err:
+            return _duplicate("request", err)
+        except ValueError as err:
             return _invalid("request", f"the 'request' part is not JSON: {err}", str(err))
         if not isinstance(data, dict):
             return _invalid("request", "the 'request' part must be a JSON object", "not an object")
@@ -271,8 +283,10 @@ async def _read_request(request: Request, *, robots: bool = True) -> dict[str, A
                     "map given twice",
                 )
             try:
-                data["map"] = orjson.loads(mtext)
-            except orjson.JSONDecodeError as err:
+                data["map"] = loads(mtext)
+            except DuplicateKey as err:
+                return _duplicate("map", err)
+            except ValueError as err:
                 return _invalid("map", f"the map part is not JSON: {err}", str(err))
         else:
             # An SVG file is the drawing; the request part's map may say what the SVG
@@ -302,9 +316,17 @@ async def _read_request(request: Request, *, robots: bool = True) -> dict[str, A
     return data
 
 
-def _limits(req: PlanRequest, settings: Settings) -> Response | None:
+def _duplicate(where: str, err: DuplicateKey) -> Response:
+    return _invalid(
+        where,
+        f"the key {err.key!r} appears twice in one object; JSON keys must be unique",
+        f"duplicate key {err.key!r}",
+    )
+
+
+def _limits(req: PlanRequest | MapRequest, settings: Settings) -> Response | None:
     msgs = []
-    if len(req.robots) > settings.max_robots:
+    if isinstance(req, PlanRequest) and len(req.robots) > settings.max_robots:
         msgs.append(
             (
                 "robots",
@@ -312,7 +334,7 @@ def _limits(req: PlanRequest, settings: Settings) -> Response | None:
                 f"{settings.max_robots} (NIPATH_MAX_ROBOTS)",
             )
         )
-    others = len(req.committed or []) + len(req.parked or [])
+    others = len(getattr(req, "committed", None) or []) + len(getattr(req, "parked", None) or [])
     if others > settings.max_robots:
         msgs.append(
             (
@@ -399,6 +421,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             on_queue=metrics.queue_depth.set,
             memory=cfg.worker_memory_bytes(),
             on_restart=metrics.worker_restarts.inc,
+            stop_grace=cfg.stop_grace,
         )
         app.state.pool = pool
         if app.state.stopping.is_set():  # stopped while the pool was being made
@@ -480,6 +503,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             return problem(503, "not-ready", "the planner worker processes are not all up yet")
         return JsonLine({"status": "ready", "workers": pool.size, "queue_depth": pool.depth()})
 
+    @app.get("/favicon.ico", include_in_schema=False)
+    def favicon() -> FileResponse:
+        """Serve the icon browsers ask for (Swagger UI's, shipped with the service)."""
+        return FileResponse(DOCS_ASSETS / "favicon.png", media_type="image/png")
+
     # HEAD for probes that only look at the status; kept out of the OpenAPI document.
     for path, route in (("/healthz", healthz), ("/readyz", readyz)):
         app.add_api_route(path, route, methods=["HEAD"], include_in_schema=False)
@@ -552,21 +580,18 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if isinstance(parsed, Response):
             return parsed
         try:
-            MapRequest.model_validate(parsed)
+            model = await off_loop(MapRequest.model_validate, parsed)
         except ValidationError as err:
             return _validation_problem([dict(e) for e in err.errors()], MapRequest)
-        try:
-            # SVG parsing is CPU work: keep it off the event loop.
-            outline = await run_in_threadpool(map_outline, parsed["map"])
-        except InputError as err:
-            return _invalid(err.location, err.message)
-        if len(outline["obstacles"]) > cfg.max_obstacles:
-            return _invalid(
-                "map",
-                f"{len(outline['obstacles'])} obstacles exceed the limit of "
-                f"{cfg.max_obstacles} (NIPATH_MAX_OBSTACLES)",
-            )
-        return JsonLine(outline)
+        too_big = _limits(model, cfg)
+        if too_big is not None:
+            return too_big
+        # Read in a worker, as plans are: its memory cap, the time budget, cancellation,
+        # and the size limits checked while the map is read.
+        limits = {"max_obstacles": cfg.max_obstacles, "max_vertices": cfg.max_vertices}
+        return await _through_pool(
+            request, {"map": parsed["map"]}, kind="map", budget=cfg.time_budget, limits=limits
+        )
 
     app.add_api_route(
         "/map",
@@ -602,7 +627,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 },
                 **{
                     str(code): {"description": _ERRORS[code], "content": _PROBLEM}
-                    for code in (401, 413, 415, 422)
+                    for code in (401, 408, 413, 415, 422, 500, 503, 504)
                 },
             },
         },
@@ -709,17 +734,38 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             if not value > 0:
                 return _invalid("time_budget", "must be a number > 0", "must be > 0")
             budget = min(budget, value)
+        # Obstacle maps were counted above; SVG and GeoJSON maps only once read.
+        limits = (
+            {}
+            if isinstance(model.map, ObstacleMap)
+            else {"max_obstacles": cfg.max_obstacles, "max_vertices": cfg.max_vertices}
+        )
+        del model  # what waits for a worker holds only the parsed body
+        return await _through_pool(
+            request, parsed, budget=budget, limits=limits, answer=answer, vda5050=vda5050
+        )
+
+    async def _through_pool(
+        request: Request,
+        payload: dict[str, Any],
+        *,
+        budget: float,
+        limits: dict[str, int],
+        kind: str = "plan",
+        answer: str = JSON,
+        vda5050: bool = False,
+    ) -> Response:
+        """Run a plan (or a map read) in the worker pool and answer its outcome."""
         picture = answer == SVG
         pool: PlanPool = request.app.state.pool
         try:
-            # Obstacle maps were counted above; SVG and GeoJSON maps only once read.
-            limits = (
-                {}
-                if isinstance(model.map, ObstacleMap)
-                else {"max_obstacles": cfg.max_obstacles, "max_vertices": cfg.max_vertices}
-            )
             future = pool.submit(
-                parsed, picture=picture, budget=budget, limits=limits, vda5050=vda5050
+                payload,
+                picture=picture,
+                budget=budget,
+                limits=limits,
+                vda5050=vda5050,
+                kind=kind,
             )
         except ShuttingDown:
             return _shutting_down()
@@ -731,7 +777,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 f"{cfg.queue_size} plans are waiting; retry shortly",
                 headers={"Retry-After": "1"},
             )
-        # A client that leaves stops its plan: dropped from the queue, or worker replaced.
+        del payload
+        # A client that leaves stops its plan: dropped from the queue, or stopped.
         outcome: Outcome | None = await pool.outcome(future, client_gone(request.receive))
         if outcome is None:
             return Response(status_code=CLIENT_GONE)
@@ -748,11 +795,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if outcome.kind == "unavailable":
             return _shutting_down()
         if outcome.kind == "timeout":
+            what = "reading the map" if kind == "map" else "the plan"
+            tail = "; its worker did not stop and was replaced" if outcome.replaced else ""
             return problem(
                 504,
                 "timeout",
-                f"the plan took longer than its budget of {budget:g} s;"
-                " its worker was stopped and replaced",
+                f"{what} took longer than its budget of {budget:g} s and was stopped{tail}",
             )
         if outcome.kind == "crashed":
             return problem(
@@ -995,7 +1043,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     inner: Any = app
     wrapped: Any = BodyLimit(
-        inner, cfg.max_body_bytes, read_timeout=cfg.read_timeout, max_uploads=cfg.max_uploads
+        HeadAsGet(inner),
+        cfg.max_body_bytes,
+        read_timeout=cfg.read_timeout,
+        max_uploads=cfg.max_uploads,
+        max_pending=cfg.max_pending_bytes,
+        min_rate=cfg.min_upload_rate,
+        grace=cfg.upload_grace,
     )
     wrapped = ApiKeys(wrapped, cfg.api_keys)
     if cfg.cors_origins:

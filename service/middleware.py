@@ -12,6 +12,8 @@ counted with the status 499 (nginx's "client closed request"), never as a 500.
 from __future__ import annotations
 
 import asyncio
+import ctypes
+import ctypes.util
 import hmac
 import json
 import logging
@@ -30,6 +32,7 @@ __all__ = [
     "AccessLog",
     "ApiKeys",
     "BodyLimit",
+    "HeadAsGet",
     "client_gone",
     "request_id",
 ]
@@ -37,7 +40,16 @@ __all__ = [
 log = logging.getLogger("nipath.access")
 # Health checks, and the pages and assets a browser loads before it can send a key (the
 # viewer sends its key field with the API calls; the OpenAPI document is the contract).
-_OPEN = ("/healthz", "/readyz", "/", "/viewer", "/docs", "/redoc", "/openapi.json")
+_OPEN = (
+    "/healthz",
+    "/readyz",
+    "/",
+    "/viewer",
+    "/docs",
+    "/redoc",
+    "/openapi.json",
+    "/favicon.ico",
+)
 _OPEN_PREFIX = "/static/"
 _ROUTES = {
     "/plan",
@@ -52,6 +64,7 @@ _ROUTES = {
     "/redoc",
     "/",
     "/viewer",
+    "/favicon.ico",
 }
 #: The method labels of the metrics; any other method is counted as ``other``.
 METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"})
@@ -181,16 +194,39 @@ class ApiKeys:
         await self.app(scope, receive, send)
 
 
+def _malloc_trim() -> Any:
+    """Return glibc's ``malloc_trim``, or None on another C library."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        return libc.malloc_trim
+    except (OSError, AttributeError):
+        return None
+
+
+_TRIM = _malloc_trim()
+#: Bodies at least this large give their memory back to the system once answered.
+_TRIM_BYTES = 1024 * 1024
+
+
 class BodyLimit:
     """Read each request body within its limits, then hand it on in one piece.
 
     * Over ``max_bytes``: 413, at once if its Content-Length says so, else as soon as
       that many bytes have arrived (the rest is never read).
-    * Not all there within ``read_timeout`` seconds: 408, and what arrived is dropped.
+    * Bodies held at once (being read, parsed, waiting for a worker or planned) are
+      bounded by ``max_pending`` bytes: past it, 503 with ``Retry-After`` at once,
+      before the body is read.  A body is counted until its answer has been sent.
     * At most ``max_uploads`` bodies are received at once; the others wait their turn
-      (within their ``read_timeout``) unread, so slow clients cannot hold the memory of
-      many large uploads while a burst of small requests is never refused.
+      unread (503 if none comes within ``read_timeout``), so that slow clients cannot
+      hold the memory of many large uploads, while a burst of small requests waits.
+    * Not all there within ``read_timeout`` seconds, or arriving slower than
+      ``min_rate`` bytes per second on average once ``grace`` seconds have passed:
+      408, and what arrived is dropped.  A trickling client loses its slot within
+      seconds instead of holding it for the whole read timeout.
     * The client leaves mid-upload: nothing is answered; the access log says 499.
+
+    Memory the parse of a large body took is handed back to the system
+    (``malloc_trim``) once no body is held, so the server's RSS does not ratchet up.
     """
 
     def __init__(
@@ -200,13 +236,22 @@ class BodyLimit:
         *,
         read_timeout: float = 30.0,
         max_uploads: int = 16,
+        max_pending: int = 64 * 1024 * 1024,
+        min_rate: float = 10 * 1024,
+        grace: float = 2.0,
     ) -> None:
         self.app = app
         self.max_bytes = max_bytes
         self.read_timeout = read_timeout
         self.max_uploads = max_uploads
+        self.max_pending = max_pending
+        self.min_rate = min_rate
+        self.grace = grace
         self.uploads = 0
+        #: Bytes of the bodies held now (reserved from their Content-Length).
+        self.pending = 0
         self._slots = asyncio.Semaphore(max_uploads)
+        self._large = False
 
     def _too_large(self) -> Any:
         return problem(
@@ -216,39 +261,77 @@ class BodyLimit:
             "(NIPATH_MAX_BODY_BYTES)",
         )
 
+    def _busy(self, why: str) -> Any:
+        return problem(
+            503,
+            "busy",
+            f"{why}; retry shortly",
+            headers={"Retry-After": "1", "Connection": "close"},
+        )
+
+    def _reserve(self, size: int) -> bool:
+        """Count ``size`` more bytes as held, unless that goes past ``max_pending``.
+
+        One body is always let in when none is held, whatever its size.
+        """
+        if self.pending and self.pending + size > self.max_pending:
+            return False
+        self.pending += size
+        return True
+
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         """Handle one ASGI event."""
         if scope["type"] != "http" or scope.get("method") in ("GET", "HEAD", "OPTIONS"):
             await self.app(scope, receive, send)
             return
         length = dict(scope.get("headers") or []).get(b"content-length")
-        if length is not None and length.isdigit() and int(length) > self.max_bytes:
+        declared = int(length) if length is not None and length.isdigit() else None
+        if declared is not None and declared > self.max_bytes:
             await self._too_large()(scope, receive, send)
             return
-        deadline = time.monotonic() + self.read_timeout
-        try:
-            await asyncio.wait_for(self._slots.acquire(), self.read_timeout)
-        except TimeoutError:
-            await self._stalled()(scope, receive, send)
+        if not self._reserve(declared or 0):
+            await self._full()(scope, receive, send)
             return
-        self.uploads += 1
+        held = declared or 0
         try:
-            body = await self._read(scope, receive, send, deadline)
+            try:
+                await asyncio.wait_for(self._slots.acquire(), self.read_timeout)
+            except TimeoutError:
+                # Nothing of the body was read: the service is busy, not the client slow.
+                why = f"all {self.max_uploads} upload slots stayed busy (NIPATH_MAX_UPLOADS)"
+                await self._busy(why)(scope, receive, send)
+                return
+            self.uploads += 1
+            try:
+                body, held = await self._read(scope, receive, send, held)
+            finally:
+                self.uploads -= 1
+                self._slots.release()
+            if body is None:
+                return
+            self._large = self._large or len(body) >= _TRIM_BYTES
+            sent = False
+
+            async def replay() -> Message:
+                nonlocal sent
+                if not sent:
+                    sent = True
+                    return {"type": "http.request", "body": body, "more_body": False}
+                return await receive()
+
+            await self.app(scope, replay, send)
         finally:
-            self.uploads -= 1
-            self._slots.release()
-        if body is None:
-            return
-        sent = False
+            self.pending -= held
+            if self.pending == 0 and self._large and _TRIM is not None:
+                self._large = False
+                # glibc keeps freed parse memory in its arenas; give it back (off the loop).
+                await asyncio.to_thread(_TRIM, 0)
 
-        async def replay() -> Message:
-            nonlocal sent
-            if not sent:
-                sent = True
-                return {"type": "http.request", "body": body, "more_body": False}
-            return await receive()
-
-        await self.app(scope, replay, send)
+    def _full(self) -> Any:
+        return self._busy(
+            f"the service holds {self.pending} bytes of request bodies, its limit is "
+            f"{self.max_pending} (NIPATH_MAX_PENDING_BYTES)"
+        )
 
     def _stalled(self) -> Any:
         return problem(
@@ -258,28 +341,81 @@ class BodyLimit:
             headers={"Connection": "close"},
         )
 
+    def _slow(self) -> Any:
+        return problem(
+            408,
+            "read-timeout",
+            f"the body arrived slower than {self.min_rate:g} bytes/s after "
+            f"{self.grace:g} s (NIPATH_MIN_UPLOAD_RATE, NIPATH_UPLOAD_GRACE)",
+            headers={"Connection": "close"},
+        )
+
     async def _read(
-        self, scope: Scope, receive: Receive, send: Send, deadline: float
-    ) -> bytes | None:
-        """Return the whole body, or None once an answer was sent (or the client left)."""
+        self, scope: Scope, receive: Receive, send: Send, held: int
+    ) -> tuple[bytes | None, int]:
+        """Return the whole body (None once an answer was sent, or the client left).
+
+        Also the bytes now held for it (more than reserved for a body sent without a
+        Content-Length).
+        """
         chunks: list[bytes] = []
         size = 0
+        start = time.monotonic()
+        deadline = start + self.read_timeout
         while True:
+            now = time.monotonic()
+            # When the average rate falls below the minimum unless more arrives.
+            due = start + self.grace + size / self.min_rate if self.min_rate else deadline
+            wait = min(deadline, max(due, now)) - now
             try:
-                message = await asyncio.wait_for(receive(), deadline - time.monotonic())
+                message = await asyncio.wait_for(receive(), wait)
             except TimeoutError:
                 chunks.clear()  # free what arrived before the answer goes out
-                await self._stalled()(scope, receive, send)
-                return None
+                late = time.monotonic() >= deadline
+                await (self._stalled() if late else self._slow())(scope, receive, send)
+                return None, held
             if message["type"] == "http.disconnect":
                 scope.setdefault("state", {})["client_gone"] = True
-                return None
+                return None, held
             chunk = message.get("body", b"")
             size += len(chunk)
             if size > self.max_bytes:
                 chunks.clear()
                 await self._too_large()(scope, receive, send)
-                return None
+                return None, held
+            if size > held:  # no Content-Length, or a wrong one: count what came
+                if not self._reserve(size - held):
+                    chunks.clear()
+                    await self._full()(scope, receive, send)
+                    return None, held
+                held = size
             chunks.append(chunk)
             if not message.get("more_body", False):
-                return b"".join(chunks)
+                return b"".join(chunks), held
+
+
+class HeadAsGet:
+    """Answer ``HEAD`` on every route that answers ``GET``: its status and headers.
+
+    FastAPI routes a ``HEAD`` only where one is declared, so probes and link checkers
+    got 405 from ``/metrics`` and the pages.  The request goes on as a ``GET`` and its
+    body is not sent (RFC 9110 section 9.3.2).
+    """
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Handle one ASGI event."""
+        if scope["type"] != "http" or scope.get("method") != "HEAD":
+            await self.app(scope, receive, send)
+            return
+
+        async def headers_only(message: Message) -> None:
+            if message["type"] == "http.response.body":
+                if message.get("more_body", False):
+                    return
+                message = {"type": "http.response.body", "body": b"", "more_body": False}
+            await send(message)
+
+        await self.app({**scope, "method": "GET"}, receive, headers_only)

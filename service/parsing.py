@@ -5,20 +5,82 @@ event loop, but the cyclic garbage collector, triggered by those allocations, wo
 scan every live object while holding the GIL, stalling ``/healthz`` for half a second.
 JSON trees hold no reference cycles, so collection is paused while a body is parsed
 (counted, so that concurrent parses keep it paused until the last one ends).
+
+:func:`loads` refuses an object with a key twice (RFC 8259 leaves it open; the last
+one silently won), as strict JSON APIs do.
 """
 
 from __future__ import annotations
 
 import gc
+import json
 import threading
 from collections.abc import Callable
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from starlette.concurrency import run_in_threadpool
 
-__all__ = ["off_loop"]
+__all__ = ["DuplicateKey", "NotJson", "loads", "off_loop"]
 
 T = TypeVar("T")
+
+
+class DuplicateKey(ValueError):
+    """A JSON object has the same key twice."""
+
+    def __init__(self, key: str) -> None:
+        super().__init__(key)
+        self.key = key
+
+
+def _object(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out = dict(pairs)
+    if len(out) != len(pairs):
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise DuplicateKey(key)
+            seen.add(key)
+    return out
+
+
+class NotJson(ValueError):
+    """Text the strict parser refuses: NaN or Infinity, or nesting too deep to parse."""
+
+
+def _constant(name: str) -> Any:
+    raise NotJson(f"{name} is not JSON")
+
+
+def loads(raw: bytes | str) -> Any:
+    """Parse JSON, refusing an object that has a key twice.
+
+    The standard library's parser with a hook per object (orjson cannot report
+    duplicates): about twice orjson's time, but the hook's Python steps let the
+    interpreter switch threads every few milliseconds, so that the event loop is not
+    held for the whole parse of a large body.
+
+    Raises
+    ------
+    DuplicateKey
+        Naming the key.
+    ValueError
+        For text that is not JSON (``json.JSONDecodeError``, :class:`NotJson`).
+
+    Examples
+    --------
+    >>> loads(b'{"a": [1, {"b": 2}]}')
+    {'a': [1, {'b': 2}]}
+    >>> loads('{"robots": [], "robots": [1]}')
+    Traceback (most recent call last):
+    ...
+    service.parsing.DuplicateKey: robots
+    """
+    try:
+        return json.loads(raw, object_pairs_hook=_object, parse_constant=_constant)
+    except RecursionError:
+        raise NotJson("nested too deep") from None
+
 
 _lock = threading.Lock()
 _active = 0

@@ -10,7 +10,18 @@ its process is alive and replaces it if not, so ``/readyz`` recovers without tra
 a busy one sees the death on its pipe at once.  Each worker caps its address space
 (``RLIMIT_AS``) so that one huge plan fails with a ``MemoryError`` in that worker, which
 then answers "too large" and is replaced, instead of the host running out of memory.
-A plan whose client has gone is dropped from the queue, or its worker is replaced.
+A plan whose client has gone is dropped from the queue, or stopped.
+
+Stopping is cooperative: a worker arms a timer at the job's budget, and the server
+signals it (``SIGUSR1``) when the client leaves; either raises :class:`_Stopped` in
+the planner at its next Python step (between robots, attempts, searches), and the
+worker answers "stopped" and takes the next job, so neither a tiny
+``?time_budget`` nor a client leaving mid-plan costs a process start.  Only a worker
+that has not answered ``stop_grace`` seconds later (inside compiled code that cannot
+be interrupted, such as a graph build) is killed and replaced.
+
+Jobs are plans (``kind="plan"``) or map reads for ``POST /map`` (``kind="map"``): the
+same queue, limits, budget and cancellation.
 """
 
 from __future__ import annotations
@@ -22,6 +33,7 @@ import multiprocessing as mp
 import os
 import queue
 import resource
+import signal
 import threading
 import time
 from collections.abc import Awaitable, Callable
@@ -33,6 +45,9 @@ from typing import Any
 import orjson
 
 __all__ = ["TOO_LARGE", "Outcome", "PlanPool", "QueueFull", "ShuttingDown"]
+
+#: How often a driver waiting on its worker looks whether the client has left.
+_ABANDON_POLL = 0.05
 
 #: What a plan that ran out of its worker's memory is told (a 422, not a 500).
 TOO_LARGE = (
@@ -59,6 +74,9 @@ class Outcome:
     # "ok", "input_error", "timeout", "crashed", "cancelled", "error", and
     # "unavailable": still unfinished when the service's drain time ran out.
     kind: str
+    #: Whether the worker was killed and replaced (a timeout or a cancel that did not
+    #: stop within the grace; a crash).
+    replaced: bool = False
     body: bytes = b""
     location: str = ""
     message: str = ""
@@ -77,6 +95,9 @@ class _Job:
     future: Future[Outcome] = field(default_factory=Future)
     vda5050: bool = False
     abandoned: bool = False
+    kind: str = "plan"
+    #: When the client left (time.monotonic), for the stop grace.
+    abandoned_at: float = 0.0
 
 
 def _check_limits(request: dict[str, Any], limits: dict[str, int]) -> None:
@@ -102,6 +123,38 @@ def _check_limits(request: dict[str, Any], limits: dict[str, int]) -> None:
         raise
 
 
+class _Stopped(BaseException):
+    """Raised in a worker's job at its deadline or when its client left.
+
+    A ``BaseException``, so that no ``except Exception`` of the planner or of a
+    library it calls turns the stop into an error of the request.
+    """
+
+
+# Whether the worker is inside a job: a stop signal that comes after the job (its
+# answer on its way) is ignored, not raised in the loop that waits for the next one.
+_busy = False
+
+
+def _stop_job(signum: int, frame: Any) -> None:
+    global _busy
+    if _busy:
+        _busy = False
+        raise _Stopped
+
+
+def _run_job(job: Any, budget: float) -> tuple[Any, ...]:
+    """Answer one job, stopped at ``budget`` seconds (or by the server's signal)."""
+    global _busy
+    _busy = True
+    signal.setitimer(signal.ITIMER_REAL, budget)
+    try:
+        return _answer(*job)
+    finally:
+        _busy = False
+        signal.setitimer(signal.ITIMER_REAL, 0)
+
+
 def _worker_main(conn: Connection, memory: int) -> None:
     """Serve jobs from the pipe until it closes (runs in the worker process)."""
     import nipath
@@ -111,10 +164,12 @@ def _worker_main(conn: Connection, memory: int) -> None:
     if memory:
         # After the imports, so that a small cap fails plans, not every start-up.
         resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+    signal.signal(signal.SIGALRM, _stop_job)
+    signal.signal(signal.SIGUSR1, _stop_job)
     conn.send(("ready",))
     while True:
         try:
-            raw, picture, limits, vda5050 = conn.recv()
+            raw, picture, limits, vda5050, kind, budget = conn.recv()
             request = _loads(raw)
         except (EOFError, OSError):
             return
@@ -122,7 +177,10 @@ def _worker_main(conn: Connection, memory: int) -> None:
             _out_of_memory(conn)
         full = False
         try:
-            conn.send(_answer(request, picture, limits, vda5050))
+            conn.send(_run_job((request, picture, limits, vda5050, kind), budget))
+        except _Stopped:
+            request = None
+            conn.send(("stopped",))
         except nipath.InputError as err:
             conn.send(("input_error", err.location, err.message))
         except MemoryError:
@@ -140,10 +198,44 @@ def _worker_main(conn: Connection, memory: int) -> None:
             _out_of_memory(conn)
 
 
-def _answer(request: Any, picture: bool, limits: Any, vda5050: bool) -> tuple[Any, ...]:
-    """Plan one request in the worker: the message for the server."""
+# A top-level key no request has: make_problem refuses it before it checks the map,
+# so that load_problem stops once the map has been read within the size limits.
+_MAP_ONLY = "\x00map-only"
+
+
+def _read_map(map_: Any, limits: dict[str, int]) -> dict[str, Any]:
+    """Read a map for ``POST /map`` within the size limits: the outline it answers.
+
+    The limits are checked while the map is read (``load_problem``; the outline reader
+    takes none), then the outline is read as the viewer draws it.
+    """
+    import nipath
+    from nipath.render import map_outline
+
+    if limits:
+        try:
+            _check_limits({"map": map_, _MAP_ONLY: True}, limits)
+        except nipath.InputError as err:
+            if err.location != _MAP_ONLY:
+                raise
+    outline = map_outline(map_)
+    if len(outline["obstacles"]) > limits.get("max_obstacles", len(outline["obstacles"])):
+        raise nipath.InputError(
+            "map",
+            f"{len(outline['obstacles'])} obstacles exceed the limit of "
+            f"{limits['max_obstacles']} (NIPATH_MAX_OBSTACLES)",
+        )
+    return outline
+
+
+def _answer(
+    request: Any, picture: bool, limits: Any, vda5050: bool, kind: str = "plan"
+) -> tuple[Any, ...]:
+    """Answer one job in the worker: the message for the server."""
     import nipath
 
+    if kind == "map":
+        return ("ok", orjson.dumps(_read_map(request.get("map"), limits)), 0, 0)
     if limits:
         _check_limits(request, limits)
     body = nipath.plan_json(request)
@@ -261,6 +353,9 @@ class PlanPool:
         Address-space cap of each worker process in bytes (0: none).
     on_restart : callable, optional
         Called whenever a worker is replaced (for metrics).
+    stop_grace : float, default 5.0
+        Seconds a worker has to stop a job past its budget, or after its client left,
+        before it is killed and replaced.
     """
 
     def __init__(
@@ -271,8 +366,10 @@ class PlanPool:
         *,
         memory: int = 0,
         on_restart: Callable[[], None] | None = None,
+        stop_grace: float = 5.0,
     ) -> None:
         self._ctx = mp.get_context("spawn")
+        self._grace = stop_grace
         self._queue: queue.Queue[_Job | None] = queue.Queue(maxsize=queue_size)
         self._on_queue = on_queue or (lambda depth: None)
         self._workers = [_Worker(self._ctx, memory) for _ in range(workers)]
@@ -320,16 +417,18 @@ class PlanPool:
         budget: float,
         limits: dict[str, int] | None = None,
         vda5050: bool = False,
+        kind: str = "plan",
     ) -> Future[Outcome]:
         """Queue a plan; raise :class:`QueueFull` at once if there is no room.
 
         ``limits`` (``max_obstacles``, ``max_vertices``) are checked in the worker once
         the map is read, for maps whose size is unknown before (SVG, GeoJSON).
         ``vda5050`` answers the VDA 5050 orders (:func:`nipath.to_vda5050`) instead.
+        ``kind="map"`` reads ``request["map"]`` into the outline ``POST /map`` answers.
         """
         if self._draining or self._closed:
             raise ShuttingDown
-        job = _Job(request, picture, budget, limits or {}, vda5050=vda5050)
+        job = _Job(request, picture, budget, limits or {}, vda5050=vda5050, kind=kind)
         self._jobs[job.future] = job  # before the queue: a driver may finish it at once
         try:
             self._queue.put_nowait(job)
@@ -340,18 +439,23 @@ class PlanPool:
         return job.future
 
     def abandon(self, future: Future[Outcome]) -> None:
-        """Drop a plan nobody waits for: from the queue, or by replacing its worker.
+        """Drop a plan nobody waits for: from the queue, or by stopping its worker.
 
-        A queued plan is skipped when its turn comes; a running one has its process
-        killed, which its driver thread sees at once and replaces.
+        A queued plan is skipped when its turn comes; a running one is signalled to
+        stop, and its driver kills the worker only if it has not stopped within the
+        stop grace.
         """
         job = self._jobs.get(future)
         if job is None or future.done():
             return
+        job.abandoned_at = time.monotonic()
         job.abandoned = True
         for worker in self._workers:
             if worker.job is job and worker.process.is_alive():
-                worker.process.kill()
+                try:
+                    os.kill(worker.process.pid, signal.SIGUSR1)
+                except ProcessLookupError:
+                    pass
 
     async def outcome(self, future: Future[Outcome], gone: Awaitable[object]) -> Outcome | None:
         """Wait for a plan, or for ``gone`` (the client leaving): then abandon it, None."""
@@ -455,14 +559,16 @@ class PlanPool:
         if conn is None or not worker.ready:
             return Outcome("crashed", message="the worker could not start")
         try:
-            conn.send((orjson.dumps(job.request), job.picture, job.limits, job.vda5050))
-            ready = conn.poll(job.budget)
+            message = (job.request, job.picture, job.limits, job.vda5050, job.kind, job.budget)
+            conn.send((orjson.dumps(message[0]), *message[1:]))
+            ready = self._wait(conn, job)
         except (OSError, EOFError):
             ready = True
         if not ready:
             worker.restart()
             worker.wait_ready()
-            return Outcome("timeout", seconds=time.perf_counter() - t0)
+            kind = "cancelled" if job.abandoned else "timeout"
+            return Outcome(kind, replaced=True, seconds=time.perf_counter() - t0)
         try:
             msg = conn.recv()
         except (EOFError, OSError):
@@ -471,12 +577,18 @@ class PlanPool:
             worker.restart()
             worker.wait_ready()
             kind = "cancelled" if job.abandoned else "crashed"
-            return Outcome(kind, message=f"exit code {code}", seconds=time.perf_counter() - t0)
+            return Outcome(
+                kind, message=f"exit code {code}", replaced=True, seconds=time.perf_counter() - t0
+            )
         elapsed = time.perf_counter() - t0
+        if msg[0] == "stopped":
+            return Outcome("cancelled" if job.abandoned else "timeout", seconds=elapsed)
         if msg[0] == "too_large":
             worker.restart()
             worker.wait_ready()
-            return Outcome("input_error", location="", message=TOO_LARGE, seconds=elapsed)
+            return Outcome(
+                "input_error", location="", message=TOO_LARGE, replaced=True, seconds=elapsed
+            )
         if msg[0] == "ok":
             counts = msg[4] if len(msg) > 4 else (0, 0, 0)
             return Outcome(
@@ -485,6 +597,22 @@ class PlanPool:
         if msg[0] == "input_error":
             return Outcome("input_error", location=msg[1], message=msg[2], seconds=elapsed)
         return Outcome("error", message=msg[1], seconds=elapsed)
+
+    def _wait(self, conn: Connection, job: _Job) -> bool:
+        """Wait for the worker's answer; False once it is late past the stop grace.
+
+        The worker stops itself at the budget; the server's own deadline is the budget
+        plus the grace, or the grace after the client left.
+        """
+        deadline = time.monotonic() + job.budget + self._grace
+        while True:
+            if job.abandoned:
+                deadline = min(deadline, job.abandoned_at + self._grace)
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return bool(conn.poll(0))
+            if conn.poll(min(left, _ABANDON_POLL)):
+                return True
 
     def close(self, timeout: float = 60.0) -> None:
         """Let queued plans finish (for at most ``timeout`` s), then stop the workers.
