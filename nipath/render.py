@@ -23,6 +23,7 @@ import numpy as np
 
 from nipath._types import FloatArray
 from nipath.io import load_problem, resolve_map
+from nipath.io.svg_page import svg_page
 from nipath.problem import Problem, check_map
 
 __all__ = [
@@ -391,8 +392,10 @@ def map_outline(map_: dict[str, Any]) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``{"obstacles": [[[x, y], ...], ...], "bounds": [...] or None, "y_up": bool}``;
-        ``y_up`` is False for SVG maps (drawn as in the drawing, y down).
+        ``{"obstacles": [[[x, y], ...], ...], "bounds": [...] or None, "y_up": bool,
+        "page": [x0, y0, x1, y1] or None}``; ``y_up`` is False for SVG maps (drawn as
+        in the drawing, y down), and ``page`` is an SVG map's page (its root
+        ``viewBox``, :func:`nipath.io.svg_page.svg_page`), None for other maps.
 
     Raises
     ------
@@ -411,10 +414,14 @@ def map_outline(map_: dict[str, Any]) -> dict[str, Any]:
     # Validated as a plan's map is: what /plan refuses is refused here too, and each
     # ring is the one the planner reads (no closing point, no repeated vertex).
     obstacles, bounds = check_map(resolved["map"], obstacle_names=names)
+    page = None
+    if _is_svg_map({"map": map_}) and isinstance(map_.get("svg"), str):
+        page = svg_page(map_["svg"], units=str(map_.get("units", "user")))
     return {
         "obstacles": [o.tolist() for o in obstacles],
         "bounds": None if bounds is None else list(bounds),
         "y_up": not _is_svg_map({"map": map_}),
+        "page": None if page is None else list(page),
     }
 
 

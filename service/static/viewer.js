@@ -4,8 +4,37 @@
 "use strict";
 
 const NS = "http://www.w3.org/2000/svg";
-// A colour-blind-safe palette; paths take the colour of their wave.
-const PALETTE = ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#8c6d1f", "#000000"];
+// One colour per robot: the same list as nipath.render.robot_colours (the first twelve
+// fixed and colour-blind-safe, then golden-angle hues, all different).
+const PALETTE = ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00",
+  "#332288", "#117733", "#882255", "#44aa99", "#999933", "#aa4499"];
+
+function hslHex(hue, sat, light) {
+  const c = (1 - Math.abs(2 * light - 1)) * sat;
+  const h = (((hue % 360) + 360) % 360) / 60;
+  const x = c * (1 - Math.abs((h % 2) - 1));
+  const rgb = [[c, x, 0], [x, c, 0], [0, c, x], [0, x, c], [x, 0, c], [c, 0, x]][Math.floor(h) % 6];
+  const m = light - c / 2;
+  return "#" + rgb.map((v) => Math.floor((v + m) * 255 + 0.5).toString(16).padStart(2, "0")).join("");
+}
+
+function robotColours(n) {
+  const out = PALETTE.slice(0, n);
+  const seen = new Set(out);
+  for (let i = PALETTE.length; i < n; i++) {
+    let hue = i * 137.508;
+    let light = [0.32, 0.45, 0.58][i % 3];
+    let colour = hslHex(hue, 0.7, light);
+    while (seen.has(colour)) {
+      hue += 7.3;
+      light = 0.25 + ((light - 0.25 + 0.013) % 0.4);
+      colour = hslHex(hue, 0.7, light);
+    }
+    seen.add(colour);
+    out.push(colour);
+  }
+  return out;
+}
 const DISCARD = "#d00000";
 // The reasons of the response in words (the same sentences as nipath.render.REASON_TEXT).
 const REASON_TEXT = {
@@ -15,6 +44,11 @@ const REASON_TEXT = {
   not_certified: "the verifier rejected its path, so it was taken out",
 };
 const MAP_PX = 800;
+const LABEL_SIZE = 11;
+// Where a label may go round its point (as nipath.render.place_labels): beside it first,
+// then further out, joined to its point by a leader line.
+const LABEL_RINGS = [7, 16, 28, 44, 64];
+const LABEL_DIRECTIONS = [[1, -1], [1, 1], [-1, -1], [-1, 1], [1, 0], [-1, 0], [0, -1], [0, 1]];
 const MARGIN = { left: 56, top: 16, right: 16, bottom: 44 };
 
 const state = {
@@ -27,12 +61,16 @@ const state = {
   requestBody: null,
   vda5050: false,
   extra: {},        // fields of a loaded request that the form does not show (motion, ...)
+  view: null,       // {x0, y0, x1, y1} in map units once zoomed or panned; null: fit
   t: 0,             // the time slider, s
   playing: null,    // the animation frame of Play, while it plays
+  dragged: false,   // the pointer moved between down and up: a pan, not a click
 };
 // What the form sets: everything else of a loaded request is kept as it was.
 const FORM_FIELDS = ["map", "robots", "turning_radius", "robot_radius", "clearance", "max_attempts",
   "smoothing", "strategy", "order", "waves"];
+// The fields of motion the form shows; any other field of a loaded motion is kept.
+const MOTION_FIELDS = ["max_speed", "max_accel", "max_decel", "max_lateral_accel", "units_per_meter"];
 const DEFAULT_MOTION = { max_speed: 1.5, max_accel: 0.5 };
 
 const $ = (id) => document.getElementById(id);
@@ -89,22 +127,25 @@ function padded(b, frac) {
   return { x0: b.x0 - pad, y0: b.y0 - pad, x1: b.x1 + pad, y1: b.y1 + pad };
 }
 
-function extent() {
-  // The frame is the map's bounds (or its obstacles, with room around them to place
-  // robots), grown only for robots outside it: it does not move while clicking.
+function fitExtent() {
+  // Everything there is to see: the bounds, the drawing's page (an SVG map's viewBox),
+  // the obstacles, every robot and every planned path, with a margin round it all.
   const o = state.outline;
-  let base = null;
-  if (o && o.bounds) base = padded({ x0: o.bounds[0], y0: o.bounds[1], x1: o.bounds[2], y1: o.bounds[3] }, 0.03);
-  else if (o && o.obstacles.length) base = padded(bbox(o.obstacles.flat()), 0.08);
-  const pts = state.robots.flatMap((r) => [r.source, r.destination]);
+  const pts = [];
+  if (o && o.bounds) pts.push([o.bounds[0], o.bounds[1]], [o.bounds[2], o.bounds[3]]);
+  if (o && o.page) pts.push([o.page[0], o.page[1]], [o.page[2], o.page[3]]);
+  if (o) for (const poly of o.obstacles) for (const p of poly) pts.push(p);
+  for (const r of state.robots) pts.push(r.source, r.destination);
   if (state.pending) pts.push(state.pending);
-  if (!pts.length) return base || { x0: 0, y0: 0, x1: 100, y1: 100 };
-  const robots = padded(bbox(pts), 0.03);
-  if (!base) return robots;
-  return {
-    x0: Math.min(base.x0, robots.x0), y0: Math.min(base.y0, robots.y0),
-    x1: Math.max(base.x1, robots.x1), y1: Math.max(base.y1, robots.y1),
-  };
+  for (const ft of state.response ? state.response.features : []) {
+    for (const seg of (ft.properties && ft.properties.segments) || []) for (const p of seg.points) pts.push(p);
+  }
+  if (!pts.length) return { x0: 0, y0: 0, x1: 100, y1: 100 };
+  return padded(bbox(pts), 0.04);
+}
+
+function extent() {
+  return state.view || fitExtent();
 }
 
 function makeFrame() {
@@ -141,6 +182,7 @@ function round(v) {
 // ----- drawing ---------------------------------------------------------------------------
 
 function drawAxes(svg, f) {
+  // Ticks of the part of the map in view (the frame's extent, whatever the zoom).
   const g = el("g", { id: "axes", stroke: "#444", fill: "#333", "font-size": 11 }, svg);
   el("rect", { x: MARGIN.left, y: MARGIN.top, width: f.width, height: f.height, fill: "none" }, g);
   for (const axis of ["x", "y"]) {
@@ -208,12 +250,15 @@ function draw() {
   el("rect", { x: 0, y: 0, width: w, height: h, fill: "white" }, svg);
   drawAxes(svg, f);
   const o = state.outline;
+  const clip = el("clipPath", { id: "plot-clip" }, el("defs", {}, svg));
+  el("rect", { x: MARGIN.left, y: MARGIN.top, width: f.width, height: f.height }, clip);
+  const plot = el("g", { id: "plot", "clip-path": "url(#plot-clip)" }, svg);
   if (o && o.bounds) {
     const [bx0, by0, bx1, by1] = o.bounds;
     const pts = [[bx0, by0], [bx1, by0], [bx1, by1], [bx0, by1]].map((p) => f.px(...p).join(",")).join(" ");
-    el("polygon", { id: "bounds", points: pts, fill: "none", stroke: "#888", "stroke-dasharray": "6 3" }, svg);
+    el("polygon", { id: "bounds", points: pts, fill: "none", stroke: "#888", "stroke-dasharray": "6 3" }, plot);
   }
-  const og = el("g", { id: "obstacles", fill: "#bdbdbd", stroke: "#666" }, svg);
+  const og = el("g", { id: "obstacles", fill: "#bdbdbd", stroke: "#666" }, plot);
   if (o) {
     for (const poly of o.obstacles) {
       el("polygon", { points: poly.map((p) => f.px(p[0], p[1]).join(",")).join(" ") }, og);
@@ -221,15 +266,14 @@ function draw() {
   }
   const features = state.response ? state.response.features : [];
   const byId = new Map(features.map((ft) => [ft.id, ft.properties]));
-  const waves = features.some((ft) => ft.properties && Number.isInteger(ft.properties.wave));
+  const colours = robotColours(state.robots.length);
   const req = state.requestBody || {};
   const radius = Number(req.robot_radius || 0);
   const halfSep = radius + Number(req.clearance || 0) / 2;
-  const rg = el("g", { id: "robots-layer" }, svg);
+  const rg = el("g", { id: "robots-layer" }, plot);
   state.robots.forEach((robot, i) => {
     const props = byId.get(robot.id);
-    let colour = PALETTE[i % PALETTE.length];
-    if (waves) colour = props && Number.isInteger(props.wave) ? PALETTE[(props.wave - 1) % PALETTE.length] : DISCARD;
+    const colour = colours[i];
     const planned = props && props.status === "planned" && props.segments;
     const g = el("g", { class: "robot " + (props ? props.status : "pending") }, rg);
     g.dataset.robot = robot.id;
@@ -265,16 +309,71 @@ function draw() {
     const [dx, dy] = f.px(...robot.destination);
     el("circle", { class: "source", cx: sx, cy: sy, r: 5, fill: colour, stroke: "white" }, g);
     el("rect", { class: "destination", x: dx - 4.5, y: dy - 4.5, width: 9, height: 9, fill: colour, stroke: "white" }, g);
-    el("text", { x: sx + 7, y: sy - 7, "font-size": 11 }, g).textContent = robot.id;
     g.addEventListener("mouseenter", () => highlight(robot, props, g));
     g.addEventListener("mouseleave", () => highlight(null));
   });
-  drawRobotsAt(svg, f, features, radius);
+  drawLabels(plot, f);
+  drawRobotsAt(plot, f, features, radius, colours);
   if (state.pending) {
     const [px, py] = f.px(...state.pending);
-    el("circle", { id: "pending-source", cx: px, cy: py, r: 5, fill: "none", stroke: "#333", "stroke-width": 2 }, svg);
+    el("circle", { id: "pending-source", cx: px, cy: py, r: 5, fill: "none", stroke: "#333", "stroke-width": 2 }, plot);
   }
   svg.__frame = f;
+}
+
+function overlaps(a, b) {
+  return a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+}
+
+// Label every source and destination in view with its robot's id: each label takes the
+// first place round its point (nearest first) that stays in the plot and overlaps no
+// label placed before it and no robot's marker; one placed away gets a leader line.
+// Sources go first. A label with no place is left out (the tooltip names the robot).
+function drawLabels(parent, f) {
+  const layer = el("g", { id: "labels", "font-size": LABEL_SIZE }, parent);
+  const area = [MARGIN.left, MARGIN.top, MARGIN.left + f.width, MARGIN.top + f.height];
+  const ends = [];
+  for (const key of ["source", "destination"]) {
+    for (const robot of state.robots) {
+      const [x, y] = f.px(...robot[key]);
+      if (x >= area[0] && x <= area[2] && y >= area[1] && y <= area[3]) ends.push({ robot, key, x, y });
+    }
+  }
+  const placed = ends.map((p) => [p.x - 5, p.y - 5, p.x + 5, p.y + 5]);
+  const h = 1.25 * LABEL_SIZE;
+  for (const p of ends) {
+    const text = el("text", { class: "label" }, layer);
+    text.textContent = p.robot.id;
+    text.dataset.robot = p.robot.id;
+    text.dataset.end = p.key;
+    // the real width of the text as drawn, plus a pixel of room each side
+    const w = text.getComputedTextLength() + 2;
+    let box = null;
+    search: for (const ring of LABEL_RINGS) {
+      for (const [dx, dy] of LABEL_DIRECTIONS) {
+        const x0 = dx > 0 ? p.x + ring : dx < 0 ? p.x - ring - w : p.x - w / 2;
+        const y0 = dy > 0 ? p.y + ring : dy < 0 ? p.y - ring - h : p.y - h / 2;
+        const b = [x0, y0, x0 + w, y0 + h];
+        if (b[0] < area[0] || b[1] < area[1] || b[2] > area[2] || b[3] > area[3]) continue;
+        if (placed.some((q) => overlaps(b, q))) continue;
+        box = b;
+        break search;
+      }
+    }
+    if (!box) {
+      text.remove();
+      continue;
+    }
+    placed.push(box);
+    text.setAttribute("x", box[0] + 1);
+    text.setAttribute("y", box[3] - 0.25 * LABEL_SIZE);
+    const nx = Math.min(Math.max(p.x, box[0]), box[2]), ny = Math.min(Math.max(p.y, box[1]), box[3]);
+    if (Math.hypot(nx - p.x, ny - p.y) > LABEL_RINGS[0] * 1.5) {
+      const line = el("line", { class: "leader", x1: p.x, y1: p.y, x2: nx, y2: ny, stroke: "#777", "stroke-width": 0.8 });
+      line.dataset.robot = p.robot.id;
+      layer.insertBefore(line, layer.firstChild);
+    }
+  }
 }
 
 // ----- time ---------------------------------------------------------------------------------
@@ -325,7 +424,7 @@ function positionAt(props, t) {
   return { xy: [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])], holding };
 }
 
-function drawRobotsAt(svg, f, features, radius) {
+function drawRobotsAt(svg, f, features, radius, colours) {
   const clock = $("clock");
   if (!timed()) {
     clock.hidden = true;
@@ -339,14 +438,15 @@ function drawRobotsAt(svg, f, features, radius) {
   $("time-label").textContent = `t = ${state.t.toFixed(1)} s of ${makespan.toFixed(1)} s`;
   const layer = el("g", { id: "moving" }, svg);
   const r = Math.max(5, radius * f.scale);
-  features.forEach((ft, i) => {
+  const index = new Map(state.robots.map((r, i) => [r.id, i]));
+  features.forEach((ft) => {
     const props = ft.properties;
     if (props.status !== "planned" || !ft.geometry) return;
     props.geometry_coordinates = ft.geometry.coordinates;
     const at = positionAt(props, state.t);
     if (!at) return;
     const [x, y] = f.px(at.xy[0], at.xy[1]);
-    const colour = PALETTE[i % PALETTE.length];
+    const colour = colours[index.get(ft.id)] || DISCARD;
     const c = el("circle", { class: at.holding ? "robot-now holding" : "robot-now", cx: x, cy: y, r,
       fill: at.holding ? "white" : colour, stroke: colour, "stroke-width": 2 }, layer);
     if (at.holding) c.setAttribute("stroke-dasharray", "3 2");
@@ -394,9 +494,24 @@ function highlight(robot, props, group) {
 function renderRobots() {
   const list = $("robots");
   while (list.firstChild) list.removeChild(list.firstChild);
+  const colours = robotColours(state.robots.length);
+  const byId = new Map((state.response ? state.response.features : []).map((ft) => [ft.id, ft.properties || {}]));
   state.robots.forEach((r, i) => {
     const li = document.createElement("li");
-    li.textContent = `${r.id}: (${round(r.source[0])}, ${round(r.source[1])}) → (${round(r.destination[0])}, ${round(r.destination[1])})`;
+    li.dataset.robot = r.id;
+    const swatch = document.createElement("i");
+    swatch.className = "swatch";
+    swatch.style.background = colours[i];
+    const text = document.createElement("span");
+    text.textContent = `${r.id}: (${round(r.source[0])}, ${round(r.source[1])}) → (${round(r.destination[0])}, ${round(r.destination[1])})`;
+    li.append(swatch, text);
+    const props = byId.get(r.id);
+    if (props) {
+      const what = document.createElement("span");
+      what.className = "wave";
+      what.textContent = Number.isInteger(props.wave) ? ` · wave ${props.wave}` : ` · ${props.status}`;
+      li.appendChild(what);
+    }
     const del = document.createElement("button");
     del.type = "button";
     del.textContent = "×";
@@ -487,6 +602,7 @@ async function loadMap(map, name) {
     return false;
   }
   state.outline = await resp.json();
+  state.view = null;
   state.map = map;
   state.mapName = name;
   state.response = null;
@@ -508,6 +624,32 @@ function applyRequest(req) {
   state.extra = {};
   for (const [k, v] of Object.entries(req)) if (!FORM_FIELDS.includes(k)) state.extra[k] = v;
   $("timing").checked = Boolean(req.motion);
+  for (const k of MOTION_FIELDS) {
+    const v = req.motion && req.motion[k];
+    $("motion-" + k).value = v === undefined || v === null ? "" : v;
+  }
+  if (!req.motion) {
+    $("motion-max_speed").value = DEFAULT_MOTION.max_speed;
+    $("motion-max_accel").value = DEFAULT_MOTION.max_accel;
+  }
+  showMotion();
+  state.view = null;
+}
+
+function showMotion() {
+  $("motion").hidden = !$("timing").checked;
+}
+
+// The motion sent: the loaded request's motion, with every field the form shows as the
+// form has it (a blank field is left out: the service's default).
+function motionFromForm() {
+  const motion = { ...(state.extra.motion || {}) };
+  for (const k of MOTION_FIELDS) {
+    const text = $("motion-" + k).value.trim();
+    if (text === "") delete motion[k];
+    else motion[k] = Number(text);
+  }
+  return motion;
 }
 
 async function readFile(file) {
@@ -546,6 +688,10 @@ function nextId() {
 }
 
 function onCanvasClick(event) {
+  if (state.dragged) {
+    state.dragged = false;  // the end of a pan, not a click
+    return;
+  }
   if (!state.outline) {
     showError("Load a map first.");
     return;
@@ -571,6 +717,71 @@ function onCanvasClick(event) {
   refresh();
 }
 
+// ----- zoom and pan -----------------------------------------------------------------------
+
+function svgPoint(event) {
+  const svg = $("canvas");
+  const pt = svg.createSVGPoint();
+  pt.x = event.clientX;
+  pt.y = event.clientY;
+  return pt.matrixTransform(svg.getScreenCTM().inverse());
+}
+
+// Zoom by `factor` (> 1 zooms in) round the map point under (u, v), in the canvas's pixels.
+function zoomAt(u, v, factor) {
+  const f = $("canvas").__frame;
+  if (!f) return;
+  const [mx, my] = f.map(u, v);
+  const e = f.e;
+  state.view = {
+    x0: mx - (mx - e.x0) / factor, x1: mx + (e.x1 - mx) / factor,
+    y0: my - (my - e.y0) / factor, y1: my + (e.y1 - my) / factor,
+  };
+  draw();
+}
+
+function onWheel(event) {
+  if (!state.outline) return;
+  event.preventDefault();
+  const local = svgPoint(event);
+  zoomAt(local.x, local.y, Math.pow(1.0015, -event.deltaY));
+}
+
+function onPointerDown(event) {
+  if (event.button !== 0 || !state.outline) return;
+  const start = svgPoint(event);
+  const e0 = { ...$("canvas").__frame.e };
+  const scale = $("canvas").__frame.scale;
+  const yUp = $("canvas").__frame.yUp;
+  let moved = false;
+  const move = (ev) => {
+    const now = svgPoint(ev);
+    const du = now.x - start.x, dv = now.y - start.y;
+    if (!moved && Math.hypot(du, dv) < 4) return;
+    moved = true;
+    const dx = du / scale, dy = (yUp ? -dv : dv) / scale;
+    state.view = { x0: e0.x0 - dx, x1: e0.x1 - dx, y0: e0.y0 - dy, y1: e0.y1 - dy };
+    draw();
+  };
+  const up = () => {
+    window.removeEventListener("pointermove", move);
+    window.removeEventListener("pointerup", up);
+    state.dragged = moved;
+  };
+  window.addEventListener("pointermove", move);
+  window.addEventListener("pointerup", up);
+}
+
+function zoomCentre(factor) {
+  const f = $("canvas").__frame;
+  if (f) zoomAt(MARGIN.left + f.width / 2, MARGIN.top + f.height / 2, factor);
+}
+
+function fitView() {
+  state.view = null;
+  draw();
+}
+
 // ----- planning -----------------------------------------------------------------------------
 
 function numberField(id) {
@@ -592,7 +803,7 @@ function buildRequest() {
   };
   if ($("order").value) req.order = $("order").value;
   const extra = { ...state.extra };
-  if ($("timing").checked) extra.motion = extra.motion || DEFAULT_MOTION;
+  if ($("timing").checked) extra.motion = motionFromForm();
   else delete extra.motion;
   return { ...extra, ...req };
 }
@@ -671,6 +882,12 @@ function setup() {
     if (e.dataTransfer.files[0]) onMapFile(e.dataTransfer.files[0]);
   });
   $("canvas").addEventListener("click", onCanvasClick);
+  $("canvas").addEventListener("wheel", onWheel, { passive: false });
+  $("canvas").addEventListener("pointerdown", onPointerDown);
+  $("fit").addEventListener("click", fitView);
+  $("zoom-in").addEventListener("click", () => zoomCentre(1.5));
+  $("zoom-out").addEventListener("click", () => zoomCentre(1 / 1.5));
+  $("timing").addEventListener("change", showMotion);
   $("clear-robots").addEventListener("click", () => {
     state.robots = [];
     state.pending = null;

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from playwright.sync_api import expect, sync_playwright
 
-from nipath.render import REASON_TEXT
+from nipath.render import REASON_TEXT, robot_colours
 from tests.e2e.server import Server
 
 pytestmark = pytest.mark.slow
@@ -237,10 +237,7 @@ def test_dropping_a_map_on_the_page_loads_it(page, server):
     assert page.locator("#obstacles polygon").count() > 0
 
 
-PALETTE = ["#0072b2", "#e69f00", "#009e73", "#cc79a7", "#56b4e9", "#d55e00", "#8c6d1f", "#000000"]
-
-
-def test_paths_take_the_colour_of_their_wave(page, server, tmp_path):
+def test_every_robot_has_its_own_colour_the_same_as_the_picture(page, server, tmp_path):
     request = {
         "map": {"obstacles": [[[20, 10], [30, 10], [30, 20], [20, 20]]], "bounds": [0, 0, 50, 30]},
         "robots": [
@@ -260,16 +257,159 @@ def test_paths_take_the_colour_of_their_wave(page, server, tmp_path):
     assert page.is_checked("#waves")
     page.click("#plan")
     expect(page.locator("#summary")).to_have_attribute("data-planned", re.compile(r"^\d+$"))
-    waves = dict(page.evaluate("state.response.features.map(f => [f.id, f.properties.wave])"))
-    has_waves = any(w is not None for w in waves.values())
-    assert ("wave" in page.text_content("#summary")) == has_waves
+    colours = robot_colours(3)
     index = {r["id"]: i for i, r in enumerate(request["robots"])}
+    for group in page.locator("#robots-layer .robot").all():
+        rid = group.get_attribute("data-robot")
+        assert group.locator("circle.source").get_attribute("fill") == colours[index[rid]]
     for group in page.locator("#robots-layer .robot.planned").all():
         rid = group.get_attribute("data-robot")
-        stroke = group.locator("path.route").get_attribute("stroke")
-        # by wave when the response has waves, else one colour per robot
-        k = waves[rid] - 1 if has_waves else index[rid]
-        assert stroke == PALETTE[k % len(PALETTE)], (rid, waves)
+        assert group.locator("path.route").get_attribute("stroke") == colours[index[rid]]
+    # the wave is a number in the robot list and in the tooltip
+    waves = dict(page.evaluate("state.response.features.map(f => [f.id, f.properties.wave])"))
+    for rid, wave in waves.items():
+        item = page.locator(f"#robots li[data-robot='{rid}']")
+        if wave is not None:
+            expect(item).to_contain_text(f"wave {wave}")
+            title = page.locator(f"#robots-layer .robot[data-robot='{rid}'] title").text_content()
+            assert f"wave {wave}" in title
+
+
+def test_twenty_robots_get_the_colours_of_the_picture(page, server, tmp_path):
+    request = {
+        "map": {"obstacles": [], "bounds": [0, 0, 40, 12]},
+        "robots": [
+            {"id": f"amr-{i}", "source": [1 + 2 * i, 1], "destination": [1 + 2 * i, 11]}
+            for i in range(20)
+        ],
+    }
+    path = tmp_path / "twenty.json"
+    path.write_text(json.dumps(request))
+    page.goto(server.url + "/")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#request-file", str(path))
+    expect(page.locator("#robots li")).to_have_count(20)
+    fills = page.locator("#robots-layer circle.source").evaluate_all(
+        "cs => cs.map(c => c.getAttribute('fill'))"
+    )
+    # the viewer's colours are the picture's: nipath.render.robot_colours, all different
+    assert fills == robot_colours(20)
+    assert page.evaluate("robotColours(400)") == robot_colours(400)
+
+
+def label_boxes(page):
+    return page.locator("#labels text.label").evaluate_all(
+        """ts => ts.map(t => { const b = t.getBBox();
+            return [b.x, b.y, b.x + b.width, b.y + b.height, t.dataset.robot, t.dataset.end]; })"""
+    )
+
+
+def test_no_two_labels_overlap_on_a_crowded_floor(page, server, tmp_path):
+    # eight chargers side by side, closer together than a label is wide
+    request = {
+        "map": {"obstacles": [[[10, 4], [20, 4], [20, 6], [10, 6]]], "bounds": [0, 0, 30, 10]},
+        "robots": [
+            {"id": f"chg-{i}", "source": [1 + 0.2 * i, 1], "destination": [28, 2 + 0.9 * i]}
+            for i in range(8)
+        ],
+    }
+    path = tmp_path / "crowded.json"
+    path.write_text(json.dumps(request))
+    page.goto(server.url + "/")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#request-file", str(path))
+    expect(page.locator("#robots li")).to_have_count(8)
+    boxes = label_boxes(page)
+    assert {(b[4], b[5]) for b in boxes} == {
+        (f"chg-{i}", end) for i in range(8) for end in ("source", "destination")
+    }
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1 :]:
+            assert not (a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]), (a, b)
+    assert page.locator("#labels line.leader").count() > 0
+
+
+def frame_extent(page):
+    return page.evaluate(
+        "(() => { const e = document.getElementById('canvas').__frame.e;"
+        " return [e.x0, e.y0, e.x1, e.y1]; })()"
+    )
+
+
+def test_the_first_view_holds_the_drawing_and_every_robot(page, server, tmp_path):
+    page.goto(server.url + "/")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#map-file", str(ROOT / "examples" / "warehouse.svg"))
+    expect(page.locator("#map-status")).to_contain_text("obstacles")
+    # before any robot: the drawing's whole page (viewBox 0 0 200 120), docks included
+    x0, y0, x1, y1 = frame_extent(page)
+    assert x0 < 0 and y0 < 0 and x1 > 200 and y1 > 120
+    # a dock at x = 5 can be clicked where it is
+    click_map(page, 5, 10)
+    click_map(page, 195, 30)
+    first = page.text_content("#robots li")
+    numbers = [float(v) for v in re.findall(r"-?\d+(?:\.\d+)?", first.split(":", 1)[1])]
+    assert numbers == pytest.approx([5, 10, 195, 30], abs=0.5), first
+    # a request whose robots stand outside the map's bounds: the view holds them too
+    request = dict(WALLED, robots=[*WALLED["robots"]])
+    request["map"] = {"obstacles": WALLED["map"]["obstacles"]}
+    request["robots"] = [
+        {"id": "far", "source": [-30, 5], "destination": [1, 1]},
+        {"id": "up", "source": [9, 40], "destination": [3, 3]},
+    ]
+    path = tmp_path / "outside.json"
+    path.write_text(json.dumps(request))
+    page.set_input_files("#request-file", str(path))
+    expect(page.locator("#robots li")).to_have_count(2)
+    x0, y0, x1, y1 = frame_extent(page)
+    assert x0 < -30 and y1 > 40 and x1 > 9 and y0 < 0
+    for c in page.locator("#robots-layer circle, #robots-layer rect").all():
+        box = c.bounding_box()
+        wrap = page.locator("#canvas").bounding_box()
+        assert (
+            box is not None
+            and wrap["x"] <= box["x"]
+            and box["x"] + box["width"] <= wrap["x"] + wrap["width"]
+        )
+
+
+def test_zoom_with_the_wheel_and_pan_with_a_drag(page, server):
+    page.goto(server.url + "/")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#map-file", str(ROOT / "examples" / "warehouse.svg"))
+    expect(page.locator("#map-status")).to_contain_text("obstacles")
+    before = frame_extent(page)
+    box = page.locator("#canvas").bounding_box()
+    # whole pixels: the events carry the pointer's position in whole pixels
+    cx, cy = round(box["x"] + box["width"] / 2), round(box["y"] + box["height"] / 2)
+    page.mouse.move(cx, cy)
+    page.mouse.wheel(0, -400)  # wheel up: zoom in round the pointer
+    zoomed = frame_extent(page)
+    assert zoomed[2] - zoomed[0] < 0.7 * (before[2] - before[0])
+
+    # the map point under the pointer stays under it
+    def under(u, v):
+        return page.evaluate(
+            """([u, v]) => { const svg = document.getElementById('canvas');
+                const pt = svg.createSVGPoint(); pt.x = u; pt.y = v;
+                const l = pt.matrixTransform(svg.getScreenCTM().inverse());
+                return svg.__frame.map(l.x, l.y); }""",
+            [u, v],
+        )
+
+    here = under(cx, cy)
+    page.mouse.wheel(0, -200)
+    assert under(cx, cy) == pytest.approx(here, abs=1e-6 * (before[2] - before[0]))
+    # a drag pans: the point under the pointer follows it, and no robot is placed
+    grabbed = under(cx, cy)
+    page.mouse.down()
+    page.mouse.move(cx + 120, cy + 60, steps=6)
+    page.mouse.up()
+    assert under(cx + 120, cy + 60) == pytest.approx(grabbed, abs=1e-6 * (before[2] - before[0]))
+    assert page.locator("#robots li").count() == 0
+    assert page.locator("#pending-source").count() == 0
+    page.click("#fit")
+    assert frame_extent(page) == pytest.approx(before)
 
 
 TIMED = {
@@ -328,3 +468,54 @@ def test_the_time_slider_moves_the_robots_and_shows_who_holds(page, server, tmp_
     # the request that was sent kept the fields the form does not show
     sent = page.evaluate("JSON.stringify(state.requestBody)")
     assert json.loads(sent)["vda5050"] == {"manufacturer": "acme"}
+
+
+FLEET = {
+    "map": {"obstacles": [[[8, -3], [12, -3], [12, 3], [8, 3]]], "bounds": [-2, -12, 22, 12]},
+    "robots": [
+        {"id": "a", "source": [0, 0], "destination": [20, 0]},
+        {"id": "b", "source": [0, 6], "destination": [20, 6]},
+    ],
+    "robot_radius": 0.4,
+    "turning_radius": 1,
+    "motion": {"max_speed": 1.2, "max_accel": 0.4, "max_decel": 0.8, "units_per_meter": 1},
+    "vda5050": {
+        "manufacturer": "acme",
+        "map_id": "hall-3",
+        "serial_numbers": {"a": "SN-A", "b": "SN-B"},
+    },
+}
+
+
+def test_a_loaded_request_keeps_motion_and_vda5050_to_the_orders(page, server, tmp_path):
+    path = tmp_path / "fleet.json"
+    path.write_text(json.dumps(FLEET))
+    page.goto(server.url + "/")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#request-file", str(path))
+    expect(page.locator("#robots li")).to_have_count(2)
+    # the motion is shown, as loaded
+    expect(page.locator("#motion")).to_be_visible()
+    assert page.input_value("#motion-max_speed") == "1.2"
+    assert page.input_value("#motion-max_decel") == "0.8"
+    page.click("#plan")
+    expect(page.locator("#summary")).to_have_attribute("data-planned", "2")
+    sent = json.loads(page.evaluate("JSON.stringify(state.requestBody)"))
+    assert sent["motion"] == FLEET["motion"] and sent["vda5050"] == FLEET["vda5050"]
+    response = page.evaluate("state.response")
+    assert response["summary"]["makespan_s"] > 0
+    assert all(f["properties"]["start_s"] is not None for f in response["features"])
+    with page.expect_download() as dl:
+        page.click("#download-vda")
+    orders = json.loads(Path(dl.value.path()).read_text())["orders"]
+    assert {o["order"]["serialNumber"] for o in orders} == {"SN-A", "SN-B"}
+    for o in orders:
+        assert o["order"]["manufacturer"] == "acme"
+        assert o["order"]["nodes"][0]["nodePosition"]["mapId"] == "hall-3"
+        assert all(e["maxSpeed"] == pytest.approx(1.2) for e in o["order"]["edges"])
+    # a field changed in the form is sent as changed, the others as loaded
+    page.fill("#motion-max_speed", "0.9")
+    page.click("#plan")
+    page.wait_for_function("state.requestBody.motion.max_speed === 0.9")
+    sent = json.loads(page.evaluate("JSON.stringify(state.requestBody)"))
+    assert sent["motion"] == {**FLEET["motion"], "max_speed": 0.9}
