@@ -94,14 +94,20 @@ def summary_line(body: dict[str, Any]) -> str:
         parts.append(f"strategy {s['strategy']}")
     if s.get("waves") is not None:
         parts.append(f"{s['waves']} wave{'s' if s['waves'] != 1 else ''}")
+    if isinstance(s.get("makespan_s"), int | float):
+        parts.append(f"makespan {s['makespan_s']:.1f} s")
     total = (s.get("timings_ms") or {}).get("total")
     if total is not None:
         parts.append(f"{total:.0f} ms")
     return "; ".join(parts)
 
 
+def _seconds(value: Any) -> str:
+    return f"{value:.1f}" if isinstance(value, int | float) else "-"
+
+
 def robot_table(body: dict[str, Any]) -> str:
-    """Format a response as a table: robot, status, reason in words, length, wave.
+    """Format a response as a table: robot, status, length, wave, times, reason in words.
 
     Parameters
     ----------
@@ -111,34 +117,51 @@ def robot_table(body: dict[str, Any]) -> str:
     Returns
     -------
     str
-        One line per robot under a header, without a final newline.
+        One line per robot under a header, without a final newline.  A timed response
+        (one with ``motion``) has ``start_s`` (when the robot sets off) and
+        ``arrive_s`` (when it stands at its destination) columns, in seconds from the
+        first start; the latest arrival is the plan's makespan.
+
+    Examples
+    --------
+    >>> body = {"summary": {"makespan_s": 12.5}, "features": [{"id": "a", "properties": {
+    ...     "status": "planned", "length": 9.0, "wave": 1, "start_s": 2.0,
+    ...     "duration_s": 10.5}}]}
+    >>> print(robot_table(body))
+    robot  status   length  wave  start_s  arrive_s  reason
+    a      planned    9.00     1      2.0      12.5  -
     """
-    rows = [("robot", "status", "length", "wave", "reason")]
+    timed = isinstance((body.get("summary") or {}).get("makespan_s"), int | float)
+    head = ["robot", "status", "length", "wave"]
+    rows = [[*head, *(["start_s", "arrive_s"] if timed else []), "reason"]]
     for f in body["features"]:
         p = f.get("properties") or {}
         length = p.get("length")
         wave = p.get("wave")
-        rows.append(
-            (
-                str(f.get("id", p.get("robot_id", ""))),
-                str(p.get("status", "")),
-                "-" if length is None else f"{length:.2f}",
-                "-" if wave is None else str(wave),
-                "; ".join(
-                    t
-                    for t in (reason_text(p.get("reason")), blocked_text(p.get("blocked_by")))
-                    if t
-                )
-                or "-",
+        row = [
+            str(f.get("id", p.get("robot_id", ""))),
+            str(p.get("status", "")),
+            "-" if length is None else f"{length:.2f}",
+            "-" if wave is None else str(wave),
+        ]
+        if timed:
+            start, duration = p.get("start_s"), p.get("duration_s")
+            arrive = (
+                start + duration
+                if isinstance(start, int | float) and isinstance(duration, int | float)
+                else None
             )
+            row += [_seconds(start), _seconds(arrive)]
+        reason = "; ".join(
+            t for t in (reason_text(p.get("reason")), blocked_text(p.get("blocked_by"))) if t
         )
-    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+        rows.append([*row, reason or "-"])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]) - 1)]
     lines = []
     for r in rows:
-        lines.append(
-            f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:>{widths[2]}}  "
-            f"{r[3]:>{widths[3]}}  {r[4]}".rstrip()
-        )
+        cells = [f"{r[0]:<{widths[0]}}", f"{r[1]:<{widths[1]}}"]
+        cells += [f"{c:>{w}}" for c, w in zip(r[2:-1], widths[2:], strict=True)]
+        lines.append("  ".join([*cells, r[-1]]).rstrip())
     return "\n".join(lines)
 
 
@@ -207,6 +230,90 @@ def _planning_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="plan the robots left over in further waves",
     )
+    parser.add_argument(
+        "--turning-radius",
+        type=_non_negative,
+        metavar="R",
+        help="override the request's turning_radius (map units; 0 gives polylines)",
+    )
+    parser.add_argument(
+        "--robot-radius",
+        type=_non_negative,
+        metavar="R",
+        help="override the request's robot_radius (map units)",
+    )
+    parser.add_argument(
+        "--clearance",
+        type=_non_negative,
+        metavar="C",
+        help="override the request's clearance between two robots (map units)",
+    )
+    parser.add_argument(
+        "--smoothing",
+        choices=["curvature", "thesis"],
+        help="override the request's smoothing",
+    )
+    parser.add_argument(
+        "--max-attempts",
+        type=int,
+        metavar="N",
+        help="override the request's max_attempts",
+    )
+    parser.add_argument(
+        "--motion",
+        type=_motion,
+        metavar="K=V,...",
+        help=(
+            "time the plan: motion fields over the request's, e.g. "
+            "max_speed=1.5,max_accel=0.5 (also max_decel, max_lateral_accel, "
+            "units_per_meter)"
+        ),
+    )
+
+
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (value >= 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
+    return value
+
+
+_MOTION_KEYS = ("max_speed", "max_accel", "max_decel", "max_lateral_accel", "units_per_meter")
+
+
+def _motion(text: str) -> dict[str, float]:
+    """Read ``max_speed=1.5,max_accel=0.5`` (the request's ``motion`` checks the values)."""
+    out: dict[str, float] = {}
+    for item in filter(None, (t.strip() for t in text.split(","))):
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or key not in _MOTION_KEYS:
+            raise argparse.ArgumentTypeError(
+                f"{item!r}: give KEY=VALUE pairs, KEY one of {', '.join(_MOTION_KEYS)}"
+            )
+        try:
+            out[key] = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{item!r}: {value!r} is not a number") from None
+    if not out:
+        raise argparse.ArgumentTypeError("give at least one KEY=VALUE, e.g. max_speed=1.5")
+    return out
+
+
+# Options that replace the request's field of the same name when given.
+_OVERRIDES = (
+    "strategy",
+    "order",
+    "waves",
+    "turning_radius",
+    "robot_radius",
+    "clearance",
+    "smoothing",
+    "max_attempts",
+)
 
 
 def _plan(request: Any, args: argparse.Namespace) -> int:
@@ -214,10 +321,13 @@ def _plan(request: Any, args: argparse.Namespace) -> int:
         raise InputError("", "the request must be a JSON object")
     if getattr(args, "map", None):
         request = {**request, "map": _read_map(args.map)}
-    for key in ("strategy", "order", "waves"):
+    for key in _OVERRIDES:
         value = getattr(args, key, None)
         if value is not None:
             request = {**request, key: value}
+    if getattr(args, "motion", None) is not None:
+        base = request.get("motion")
+        request = {**request, "motion": {**(base if isinstance(base, dict) else {}), **args.motion}}
     body = plan_json(request)
     # Every file is written before anything goes to stdout, so that a path that cannot
     # be written leaves one error line and no half answer.

@@ -299,3 +299,80 @@ def test_running_out_of_memory_is_one_line_and_exit_2(request_file, monkeypatch,
     assert main(["plan", str(request_file)]) == 2
     out, err = capsys.readouterr()
     assert out == "" and err.count("\n") == 1 and "memory" in err
+
+
+def test_geometry_options_override_the_request(request_file, monkeypatch, capsys):
+    seen = []
+    real = nipath.cli.plan_json
+
+    def spy(request):
+        seen.append(request)
+        return real(request)
+
+    monkeypatch.setattr("nipath.cli.plan_json", spy)
+    args = ["--turning-radius", "2.5", "--robot-radius", "0.4", "--clearance", "0.2"]
+    args += ["--smoothing", "thesis", "--max-attempts", "7"]
+    assert main(["plan", str(request_file), "--json", *args]) == 0
+    req = seen[-1]
+    assert (req["turning_radius"], req["robot_radius"], req["clearance"]) == (2.5, 0.4, 0.2)
+    assert req["smoothing"] == "thesis" and req["max_attempts"] == 7
+    out = json.loads(capsys.readouterr().out)
+    assert out["summary"]["turning_radius"] == 2.5 and out["summary"]["smoothing"] == "thesis"
+    budgets = {f["properties"]["attempt_budget"] for f in out["features"]}
+    assert max(budgets) <= 7
+
+
+def test_motion_option_merges_over_the_request_and_times_the_table(tmp_path, monkeypatch, capsys):
+    body = dict(demo_request(), motion={"max_speed": 2.0, "max_decel": 0.9})
+    path = tmp_path / "req.json"
+    path.write_text(json.dumps(body))
+    seen = []
+    real = nipath.cli.plan_json
+    monkeypatch.setattr("nipath.cli.plan_json", lambda r: seen.append(r) or real(r))
+    monkeypatch.setattr("nipath.cli._stdout_is_terminal", lambda: True)
+    assert main(["plan", str(path), "--motion", "max_speed=1.5, max_accel=0.5"]) == 0
+    assert seen[-1]["motion"] == {"max_speed": 1.5, "max_accel": 0.5, "max_decel": 0.9}
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split() == [
+        "robot",
+        "status",
+        "length",
+        "wave",
+        "start_s",
+        "arrive_s",
+        "reason",
+    ]
+    response = real(seen[-1])
+    arrivals = []
+    for line, f in zip(lines[1:-1], response["features"], strict=True):
+        p = f["properties"]
+        start, arrive = line.split()[4:6]
+        assert float(start) == pytest.approx(p["start_s"], abs=0.05)
+        assert float(arrive) == pytest.approx(p["start_s"] + p["duration_s"], abs=0.05)
+        arrivals.append(float(arrive))
+    makespan = response["summary"]["makespan_s"]
+    assert f"makespan {makespan:.1f} s" in lines[-1]
+    assert max(arrivals) == pytest.approx(makespan, abs=0.05)
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--motion", "speed=1"], "KEY one of max_speed"),
+        (["--motion", "max_speed=fast"], "not a number"),
+        (["--motion", ","], "at least one"),
+        (["--turning-radius", "-1"], ">= 0"),
+        (["--clearance", "nan"], ">= 0"),
+    ],
+)
+def test_bad_option_values_are_one_usage_error(request_file, capsys, args, words):
+    with pytest.raises(SystemExit) as exc:
+        main(["plan", str(request_file), *args])
+    assert exc.value.code == 2
+    assert words in capsys.readouterr().err
+
+
+def test_a_motion_value_the_request_refuses_is_an_input_error(request_file, capsys):
+    assert main(["plan", str(request_file), "--motion", "max_speed=0,max_accel=1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "motion.max_speed" in err
