@@ -152,6 +152,14 @@ class MapEntry:
         self.nbytes = 0
         self._seen: set[int] = set()
 
+    def __reduce__(self) -> tuple[type[MapEntry], tuple[bytes]]:
+        # A pickled problem (another process) comes back with an empty entry of its
+        # own: its parts are built again there, the same parts.
+        return (MapEntry, (self.key,))
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> MapEntry:
+        return self  # shared, never changed: a copy of a problem shares it too
+
     def part(self, name: Hashable, build: Callable[[], _T]) -> _T:
         """Return the part ``name``, building it with ``build()`` the first time.
 

@@ -296,3 +296,21 @@ def test_size_from_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
         nipath.plan_json(CASES["svg map"])
     with pytest.raises(ValueError, match=">= 0"):
         mapcache.configure(-1)
+
+
+def test_a_pickled_problem_builds_its_own_parts_the_same() -> None:
+    import pickle
+
+    from nipath.planner import plan
+
+    request = CASES["svg map, robot_radius 1, timed"]
+    problem = nipath.load_problem(copy.deepcopy(request))
+    again = pickle.loads(pickle.dumps(problem))
+    assert again.map_entry is not None and again.map_entry is not problem.map_entry
+    assert again.map_entry.key == problem.map_entry.key
+    assert not again.map_entry.has(("graph", False))
+    a, b = plan(problem), plan(again)
+    pieces = [[(p.kind, p.points.tolist()) for p in r.pieces or ()] for r in a.robots]
+    assert pieces == [[(p.kind, p.points.tolist()) for p in r.pieces or ()] for r in b.robots]
+    assert any(pieces)
+    assert copy.deepcopy(problem).map_entry is problem.map_entry
