@@ -16,7 +16,7 @@ Decisions taken here (see README, "Maps"):
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, TypeVar
@@ -26,7 +26,7 @@ import shapely
 from shapely.geometry import Point, Polygon
 
 from nipath._types import XY, Coords
-from nipath.errors import InputError
+from nipath.errors import MESSAGE_LIMIT, InputError, nearest_parts, short_name
 from nipath.fleet import Committed, Parked, parse_fleet
 from nipath.geometry import (
     MergedObstacle,
@@ -400,7 +400,7 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
             "merged",
             lambda: _frozen(merge_obstacles(list(obstacles), tolerance=tol.linear, bounds=bounds)),
         )
-        _check_merged(robots, merged, tol, names)
+        _check_merged(robots, merged, tol, names, polys, bounds)
         if options.clearance > 0:
             _check_footprints(robots, bounds, options, tol)
         _check_parked(parked, robots, merged, bounds, options, tol)
@@ -430,7 +430,7 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
         # obstacles fails the grown test too: only then are the bare ones merged, to
         # report what is wrong in the same order as always (bare first).
         bare = merge_obstacles(list(obstacles), tolerance=tol.linear, bounds=bounds)
-        _check_merged(robots, bare, tol, names)
+        _check_merged(robots, bare, tol, names, polys, bounds)
         _check_footprints(robots, bounds, options, tol)
         raise
     _check_footprints(robots, bounds, options, tol)
@@ -750,23 +750,56 @@ def _check_grown(
     if hit is None:
         return
     where, xy, ob = hit
-    parts = ", ".join([names[k] for k in ob.sources] + ["map.bounds"] * ob.walls)
-    gaps = [float(shapely.distance(bare[k], shapely.Point(xy))) for k in ob.sources]
-    if ob.walls and bounds is not None:
-        x0, y0, x1, y1 = bounds
-        gaps.append(min(xy[0] - x0, x1 - xy[0], xy[1] - y0, y1 - xy[1]))
+    parts = _parts_near(xy, ob, names, bare, bounds)
+    gaps = [d for _, d in parts]
     if len(gaps) > 1 and min(gaps) >= radius - tol.linear:
         # Its disk touches the material but overlaps none: it is wedged between pieces
         # whose grown shapes meet there (a corridor exactly 2 r wide, say).
-        named = [names[k] for k in ob.sources] + ["map.bounds"] * ob.walls
-        between = ", ".join(named[:-1]) + " and " + named[-1]
-        raise InputError(
+        raise _short_error(
             where,
-            f"{list(xy)} has no room between {between}: they are robot_radius {radius:g} or "
-            f"more from it, but at most a robot's width ({2 * radius:g}) apart there, so a "
-            "robot there could not move",
+            lambda n: (
+                f"{list(xy)} has no room between {nearest_parts(parts, n)}: they are "
+                f"robot_radius {radius:g} or more from it, but less than a robot's width "
+                f"({2 * radius:g}) apart there"
+            ),
+            parts,
         )
-    raise InputError(where, f"{list(xy)} is closer than robot_radius {radius:g} to {parts}")
+    raise _short_error(
+        where,
+        lambda n: (
+            f"{list(xy)} is closer than robot_radius {radius:g} to " + nearest_parts(parts, n)
+        ),
+        parts,
+    )
+
+
+def _parts_near(
+    xy: XY,
+    ob: MergedObstacle,
+    names: list[str],
+    polys: Sequence[Polygon],
+    bounds: tuple[float, float, float, float] | None,
+) -> list[tuple[str, float]]:
+    """Each part of a merged obstacle, with its distance from ``xy`` (map units)."""
+    point = shapely.Point(xy)
+    parts = [(names[k], float(shapely.distance(polys[k], point))) for k in ob.sources]
+    if ob.walls and bounds is not None:
+        x0, y0, x1, y1 = bounds
+        parts.append(("map.bounds", min(xy[0] - x0, x1 - xy[0], xy[1] - y0, y1 - xy[1])))
+    return parts
+
+
+def _short_error(
+    where: str, say: Callable[[int], str], parts: list[tuple[str, float]]
+) -> InputError:
+    """Make the error naming the two nearest parts (the nearest, when two are too long).
+
+    Every part goes to ``merged`` when the message names fewer than there are.
+    """
+    message = say(2)
+    if len(message) > MESSAGE_LIMIT:
+        message = say(1)
+    return InputError(where, message, merged=[n for n, _ in parts] if len(parts) > 2 else ())
 
 
 def _robots(value: Any) -> tuple[Robot, ...]:
@@ -838,17 +871,24 @@ def _check_merged(
     merged: tuple[MergedObstacle, ...],
     tol: Tolerance,
     names: list[str],
+    polys: Sequence[Polygon],
+    bounds: tuple[float, float, float, float] | None,
 ) -> None:
     """Reject endpoints that only merged obstacles enclose (e.g. on a shared edge)."""
     hit = _endpoint_inside(robots, (ob for ob in merged if len(ob.sources) + ob.walls > 1), tol)
     if hit is not None:
         where, xy, ob = hit
-        parts = ", ".join([names[k] for k in ob.sources] + ["map.bounds"] * ob.walls)
-        raise InputError(
-            where,
-            f"{list(xy)} lies inside the obstacle formed by {parts}, "
-            "which overlap or touch and are merged",
-        )
+        parts = sorted(_parts_near(xy, ob, names, polys, bounds), key=lambda p: p[1])
+
+        def say(n: int) -> str:
+            named = " and ".join(short_name(name) for name, _ in parts[:n])
+            more = f" (of {len(parts)} merged parts)" if len(parts) > n else ""
+            return (
+                f"{list(xy)} lies inside the obstacle formed by {named}{more}, which "
+                "overlap or touch and are merged"
+            )
+
+        raise _short_error(where, say, parts)
 
 
 def _check_robots(
