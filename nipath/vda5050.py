@@ -10,8 +10,20 @@ double knot at each piece boundary (placed at the fraction of the path's length)
 
 Units: VDA 5050 positions and lengths are metres, so map coordinates are divided by
 the request's ``motion.units_per_meter`` (default 1).  Angles are radians,
-counter-clockwise from the map's x axis (VDA 5050 maps are right-handed with z up; a
-map drawn y-down, as SVG is, mirrors them).
+counter-clockwise from the x axis.
+
+The frame: a VDA 5050 map is right-handed (x right, y up, ``theta`` counter-clockwise),
+and an SVG drawing is y down.  ``vda5050.frame`` says how map points become VDA 5050
+points: ``{"y_up": bool, "origin": [ox, oy]}``, ``origin`` the map point that becomes
+(0, 0).  With ``y_up``, ``x' = (x - ox) / upm`` and ``y' = (oy - y) / upm``; headings
+become ``-theta``, NURBS control points convert as positions do, and a corridor's
+``leftWidth`` and ``rightWidth`` swap (left of the drawn path is right of the mirrored
+one).  Without ``y_up``, ``y' = (y - oy) / upm``.  The default for an SVG map is y up
+with the origin at the drawing's bottom-left corner (the root ``viewBox``'s min-x and
+min-y + height, in the request's ``map.units``; without a ``viewBox``, its ``height``,
+then the top of the map's bounds), so that the orders are the drawing as seen, not its
+mirror image; for other maps it is no change (y up already, origin (0, 0)).  The
+response and the pictures are in map coordinates whatever the frame.
 
 The edge's optional ``corridor`` says how far the vehicle may leave its trajectory to
 either side (:func:`corridor_widths`).
@@ -32,6 +44,7 @@ from scipy.spatial import cKDTree
 from nipath._types import Coords, FloatArray
 from nipath.errors import InputError
 from nipath.io import resolve_map
+from nipath.io.svg_page import svg_page
 from nipath.motion import Motion, parse_motion, pieces_from_segments, split_at, timing
 from nipath.pieces import Piece
 
@@ -39,13 +52,14 @@ __all__ = [
     "VDA5050_VERSION",
     "OrderOptions",
     "corridor_widths",
+    "map_frame",
     "nurbs",
     "parse_vda5050",
     "to_vda5050",
 ]
 
 VDA5050_VERSION = "2.1.0"
-_KEYS = {"manufacturer", "serial_numbers", "map_id", "order_id_prefix", "timestamp"}
+_KEYS = {"manufacturer", "serial_numbers", "map_id", "order_id_prefix", "timestamp", "frame"}
 #: Corridor sampling: about this many samples per path and per map extent.
 _CORRIDOR_SAMPLES = 64
 #: Sphere-tracing steps along each normal; every step is safe, so fewer only narrow it.
@@ -73,6 +87,11 @@ class OrderOptions:
     timestamp : str or None
         ISO 8601 time of the orders; ``None`` means now (a timing field: it changes from
         call to call).
+    y_up : bool or None
+        Mirror y into the VDA 5050 frame (``frame.y_up``); None: the map's default (y up
+        for SVG maps).
+    origin : tuple of float or None
+        The map point that becomes (0, 0) (``frame.origin``); None: the map's default.
     """
 
     manufacturer: str = "nipath"
@@ -80,6 +99,30 @@ class OrderOptions:
     map_id: str = "map"
     order_id_prefix: str = "nipath-"
     timestamp: str | None = None
+    y_up: bool | None = None
+    origin: tuple[float, float] | None = None
+
+
+def _frame(value: Any, where: str) -> tuple[bool | None, tuple[float, float] | None]:
+    """Read ``vda5050.frame``: ``{"y_up": bool, "origin": [x, y]}``, both optional."""
+    if value is None:
+        return None, None
+    if not isinstance(value, dict):
+        raise InputError(where, 'must be an object: {"y_up": bool, "origin": [x, y]}')
+    unknown = sorted(set(value) - {"y_up", "origin"})
+    if unknown:
+        raise InputError(f"{where}.{unknown[0]}", "unknown field; allowed: origin, y_up")
+    y_up = value.get("y_up")
+    if y_up is not None and not isinstance(y_up, bool):
+        raise InputError(f"{where}.y_up", f"must be true or false, got {y_up!r}")
+    origin = value.get("origin")
+    if origin is None:
+        return y_up, None
+    ok = isinstance(origin, list | tuple) and len(origin) == 2
+    ok = ok and all(isinstance(v, int | float) and not isinstance(v, bool) for v in origin)
+    if not ok or not all(math.isfinite(float(v)) and abs(float(v)) <= 1e100 for v in origin):
+        raise InputError(f"{where}.origin", f"must be a point [x, y] in map units, got {origin!r}")
+    return y_up, (float(origin[0]), float(origin[1]))
 
 
 def _string(value: Any, where: str) -> str:
@@ -97,7 +140,8 @@ def parse_vda5050(
     ----------
     value : dict or None
         ``manufacturer``, ``serial_numbers`` (robot id to serial number), ``map_id``,
-        ``order_id_prefix`` and ``timestamp``, all optional.
+        ``order_id_prefix``, ``timestamp`` and ``frame`` (``{"y_up", "origin"}``, see
+        the module docstring), all optional.
     robot_ids : sequence of str
         The request's robot ids: ``serial_numbers`` may only name these.
     where : str, default "vda5050"
@@ -117,7 +161,7 @@ def parse_vda5050(
     --------
     >>> parse_vda5050({"manufacturer": "acme", "serial_numbers": {"r1": "AGV-7"}}, ["r1"])
     OrderOptions(manufacturer='acme', serial_numbers={'r1': 'AGV-7'}, map_id='map', \
-order_id_prefix='nipath-', timestamp=None)
+order_id_prefix='nipath-', timestamp=None, y_up=None, origin=None)
     >>> parse_vda5050({"serial_numbers": {"r9": "x"}}, ["r1"])
     Traceback (most recent call last):
     ...
@@ -154,6 +198,7 @@ order_id_prefix='nipath-', timestamp=None)
                 f"2026-03-11T11:40:03.12Z, got {stamp!r}",
             )
     defaults = OrderOptions()
+    y_up, origin = _frame(value.get("frame"), f"{where}.frame")
     return OrderOptions(
         manufacturer=_string(
             value.get("manufacturer", defaults.manufacturer), f"{where}.manufacturer"
@@ -164,6 +209,8 @@ order_id_prefix='nipath-', timestamp=None)
             value.get("order_id_prefix", defaults.order_id_prefix), f"{where}.order_id_prefix"
         ),
         timestamp=stamp,
+        y_up=y_up,
+        origin=origin,
     )
 
 
@@ -512,6 +559,52 @@ def _timing(response: dict[str, Any], motion: Motion) -> dict[str, tuple[float, 
     return {rid: (r.start_s, r.duration_s) for rid, r in found.items()}
 
 
+def map_frame(request: dict[str, Any], options: OrderOptions) -> tuple[bool, float, float]:
+    """Return how map points become VDA 5050 points: ``(y_up, ox, oy)``.
+
+    ``vda5050.frame`` as given; what it leaves out is the map's default: for an SVG map
+    y up, with the origin at the drawing's bottom-left corner (its root ``viewBox``;
+    without one its ``height``, then the top of the map's bounds or obstacles); for
+    other maps no mirror and the origin (0, 0).
+
+    Parameters
+    ----------
+    request : dict
+        The request (its ``map`` is read).
+    options : OrderOptions
+        Its ``vda5050`` object, parsed.
+
+    Returns
+    -------
+    tuple
+        ``y_up`` and the origin ``(ox, oy)`` in map units.
+
+    Examples
+    --------
+    >>> svg = ('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 200 120">'
+    ...        '<rect x="10" y="10" width="5" height="5"/></svg>')
+    >>> map_frame({"map": {"svg": svg}}, OrderOptions())
+    (True, 0.0, 120.0)
+    >>> map_frame({"map": {"obstacles": []}}, OrderOptions())
+    (False, 0.0, 0.0)
+    """
+    map_ = request.get("map")
+    svg = map_.get("svg") if isinstance(map_, dict) else None
+    y_up = options.y_up if options.y_up is not None else isinstance(svg, str)
+    if options.origin is not None:
+        return y_up, options.origin[0], options.origin[1]
+    if not isinstance(svg, str) or not isinstance(map_, dict):
+        return y_up, 0.0, 0.0
+    page = svg_page(svg, units=str(map_.get("units", "user")))
+    if page is not None:
+        return y_up, page[0], page[3]
+    floor = resolve_map(request)[0]["map"]
+    if floor.get("bounds") is not None:
+        return y_up, 0.0, float(floor["bounds"][3])
+    tops = [max(float(p[1]) for p in ring) for ring in floor.get("obstacles") or [] if ring]
+    return y_up, 0.0, max(tops, default=0.0)
+
+
 def _now() -> str:
     return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%S.%f")[:-4] + "Z"
 
@@ -584,6 +677,14 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
     # The map as plain obstacles (SVG and GeoJSON maps are read again, not re-validated).
     floor = resolve_map(request)[0]["map"]
     upm = 1.0 if motion is None else motion.units_per_meter
+    y_up, ox, oy = map_frame(request, opts)
+    flip = np.array([1.0, -1.0 if y_up else 1.0])
+    origin = np.array([ox, oy])
+
+    def place(points: FloatArray) -> FloatArray:
+        # map units -> the VDA 5050 frame, still in map units (upm divides later)
+        return (np.asarray(points, dtype=float) - origin) * flip  # type: ignore[no-any-return]
+
     times = None if motion is None else _timing(response, motion)
     stamp = opts.timestamp or _now()
     planned: dict[str, tuple[Piece, ...]] = {}
@@ -668,7 +769,7 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
                 head = parts[bounds[k]].points
                 xy = head[0]
                 theta = _heading(head[0], head[1] if np.any(head[1] != head[0]) else head[-1])
-            node = _node(node_id, 2 * k, xy, theta, upm, opts.map_id)
+            node = _node(node_id, 2 * k, place(xy), -theta if y_up else theta, upm, opts.map_id)
             node["released"] = a <= first_hold
             nodes.append(node)
         for k in range(len(marks) - 1):
@@ -681,12 +782,14 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
                 "startNodeId": marks[k][1],
                 "endNodeId": marks[k + 1][1],
                 "length": (marks[k + 1][0] - marks[k][0]) / upm,
-                "trajectory": _nurbs(sub_ctrl, sub_len, upm),
+                "trajectory": _nurbs(place(sub_ctrl), sub_len, upm),
                 "actions": [],
             }
             if motion is not None:
                 edge["maxSpeed"] = motion.max_speed
             left, right = corridors[rid]
+            if y_up:
+                left, right = right, left  # the mirror turns left into right
             # VDA 5050 6.6.5: no corridor at all, rather than one of zero width.
             if left > 0.0 or right > 0.0:
                 edge["corridor"] = {
