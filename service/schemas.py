@@ -168,6 +168,29 @@ class Motion(_Strict):
     )
 
 
+class Vda5050Frame(_Strict):
+    """How map points become VDA 5050 points (a right-handed frame, theta counter-clockwise)."""
+
+    y_up: bool | None = Field(
+        None,
+        description=(
+            "Mirror y: `x' = (x - ox) / upm`, `y' = (oy - y) / upm`; headings become "
+            "`-theta` and `leftWidth` / `rightWidth` swap. Default: true for SVG maps "
+            "(drawn y down), false for others."
+        ),
+    )
+    origin: list[float] | None = Field(
+        None,
+        min_length=2,
+        max_length=2,
+        description=(
+            "The map point `[ox, oy]` that becomes VDA 5050 (0, 0), in map units. Default "
+            "for SVG maps: the drawing's bottom-left corner (root viewBox min-x, min-y + "
+            "height; without a viewBox its height, then the bounds' top); else [0, 0]."
+        ),
+    )
+
+
 class Vda5050Options(_Strict):
     """Header fields of the VDA 5050 orders built by ``POST /plan/vda5050``."""
 
@@ -189,6 +212,9 @@ class Vda5050Options(_Strict):
             "ISO 8601 date-time with a time zone, e.g. `2026-03-11T11:40:03.12Z`, written to "
             "every order. Default: now (so it differs from call to call)."
         ),
+    )
+    frame: Vda5050Frame | None = Field(
+        None, description="The VDA 5050 map frame: `{y_up, origin}`."
     )
 
 

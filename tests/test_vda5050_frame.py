@@ -156,3 +156,21 @@ def test_a_bad_frame_is_an_input_error_naming_it(frame, where):
     with pytest.raises(InputError) as err:
         parse_vda5050({"frame": frame})
     assert err.value.location == where
+
+
+def test_the_service_takes_the_frame_and_defaults_svg_maps_to_y_up():
+    from fastapi.testclient import TestClient
+
+    from service.main import create_app
+
+    with TestClient(create_app()) as client:
+        default = client.post("/plan/vda5050", json=request())
+        drawn = client.post(
+            "/plan/vda5050", json=request(vda5050={"frame": {"y_up": False, "origin": [0, 0]}})
+        )
+        bad = client.post("/plan/vda5050", json=request(vda5050={"frame": {"y_up": 3}}))
+    assert default.status_code == drawn.status_code == 200
+    assert bad.status_code == 422
+    up = default.json()["orders"][1]["order"]["nodes"][0]["nodePosition"]
+    down = drawn.json()["orders"][1]["order"]["nodes"][0]["nodePosition"]
+    assert (up["y"], down["y"]) == pytest.approx((1.0, 9.0))  # (20 - 18) / 2 and 18 / 2
