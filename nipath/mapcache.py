@@ -112,7 +112,9 @@ def _nbytes(obj: Any, seen: set[int]) -> int:
         base = 0 if obj.base is None else _nbytes(obj.base, seen)
         return int(obj.nbytes) + 112 + base
     if isinstance(obj, shapely.Geometry):
-        return 100 + 16 * int(shapely.get_num_coordinates(obj))
+        # GEOS's own objects and coordinate sequences (measured: the process grows by
+        # about this much per cached floor).
+        return 200 + 32 * int(shapely.get_num_coordinates(obj))
     if isinstance(obj, shapely.STRtree):
         return 200 + 64 * len(obj) + _nbytes(obj.geometries, seen)
     if isinstance(obj, str | bytes | int | float | bool | type(None)):

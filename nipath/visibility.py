@@ -634,7 +634,9 @@ def build_visibility_graph(
         # Robot endpoints to corners: tangency at the corner end, then visibility, in
         # the same compiled loop.
         nan = np.full_like(robot_pts, np.nan)
-        pi, ci = static.cross_edges(robot_pts, nan, nan, cv, cp, cq, stop=stop)
+        # Writable copies: the kernels are compiled for writable arrays (a read-only
+        # one is another type to numba, compiled again in the request).
+        pi, ci = static.cross_edges(robot_pts, nan, nan, cv.copy(), cp.copy(), cq.copy(), stop=stop)
         ki = np.concatenate([ki, ci])
         kj = np.concatenate([kj, nc + pi])
     own = np.arange(r)
