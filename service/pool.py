@@ -134,19 +134,25 @@ class _Stopped(BaseException):
 # Whether the worker is inside a job: a stop signal that comes after the job (its
 # answer on its way) is ignored, not raised in the loop that waits for the next one.
 _busy = False
+# Whether the current job was told to stop: whatever it raises then is the stop.
+_fired = False
+# Raised again this often until the job has unwound: a stop raised where it is
+# swallowed (a __del__, a callback whose caller ignores errors) is not the last.
+_AGAIN_SECONDS = 0.1
 
 
 def _stop_job(signum: int, frame: Any) -> None:
-    global _busy
+    global _fired
     if _busy:
-        _busy = False
+        _fired = True
+        signal.setitimer(signal.ITIMER_REAL, _AGAIN_SECONDS)
         raise _Stopped
 
 
 def _run_job(job: Any, budget: float) -> tuple[Any, ...]:
     """Answer one job, stopped at ``budget`` seconds (or by the server's signal)."""
-    global _busy
-    _busy = True
+    global _busy, _fired
+    _busy, _fired = True, False
     signal.setitimer(signal.ITIMER_REAL, budget)
     try:
         return _answer(*job)
@@ -182,11 +188,17 @@ def _worker_main(conn: Connection, memory: int) -> None:
             request = None
             conn.send(("stopped",))
         except nipath.InputError as err:
-            conn.send(("input_error", err.location, err.message))
+            # A reader that turned the stop into an error of the input ("cannot be read").
+            conn.send(("stopped",) if _fired else ("input_error", err.location, err.message))
         except MemoryError:
             full = True
         except Exception as err:  # any planner bug becomes a 500 for this request only
-            if "bad_alloc" in str(err):  # GEOS out of memory, as a GEOSException
+            if _fired:
+                # The stop raised inside a call from compiled code, which reported it
+                # as its own error (numba: "SystemError: ... with an exception set").
+                request = None
+                conn.send(("stopped",))
+            elif "bad_alloc" in str(err):  # GEOS out of memory, as a GEOSException
                 full = True
             else:
                 conn.send(("error", f"{type(err).__name__}: {err}"))
@@ -527,6 +539,7 @@ class PlanPool:
                     return
                 if not self._closed and not worker.process.is_alive():
                     worker.restart()  # died while idle: replace it before any plan needs it
+                if not self._closed and not worker.ready:
                     worker.wait_ready()
                 continue
             self._on_queue(self._queue.qsize())
@@ -565,8 +578,8 @@ class PlanPool:
         except (OSError, EOFError):
             ready = True
         if not ready:
+            # Answered at once; the new process warms up while its driver is idle.
             worker.restart()
-            worker.wait_ready()
             kind = "cancelled" if job.abandoned else "timeout"
             return Outcome(kind, replaced=True, seconds=time.perf_counter() - t0)
         try:

@@ -21,18 +21,24 @@ PLAN = {
 }
 
 
-def heavy_plan(n=60):
-    """Robots in a grid of small obstacles: seconds of planning in Python steps."""
+def heavy_plan(n=60, size=40):
+    """Robots across a grid of small obstacles: seconds of planning in Python steps.
+
+    About 1 s at the defaults and 2 s at ``heavy_plan(160, 60)`` on the 2-core test
+    host, two thirds of it in searches, lanes and checks (not in a compiled build).
+    """
     obstacles = [
         [[x, y], [x + 1, y], [x + 1, y + 1], [x, y + 1]]
-        for x in range(0, 40, 3)
-        for y in range(0, 40, 3)
+        for x in range(0, size, 3)
+        for y in range(0, size, 3)
     ]
+    step = (size - 1) / n
     robots = [
-        {"id": f"r{k}", "source": [-2, k * 0.6], "destination": [42, 39 - k * 0.6]}
+        {"id": f"r{k}", "source": [-2, k * step], "destination": [size + 2, size - 1 - k * step]}
         for k in range(n)
     ]
-    return {"map": {"obstacles": obstacles, "bounds": [-3, -3, 43, 43]}, "robots": robots}
+    bounds = [-3, -3, size + 3, size + 3]
+    return {"map": {"obstacles": obstacles, "bounds": bounds}, "robots": robots}
 
 
 @pytest.fixture(scope="module")

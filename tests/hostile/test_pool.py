@@ -1,5 +1,6 @@
 """The worker pool heals itself (issue 10, items 1, 5 and 8), with real worker processes."""
 
+import json
 import math
 import os
 import signal
@@ -104,7 +105,8 @@ def test_a_plan_over_the_memory_cap_is_too_large_and_the_worker_replaced(pool):
         capped.close()
 
 
-def test_abandoned_plans_are_dropped_or_their_worker_replaced(pool):
+def test_abandoned_plans_are_dropped_or_stopped(pool):
+    pids = pool.pids()
     running = pool.submit(LONG, picture=False, budget=600)
     queued = pool.submit(LONG, picture=False, budget=600)
     time.sleep(0.5)
@@ -114,6 +116,67 @@ def test_abandoned_plans_are_dropped_or_their_worker_replaced(pool):
     assert queued.result(30).kind == "cancelled"
     t0 = time.monotonic()
     assert pool.submit(SMALL, picture=False, budget=30).result(60).kind == "ok"
-    # The next plan waits for a fresh worker, not for two long plans.
+    # The next plan waits for neither long plan.
     assert time.monotonic() - t0 < 30
-    assert pool.restarts() == 1  # only the running plan cost a worker
+    # The running plan stopped at its next step (issue 28): no worker was replaced.
+    assert pool.restarts() == 0 and pool.pids() == pids
+
+
+def test_a_worker_that_does_not_stop_within_the_grace_is_replaced():
+    # A stopped process cannot take the stop signal: as a worker inside compiled code.
+    p = PlanPool(1, 2, stop_grace=1.0)
+    try:
+        assert p.wait_ready(60)
+        (pid,) = p.pids()
+        future = p.submit(LONG, picture=False, budget=0.5)
+        time.sleep(0.2)
+        os.kill(pid, signal.SIGSTOP)
+        t0 = time.monotonic()
+        outcome = future.result(30)
+        assert outcome.kind == "timeout" and outcome.replaced
+        # Killed once the budget (0.5 s) and the grace (1 s) had passed, not before.
+        assert 1.0 < time.monotonic() - t0 + 0.2 < 5
+        assert p.restarts() == 1 and p.pids() != [pid]
+        assert p.submit(SMALL, picture=False, budget=30).result(60).kind == "ok"
+    finally:
+        p.close()
+
+
+def test_plans_past_their_budget_stop_and_keep_their_worker(pool):
+    from tests.hostile.test_bounded import heavy_plan
+
+    request = heavy_plan(160, 60)
+    reference = pool.submit(request, picture=False, budget=60).result(120)
+    assert reference.kind == "ok"
+    (pid,) = pool.pids()
+    # Stopped at many points of the plan (graph, searches, lanes, checks, verification).
+    for budget in (0.01, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6):
+        t0 = time.monotonic()
+        outcome = pool.submit(request, picture=False, budget=budget).result(30)
+        if outcome.kind == "ok":  # the map cache made the plan faster than the budget
+            continue
+        assert outcome.kind == "timeout" and not outcome.replaced, outcome
+        assert time.monotonic() - t0 < budget + 5.0  # stopped within the default grace
+    assert pool.pids() == [pid] and pool.restarts() == 0
+    # A worker stopped eight times plans exactly what it planned before.
+    again = pool.submit(request, picture=False, budget=60).result(120)
+    features = [json.loads(o.body)["features"] for o in (reference, again)]
+    assert features[0] == features[1]
+
+
+def test_map_jobs_read_within_the_limits(pool):
+    svg = '<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0' + "h1v1" * 600 + 'z"/></svg>'
+    limits = {"max_obstacles": 10, "max_vertices": 1000}
+    outcome = pool.submit(
+        {"map": {"svg": svg}}, picture=False, budget=30, limits=limits, kind="map"
+    )
+    result = outcome.result(60)
+    assert result.kind == "input_error" and "NIPATH_MAX_VERTICES" in result.message
+    ok = pool.submit(
+        {"map": {"svg": svg.replace("h1v1" * 600, "h1v1")}},
+        picture=False,
+        budget=30,
+        limits=limits,
+        kind="map",
+    ).result(60)
+    assert ok.kind == "ok" and b'"obstacles"' in ok.body
