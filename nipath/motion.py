@@ -274,7 +274,9 @@ class _Arcs:
         at the vertex clipped into the span.
         """
         w = self.a[k] + self._vertex(lo, hi, k)[:, None] * self.c[k]
-        with np.errstate(divide="ignore"):
+        # A straight piece (a x c = 0) divides by 0, or 0 by 0 where w vanishes too:
+        # either is replaced by inf below.
+        with np.errstate(divide="ignore", invalid="ignore"):
             rho = 2.0 * np.hypot(w[:, 0], w[:, 1]) ** 3 / self.axc[k]
         return np.where(self.straight[k], np.inf, rho)
 
