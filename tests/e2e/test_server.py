@@ -89,7 +89,9 @@ def test_time_budget_gives_504_and_the_next_request_succeeds():
         assert r.status_code == 504 and "budget" in r.json()["detail"]
         small = scenario("square", 2, 1, 1, robots=4).request
         assert httpx.post(server.url + "/plan", json=small, timeout=60).status_code == 200
-        assert set(server.workers()).isdisjoint(before)  # the stuck worker was replaced
+        # Stopped at its budget by the worker itself, which was kept (issue 28).
+        assert server.workers() == before
+        assert "replaced" not in r.json()["detail"]
     finally:
         server.close()
 
