@@ -187,13 +187,6 @@ def _close(
 _SCREEN_SLACK = 1e-9
 
 
-def _quad_at(c: FloatArray, t: FloatArray) -> Coords:
-    """Evaluate quadratics ``c`` (k, 3, 2) at ``t`` (k,), as ``quad_points`` does."""
-    t = t[:, None]
-    s = 1.0 - t
-    return s * s * c[:, 0] + 2.0 * s * t * c[:, 1] + t * t * c[:, 2]  # type: ignore[no-any-return]
-
-
 #: Sample segments checked first when the robot's last path hit among its first ones.
 _HEAD = 16
 #: Pieces per split of a doubtful sample segment, and how often it may be split.

@@ -94,6 +94,9 @@ class Target:
 
 _VERIFY_TESTS = (
     "tests/unit/test_verify*.py",
+    "tests/unit/test_coordination*.py",
+    "tests/unit/test_speed_equivalence.py",
+    "tests/property/test_batched_arcs.py",
     "tests/property/test_verify_footprint.py",
     "tests/property/test_execution.py",
 )
@@ -110,7 +113,11 @@ TARGETS = {
     ),
     "collision": Target(
         "nipath/collision.py",
-        ("tests/property/test_collision_head.py", "tests/unit/test_scale_limits.py"),
+        (
+            "tests/property/test_collision_head.py",
+            "tests/unit/test_collision*.py",
+            "tests/unit/test_scale_limits.py",
+        ),
         importers=True,
         doctests=("nipath/collision.py",),
     ),
@@ -278,36 +285,366 @@ FAMILIES: dict[str, tuple[str, ...]] = {
 }
 DEFAULT_FAMILIES = ("comparison", "boolean", "constant", "statement")
 
-# Survivors shown to be equivalent (no input tells the mutant from the original), each
-# with the reason, which the report prints beside it.  The key is the module and the
-# changed line before and after (stripped), so that it survives edits elsewhere:
+# Survivors shown to be equivalent, each with the reason, which the report prints beside
+# it.  The key is the module and the changed line before and after (stripped), so that
+# it survives edits elsewhere:
 #   ("nipath/verify.py", "if b > a:", "if b >= a:"): "b == a is an empty interval",
+# "Equivalent" means no input gives a different answer (a verdict, a first collision,
+# a set of rejected pairs); where the changed bits are those of a measured length, the
+# reason says how far they can move it against the tolerance that reads it.
+_V, _C, _K = "nipath/verify.py", "nipath/coordination.py", "nipath/collision.py"
 _GRID = (
     "grid= only changes how an index finds its candidates: SegmentIndex and PointIndex "
     "give the same answers either way (nipath/geometry/index.py)"
 )
+_QUERY = (
+    "the index query only selects candidates, each of which is then measured against its "
+    "own bound: a wider query (a larger initial, a larger factor) finds a superset, and "
+    "the answer is the same"
+)
+_ROUNDING = (
+    "a quadrature rule of another order or grading: the lengths it gives agree to 1e-14 "
+    "(relative) with this one's (tests/unit/test_*_mutants.py measure both against a "
+    "graded reference to 1e-12), while the checks that read them allow 1e-6 (reports) "
+    "or tol.linear (waits)"
+)
+_HEAD_SAME = (
+    "the head shortcut returns the whole path's answer or None (then the whole path is "
+    "checked): calling it more or less often, or making it give up more often, changes "
+    "the cost only (tests/property/test_collision_head.py)"
+)
+_FIRST = "an empty candidate list goes on to _close, which returns the same empty array"
 EQUIVALENT: dict[tuple[str, str, str], str] = {
+    # -- verify.py
+    (_V, "return math.inf, 0.0", "pass"): (
+        "size 0 means p0 = p1 = p2: the unit is then 1.0, the area 0, and the next return "
+        "gives the same (inf, 0.0)"
+    ),
+    (_V, "if b > a:", "if b >= a:"): "b == a is an empty interval, which quad integrates to 0",
     (
-        "nipath/collision.py",
+        _V,
+        "_split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.0, 0.5), 0.0)),",
+        "_split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.0, 0.5), 1.0)),",
+    ): "the new chord's error is overwritten at once by _split_err",
+    (
+        _V,
+        "_split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.5, 1.0), 0.0)),",
+        "_split_err(_Chord(ch.robot, _sub(ch.ctrl, 0.5, 1.0), 1.0)),",
+    ): "the new chord's error is overwritten at once by _split_err",
+    (_V, "have = idx >= 0", "have = idx > 0"): (
+        "chord 0's line is then built again from its two ends: the same line as the table's"
+    ),
+    (_V, "line: int = -1", "line: int = -2"): "any negative index means 'not in the table'",
+    (
+        _V,
+        "if want is None or pts is None or pts.shape != (want, 2) or not np.isfinite(pts).all():",
+        "if want is None and pts is None or pts.shape != (want, 2) or not np.isfinite(pts).all():",
+    ): (
+        "pts is None only when the segment is not a dict, and then want is None too; a "
+        "known type with a bad shape, or an unknown one with points, fails the shape test"
+    ),
+    (
+        _V,
+        "units = [math.ldexp(1.0, math.frexp(size)[1]) if size != 0.0 else 1.0 for size in sizes]",
+        "units = [math.ldexp(1.0, math.frexp(size)[1]) if size != 0.0 else 10.0 for size in sizes]",
+    ): "size 0 is a point arc, whose area is 0: (inf, 0.0) whatever the unit",
+    (
+        _V,
+        "units = [math.ldexp(1.0, math.frexp(size)[1]) if size != 0.0 else 1.0 for size in sizes]",
+        "units = [math.ldexp(1.0, math.frexp(size)[1]) if size != 0.0 else 0.1 for size in sizes]",
+    ): "size 0 is a point arc, whose area is 0: (inf, 0.0) whatever the unit",
+    (
+        _V,
+        "units = [math.ldexp(1.0, math.frexp(size)[1]) if size != 0.0 else 1.0 for size in sizes]",
+        "units = [math.ldexp(1.0, math.frexp(size)[1]) if size != 1.0 else 1.0 for size in sizes]",
+    ): (
+        "for size 1.0 the unit becomes 1.0 instead of 2.0, and for size 0 ldexp(1, 0) is "
+        "1.0 as well: powers of two, so every step scales exactly and the bits are the same"
+    ),
+    (
+        _V,
+        'raw = -np.einsum("ij,ij->i", d0, dd) / np.where(den > 0, den, 1.0)',
+        'raw = -np.einsum("ij,ij->i", d0, dd) / np.where(den > 0, den, 10.0)',
+    ): "den = 0 means dd = 0, so the numerator is 0 whatever it is divided by",
+    (
+        _V,
+        'raw = -np.einsum("ij,ij->i", d0, dd) / np.where(den > 0, den, 1.0)',
+        'raw = -np.einsum("ij,ij->i", d0, dd) / np.where(den > 0, den, 0.1)',
+    ): "den = 0 means dd = 0, so the numerator is 0 whatever it is divided by",
+    (
+        _V,
+        "cut = np.where(den > 0, np.clip(raw, 0.0, 1.0), 0.0)",
+        "cut = np.where(den >= 0, np.clip(raw, 0.0, 1.0), 0.0)",
+    ): "den >= 0 always (a sum of squares), and at den = 0 raw is 0: cut 0 either way",
+    (
+        _V,
+        "cut = np.where(den > 0, np.clip(raw, 0.0, 1.0), 0.0)",
+        "cut = np.where(den > -1, np.clip(raw, 0.0, 1.0), 0.0)",
+    ): "den >= 0 always (a sum of squares), and at den = 0 raw is 0: cut 0 either way",
+    (
+        _V,
+        "cut = np.where(den > 0, np.clip(raw, 0.0, 1.0), 0.0)",
+        "cut = np.where(den > 0, np.clip(raw, 0.0, 1.0), 1.0)",
+    ): (
+        "den = 0 is a straight arc of constant speed: [0, 1] integrated as [0, 0] + [0, 1] "
+        "or [0, 1] + [1, 1], the same sum"
+    ),
+    (
+        _V,
+        "doubt = ~(np.abs(fine - coarse) <= _GAUSS_AGREE * np.abs(fine))",
+        "doubt = ~(np.abs(fine - coarse) < _GAUSS_AGREE * np.abs(fine))",
+    ): (
+        "differs only where the two rules differ by exactly the bound (a zero-length arc: "
+        "0 = 0), which the adaptive rule then measures again, the same"
+    ),
+    (_V, "_GAUSS_NODES = 24", "_GAUSS_NODES = 25"): _ROUNDING,
+    (_V, "_GAUSS_NODES = 24", "_GAUSS_NODES = 23"): _ROUNDING,
+    (
+        _V,
+        "_GAUSS = (_gauss(_GAUSS_NODES), _gauss(2 * _GAUSS_NODES))",
+        "_GAUSS = (_gauss(_GAUSS_NODES), _gauss(3 * _GAUSS_NODES))",
+    ): _ROUNDING,
+    (_V, "_GAUSS_AGREE = 1e-11", "_GAUSS_AGREE = 9.999999999999999e-11"): (
+        "arcs whose two Gauss rules differ by 1e-11 to 1e-10 keep the finer rule's length, "
+        "within 1e-10 of the adaptive one; reports are read to 1e-6"
+    ),
+    (_V, "_GAUSS_AGREE = 1e-11", "_GAUSS_AGREE = 1e-12"): (
+        "more arcs are measured again by the adaptive rule, which agrees with the Gauss "
+        "rule to 1e-11: the cost changes, not the answer to 1e-6"
+    ),
+    (_V, "epsrel=1e-12,", "epsrel=1e-11,"): (
+        "QUADPACK's error on |B'| split at its minimum is far below either request (the "
+        "tests measure it to 1e-12 against a graded reference); reports are read to 1e-6"
+    ),
+    (_V, "epsrel=1e-12,", "epsrel=1e-13,"): _ROUNDING,
+    (_V, "limit=200,", "limit=201,"): (
+        "|B'| split at its minimum is smooth on each side: QUADPACK needs a few "
+        "subintervals, never 200"
+    ),
+    (_V, "limit=200,", "limit=199,"): (
+        "|B'| split at its minimum is smooth on each side: QUADPACK needs a few "
+        "subintervals, never 199"
+    ),
+    (
+        _V,
+        "grow = reach * (1.0 + 1e-6) + slack",
+        "grow = reach * (1.0 + 1e-07) + slack",
+    ): (
+        "the boxes must cover the reach only up to the rounding of their corners, which "
+        "the slack (tol.separation) alone exceeds: the same candidates"
+    ),
+    (
+        _V,
+        "grow = reach * (1.0 + 1e-6) + slack",
+        "grow = reach * (10.0 + 1e-6) + slack",
+    ): _QUERY,
+    # -- coordination.py
+    (_C, "_MAX_SPLITS = 160", "_MAX_SPLITS = 159"): (
+        "never reached: each round halves the longer chord of a cell, from at most "
+        "max(2 gap, scale / 64) down to the resolution tol.separation / 8, so a cell is "
+        "decided within 2 log2(16 gap / tol.separation) rounds, under 90 for any gap up "
+        "to 1000 times the problem's extent (a larger gap rejects every related pair at "
+        "its first corner, the start)"
+    ),
+    (_C, "for _round in range(_MAX_SPLITS + 1):", "for _round in range(_MAX_SPLITS + 0):"): (
+        "never reached: see _MAX_SPLITS = 159"
+    ),
+    (_C, "_GAUSS_NODES = 24", "_GAUSS_NODES = 25"): _ROUNDING,
+    (_C, "_GAUSS_NODES = 24", "_GAUSS_NODES = 23"): _ROUNDING,
+    (
+        _C,
+        "marks = [near + f * (far - near) for f in (0.0, 1 / 64, 1 / 8, 1.0)]",
+        "marks = [near + f * (far - near) for f in (0.0, 1 / 63, 1 / 8, 1.0)]",
+    ): _ROUNDING,
+    (
+        _C,
+        "marks = [near + f * (far - near) for f in (0.0, 1 / 64, 1 / 8, 1.0)]",
+        "marks = [near + f * (far - near) for f in (0.0, 1 / 64, 1 / 7, 1.0)]",
+    ): _ROUNDING,
+    (_C, "keep = (qi < ti) & (ri != rj)", "keep = (qi >= ti) & (ri != rj)"): (
+        "the index returns every pair both ways round; qi == ti is one chord, one robot, "
+        "dropped by ri != rj: the same cells, with a and b swapped, and the checks of a "
+        "cell are symmetric in the two robots"
+    ),
+    (
+        _C,
+        "emax = float(err.max()) if len(err) else 0.0",
+        "emax = float(err.max()) if len(err) else 1.0",
+    ): "no chords: no pairs, whatever the box",
+    (
+        _C,
+        "grow = (gap + 2 * emax) * (1.0 + 1e-6) + 1e-9 * (1.0 + float(np.abs(a).max()))",
+        "grow = (gap + 3 * emax) * (1.0 + 1e-6) + 1e-9 * (1.0 + float(np.abs(a).max()))",
+    ): _QUERY,
+    (
+        _C,
+        "grow = (gap + 2 * emax) * (1.0 + 1e-6) + 1e-9 * (1.0 + float(np.abs(a).max()))",
+        "grow = (gap + 2 * emax) * (10.0 + 1e-6) + 1e-9 * (1.0 + float(np.abs(a).max()))",
+    ): _QUERY,
+    (
+        _C,
+        "grow = (gap + 2 * emax) * (1.0 + 1e-6) + 1e-9 * (1.0 + float(np.abs(a).max()))",
+        "grow = (gap + 2 * emax) * (1.0 + 9.999999999999999e-06) + 1e-9 * (1.0 + float("
+        "np.abs(a).max()))",
+    ): _QUERY,
+    (
+        _C,
+        "n = max(1, math.ceil(total / step)) if step > 0 else 1",
+        "n = max(0, math.ceil(total / step)) if step > 0 else 1",
+    ): (
+        "differs only for a piece of length 0, which then has no chord: its one point is "
+        "the end of the piece before it (or the path has a gap, rejected by the path "
+        "checks), and a path of length 0 can take part in no wait, so no pair changes"
+    ),
+    (
+        _C,
+        't = np.einsum("ij,ij->i", p - s0, d) / np.where(ll > 0, ll, 1.0)',
+        't = np.einsum("ij,ij->i", p - s0, d) / np.where(ll > 0, ll, 0.1)',
+    ): "ll = 0 is a segment of one point: t is then set to 0 on the next line anyway",
+    (
+        _C,
+        "cross = (o1 * o2 < 0) & (o3 * o4 < 0)",
+        "cross = (o1 * o2 <= 0) & (o3 * o4 < 0)",
+    ): (
+        "o1 o2 = 0 puts an end of b on a's line, and o3 o4 < 0 the lines' meeting point "
+        "inside a: that end is the meeting point, on a, and the point-segment distance "
+        "already gives 0 (to rounding)"
+    ),
+    (
+        _C,
+        "cross = (o1 * o2 < 0) & (o3 * o4 < 0)",
+        "cross = (o1 * o2 < 0) & (o3 * o4 <= 0)",
+    ): (
+        "o3 o4 = 0 puts an end of a on b's line, and o1 o2 < 0 the lines' meeting point "
+        "inside b: that end is the meeting point, on b, and the point-segment distance "
+        "already gives 0 (to rounding)"
+    ),
+    # -- collision.py
+    (
+        _K,
         "self._obstacles = SegmentIndex(ea, eb, grid=True)",
         "self._obstacles = SegmentIndex(ea, eb, grid=False)",
     ): _GRID,
     (
-        "nipath/collision.py",
+        _K,
         "self._standing = PointIndex(pts, grid=True) if len(pts) else None",
         "self._standing = PointIndex(pts, grid=False) if len(pts) else None",
     ): _GRID,
     (
-        "nipath/collision.py",
+        _K,
         "self._accepted = SegmentIndex(np.zeros((0, 2)), np.zeros((0, 2)), grid=True)",
         "self._accepted = SegmentIndex(np.zeros((0, 2)), np.zeros((0, 2)), grid=False)",
     ): _GRID,
     (
-        "nipath/collision.py",
+        _K,
         "self._accepted = SegmentIndex(self._aa, self._ab, grid=True)",
         "self._accepted = SegmentIndex(self._aa, self._ab, grid=False)",
     ): _GRID,
+    (_K, "_HEAD = 16", "_HEAD = 17"): _HEAD_SAME,
+    (_K, "_HEAD = 16", "_HEAD = 15"): _HEAD_SAME,
+    (_K, "_SPLIT_ROUNDS = 12", "_SPLIT_ROUNDS = 13"): (
+        "never reached: a sample's error is at most the chord error tol.sample (1e-5 of "
+        "the scale), and four 16-fold cuts bring it below slack / 8 (2.5e-10 of it), "
+        "where the sample is decided"
+    ),
+    (_K, "_SPLIT_ROUNDS = 12", "_SPLIT_ROUNDS = 11"): (
+        "never reached: a sample's error is at most the chord error tol.sample (1e-5 of "
+        "the scale), and four 16-fold cuts bring it below slack / 8 (2.5e-10 of it), "
+        "where the sample is decided"
+    ),
+    (_K, "return int(parent.min())", "pass"): "never reached: see _SPLIT_ROUNDS = 11",
 }
+for _before, _after in [
+    (
+        "if recent is not None and recent[0] == robot and recent[1] < _HEAD < len(samples.a):",
+        "if recent is not None and recent[0] != robot and recent[1] < _HEAD < len(samples.a):",
+    ),
+    (
+        "if recent is not None and recent[0] == robot and recent[1] < _HEAD < len(samples.a):",
+        "if recent is not None and recent[0] == robot and recent[1] >= _HEAD < len(samples.a):",
+    ),
+    (
+        "if recent is not None and recent[0] == robot and recent[1] < _HEAD < len(samples.a):",
+        "if recent is not None and recent[0] == robot and recent[1] <= _HEAD < len(samples.a):",
+    ),
+    (
+        "if recent is not None and recent[0] == robot and recent[1] < _HEAD < len(samples.a):",
+        "if recent is not None and recent[0] == robot and recent[1] < _HEAD >= len(samples.a):",
+    ),
+    (
+        "if recent is not None and recent[0] == robot and recent[1] < _HEAD < len(samples.a):",
+        "if recent is not None and recent[0] == robot and recent[1] < _HEAD <= len(samples.a):",
+    ),
+    (
+        "self._recent = None if hit is None else (robot, hit)",
+        "self._recent = None if not hit is None else (robot, hit)",
+    ),
+    (
+        "self._recent = None if hit is None else (robot, hit)",
+        "self._recent = None if hit is not None else (robot, hit)",
+    ),
+    ("if not len(flagged):", "if not not len(flagged):"),
+    ("if not len(flagged):", "if  len(flagged):"),
+    ("return best if out is None else min(best, out)", "pass"),
+]:
+    EQUIVALENT[(_K, _before, _after)] = _HEAD_SAME
+EQUIVALENT[(_K, "continue", "pass")] = (
+    "in _head_hit: a check with no flags then has no sure hit either, and the shortcut "
+    "gives up (returns None): the whole path is checked, the same answer"
+)
+for _before in ("return q", "return q  # type: ignore[no-any-return]"):
+    EQUIVALENT[(_K, _before, "pass" + _before[len("return q") :])] = _FIRST
+for _before, _after in [
+    (
+        "q, t = self._obstacles.within(a, b, float(err.max(initial=0.0)))",
+        "q, t = self._obstacles.within(a, b, float(err.max(initial=1.0)))",
+    ),
+    (
+        "reach = self._gap + float(err.max(initial=0.0)) + float(self._ae.max(initial=0.0))",
+        "reach = self._gap + float(err.max(initial=1.0)) + float(self._ae.max(initial=0.0))",
+    ),
+    (
+        "reach = self._gap + float(err.max(initial=0.0)) + float(self._ae.max(initial=0.0))",
+        "reach = self._gap + float(err.max(initial=0.0)) + float(self._ae.max(initial=1.0))",
+    ),
+    (
+        "reach = self._gap + float(err.max(initial=0.0)) + self._slack",
+        "reach = self._gap + float(err.max(initial=1.0)) + self._slack",
+    ),
+]:
+    EQUIVALENT[(_K, _before, _after)] = _QUERY
+EQUIVALENT[(_K, "_SCREEN_SLACK = 1e-9", "_SCREEN_SLACK = 1e-08")] = (
+    "a wider slack leaves more pairs to numpy, whose answer the screen only anticipates "
+    "(screen_pairs decides a pair only when it is clear by more than the slack)"
+)
+_KEEP = (
+    "the walls' outer ring is filtered by a box m outside the inner bounds: a segment "
+    "there is only near a path whose piece has a control point outside the bounds, "
+    "which _outside reports at that piece's first sample, no later than any hit on the "
+    "segment; keeping more or fewer such segments cannot change the first collision"
+)
+for _before, _after in [
+    ("m = 0.25 * max(x1 - x0, y1 - y0)", "m = 2.5 * max(x1 - x0, y1 - y0)"),
+    ("m = 0.25 * max(x1 - x0, y1 - y0)", "m = 0.025 * max(x1 - x0, y1 - y0)"),
+    (
+        "keep = (hi[:, 0] >= x0 - m) & (lo[:, 0] <= x1 + m)",
+        "keep = (hi[:, 0] > x0 - m) & (lo[:, 0] <= x1 + m)",
+    ),
+    (
+        "keep = (hi[:, 0] >= x0 - m) & (lo[:, 0] <= x1 + m)",
+        "keep = (hi[:, 0] >= x0 - m) & (lo[:, 0] < x1 + m)",
+    ),
+    ("keep &= (hi[:, 1] >= y0 - m) & (lo[:, 1] <= y1 + m)", "pass"),
+    (
+        "keep &= (hi[:, 1] >= y0 - m) & (lo[:, 1] <= y1 + m)",
+        "keep &= (hi[:, 1] > y0 - m) & (lo[:, 1] <= y1 + m)",
+    ),
+    (
+        "keep &= (hi[:, 1] >= y0 - m) & (lo[:, 1] <= y1 + m)",
+        "keep &= (hi[:, 1] >= y0 - m) & (lo[:, 1] < y1 + m)",
+    ),
+]:
+    EQUIVALENT[(_K, _before, _after)] = _KEEP
 
 
 # -- enumerating, sampling and running ----------------------------------------------------
@@ -568,6 +905,7 @@ def _progress(
         "sample": args.sample,
         "seed": args.seed,
         "all_tests": args.all_tests,
+        "deselect": getattr(args, "deselect", None) or [],
     }
     done: dict[str, dict[str, Any]] = {}
     if args.resume and path.exists():
@@ -645,6 +983,8 @@ def run_module(
     """Mutate one module inside ``work`` (the cwd) and write its report to ``out``."""
     tests = test_files(target, work)
     command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"]
+    for node in args.deselect or ():
+        command += ["--deselect", node]
     _say(f"mutation: {target.path} against {len(tests)} test files")
     source = (work / target.path).read_text(encoding="utf-8")
     pristine = (work / target.path).read_bytes()
@@ -798,6 +1138,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="run every test on every mutant (default: the tests that run the mutated line)",
     )
     parser.add_argument("--min-score", type=float, help="exit 1 when a score is below it (0-1)")
+    parser.add_argument(
+        "--deselect",
+        action="append",
+        metavar="NODEID",
+        help="leave out a test that fails on the unmutated module (repeatable; pytest's)",
+    )
     args = parser.parse_args(argv)
     signal.signal(signal.SIGTERM, _interrupt)
     families = [f.strip() for f in args.ops.split(",") if f.strip()]

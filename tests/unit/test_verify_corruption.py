@@ -33,6 +33,12 @@ import nipath
 # ``nipath.verify`` is the function; the module holds the constants and budgets.
 VERIFY = importlib.import_module("nipath.verify")
 
+#: The verifier's documented allowances (``nipath/verify.py``, design §4) as numbers:
+#: read from the module, a changed constant would move the tests with it unnoticed.
+G1_ANGLE = 1e-7
+EPS = 2.0**-52
+REPORT_REL = 1e-6
+
 #: Factors of a tolerance past it (rejected) and inside it (accepted), for the checks
 #: that decide exactly (lines, joints, ends).  Checks that split arcs into chords get
 #: only 0.5 inside: below a quarter of the tolerance they give up (design §4).
@@ -236,7 +242,7 @@ def _g1_allowance(tol, segments):
     a = np.array(segments[0]["points"])
     b = np.array(segments[1]["points"])
     t = min(np.hypot(*(a[-1] - a[-2])), np.hypot(*(b[1] - b[0])))
-    return VERIFY._G1_ANGLE + 8.0 * tol.rounding / t
+    return G1_ANGLE + 8.0 * tol.rounding / t
 
 
 @pytest.mark.parametrize("joint", ["line-line", "line-arc", "arc-line", "arc-arc"])
@@ -244,13 +250,13 @@ def _g1_allowance(tol, segments):
 def test_a_kink_between_two_pieces(joint, factor, ok):
     req = _straight()
     tol = _tol(req)
-    allowance = _g1_allowance(tol, _kinked(joint, VERIFY._G1_ANGLE))
-    assert allowance == pytest.approx(VERIFY._G1_ANGLE, rel=1e-5)
+    allowance = _g1_allowance(tol, _kinked(joint, G1_ANGLE))
+    assert allowance == pytest.approx(G1_ANGLE, rel=1e-5)
     plan = _plan(_feature("a", _kinked(joint, factor * allowance)))
     assert _kinds(req, plan) == ([] if ok else ["kink"])
 
 
-@pytest.mark.parametrize("angle", [2.0 * VERIFY._G1_ANGLE, math.pi / 2])
+@pytest.mark.parametrize("angle", [2.0 * G1_ANGLE, math.pi / 2])
 def test_a_polyline_may_kink_when_the_turning_radius_is_zero(angle):
     req = _straight(turning_radius=0.0)
     assert _kinds(req, _plan(_feature("a", _kinked("line-line", angle)))) == []
@@ -277,13 +283,13 @@ def _arc_request(radius, *, half=200.0, **extra):
 def _doubt(h):
     """The arc (0, 0), (1, h), (2, 0): its least radius 1 / h and its curvature doubt."""
     legs = 2.0 * math.hypot(1.0, h)
-    return 1.0 / h, 16.0 * VERIFY._EPS * legs / h
+    return 1.0 / h, 16.0 * EPS * legs / h
 
 
 #: A round arc (doubt 1e-14, far below the tolerance) and an arc so flat that its
 #: doubt is twice ``tol.curvature`` (design §4, "curvature doubt").
 ROUND = 1.0
-FLAT = 32.0 * VERIFY._EPS / (2.0 * 1e-9)
+FLAT = 32.0 * EPS / (2.0 * 1e-9)
 
 
 @pytest.mark.parametrize("h", [ROUND, FLAT], ids=["round", "flat"])
@@ -346,7 +352,7 @@ def test_a_misreported_figure(s, sign, figure, factor, ok):
     req, feat, length, radius = _reported(s)
     assert _kinds(req, _plan(feat)) == []
     true = length if figure == "length" else radius
-    feat["properties"][figure] = true + sign * factor * VERIFY._REPORT_REL * max(true, 1.0)
+    feat["properties"][figure] = true + sign * factor * REPORT_REL * max(true, 1.0)
     assert _kinds(req, _plan(feat)) == ([] if ok else ["report"])
 
 
@@ -355,7 +361,7 @@ def test_a_misreported_polyline_length(factor, ok):
     req = _straight(turning_radius=0.0)
     feat = _feature("a", [_line((2, 0), (10, 3)), _line((10, 3), (18, 0))])
     length = 2.0 * math.hypot(8.0, 3.0)
-    feat["properties"]["length"] = length + factor * VERIFY._REPORT_REL * length
+    feat["properties"]["length"] = length + factor * REPORT_REL * length
     assert _kinds(req, _plan(feat)) == ([] if ok else ["report"])
 
 

@@ -1,0 +1,85 @@
+"""Tests that kill the mutants of ``nipath/coordination.py`` the other tests let live.
+
+Issue 27.  Each builds an input that the time certifier handles right and a mutant of
+it (``scripts/mutation --module coordination``) gets wrong.  Survivors that no input
+can tell apart are listed with their reason in ``EQUIVALENT`` of ``scripts/mutation.py``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nipath import load_problem, verify
+from nipath.coordination import parse_waits
+from tests.unit.test_verify_time import _plan, _request
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return load_problem(_request())
+
+
+def _kinds(problem, plan):
+    return sorted({v.kind for v in verify(problem, plan).violations})
+
+
+@pytest.mark.parametrize(
+    "wait",
+    [
+        {"at": -1.0, "robot_id": "B", "distance": 11.0},
+        {"at": 20.0, "robot_id": "B", "distance": 11.0},
+        {"at": 8.5, "robot_id": "B", "distance": 0.0},
+        {"at": 8.5, "robot_id": "B", "distance": 20.5},
+        {"at": 8.5, "robot_id": "B", "distance": "11"},
+        {"at": 8.5, "robot_id": 1, "distance": 11.0},
+        {"at": 8.5, "robot_id": "B", "distance": 11.0, "extra": 1},
+    ],
+)
+def test_a_malformed_wait_is_dropped_not_followed(problem, wait):
+    # A's only wait is the one that keeps it off B.  Malformed, it is reported and
+    # dropped: A and B are then ordered by nothing, and their paths cross.  Followed
+    # anyway (clamped, or out of its range) it would hide the crossing or report a
+    # timing instead.
+    assert _kinds(problem, _plan(a_waits=(wait,))) == ["crossing", "wait"]
+
+
+@pytest.mark.parametrize("raw", [5, "waits", {"at": 8.5}])
+def test_waits_that_are_not_a_list_are_one_problem(raw):
+    assert parse_waits(raw, 0, {"A": 0, "B": 1}, {0, 1}, {0: 20.0, 1: 20.0}) == (
+        [],
+        ["waits must be a list"],
+    )
+
+
+def test_no_waits_are_no_problem():
+    assert parse_waits(None, 0, {"A": 0, "B": 1}, {0, 1}, {0: 20.0, 1: 20.0}) == ([], [])
+    assert parse_waits([], 0, {"A": 0, "B": 1}, {0, 1}, {0: 20.0, 1: 20.0}) == ([], [])
+
+
+# --- arc lengths of sub-arcs ----------------------------------------------------------
+
+
+def _blossom(ctrl, u, v):
+    p0, p1, p2 = (np.array(p, dtype=float) for p in ctrl)
+    return (1 - u) * (1 - v) * p0 + ((1 - u) * v + u * (1 - v)) * p1 + u * v * p2
+
+
+def _sub_arc(ctrl, t0, t1):
+    return [_blossom(ctrl, t0, t0), _blossom(ctrl, t0, t1), _blossom(ctrl, t1, t1)]
+
+
+from tests.unit.test_verify_mutants import ARCS, SHARP, _reference_length  # noqa: E402
+
+SPANS = [(0.0, 1.0), (0.3, 0.8), (0.0, 0.25), (0.6, 1.0)]
+
+
+@pytest.mark.parametrize("ctrl", ARCS + SHARP + [((0, 0), (5, 0), (4, 0))])
+@pytest.mark.parametrize(("t0", "t1"), SPANS)
+def test_sub_arc_lengths_are_those_of_a_graded_quadrature(ctrl, t0, t1):
+    from nipath.coordination import _arc_length
+
+    c = np.array(ctrl, dtype=float)
+    got = _arc_length(c[None], np.array([t0]), np.array([t1]))[0]
+    want = _reference_length(*_sub_arc(ctrl, t0, t1))
+    assert got == pytest.approx(want, rel=1e-12 if ctrl not in SHARP else 2e-12)
