@@ -21,7 +21,9 @@ def _type(schema: dict[str, Any]) -> str:
         return str(schema["$ref"]).rsplit("/", 1)[-1]
     if "anyOf" in schema or "oneOf" in schema:
         kinds = [_type(s) for s in schema.get("anyOf", schema.get("oneOf", []))]
-        return " or ".join(k for k in kinds if k != "null") + (" or null" if "null" in kinds else "")
+        return " or ".join(k for k in kinds if k != "null") + (
+            " or null" if "null" in kinds else ""
+        )
     if "enum" in schema:
         return " / ".join(f"`{v}`" for v in schema["enum"])
     if "const" in schema:
