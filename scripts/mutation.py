@@ -1072,6 +1072,12 @@ def _summary(
         "operators": sorted({w.mutations[0].operator_name for w in items}),
         **count,
         "score": (count["killed"] + count["timeout"]) / scored if scored else None,
+        # The score of the mutants not shown equivalent (the usual definition).
+        "score_net": (
+            (count["killed"] + count["timeout"]) / (scored - count["equivalent"])
+            if scored > count["equivalent"]
+            else None
+        ),
         "baseline_seconds": round(baseline, 1),
         "seconds": round(seconds, 1),
         "seconds_per_mutant": round(seconds / len(outcomes), 1) if outcomes else None,
@@ -1089,7 +1095,12 @@ def _write_report(out: Path, key: str, s: dict[str, Any]) -> None:
     lines += [
         f"killed {s['killed']}, timed out {s['timeout']}, survived {s['survived']} "
         f"({s['not_run']} on lines no test runs, {s['equivalent']} shown equivalent), "
-        f"tool errors {s['error']}; score {score}",
+        f"tool errors {s['error']}; score {score}"
+        + (
+            ""
+            if s.get("score_net") is None
+            else f", {100 * s['score_net']:.0f} % of the mutants not shown equivalent"
+        ),
         f"{s['seconds']:.0f} s, {s['seconds_per_mutant']} s a mutant "
         f"(the unmutated tests: {s['baseline_seconds']} s)",
         "",
@@ -1183,11 +1194,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         summaries = [run_module(k, TARGETS[k], work, out, args, operators) for k in keys]
 
     _say("")
-    head = ("module", "mutants", "run", "killed", "survived", "score", "s/mutant")
+    head = ("module", "mutants", "run", "killed", "survived", "equiv.", "score", "net", "s/mutant")
     _say(f"{head[0]:<24} " + " ".join(f"{h:>8}" for h in head[1:]))
     for s in summaries:
         score = "n/a" if s["score"] is None else f"{100 * s['score']:.0f} %"
-        row = (s["mutants"], s["run"], s["killed"] + s["timeout"], s["survived"], score)
+        net = "n/a" if s["score_net"] is None else f"{100 * s['score_net']:.0f} %"
+        row = (s["mutants"], s["run"], s["killed"] + s["timeout"], s["survived"])
+        row += (s["equivalent"], score, net)
         row += (s["seconds_per_mutant"],)
         _say(f"{s['module']:<24} " + " ".join(f"{v!s:>8}" for v in row))
     _say(f"reports: {out}/mutation-<module>.txt")
