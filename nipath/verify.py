@@ -456,8 +456,12 @@ def _check_time(
     names = _names(prob)
     ids = {r: i for i, r in enumerate(names[: n + len(prob.committed)])}
     # Committed robots drive the rest of their certified paths, with their waits (on
-    # each other only): checked with the new robots, not again among themselves.
-    fleet = {n + k: [p.points for p in c.pieces] for k, c in enumerate(prob.committed)}
+    # each other only): checked with the new robots, not again among themselves, and
+    # only those a new robot can come near or depends on (the rest cannot meet one).
+    fleet = {
+        n + k: [p.points for p in prob.committed[k].pieces]
+        for k in _relevant_fleet(prob, paths, features)
+    }
     if fleet:
         paths = {**paths, **fleet}
         chords = _ChordSet(paths)
@@ -484,7 +488,7 @@ def _check_time(
                 f"waiting for {', '.join(repr(r) for r in on)}",
             )
         )
-    related = Closure(waits).related(n + len(fleet))
+    related = Closure(waits).related(n + len(prob.committed))
     either = related | related.T
     apart = ~either
     if fleet:
@@ -507,6 +511,44 @@ def _check_time(
                 )
             )
     return out
+
+
+def _relevant_fleet(
+    prob: Problem, paths: dict[int, list[FloatArray]], features: list[Any]
+) -> list[int]:
+    """Return the committed robots (by position in ``prob.committed``) to check.
+
+    Those whose path's box (of its control points, which holds the curve) comes within
+    the separation, and a margin, of a new path's box, those a new robot's waits name,
+    and every committed robot those wait for, through others: a set closed under the
+    waits, so that the deadlock and coordination checks on it need nothing outside
+    it, while a committed robot outside it is never near a new one.
+    """
+    fleet = prob.committed
+    if not fleet:
+        return []
+    n = len(prob.robots)
+    index = {c.id: k for k, c in enumerate(fleet)}
+    reach = prob.options.separation + 4.0 * prob.tolerance.separation
+    lo = np.array([np.concatenate([p.points for p in c.pieces]).min(axis=0) for c in fleet])
+    hi = np.array([np.concatenate([p.points for p in c.pieces]).max(axis=0) for c in fleet])
+    todo: set[int] = set()
+    for i, ctrl in paths.items():
+        pts = np.concatenate(ctrl)
+        a, b = pts.min(axis=0) - reach, pts.max(axis=0) + reach
+        hit = np.all((lo <= b) & (hi >= a), axis=1)
+        todo.update(np.flatnonzero(hit).tolist())
+        for w in (features[i].get("properties") or {}).get("waits") or []:
+            if isinstance(w, dict) and w.get("robot_id") in index and i < n:
+                todo.add(index[w["robot_id"]])
+    out: set[int] = set()
+    while todo:
+        k = todo.pop()
+        if k in out:
+            continue
+        out.add(k)
+        todo.update(index[rid] for _, rid, _ in fleet[k].waits if index[rid] not in out)
+    return sorted(out)
 
 
 def _tangents(ctrl: FloatArray) -> tuple[FloatArray, FloatArray]:
