@@ -19,6 +19,7 @@ PROBLEM_TYPES = {
     "too-large": "The request body is too large",
     "unsupported-media-type": "Unsupported content type",
     "queue-full": "Every worker is busy and the queue is full",
+    "busy": "The service holds as many request bodies as it may",
     "shutting-down": "The service is stopping",
     "timeout": "The plan exceeded its time budget",
     "worker-crashed": "The worker planning this request died",
