@@ -516,6 +516,10 @@ def test_a_loaded_request_keeps_motion_and_vda5050_to_the_orders(page, server, t
     # a field changed in the form is sent as changed, the others as loaded
     page.fill("#motion-max_speed", "0.9")
     page.click("#plan")
-    page.wait_for_function("state.requestBody.motion.max_speed === 0.9")
+    # (the page's CSP allows no eval, so no wait_for_function: ask until it is sent)
+    for _ in range(200):
+        if page.evaluate("state.requestBody.motion.max_speed") == 0.9:
+            break
+        page.wait_for_timeout(100)
     sent = json.loads(page.evaluate("JSON.stringify(state.requestBody)"))
     assert sent["motion"] == {**FLEET["motion"], "max_speed": 0.9}
