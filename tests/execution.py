@@ -45,9 +45,9 @@ def simulate(request, body, rng, *, step=None, max_steps=200_000) -> Run:
     source = {r["id"]: r["source"] for r in request["robots"]}
     for f in feats:
         if f["properties"]["status"] == "parked":
-            source[f["properties"]["robot_id"]] = f["geometry"]["coordinates"]
+            source[f["properties"].get("robot_id", f.get("id"))] = f["geometry"]["coordinates"]
     sep = 2 * float(request.get("robot_radius", 0.0)) + float(request.get("clearance", 0.0))
-    ids = [f["properties"]["robot_id"] for f in feats]
+    ids = [f["properties"].get("robot_id", f.get("id")) for f in feats]
     moving = ("planned", "committed")
     planned = [k for k, f in enumerate(feats) if f["properties"]["status"] in moving]
     lines = {}
