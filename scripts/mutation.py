@@ -42,8 +42,11 @@ same seed and source give the same sample).  For each module it writes
 ``bench/out/mutation-<module>.txt`` (the score and every survivor: location, function,
 operator and the changed line), ``.json`` (the same, for tests) and ``.sqlite`` (the
 cosmic-ray session: ``cr-report bench/out/mutation-verify.sqlite`` reads it), and
-prints a table.  Exit status 0 unless the tool itself failed (an unmutated module fails
-its tests, say); ``--min-score`` makes a score below it fail too.
+prints a table.  The score is the share of the mutants run that a test killed; the
+report gives it net of the survivors shown equivalent (``EQUIVALENT``, each with its
+reason) too.  Exit status 0 unless the tool itself failed (an unmutated module fails
+its tests, say: ``--deselect`` leaves such a test out); ``--min-score`` makes a score
+below it fail too.
 """
 
 from __future__ import annotations
@@ -518,6 +521,17 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "o3 o4 = 0 puts an end of a on b's line, and o1 o2 < 0 the lines' meeting point "
         "inside b: that end is the meeting point, on b, and the point-segment distance "
         "already gives 0 (to rounding)"
+    ),
+    (_C, "break", "pass"): (
+        "every break of coordination.py leaves a loop whose remaining rounds change "
+        "nothing: in incomplete(), nothing moves again; in check_pairs() there are no "
+        "cells left (the empty arrays go through the round unchanged, and the next "
+        "round's test stops it) or the pair is already rejected (another corner adds it "
+        "to the set again)"
+    ),
+    (_C, "if len(ca.robot) == 0:", "if len(ca.robot) == -1:"): (
+        "with no cell left the empty arrays go through the round unchanged, and the loop "
+        "ends with the same set"
     ),
     # -- collision.py
     (

@@ -214,3 +214,34 @@ def test_samples_are_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         samples.a = samples.b  # type: ignore[misc]
     assert isinstance(samples, Samples)
+
+
+def test_a_sample_is_sure_only_below_an_eighth_of_the_slack():
+    # The bulge sampled finely (chord error 3e-8, between slack / 8 = 5e-9 and ten
+    # times it): a speck 1.5e-8 off the arc, once shrunk, beside a sample point is
+    # within the sample's error, so the sample is flagged; it is no sure hit (its error
+    # is above slack / 8) and splitting clears it.
+    samples = _path(BULGE, chord=3e-8)
+    assert 2.5e-8 < samples.err.max() <= 3e-8
+    k = int(0.4 * len(samples.a))
+    p = samples.a[k]
+    tangent = samples.b[k] - samples.a[k - 1]
+    tangent /= np.hypot(*tangent)
+    up = np.array([-tangent[1], tangent[0]])
+    if up[1] < 0:
+        up = -up
+    w = 1e-6
+    corners = [p + 0.5e-8 * up - w * tangent, p + 0.5e-8 * up + w * tangent]
+    corners += [corners[1] + w * up, corners[0] + w * up]
+    robots = [
+        {"id": "a", "source": [2.0, 2.0], "destination": [18.0, 2.0]},
+        {"id": "b", "source": [1.0, 9.0], "destination": [19.0, 9.0]},
+    ]
+    problem = _problem(obstacles=[[tuple(c) for c in corners]], robots=robots)
+    checker = _checker(problem)
+    assert len(checker._near_obstacles(samples.a, samples.b, samples.err))
+    assert checker.first_collision(samples, 0) is None
+    # and the same speck 1.5e-8 into the arc, once shrunk, is a hit
+    inside = [c - 3e-8 * up for c in corners]
+    problem = _problem(obstacles=[[tuple(c) for c in inside]], robots=robots)
+    assert _checker(problem).first_collision(samples, 0) is not None

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from nipath import load_problem, verify
-from nipath.coordination import parse_waits
+from nipath.coordination import Wait, check_pairs, parse_waits
 from tests.unit.test_verify_time import _plan, _request
 
 
@@ -83,3 +83,46 @@ def test_sub_arc_lengths_are_those_of_a_graded_quadrature(ctrl, t0, t1):
     got = _arc_length(c[None], np.array([t0]), np.array([t1]))[0]
     want = _reference_length(*_sub_arc(ctrl, t0, t1))
     assert got == pytest.approx(want, rel=1e-12 if ctrl not in SHARP else 2e-12)
+
+
+def test_no_paths_or_no_related_pairs_are_no_rejected_pairs():
+    none = np.zeros((0, 0), dtype=bool)
+    assert check_pairs({}, {}, none, 1.0, 1.0, 0.1) == set()
+    paths = {0: [np.array([[0.0, 0.0], [10.0, 0.0]])], 1: [np.array([[5.0, -5.0], [5.0, 5.0]])]}
+    # They cross, but no wait relates them: that is the spatial check's business.
+    assert check_pairs(paths, {}, np.zeros((2, 2), dtype=bool), 1.0, 1.0, 0.1) == set()
+    related = np.array([[False, True], [False, False]])
+    waits = {0: [Wait(0.0, 1, 1.0)]}  # A waits at its start only until B is at 1
+    assert check_pairs(paths, waits, related, 1.0, 1.0, 0.1) == {(0, 1)}
+    # A held at its start until B is home: never together.
+    assert check_pairs(paths, {0: [Wait(0.0, 1, 10.0)]}, related, 1.0, 1.0, 0.1) == set()
+
+
+def _beside(distance):
+    """A drives along y = 0 past B's source (5, 0.8), 0.8 off its path (separation 1).
+
+    A holds at its start until B, driving north from there, is at ``distance``.
+    """
+    req = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "A", "source": [0, 0], "destination": [10, 0]},
+            {"id": "B", "source": [5, 0.8], "destination": [5, 5]},
+        ],
+        "robot_radius": 0.5,
+    }
+    a = _plan()["features"][0]
+    a["properties"]["segments"] = [{"type": "line", "points": [[0, 0], [10, 0]]}]
+    a["properties"]["length"] = 10.0
+    a["properties"]["waits"] = [{"at": 0.0, "robot_id": "B", "distance": distance}]
+    b = _plan()["features"][1]
+    b["properties"]["segments"] = [{"type": "line", "points": [[5, 0.8], [5, 5]]}]
+    b["properties"]["length"] = 4.2
+    return req, {"type": "FeatureCollection", "features": [a, b]}
+
+
+@pytest.mark.parametrize(("distance", "kinds"), [(1.0, []), (0.1, ["time_collision"])])
+def test_a_pair_that_never_crosses_is_checked_where_it_comes_near(distance, kinds):
+    # The chords never touch: only their boxes grown by the gap find the pair.
+    req, plan = _beside(distance)
+    assert sorted({v.kind for v in verify(req, plan).violations}) == kinds
