@@ -82,6 +82,18 @@ function el(name, attrs, parent) {
   return node;
 }
 
+// What closed a robot's way (properties.blocked_by), as nipath.render.blocked_text says it.
+const BLOCKER_TEXT = { parked: "parked at", source: "at its source", corridor: "in the corridor at", path: "whose path meets it at" };
+
+function blockedText(blocked) {
+  if (!Array.isArray(blocked) || !blocked.length) return "";
+  const parts = blocked.slice(0, 3).map((b) => {
+    const [x, y] = b.at || [0, 0];
+    return `${b.robot_id}, ${BLOCKER_TEXT[b.as] || b.as} (${Number(x).toPrecision(3)}, ${Number(y).toPrecision(3)})`;
+  });
+  return "blocked by " + parts.join("; ") + (blocked.length > 3 ? ` and ${blocked.length - 3} more` : "");
+}
+
 function reasonText(code) {
   if (code === null || code === undefined) return "";
   return REASON_TEXT[code] || String(code);
@@ -229,6 +241,7 @@ function robotInfo(robot, props) {
     parts.push(`length ${props.length.toFixed(2)}`);
   }
   if (props.reason) parts.push(reasonText(props.reason));
+  if (props.blocked_by && props.blocked_by.length) parts.push(blockedText(props.blocked_by));
   if (props.success_class) parts.push(`class ${props.success_class}`);
   if (props.attempts !== undefined) parts.push(`attempts ${props.attempts} of ${props.attempt_budget}`);
   if (props.wave !== null && props.wave !== undefined) parts.push(`wave ${props.wave}`);
@@ -563,7 +576,8 @@ function renderSummary() {
     id.textContent = ft.id;
     const why = document.createElement("span");
     why.className = "why";
-    why.textContent = ": " + reasonText(ft.properties.reason);
+    const blocker = blockedText(ft.properties.blocked_by);
+    why.textContent = ": " + reasonText(ft.properties.reason) + (blocker ? "; " + blocker : "");
     li.append(id, why);
     list.appendChild(li);
   }

@@ -523,3 +523,28 @@ def test_a_loaded_request_keeps_motion_and_vda5050_to_the_orders(page, server, t
         page.wait_for_timeout(100)
     sent = json.loads(page.evaluate("JSON.stringify(state.requestBody)"))
     assert sent["motion"] == {**FLEET["motion"], "max_speed": 0.9}
+
+
+def test_discarded_robots_say_what_closed_their_way(page, server, tmp_path):
+    request = json.loads((ROOT / "examples" / "hall.json").read_text())
+    request["map"] = {"svg": (ROOT / "examples" / "hall.svg").read_text()}
+    path = tmp_path / "hall.json"
+    path.write_text(json.dumps(request))
+    page.goto(server.url + "/")
+    page.fill("#api-key", "viewer-key")
+    page.set_input_files("#request-file", str(path))
+    expect(page.locator("#robots li")).to_have_count(len(request["robots"]))
+    page.click("#plan")
+    expect(page.locator("#summary")).to_have_attribute("data-planned", re.compile(r"^\d+$"))
+    features = page.evaluate("state.response.features")
+    blocked = {
+        f["id"]: f["properties"]["blocked_by"]
+        for f in features
+        if f["properties"]["status"] == "discarded" and f["properties"].get("blocked_by")
+    }
+    assert blocked  # the hall leaves robots whose way another robot closes
+    lines = dict(t.split(": ", 1) for t in page.locator("#discarded li").all_text_contents())
+    for rid, items in blocked.items():
+        assert lines[rid].split("; ", 1)[1].startswith("blocked by " + items[0]["robot_id"]), lines[
+            rid
+        ]
