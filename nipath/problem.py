@@ -174,8 +174,10 @@ class Problem:
         Robots standing still for the whole plan.
     map_entry : MapEntry or None
         The map's entry in this process's cache (:mod:`nipath.mapcache`), whose parts
-        (graph corners, grids) are what ``merged`` gives; None when the problem's
-        obstacles are its own (a mitre rounded for an endpoint, the cache off).
+        (graph corners, grids) are what ``merged`` gives.  A problem whose obstacles
+        are its own (a mitre rounded for an endpoint) has an entry of its own, kept by
+        no cache, so that its plan still builds each part once.  None: every part is
+        built where it is asked for.
     """
 
     obstacles: tuple[Coords, ...]
@@ -413,7 +415,7 @@ def make_problem(request: dict[str, Any], *, obstacle_names: list[str] | None = 
     # would cover (grow_obstacles then rounds that obstacle) grows its own.
     mitred = _part(entry, "grown", lambda: _mitred(obstacles, radius))
     if _mitre_covers(polys, mitred, _endpoints(robots), radius):
-        entry = None
+        entry = MapEntry(b"own:" + key)
         grown = grow_obstacles(list(obstacles), radius, keep_out=_endpoints(robots))
         merged = merge_obstacles(grown, tolerance=tol.linear, bounds=inner)
     else:

@@ -156,7 +156,9 @@ def test_an_endpoint_in_a_mitre_grows_its_own_obstacles() -> None:
     p_plain = make_problem(plain)
     p_wedge = make_problem(wedge)
     assert p_plain.map_entry is not None
-    assert p_wedge.map_entry is None  # its own obstacles: no shared parts
+    # Its own obstacles: an entry of its own, in no cache.
+    assert p_wedge.map_entry is not None and p_wedge.map_entry is not p_plain.map_entry
+    assert p_wedge.map_entry not in mapcache.cache()._entries.values()
     assert len(p_wedge.grown[0]) > len(p_plain.grown[0])  # rounded, more vertices
     assert not any(
         np.array_equal(g, np.asarray(p_plain.grown[0]))
