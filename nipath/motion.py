@@ -793,40 +793,26 @@ def _timing_by_waits(
             # The same releases as last time (a robot it waits for changed elsewhere).
             clock[rid] = memo[rid][1]
             return memo[rid][2]
-        # The holds that bind (it would pass the point before its release) become stops
-        # at rest, found in one pass along the path: a stop only slows the way up to it,
-        # so an earlier hold that did not bind never binds, and past a stop at rest the
-        # profile is the tail's own (timed from the stop).
         binding: list[float] = []
-        extra: dict[float, float] = {}
-        seg, leave_seg = 0.0, start
-        tail: Sequence[Piece] = pieces[rid]
-        ahead, _ = _profile(_arcs(tail), motion, np.zeros(0, dtype=np.int64), v0)
-        for a in holds:
-            came = leave_seg + float(ahead.time_at(np.array([(a - seg) / upm]))[0])
-            if came >= release[a]:
-                continue
-            parts, begins = split_at(tail, [a - seg])
-            first = v0 if seg == 0.0 else 0.0
-            braked, _ = _profile(_arcs(parts), motion, np.array(begins, dtype=np.int64), first)
-            came = leave_seg + float(braked.time_at(np.array([(a - seg) / upm]))[0])
-            leave = max(came, release[a])
-            extra[a] = leave - came
-            binding.append(a)
-            seg, leave_seg = a, leave
-            tail = parts[begins[0] :]
-            ahead, _ = _profile(_arcs(tail), motion, np.zeros(0, dtype=np.int64), 0.0)
-        cut, begins = split_at(pieces[rid], binding)
-        profile, _ = _profile(_arcs(cut), motion, np.array(begins, dtype=np.int64), v0)
-        # The waits as the whole profile times the stops (the same up to rounding).
-        if binding:
-            drive = profile.time_at(np.array(binding) / upm).tolist()
+        while True:
+            cut, begins = split_at(pieces[rid], binding)
+            profile, _ = _profile(_arcs(cut), motion, np.array(begins, dtype=np.int64), v0)
+            extra = {}
             late = 0.0
-            for a, alone in zip(binding, drive, strict=True):
-                came = start + late + alone
-                leave = max(came, release[a])
-                extra[a] = leave - came
-                late += leave - came
+            added = False
+            drive = profile.time_at(np.array(holds, dtype=float) / upm).tolist() if holds else []
+            for a, alone in zip(holds, drive, strict=True):
+                arrive = start + late + alone
+                if a in binding:
+                    leave = max(arrive, release[a])
+                    extra[a] = leave - arrive
+                    late += leave - arrive
+                elif arrive < release[a]:
+                    binding = sorted([*binding, a])
+                    added = True
+                    break
+            if not added:
+                break
         stops = np.array(sorted(extra), dtype=float)
         waited = np.array([extra[a] for a in sorted(extra)], dtype=float)
 
