@@ -441,6 +441,17 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "grow = reach * (1.0 + 1e-6) + slack",
         "grow = reach * (10.0 + 1e-6) + slack",
     ): _QUERY,
+    (
+        _V,
+        "noise = 8.0 * tol.rounding / np.minimum(tail_len[:-1], head_len[1:])",
+        "noise = 0.8 * tol.rounding / np.minimum(tail_len[:-1], head_len[1:])",
+    ): (
+        "the vectorised test only spares the exact test (_check_joint, with its own noise) "
+        "joints it would pass by a factor two: a smaller noise spares fewer, which the "
+        "exact test then passes"
+    ),
+    (_V, "if len(group) < 2:", "if len(group) < 1:"): "a group of one has no pair i < j",
+    (_V, "within = gap + 2 * emax", "within = gap + 3 * emax"): _QUERY,
     # -- coordination.py
     (_C, "_MAX_SPLITS = 160", "_MAX_SPLITS = 159"): (
         "never reached: each round halves the longer chord of a cell, from at most "
@@ -1137,6 +1148,59 @@ def _write_report(out: Path, key: str, s: dict[str, Any]) -> None:
     (out / f"mutation-{key}.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
+def _report_again(
+    keys: Sequence[str], out: Path, args: argparse.Namespace, operators: Sequence[str]
+) -> int:
+    """Write the reports again from the progress files, with ``EQUIVALENT`` as it is now.
+
+    The modules' sources in the work tree must be those of the runs (they decide which
+    mutants there are); nothing is run.
+    """
+    for key in keys:
+        target = TARGETS[key]
+        path = out / f"mutation-{key}.progress.jsonl"
+        lines = path.read_text(encoding="utf-8").splitlines()
+        head = json.loads(lines[0])
+        source = (ROOT / target.path).read_text(encoding="utf-8")
+        if head["source_sha256"] != hashlib.sha256(source.encode()).hexdigest():
+            raise SystemExit(f"mutation: {target.path} is not the source {path.name} ran on")
+        rows = {}
+        for line in lines[1:]:
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            rows[row["job_id"]] = row
+        cwd = os.getcwd()
+        os.chdir(ROOT)
+        try:
+            items = enumerate_mutants(target.path, head["operators"])
+        finally:
+            os.chdir(cwd)
+        chosen = sample(items, head["sample"], head["seed"])
+        outcomes = []
+        for item in chosen:
+            row = rows.get(item.job_id)
+            if row is None:
+                continue
+            row.pop("equivalent", None)
+            if row["outcome"] == "survived":
+                row["equivalent"] = EQUIVALENT.get((row["module"], row["before"], row["after"]))
+            outcomes.append(row)
+        report = json.loads((out / f"mutation-{key}.json").read_text(encoding="utf-8"))
+        ns = argparse.Namespace(sample=head["sample"], seed=head["seed"])
+        summary = _summary(key, target, items, chosen, outcomes, report["baseline_seconds"], ns)
+        _write_report(out, key, summary)
+        net = summary["score_net"]
+        _say(
+            f"{target.path}: {summary['run']} run, {summary['killed'] + summary['timeout']} "
+            f"killed, {summary['survived']} survived ({summary['equivalent']} equivalent); "
+            f"score {100 * (summary['score'] or 0):.0f} %, net "
+            f"{'n/a' if net is None else f'{100 * net:.0f} %'}"
+        )
+    return 0
+
+
 def _interrupt(signum: int, frame: object) -> None:
     """Turn SIGTERM into KeyboardInterrupt: the mutant is restored, the report written."""
     raise KeyboardInterrupt
@@ -1164,6 +1228,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--min-score", type=float, help="exit 1 when a score is below it (0-1)")
     parser.add_argument(
+        "--report-only",
+        action="store_true",
+        help="write the reports again from the progress files (EQUIVALENT as it is now)",
+    )
+    parser.add_argument(
         "--deselect",
         action="append",
         metavar="NODEID",
@@ -1179,6 +1248,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     keys = args.module or sorted(TARGETS)
     out = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
+
+    if args.report_only:
+        return _report_again(keys, out, args, operators)
 
     with tempfile.TemporaryDirectory(prefix="nipath-mutation-") as tmp:
         work = Path(tmp) / "repo"

@@ -403,15 +403,16 @@ def test_a_wave_is_an_integer_from_one(wave, ok):
     assert _kinds(req, plan) == ([] if ok else ["structure"])
 
 
-def test_a_quadratic_doubling_back_is_fine_without_a_turning_radius():
+@pytest.mark.parametrize("s", [1.0, 1.0 / 16])
+def test_a_quadratic_doubling_back_is_fine_without_a_turning_radius(s):
     # With R = 0 a path is a polyline and may reverse; an arc driving out and back
-    # along one line is such a reversal.
+    # along one line is such a reversal.  (At 1/16 its legs' dot product is 1/8.)
     req = {
         "map": {"obstacles": []},
-        "robots": [{"id": "a", "source": [0, 0], "destination": [4, 0]}],
+        "robots": [{"id": "a", "source": [0, 0], "destination": [4 * s, 0]}],
         "turning_radius": 0.0,
     }
-    plan = _plan(_feature("a", [_quad((0, 0), (8, 0), (4, 0))]))
+    plan = _plan(_feature("a", [_quad((0, 0), (8 * s, 0), (4 * s, 0))]))
     assert _kinds(req, plan) == []
     req["turning_radius"] = 1.0
     assert "kink" in _kinds(req, plan)
