@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import nipath
@@ -316,3 +316,23 @@ def test_a_pickled_problem_builds_its_own_parts_the_same() -> None:
     assert pieces == [[(p.kind, p.points.tolist()) for p in r.pieces or ()] for r in b.robots]
     assert any(pieces)
     assert copy.deepcopy(problem).map_entry is problem.map_entry
+
+
+@settings(max_examples=8, deadline=None)
+@given(
+    st.integers(0, 10_000),
+    st.sampled_from([0.0, 0.4]),
+    st.sampled_from(["lanes", "timed", "thesis"]),
+    st.booleans(),
+)
+def test_warm_equals_cold_on_random_floors(
+    seed: int, radius: float, strategy: str, bounds: bool
+) -> None:
+    floor = random_pairs(10, 10, seed=seed, robot_radius=radius).request
+    if not bounds:
+        floor = {**floor, "map": {"obstacles": floor["map"]["obstacles"]}}
+    first = {**floor, "strategy": strategy, "robots": floor["robots"][:5]}
+    second = {**floor, "strategy": strategy, "robots": floor["robots"][5:]}
+    cold = (_cold(first), _cold(second))
+    mapcache.clear()
+    assert (_body(second), _body(first), _body(second)) == (cold[1], cold[0], cold[1])
