@@ -180,3 +180,59 @@ def plot(rows: list[MakespanRow], path: Path) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def gantt(body: dict[str, Any], path: Path, *, title: str = "schedule") -> Path:
+    """Draw a timed response's schedule: one bar per robot over time, holds hatched (PNG).
+
+    Parameters
+    ----------
+    body : dict
+        A response body planned with ``motion`` (features with ``start_s``,
+        ``duration_s`` and ``holds``).
+    path : Path
+        Where the PNG goes.
+    title : str, default "schedule"
+
+    Returns
+    -------
+    Path
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [
+        f["properties"]
+        for f in body["features"]
+        if f["properties"].get("status") in ("planned", "committed")
+        and f["properties"].get("start_s") is not None
+    ]
+    rows.sort(key=lambda p: (p["start_s"] + p["duration_s"], str(p["robot_id"])))
+    fig, ax = plt.subplots(figsize=(8, 0.6 + 0.22 * max(len(rows), 1)))
+    for y, p in enumerate(rows):
+        # Waiting at the source, driving, and standing part way (hatched).
+        if p["start_s"] > 0:
+            ax.barh(y, p["start_s"], left=0, color="#dddddd", height=0.7)
+        ax.barh(y, p["duration_s"], left=p["start_s"], color="#4477aa", height=0.7)
+        for h in p.get("holds") or []:
+            ax.barh(y, h["until_s"] - h["from_s"], left=h["from_s"], color="#ee8866",
+                    height=0.7, hatch="//", edgecolor="#993311", linewidth=0)  # fmt: skip
+    ax.set_yticks(range(len(rows)), [str(p["robot_id"]) for p in rows], fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlabel("time, s")
+    bound = body["summary"].get("makespan_lower_bound_s")
+    if bound:
+        ax.axvline(bound, color="black", lw=0.8, ls="--", label="longest trip alone")
+        ax.legend(loc="upper right", fontsize=7)
+    ax.set_title(
+        f"{title}: makespan {body['summary'].get('makespan_s', 0.0):.1f} s "
+        "(grey: waiting at the source, orange: holding part way)",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -23,3 +23,16 @@ def test_the_same_seed_gives_the_same_shift():
     b = shift(6, racks=16, minutes=2, seed=5, per_row=8)
     same = ("tasks", "completed", "ratio_mean", "ratio_p95", "plans", "never_planned")
     assert [getattr(a, k) for k in same] == [getattr(b, k) for k in same]
+
+
+def test_the_gantt_chart_draws_a_timed_plan(tmp_path):
+    import nipath
+    from nipath.makespan import gantt
+    from nipath.scenarios import aisles
+
+    req = {**aisles(8, 6, seed=2).request, "strategy": "timed",
+           "motion": {"max_speed": 1.0, "max_accel": 0.5}}  # fmt: skip
+    body = nipath.plan_json(req)
+    out = gantt(body, tmp_path / "g.png", title="aisles")
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
