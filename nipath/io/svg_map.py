@@ -60,7 +60,7 @@ from svgelements import (
 from nipath._types import FloatArray
 from nipath.errors import InputError
 from nipath.io.svg_text import NUMBER as _NUMBER
-from nipath.io.svg_text import canonical_document, path_segments, split_length
+from nipath.io.svg_text import canonical_document, count_numbers, path_segments, split_length
 
 __all__ = [
     "MAX_COORDINATE",
@@ -154,11 +154,15 @@ def _parse_xml(text: str) -> ET.Element:
             _WHERE, f"the root element is <{root.tag}>, not <svg> (of the SVG namespace)"
         )
     stack = [(root, 1)]
+    count = 0
     while stack:
         node, depth = stack.pop()
+        count += 1
         if depth > MAX_SVG_DEPTH:
             raise InputError(_WHERE, f"nests elements deeper than {MAX_SVG_DEPTH} levels")
         stack.extend((child, depth + 1) for child in node)
+    if count > MAX_SVG_ELEMENTS:  # before any attribute is read (<use> only adds more)
+        raise InputError(_WHERE, f"has more than {MAX_SVG_ELEMENTS} elements; simplify the drawing")
     return root  # type: ignore[no-any-return]
 
 
@@ -212,9 +216,7 @@ def _check_expansion(root: ET.Element) -> None:
             )
         active.add(key)
         elements, uses, values, height = 1, 0, 0, 1
-        values += len(_NUMBER.findall(node.get("d", ""))) + len(
-            _NUMBER.findall(node.get("points", ""))
-        )
+        values += count_numbers(node.get("d", "")) + count_numbers(node.get("points", ""))
         children = list(node)
         target = ids.get(_href(node)) if _local(node.tag) == "use" else None
         if target is not None:
@@ -272,7 +274,7 @@ def _drawn_minimum(root: ET.Element) -> tuple[int, int]:
         if name in ("rect", "circle", "ellipse"):
             shapes, vertices = 1, 4
         elif name in ("polygon", "polyline"):
-            pairs = len(_NUMBER.findall(node.get("points", ""))) // 2
+            pairs = count_numbers(node.get("points", "")) // 2
             shapes, vertices = int(pairs >= 3), pairs
         elif name == "path":
             segments = path_segments(node.get("d", "")) or 0

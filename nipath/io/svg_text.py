@@ -16,6 +16,7 @@ and ``<style>`` sheets that set them.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import xml.etree.ElementTree as ET
@@ -27,6 +28,7 @@ __all__ = [
     "MAX_RAW_ATTRIBUTE",
     "NUMBER",
     "canonical_document",
+    "count_numbers",
     "numbers",
     "path_segments",
     "split_length",
@@ -48,6 +50,8 @@ _TRANSFORMS = frozenset(
     {"matrix", "translate", "translatex", "translatey", "scale", "scalex", "scaley"}
     | {"rotate", "skew", "skewx", "skewy"}
 )
+_TRANSFORM_UNITS = frozenset({"", "deg", "grad", "rad", "turn", "px", "mm", "cm", "in", "pt"})
+_TRANSFORM_UNITS |= {"pc", "%"}
 _LENGTHS = frozenset({"x", "y", "width", "height", "rx", "ry", "cx", "cy", "r"})
 _LENGTHS |= {"x1", "y1", "x2", "y2"}
 # Read as plain words or ids by svgelements and nipath (split, compared): kept as sent.
@@ -152,6 +156,8 @@ def _canon_transform(text: str) -> str:
         if args is None:
             raise _Refused("cannot be read")
         name = m.group(1).lower()
+        if len(args) > 6 or any(unit not in _TRANSFORM_UNITS for _, unit in args):
+            raise _Refused("cannot be read")  # matrix() has the most arguments: six
         if name in _TRANSFORMS and args:  # unknown or empty: ignored, as browsers do
             parts.append(f"{name}({' '.join(_fmt(v, u) for v, u in _finite(args))})")
         pos = m.end()
@@ -160,54 +166,48 @@ def _canon_transform(text: str) -> str:
     return " ".join(parts)
 
 
-_ARITY = {"m": 2, "l": 2, "t": 2, "h": 1, "v": 1, "c": 6, "s": 4, "q": 4, "a": 7, "z": 0}
-_FLAG = re.compile(r"[01]")
-_NUMBER_START = frozenset("0123456789+-.")
+_DRAWING = "LlHhVvCcSsQqTtAa"
+# Every character path data may have; anything else makes it not path data.
+_PATH_CHARACTERS = str.maketrans("", "", "0123456789.eE+- \t\n\r\f,MmZz" + _DRAWING)
 
 
-def path_segments(text: str) -> int | None:
-    """Return how many segments path data draws, or None if it is not path data.
-
-    One pass, one anchored match per number (arc flags may run together, as SVG
-    allows).  Each segment ends at a new vertex (the last may close onto the start,
-    which is the move's), so the count is a lower bound of the path's vertices.
+@functools.lru_cache(maxsize=64)
+def count_numbers(text: str) -> int:
+    """Return how many numbers a text holds (one C pass; kept for the next caller).
 
     Examples
     --------
-    >>> path_segments("M0 0h1v1z"), path_segments("M0,0 1,1 2,2"), path_segments("L1 1")
-    (2, 2, None)
-    >>> path_segments("M0 0a1 1 0 011 1"), path_segments("M0 0 L1")
-    (1, None)
+    >>> count_numbers("M0 0h1.5v-2e3z")
+    4
     """
-    pos, end, count, first = 0, len(text), 0, True
-    sep = _SEPARATOR.match(text, pos)
-    pos = sep.end() if sep else pos
-    while pos < end:
-        letter = text[pos]
-        arity = _ARITY.get(letter.lower())
-        if arity is None or (first and letter not in "Mm"):
-            return None
-        first = False
-        pos += 1
-        sep = _SEPARATOR.match(text, pos)
-        pos = sep.end() if sep else pos
-        if arity == 0:
-            continue
-        groups = 0
-        while pos < end and text[pos] in _NUMBER_START:
-            for k in range(arity):
-                pattern = _FLAG if letter in "Aa" and k in (3, 4) else NUMBER
-                m = pattern.match(text, pos)
-                if m is None:
-                    return None
-                pos = m.end()
-                sep = _SEPARATOR.match(text, pos)
-                pos = sep.end() if sep else pos
-            groups += 1
-        if groups == 0:
-            return None
-        count += groups - 1 if letter in "Mm" else groups  # a move draws nothing
-    return count
+    return len(NUMBER.findall(text))
+
+
+@functools.lru_cache(maxsize=64)
+def path_segments(text: str) -> int | None:
+    """Return at least how many segments path data draws, or None if it is not path data.
+
+    Whole-text passes in C (``str.translate``, ``str.count``, one match per number):
+    2 MB of path data is read in a fraction of a second, where a Python loop over its
+    million numbers took seconds.  Each drawing command draws at least one segment,
+    and each segment takes at most seven numbers (an arc's) beside the two of each
+    explicit move.  Each segment ends at a new vertex (the last may close onto the
+    start, the move's), so the count is a lower bound of the path's vertices.  Only
+    the characters are checked; the grammar is left to svgelements, which reads path
+    data one anchored token at a time up to its first error.
+
+    Examples
+    --------
+    >>> path_segments("M0 0h1v1z"), path_segments("M0,0 L1,1 2,2 3,3"), path_segments("M0 0 x")
+    (2, 1, None)
+    """
+    if text.translate(_PATH_CHARACTERS):
+        return None
+    letters = sum(text.count(c) for c in _DRAWING)
+    if 7 * letters >= len(text):  # the numbers cannot give more (each takes a character)
+        return letters
+    moves = text.count("M") + text.count("m")
+    return max(letters, (count_numbers(text) - 2 * moves) // 7)
 
 
 def _canon_path(text: str) -> str:
