@@ -65,7 +65,12 @@ def server(request):
     s.close()
 
 
-@pytest.mark.parametrize("server", [{"read_timeout": 1, "max_uploads": 32}], indirect=True)
+# Twenty 8 MB bodies held at once: NIPATH_MAX_PENDING_BYTES raised to let them in.
+@pytest.mark.parametrize(
+    "server",
+    [{"read_timeout": 1, "max_uploads": 32, "max_pending_bytes": 200_000_000}],
+    indirect=True,
+)
 def test_stalled_uploads_get_408_and_their_memory_back(server):
     def stall_twenty():
         socks = [
