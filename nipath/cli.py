@@ -686,7 +686,7 @@ def _parser() -> argparse.ArgumentParser:
         "of the cell, as the capacity and makespan benches); docs/design.md section 6",
     )
     th.add_argument(
-        "--robots", type=int, help="robots per case (default: the reading's, 100 or 40)"
+        "--robots", type=int, help="robots per case (default: the reading's, 110 or 40)"
     )
     th.add_argument(
         "--quick",

@@ -83,7 +83,7 @@ class Reading:
 #: ``original`` is the suite's first guess, which :func:`scenario`'s defaults keep and the
 #: capacity and makespan benches still plan.
 READINGS: dict[str, Reading] = {
-    "calibrated": Reading(robots=100, obstacle_radius=20.0, zigzag=30.0, phase="in"),
+    "calibrated": Reading(robots=110, obstacle_radius=17.5, zigzag=70.0, phase="counter"),
     "original": Reading(robots=40, obstacle_radius=None, zigzag=30.0, phase="in"),
 }
 

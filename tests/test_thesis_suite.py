@@ -90,7 +90,7 @@ def _bench(tmp_path, *extra):
 def test_bench_thesis_quick_slice_prints_the_comparison_and_exits_by_it(tmp_path, capsys):
     code, data = _bench(tmp_path, "--quick", "--shape", "square", "--k", "2", "--k", "3")
     out = capsys.readouterr().out
-    assert data["reading"]["name"] == "calibrated" and data["reading"]["robots"] == 100
+    assert data["reading"]["name"] == "calibrated" and data["reading"]["robots"] == 110
     assert len(data["rows"]) == 2 * 2 * 4 and {r["smoothing"] for r in data["rows"]} == {"thesis"}
     comps = data["comparisons"]
     assert [c["published"]["figure"] for c in comps] == [
@@ -162,3 +162,37 @@ def test_parallel_formation_plans_more_than_crossing_one():
     parallel, _ = planned(request, strategy="thesis")
     crossing, _ = planned(scenario("hexagon", 4, 1, 3).request, strategy="thesis")
     assert parallel > crossing
+
+
+@pytest.fixture(scope="module")
+def full_bench(tmp_path_factory):
+    """The whole suite, calibrated reading, thesis strategy and thesis smoothing."""
+    out = tmp_path_factory.mktemp("thesis")
+    code = main(["bench", "thesis", "--smoothing", "thesis", "--out", str(out)])
+    return code, json.loads((out / "thesis.json").read_text())
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 31's target is not met: 14 of 24 fits agree (docs/design.md section 6); "
+    "the zigzag's crossing formations plan 2 robots where the thesis plans 8-11",
+)
+def test_full_bench_meets_the_thesis(full_bench):
+    code, data = full_bench
+    assert sum(c["agree"] for c in data["comparisons"]) >= 20
+    assert code == 0
+
+
+@pytest.mark.slow
+def test_full_bench_reproduces_what_it_can(full_bench):
+    code, data = full_bench
+    assert all(r["verified"] for r in data["rows"]) and len(data["rows"]) == 192
+    comps = {c["published"]["figure"]: c for c in data["comparisons"]}
+    assert len(comps) == 24
+    power = [c for c in comps.values() if c["published"]["formation"] in (1, 2)]
+    # every formation 1-2 fit falls (b < 0), as the thesis's
+    assert all(c["falls"] and c["b"] < 0 for c in power)
+    agree = sum(c["agree"] for c in comps.values())
+    assert agree >= 14
+    assert code == (0 if agree >= 20 else 1)
