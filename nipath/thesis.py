@@ -1,8 +1,10 @@
 """The thesis table: planned-robot counts over the suite of docs/design.md §6, and power-law fits.
 
 The thesis (chapter 3) fits ``y = a x^b`` (``x`` obstacles, ``y`` robots planned) per
-shape, pattern and formation.  Its text gives one fit exactly and ranges for the rest;
-``THESIS_REFERENCE`` records those so the table can be read side by side.
+shape and pattern for formations 1-2, and ``y = A + B x`` for formations 3-4; the
+captions of its Figs. 3.3-3.26 give all 24 (``PUBLISHED``).  :func:`compare` sets ours
+next to them point by point and :func:`judgement` says whether enough agree (issue 31);
+``THESIS_REFERENCE`` sums up the trends per pattern and formation in words.
 """
 
 from __future__ import annotations
