@@ -83,14 +83,18 @@ def advance(request: dict[str, Any], response: dict[str, Any], t: float) -> dict
     Raises
     ------
     InputError
-        If the request has no ``motion``, the response no times, or ``t`` is not a
-        finite number ``>= 0``.
+        If the request is not ``strategy: "timed"`` or has no ``motion``, the response
+        has no times (it was planned without ``motion``), or ``t`` is not a finite
+        number ``>= 0``.
 
     Notes
     -----
-    The state returned is one the waits allow: a robot the nominal schedule shows past
-    a hold point while the robot it waits for is short of the wait's ``distance``
-    (possible in the last digits of the interpolation) is put back at the hold.
+    A robot that was already committed in ``request`` comes back with the path the
+    request gave it (its vehicle's order) and distances along that path, however many
+    plans it has been committed through; a robot new in ``request`` with the path of
+    ``response``.  The state returned is one the waits allow: a robot the nominal
+    schedule shows past a hold point while the robot it waits for is short of the
+    wait's ``distance`` (possible in the last digits) is put back at the hold.
 
     Examples
     --------
@@ -107,26 +111,51 @@ def advance(request: dict[str, Any], response: dict[str, Any], t: float) -> dict
     """
     if isinstance(t, bool) or not isinstance(t, int | float) or not math.isfinite(t) or t < 0:
         raise InputError("t", f"must be a finite number of seconds >= 0, got {t!r:.40}")
-    motion = parse_motion(request.get("motion")) if isinstance(request, dict) else None
+    if not isinstance(request, dict):
+        raise InputError("request", "must be the request body that was planned")
+    if request.get("strategy") != "timed":
+        raise InputError(
+            "request.strategy", "must be 'timed': only a timed plan's robots drive at once"
+        )
+    motion = parse_motion(request.get("motion"))
     if motion is None:
         raise InputError("request.motion", "is required: the times of the plan come from it")
     features = response.get("features") if isinstance(response, dict) else None
-    if not isinstance(features, list):
+    if not isinstance(features, list) or not all(
+        isinstance(f, dict) and isinstance(f.get("properties"), dict) for f in features
+    ):
         raise InputError("response", "must be a response body (a FeatureCollection)")
+    for k, f in enumerate(features):
+        props = f["properties"]
+        if props.get("status") in ("planned", "committed") and props.get("times") is None:
+            raise InputError(
+                f"response.features[{k}]", "has no times: plan the request with its 'motion'"
+            )
     clocks: dict[str, Any] = {}
     try:
         timing(response, motion, clocks=clocks)
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputError("response", f"is not a timed response body: {exc}"[:200]) from None
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise InputError(
+            "response", f"is not a response body as the planner gave it ({exc})"[:200]
+        ) from None
     sources = {
         r.get("id"): r.get("source") for r in request.get("robots") or [] if isinstance(r, dict)
     }
+    # A committed robot goes on along the path the request gave it (its vehicle's
+    # order), not the rest of it in this response: every distance on it is shifted by
+    # what it had driven before (``offset``), so chained plans keep one frame per robot.
+    given = {c.get("id"): c for c in request.get("committed") or [] if isinstance(c, dict)}
+    base: dict[str, float] = {}
+    for f in features:
+        props = f["properties"]
+        if props.get("status") == "committed" and props.get("robot_id") in given:
+            base[props["robot_id"]] = float(props.get("offset") or 0.0)
     upm = motion.units_per_meter
     moving: dict[str, dict[str, Any]] = {}
     parked: list[dict[str, Any]] = []
-    where: dict[str, float] = {}
+    where: dict[str, float] = {}  # in this response's frames
     for f in features:
-        props = f.get("properties") or {}
+        props = f["properties"]
         rid = props.get("robot_id")
         status = props.get("status")
         if status in ("planned", "committed"):
@@ -136,6 +165,9 @@ def advance(request: dict[str, Any], response: dict[str, Any], t: float) -> dict
                 )
             pieces = pieces_from_segments(props["segments"])
             d, speed, arrived = _progress(clocks[rid], path_length(pieces), float(t))
+            if d <= 0.0:
+                # Not started: as fast as it was (a committed robot) or at rest.
+                speed = float(given.get(rid, {}).get("speed") or 0.0) * upm
             where[rid] = d
             if arrived:
                 end = pieces[-1].points[-1]
@@ -143,7 +175,7 @@ def advance(request: dict[str, Any], response: dict[str, Any], t: float) -> dict
                 continue
             moving[rid] = {
                 "id": rid,
-                "segments": props["segments"],
+                "segments": given[rid]["segments"] if rid in base else props["segments"],
                 "distance": d,
                 "waits": list(props.get("waits") or []),
                 "speed": speed / upm,
@@ -170,7 +202,15 @@ def advance(request: dict[str, Any], response: dict[str, Any], t: float) -> dict
                     c["speed"] = 0.0
                     changed = True
     committed = []
-    for c in moving.values():
-        c["waits"] = [w for w in c["waits"] if where.get(w["robot_id"], math.inf) < w["distance"]]
+    for rid, c in moving.items():
+        waits = [w for w in c["waits"] if where.get(w["robot_id"], math.inf) < w["distance"]]
+        # Into each robot's own frame (its given path, for a committed one).
+        mine = base.get(rid, 0.0)
+        c["distance"] += mine
+        c["waits"] = [
+            {"at": w["at"] + mine, "robot_id": w["robot_id"],
+             "distance": w["distance"] + base.get(w["robot_id"], 0.0)}
+            for w in waits
+        ]  # fmt: skip
         committed.append(c)
     return {"committed": committed, "parked": parked}

@@ -300,3 +300,43 @@ def test_vda5050_orders_go_to_the_new_robots_and_release_on_committed_progress()
     # Along the committed robot's own order (its given path), not its rest of path.
     assert release["after"] == {"robot_id": "c", "node_id": None,
                                 "distance_m": pytest.approx(wait["distance"] + 2.0)}  # fmt: skip
+
+
+def test_a_robot_committed_through_two_plans_keeps_its_own_path_and_frame():
+    long_way = {"id": "a", "source": [1, 1], "destination": [19, 9]}
+    first = _floor(motion=MOTION, robots=[long_way])
+    body1 = nipath.plan_json(first)
+    own = body1["features"][0]["properties"]["segments"]
+    s1 = advance(first, body1, 4.0)
+    (c1,) = s1["committed"]
+    second = {**first, **s1, "robots": [{"id": "n", "source": [3, 9], "destination": [5, 1]}]}
+    body2 = nipath.plan_json(second)
+    assert body2["summary"]["verified"]
+    s2 = advance(second, body2, 3.0)
+    c2 = next(c for c in s2["committed"] if c["id"] == "a")
+    # The vehicle's own order: the first plan's path, the distance along it growing.
+    assert c1["segments"] == own and c2["segments"] == own
+    assert c2["distance"] > c1["distance"]
+    # 7 s into the first plan's schedule, to the rounding of the re-timing.
+    assert c2["distance"] == pytest.approx(advance(first, body1, 7.0)["committed"][0]["distance"],
+                                           abs=1e-3)  # fmt: skip
+    third = {**first, **s2, "robots": [{"id": "m", "source": [17, 1], "destination": [15, 9]}]}
+    assert nipath.plan_json(third)["summary"]["verified"]
+
+
+def test_advance_refuses_plans_it_cannot_time():
+    req = _floor(motion=MOTION, robots=[{"id": "a", "source": [1, 5], "destination": [19, 5]}])
+    body = nipath.plan_json(req)
+    lanes = {**req, "strategy": "lanes"}
+    with pytest.raises(nipath.InputError, match="timed") as err:
+        advance(lanes, nipath.plan_json(lanes), 1.0)
+    assert err.value.location == "request.strategy"
+    untimed = {k: v for k, v in req.items() if k != "motion"}
+    with pytest.raises(nipath.InputError, match="no times") as err:
+        advance(req, nipath.plan_json(untimed), 1.0)
+    assert err.value.location == "response.features[0]"
+    broken = copy.deepcopy(body)
+    broken["features"][0]["properties"] = None
+    with pytest.raises(nipath.InputError):
+        advance(req, broken, 1.0)
+    assert advance(req, body, 0.0)["committed"][0]["speed"] == 0.0
