@@ -432,7 +432,59 @@ def verify(problem: Problem | dict[str, Any], plan: dict[str, Any]) -> Verdict:
     bad += _check_pinches(prob, paths, chords)
     bad += _check_time(prob, paths, features, chords)
     bad += _check_standing(prob, paths, chords)
+    bad += _check_fleet_standing(prob, paths)
     return Verdict(tuple(bad))
+
+
+def _check_fleet_standing(prob: Problem, paths: dict[int, list[FloatArray]]) -> list[Violation]:
+    """No committed robot drives into a robot standing still: parked, or new and not planned.
+
+    A committed robot waits for no new one, so a robot standing on its way (a parked
+    robot, or a new robot that got no path and stays at its source) would be hit: the
+    floor as planned is not safe, whatever the new robots do.  Only committed robots
+    whose path's box comes near a standing robot are looked at closely.
+    """
+    fleet = prob.committed
+    if not fleet:
+        return []
+    n = len(prob.robots)
+    still = [(p.position, p.id) for p in prob.parked]
+    still += [(r.source, r.id) for i, r in enumerate(prob.robots) if i not in paths]
+    if not still:
+        return []
+    pts = np.array([xy for xy, _ in still], dtype=float)
+    tol = prob.tolerance
+    sep = prob.options.separation
+    gap = sep - tol.separation if sep > 0 else tol.separation
+    reach = gap + 4.0 * tol.separation
+    near: dict[int, list[int]] = {}
+    for k, c in enumerate(fleet):
+        ctrl = np.concatenate([p.points for p in c.pieces])
+        lo, hi = ctrl.min(axis=0) - reach, ctrl.max(axis=0) + reach
+        hit = np.flatnonzero(np.all((pts >= lo) & (pts <= hi), axis=1))
+        if len(hit):
+            near[n + k] = hit.tolist()
+    if not near:
+        return []
+    mine = {i: [p.points for p in fleet[i - n].pieces] for i in near}
+    chords = _ChordSet(mine)
+    out = []
+    for i in sorted(near):
+        failed = _clear(chords, {i: shapely.multipoints(pts[near[i]])}, gap, tol.separation)
+        if i in failed:
+            # Name the nearest of the robots standing in the way.
+            line = shapely.linestrings(np.concatenate(mine[i]))
+            d = shapely.distance(shapely.points(pts[near[i]]), line)
+            who = still[near[i][int(np.argmin(d))]][1]
+            out.append(
+                Violation(
+                    fleet[i - n].id,
+                    "standing",
+                    f"committed {fleet[i - n].id!r} drives within the separation of "
+                    f"{who!r}, standing still: it waits for no one",
+                )
+            )
+    return out
 
 
 def _names(prob: Problem) -> list[str]:

@@ -115,7 +115,26 @@ def test_a_new_robot_whose_source_is_on_a_committed_path_is_discarded_blocked_by
     a = body["features"][0]["properties"]
     assert a["status"] == "discarded"
     assert [b["robot_id"] for b in a["blocked_by"]] == ["c"]
-    assert body["summary"]["verified"]
+    # The floor is not safe as it stands: c, waiting for no one, drives into a.
+    assert body["summary"]["verified"] is False
+    (v,) = body["summary"]["violations"]
+    assert v["robot_id"] == "c" and v["kind"] == "standing" and "'a'" in v["detail"]
+
+
+@pytest.mark.parametrize(("spot", "safe"), [([10, 7], False), ([10.7, 7], True)])
+def test_a_parked_robot_on_a_committed_path_makes_the_floor_unsafe(spot, safe):
+    # Separation 0.6: at 0.7 from the committed line the parked robot is clear of it.
+    req = _floor(
+        robots=[{"id": "a", "source": [1, 1], "destination": [4, 1]}],
+        committed=[{"id": "c", "segments": [LINE], "distance": 0.0, "waits": []}],
+        parked=[{"id": "p", "position": spot}],
+    )
+    body = nipath.plan_json(req)
+    assert body["summary"]["verified"] is safe
+    if not safe:
+        assert [(v["robot_id"], v["kind"]) for v in body["summary"]["violations"]] == [
+            ("c", "standing")
+        ]
 
 
 def test_a_committed_robot_waits_only_for_committed_ones_and_keeps_its_waits():
