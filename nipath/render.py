@@ -557,7 +557,8 @@ def render_svg(
         (squares) labelled with the robot's id (no two labels overlap; a leader line
         joins a label placed away from its point), and a side panel with the legend,
         the key of the colours (each robot's id and wave) and each discarded robot and
-        why, in words.  Each robot's group carries ``data-robot`` and a ``<title>`` tooltip.
+        why, in words.  Each robot's group carries ``data-robot`` and a ``<title>``
+        tooltip; its labels, leader lines and key entry carry ``data-for``.
 
     Examples
     --------
@@ -715,11 +716,11 @@ def _labels(
         if lead is not None:
             out.append(
                 f'<line class="leader" x1="{_fmt(x)}" y1="{_fmt(y)}" x2="{_fmt(lead[0])}" '
-                f'y2="{_fmt(lead[1])}" stroke="#777" stroke-width="0.8" data-robot="{rid}"/>'
+                f'y2="{_fmt(lead[1])}" stroke="#777" stroke-width="0.8" data-for="{rid}"/>'
             )
         out.append(
             f'<text class="label" x="{_fmt(box[0])}" y="{_fmt(box[3] - 0.25 * size)}" '
-            f'data-robot="{rid}" data-end="{end}">{_text(texts[k // 2])}</text>'
+            f'data-for="{rid}" data-end="{end}">{_text(texts[k // 2])}</text>'
         )
     out.append("</g>")
     return out
@@ -800,7 +801,7 @@ def _panel(
             f'<rect x="{_fmt(x)}" y="{_fmt(y - 9)}" width="14" height="10" fill="{colour}"/>'
         )
         out.append(
-            f'<text class="key" x="{_fmt(x + 20)}" y="{_fmt(y)}" data-robot="{_attr(rid)}">'
+            f'<text class="key" x="{_fmt(x + 20)}" y="{_fmt(y)}" data-for="{_attr(rid)}">'
             f"{_text(_short(rid, 28))} \u00b7 {_text(what)}</text>"
         )
     if len(keys) > _KEY_ROWS:

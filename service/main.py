@@ -46,6 +46,7 @@ from service.problems import problem
 from service.schemas import (
     REQUEST_EXAMPLES,
     AdvanceRequest,
+    FleetState,
     MapRequest,
     ObstacleMap,
     PlanRequest,
@@ -674,7 +675,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             "responses": {
                 "200": {
                     "description": "The committed and parked robots at time t",
-                    "content": {JSON: {"schema": {"type": "object"}}},
+                    "content": {JSON: {"schema": {"$ref": "#/components/schemas/FleetState"}}},
                 },
                 **{
                     str(code): {"description": _ERRORS[code], "content": _PROBLEM}
@@ -969,7 +970,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             title=app.title, version=app.version, description=app.description, routes=app.routes
         )
         comps = doc.setdefault("components", {}).setdefault("schemas", {})
-        for model in (PlanRequest, MapRequest, PlanResponse):
+        for model in (PlanRequest, MapRequest, PlanResponse, AdvanceRequest, FleetState):
             schema = model.model_json_schema(ref_template="#/components/schemas/{model}")
             comps.update(schema.pop("$defs", {}))
             comps[model.__name__] = schema

@@ -320,7 +320,7 @@ def test_crowded_sources_and_destinations_are_all_labelled_apart():
     out = nipath.plan_json(req)
     root = ET.fromstring(nipath.render_svg(req, out))
     found = label_boxes(root)
-    ends = {(t.get("data-robot"), t.get("data-end")) for *_, t in found}
+    ends = {(t.get("data-for"), t.get("data-end")) for *_, t in found}
     assert ends == {(f"chg-{i}", e) for i in range(8) for e in ("source", "destination")}
     for i, a in enumerate(found):
         for b in found[i + 1 :]:
@@ -333,7 +333,7 @@ def test_crowded_sources_and_destinations_are_all_labelled_apart():
         # each leader runs from its robot's marker to the edge of that robot's label
         x2, y2 = float(line.get("x2")), float(line.get("y2"))
         assert any(
-            b[-1].get("data-robot") == line.get("data-robot")
+            b[-1].get("data-for") == line.get("data-for")
             and b[0] - 1 <= x2 <= b[0] + 0.7 * 11 * len(b[-1].text)
             and b[1] - 3 <= y2 <= b[3] + 3
             for b in found
