@@ -365,6 +365,18 @@ class PlanRequest(_Strict):
     )
 
 
+class FleetState(_Strict):
+    """The answer of ``POST /plan/advance``: the next request's fleet."""
+
+    committed: list[CommittedRobot] = Field(
+        description="Robots still driving at `t`: path, distance along it, speed, waits ahead."
+    )
+    parked: list[ParkedRobot] = Field(
+        description="Robots at rest at `t`: arrived (at their destinations) or discarded "
+        "(at their sources); may be empty."
+    )
+
+
 class AdvanceRequest(_Strict):
     """The body of ``POST /plan/advance``: a timed plan and a time."""
 
@@ -437,29 +449,55 @@ class FeatureProperties(_Open):
     reason: Literal["no_path", "attempts_exhausted", "turning_radius_unmet", "not_certified"] | (
         None
     ) = Field(
+        None,
         description=(
             "Why a robot was discarded (null when planned): `no_path` = no route left in "
             "the graph; `attempts_exhausted` = every attempt collided and the budget is "
             "spent; `turning_radius_unmet` = every attempt failed because an arc of radius "
             "`turning_radius` did not fit; `not_certified` = the verifier rejected its path, "
             "so it was taken out of the answer."
-        )
+        ),
     )
-    success_class: Literal["HIGH", "MEDIUM", "LOW"] = Field(
-        description="The thesis's success class, from earlier robots' straight lines."
+    success_class: Literal["HIGH", "MEDIUM", "LOW"] | None = Field(
+        None,
+        description="The thesis's success class, from earlier robots' straight lines "
+        "(new robots only).",
     )
-    priority: int = Field(ge=0, description="Position in the planning order, from 0.")
-    attempts: int = Field(ge=0, description="Attempts used.")
-    attempt_budget: int = Field(ge=1, description="Attempts allowed (from the class).")
-    length: float | None = Field(description="Exact length in map units; null if discarded.")
+    priority: int | None = Field(
+        None, ge=0, description="Position in the planning order, from 0 (new robots only)."
+    )
+    attempts: int | None = Field(None, ge=0, description="Attempts used (new robots only).")
+    attempt_budget: int | None = Field(
+        None, ge=1, description="Attempts allowed, from the class (new robots only)."
+    )
+    length: float | None = Field(
+        None, description="Exact length in map units; null if discarded (or parked)."
+    )
     min_turn_radius: float | None = Field(
-        description="Smallest radius of curvature along the path; null for a polyline."
+        None, description="Smallest radius of curvature along the path; null for a polyline."
     )
     reference_path: list[Point] | None = Field(
-        description="The discrete shortest path of the last attempt (map units)."
+        None, description="The discrete shortest path of the last attempt (map units)."
     )
     segments: list[Segment] | None = Field(
-        description="The exact path, end to end, G1-continuous; null if discarded."
+        None,
+        description="The exact path, end to end, G1-continuous; null if discarded. A "
+        "committed robot's: from where it is now.",
+    )
+    offset: float | None = Field(
+        None,
+        ge=0,
+        description="Committed robots: how far along the path the request gave it the "
+        "robot is (where `segments` begin), map units.",
+    )
+    speed: float | None = Field(
+        None, ge=0, description="Committed robots: its speed now, m/s, as the request gave it."
+    )
+    alone_s: float | None = Field(
+        None,
+        ge=0,
+        description="With `motion`, new robots: its trip alone on the map, s (null if it "
+        "has no path alone).",
     )
     wave: int | None = Field(
         None,
@@ -509,12 +547,21 @@ class FeatureProperties(_Open):
     )
 
 
+class PointGeometry(_Open):
+    """Where a parked robot stands."""
+
+    type: Literal["Point"] = Field(description="Always `Point`.")
+    coordinates: Point = Field(description="`[x, y]` in map units.")
+
+
 class Feature(_Open):
     """One robot of the response (request order)."""
 
     type: Literal["Feature"] = Field(description="Always `Feature`.")
     id: str = Field(description="The robot id.")
-    geometry: LineString | None = Field(description="The path, sampled; null if discarded.")
+    geometry: LineString | PointGeometry | None = Field(
+        description="The path, sampled; null if discarded; a Point for a parked robot."
+    )
     properties: FeatureProperties = Field(description="What happened to this robot.")
 
 
@@ -532,6 +579,12 @@ class Summary(_Open):
     robots: int = Field(ge=1, description="How many robots the request has.")
     planned: int = Field(ge=0, description="How many have a path.")
     discarded: int = Field(ge=0, description="How many were discarded (see their reason).")
+    committed: int | None = Field(
+        None, ge=0, description="Committed robots of the request (listed after the new ones)."
+    )
+    parked: int | None = Field(
+        None, ge=0, description="Parked robots of the request (listed after the committed)."
+    )
     verified: bool = Field(description="The independent verifier's verdict on exactly this body.")
     violations: list[Violation] = Field(description="Empty when verified.")
     chord_error: float = Field(

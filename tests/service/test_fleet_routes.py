@@ -42,3 +42,22 @@ def test_bad_fleets_and_bad_advances_are_422_with_a_location(client):
     nomotion = {k: v for k, v in FLOOR.items() if k != "motion"}
     r = client.post("/plan/advance", json={"request": nomotion, "response": {}, "t": 1})
     assert r.status_code == 422 and r.json()["errors"][0]["location"] == "request.motion"
+
+
+def test_the_documented_schemas_take_what_the_routes_answer(client):
+    from service.schemas import FleetState, PlanResponse
+
+    first = {**FLOOR, "robots": [*ROBOTS, {"id": "b", "source": [10, 1], "destination": [10, 9]}]}
+    body = client.post("/plan", json=first).json()
+    state = client.post("/plan/advance", json={"request": first, "response": body, "t": 2.0})
+    FleetState.model_validate(state.json())
+    fleet = state.json()
+    again = {**FLOOR, **fleet, "robots": [{"id": "n", "source": [3, 9], "destination": [17, 1]}],
+             "parked": [{"id": "p", "position": [15, 8]}]}  # fmt: skip
+    PlanResponse.model_validate(client.post("/plan", json=again).json())
+    doc = client.get("/openapi.json").json()
+    assert {"AdvanceRequest", "FleetState", "CommittedRobot", "ParkedRobot"} <= set(
+        doc["components"]["schemas"]
+    )
+    ok = doc["paths"]["/plan/advance"]["post"]["responses"]["200"]["content"]
+    assert ok["application/json"]["schema"] == {"$ref": "#/components/schemas/FleetState"}
