@@ -359,3 +359,16 @@ def test_advance_refuses_plans_it_cannot_time():
     with pytest.raises(nipath.InputError):
         advance(req, broken, 1.0)
     assert advance(req, body, 0.0)["committed"][0]["speed"] == 0.0
+
+
+def test_a_committed_speed_beyond_the_motion_limits_is_refused():
+    req = _floor(
+        motion=MOTION,
+        robots=[{"id": "a", "source": [1, 5], "destination": [19, 5]}],
+        committed=[{"id": "c", "segments": [LINE], "distance": 2.0, "waits": [], "speed": 100}],
+    )
+    with pytest.raises(nipath.InputError, match="max_speed") as err:
+        nipath.plan_json(req)
+    assert err.value.location == "committed[0].speed"
+    req["committed"][0]["speed"] = 1.5
+    assert nipath.plan_json(req)["summary"]["verified"]
