@@ -1,6 +1,6 @@
 """scripts/mutation: the operators it uses, and a seeded sample of mutants of the verifier.
 
-The slow test runs 30 mutants of nipath/verify.py against the verifier's tests and holds
+The slow test runs 40 mutants of nipath/verify.py against the verifier's tests and holds
 the mutation score on that sample; the others check, in well under a second each, that
 the operators make the mutants they document and none of a string or a docstring.
 """
@@ -135,12 +135,13 @@ def test_a_stopped_run_resumes_only_with_the_same_source_and_options(tmp_path):
         mutation._progress(path, "x = 1\n", OPERATORS, args)
 
 
-# Measured at 9347718 on 2 cores (shared): 19 of these 30 mutants killed (63 %), in
-# 3 min 50 s (6 min 20 s with the other cores busy; 6.6 s a mutant, --all-tests 18.5 s).
-# The issue's target is 90 %: raise MIN_SCORE as the corruption tests kill the survivors
-# that are real bugs.  The sample moves when verify.py changes (it is drawn from the
-# mutants of the source as it is), hence the margin.
-SAMPLE, SEED, MIN_SCORE = 30, 1, 0.5
+# Measured at 9cf41b7 on 2 cores shared with four other jobs (load 8): 30 of these 40
+# mutants killed (75 %), 5 of the 10 survivors shown equivalent (86 % net of them), in
+# 23 min (34.8 s a mutant, the unmutated tests 224 s; about a quarter of that on a quiet
+# machine).  The issue's target is 90 %: raise MIN_SCORE as tests kill the survivors
+# that are not equivalent.  The sample moves when verify.py changes (it is drawn from
+# the mutants of the source as it is), hence the margin.
+SAMPLE, SEED, MIN_SCORE = 40, 1, 0.7
 
 
 @pytest.mark.slow
@@ -161,7 +162,7 @@ def test_a_seeded_sample_of_verify_mutants_is_killed(tmp_path):
         ],
         capture_output=True,
         text=True,
-        timeout=14 * 60,
+        timeout=45 * 60,
     )
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     report = json.loads((tmp_path / "mutation-verify.json").read_text())

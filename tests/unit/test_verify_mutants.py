@@ -416,3 +416,35 @@ def test_a_quadratic_doubling_back_is_fine_without_a_turning_radius(s):
     assert _kinds(req, plan) == []
     req["turning_radius"] = 1.0
     assert "kink" in _kinds(req, plan)
+
+
+def test_a_first_round_doubt_just_above_the_floor_is_split_not_rejected():
+    # A nearly straight arc (0, 0), (8, h), (16, 0) whose first chords have an error of
+    # 2e-8, between the floor tol / 4 = 4e-9 and ten times it; a point robot stands
+    # 1.5 tolerances outside it at t = 3/8, the end of a chord (the gap is one
+    # tolerance).  The chords beside it are doubtful in the first round, and their
+    # halves (error 5e-9) clear: a floor ten times too high would reject them unsplit.
+    h = 2.56e-6
+    ctrl = ((0.0, 0.0), (8.0, h), (16.0, 0.0))
+    p0, p1, p2 = (np.array(p) for p in ctrl)
+    t = 0.375
+    at = (1 - t) ** 2 * p0 + 2 * t * (1 - t) * p1 + t**2 * p2
+    d = 2 * (1 - t) * (p1 - p0) + 2 * t * (p2 - p1)
+    out = np.array([-d[1], d[0]]) / np.hypot(*d)
+    if out @ (p0 - 2 * p1 + p2) > 0:  # away from the bend
+        out = -out
+    tol = 1.6e-8
+
+    def kinds(offset):
+        req = {
+            "map": {"obstacles": []},
+            "robots": [
+                {"id": "a", "source": [0, 0], "destination": [16, 0]},
+                {"id": "s", "source": (at + offset * out).tolist(), "destination": [8.0, 8.0]},
+            ],
+        }
+        assert nipath.load_problem(req).tolerance.separation == tol
+        return _kinds(req, _plan(_feature("a", [_quad(*ctrl)]), _feature("s")))
+
+    assert kinds(tol + 8e-9) == []
+    assert kinds(tol - 4e-9) == ["standing"]
