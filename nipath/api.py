@@ -250,13 +250,12 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     # Timing and order options are checked before planning, not after.
     motion = parse_motion(request.get("motion"))
     for k, c in enumerate(problem.committed):
-        if c.speed > 0 and (motion is None or c.speed > motion.max_speed * (1 + 1e-9)):
-            limit = (
-                "no motion limits are given"
-                if motion is None
-                else (f"it is over motion.max_speed {motion.max_speed:g}")
+        # (Without motion nothing is timed and the speed is not used.)
+        if motion is not None and c.speed > motion.max_speed * (1 + 1e-9):
+            raise InputError(
+                f"committed[{k}].speed",
+                f"{c.speed:g} m/s is over motion.max_speed {motion.max_speed:g}",
             )
-            raise InputError(f"committed[{k}].speed", f"{c.speed:g} m/s cannot be: {limit}")
     parse_vda5050(request.get("vda5050"), [r.id for r in problem.robots])
     t1 = time.perf_counter()
     result = plan(problem, clock=time.perf_counter)
