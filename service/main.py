@@ -40,7 +40,7 @@ from service.middleware import (
     HeadAsGet,
     client_gone,
 )
-from service.parsing import DuplicateKey, loads, off_loop
+from service.parsing import DuplicateKey, dispose, loads, off_loop
 from service.pool import Outcome, PlanPool, QueueFull, ShuttingDown
 from service.problems import problem
 from service.schemas import (
@@ -581,18 +581,25 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if isinstance(parsed, Response):
             return parsed
         try:
-            model = await off_loop(MapRequest.model_validate, parsed)
-        except ValidationError as err:
-            return _validation_problem([dict(e) for e in err.errors()], MapRequest)
-        too_big = _limits(model, cfg)
-        if too_big is not None:
-            return too_big
-        # Read in a worker, as plans are: its memory cap, the time budget, cancellation,
-        # and the size limits checked while the map is read.
-        limits = {"max_obstacles": cfg.max_obstacles, "max_vertices": cfg.max_vertices}
-        return await _through_pool(
-            request, {"map": parsed["map"]}, kind="map", budget=cfg.time_budget, limits=limits
-        )
+            try:
+                model = await off_loop(MapRequest.model_validate, parsed)
+            except ValidationError as err:
+                return _validation_problem([dict(e) for e in err.errors()], MapRequest)
+            too_big = _limits(model, cfg)
+            if too_big is not None:
+                return too_big
+            # Read in a worker, as plans are: its memory cap, the time budget, cancellation,
+            # and the size limits checked while the map is read.
+            limits = {"max_obstacles": cfg.max_obstacles, "max_vertices": cfg.max_vertices}
+            payload = await _as_bytes(request, {"map": parsed["map"]})
+            del model
+            await off_loop(dispose, parsed)
+            return await _through_pool(
+                request, payload, kind="map", budget=cfg.time_budget, limits=limits
+            )
+        finally:
+            # Freed in pieces off the loop: a large tree freed at once holds the GIL.
+            await off_loop(dispose, parsed)
 
     app.add_api_route(
         "/map",
@@ -719,36 +726,56 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if isinstance(parsed, Response):
             return parsed
         try:
-            model = await off_loop(PlanRequest.model_validate, parsed)
-        except ValidationError as err:
-            return _validation_problem([dict(e) for e in err.errors()])
-        too_big = _limits(model, cfg)
-        if too_big is not None:
-            return too_big
-        budget = cfg.time_budget
-        asked = request.query_params.get("time_budget")
-        if asked is not None:
             try:
-                value = float(asked)
-            except ValueError:
-                value = float("nan")
-            if not value > 0:
-                return _invalid("time_budget", "must be a number > 0", "must be > 0")
-            budget = min(budget, value)
-        # Obstacle maps were counted above; SVG and GeoJSON maps only once read.
-        limits = (
-            {}
-            if isinstance(model.map, ObstacleMap)
-            else {"max_obstacles": cfg.max_obstacles, "max_vertices": cfg.max_vertices}
-        )
-        del model  # what waits for a worker holds only the parsed body
-        return await _through_pool(
-            request, parsed, budget=budget, limits=limits, answer=answer, vda5050=vda5050
-        )
+                model = await off_loop(PlanRequest.model_validate, parsed)
+            except ValidationError as err:
+                return _validation_problem([dict(e) for e in err.errors()])
+            too_big = _limits(model, cfg)
+            if too_big is not None:
+                return too_big
+            budget = cfg.time_budget
+            asked = request.query_params.get("time_budget")
+            if asked is not None:
+                try:
+                    value = float(asked)
+                except ValueError:
+                    value = float("nan")
+                if not value > 0:
+                    return _invalid("time_budget", "must be a number > 0", "must be > 0")
+                budget = min(budget, value)
+            # Obstacle maps were counted above; SVG and GeoJSON maps only once read.
+            limits = (
+                {}
+                if isinstance(model.map, ObstacleMap)
+                else {"max_obstacles": cfg.max_obstacles, "max_vertices": cfg.max_vertices}
+            )
+            payload = await _as_bytes(request, parsed)
+            del model
+            await off_loop(dispose, parsed)
+            return await _through_pool(
+                request, payload, budget=budget, limits=limits, answer=answer, vda5050=vda5050
+            )
+        finally:
+            # Freed in pieces off the loop: a large tree freed at once holds the GIL.
+            await off_loop(dispose, parsed)
+
+    async def _as_bytes(request: Request, parsed: dict[str, Any]) -> bytes:
+        """Return the request as the JSON the worker reads, so that what waits is bytes.
+
+        A parsed body is millions of objects that every garbage collection scans while
+        holding the GIL (three 40 000-feature maps waiting stalled /healthz 1.5 s),
+        and ten times its size; bytes are neither.  A JSON body is sent as it came
+        (its duplicate keys were refused), other bodies as the dict they became.
+        """
+        ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
+        if ctype == "application/json" or ctype.endswith("+json"):
+            raw: bytes = await request.body()
+            return raw
+        return await off_loop(orjson.dumps, parsed)
 
     async def _through_pool(
         request: Request,
-        payload: dict[str, Any],
+        payload: bytes,
         *,
         budget: float,
         limits: dict[str, int],

@@ -24,6 +24,7 @@ from typing import Any
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from service.metrics import Metrics
+from service.parsing import thaw
 from service.problems import problem
 
 __all__ = [
@@ -322,6 +323,8 @@ class BodyLimit:
             await self.app(scope, replay, send)
         finally:
             self.pending -= held
+            if self.pending == 0:
+                thaw()
             if self.pending == 0 and self._large and _TRIM is not None:
                 self._large = False
                 # glibc keeps freed parse memory in its arenas; give it back (off the loop).

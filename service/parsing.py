@@ -20,7 +20,7 @@ from typing import Any, TypeVar
 
 from starlette.concurrency import run_in_threadpool
 
-__all__ = ["DuplicateKey", "NotJson", "loads", "off_loop"]
+__all__ = ["DuplicateKey", "NotJson", "dispose", "loads", "off_loop", "thaw"]
 
 T = TypeVar("T")
 
@@ -52,11 +52,22 @@ def _constant(name: str) -> Any:
     raise NotJson(f"{name} is not JSON")
 
 
+def _float(text: str) -> float:
+    # A Python step per number: the parser of a large array of coordinates lets the
+    # event loop run every few milliseconds instead of holding the GIL for its whole
+    # parse (a 200 000-vertex ring held it 0.7 s).
+    return float(text)
+
+
+def _int(text: str) -> int:
+    return int(text)
+
+
 def loads(raw: bytes | str) -> Any:
     """Parse JSON, refusing an object that has a key twice.
 
-    The standard library's parser with a hook per object (orjson cannot report
-    duplicates): about twice orjson's time, but the hook's Python steps let the
+    The standard library's parser with a hook per object and per number (orjson
+    cannot report duplicates): slower than orjson, but the hooks' Python steps let the
     interpreter switch threads every few milliseconds, so that the event loop is not
     held for the whole parse of a large body.
 
@@ -77,7 +88,13 @@ def loads(raw: bytes | str) -> Any:
     service.parsing.DuplicateKey: robots
     """
     try:
-        return json.loads(raw, object_pairs_hook=_object, parse_constant=_constant)
+        return json.loads(
+            raw,
+            object_pairs_hook=_object,
+            parse_constant=_constant,
+            parse_float=_float,
+            parse_int=_int,
+        )
     except RecursionError:
         raise NotJson("nested too deep") from None
 
@@ -100,7 +117,43 @@ def _paused(fn: Callable[..., T], *args: object) -> T:
         with _lock:
             _active -= 1
             if _active == 0 and _was_enabled:
+                # Made while collection was paused, a body's objects would all be young
+                # when it resumes: the next collection would scan the whole body with
+                # the GIL held (three large GeoJSON maps: /healthz stalled 0.8 s).
+                # Frozen, they are never scanned; refcounting still frees them, and
+                # thaw() hands whatever else was frozen back to the collector.
+                gc.freeze()
                 gc.enable()
+
+
+def dispose(tree: Any) -> None:
+    """Empty a parsed JSON tree container by container, so that freeing it is in steps.
+
+    Freed by its last reference, a body of a million objects is one deallocation
+    cascade in C that holds the GIL for a third of a second; emptied here, each
+    container is freed on its own, with Python steps between that let other threads
+    (the event loop) run.  Safe to call more than once.
+    """
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, dict):
+            stack.extend(v for v in node.values() if isinstance(v, dict | list))
+            node.clear()
+        elif isinstance(node, list):
+            stack.extend(v for v in node if isinstance(v, dict | list))
+            node.clear()
+
+
+def thaw() -> None:
+    """Give the objects frozen after parses back to the garbage collector.
+
+    Called once no request body is held: any cyclic garbage frozen with a body (not
+    the body itself, which refcounting frees) is then collected as usual.
+    """
+    with _lock:
+        if _active == 0:
+            gc.unfreeze()
 
 
 async def off_loop(fn: Callable[..., T], *args: object) -> T:

@@ -88,7 +88,7 @@ class Outcome:
 
 @dataclass
 class _Job:
-    request: dict[str, Any]
+    request: dict[str, Any] | bytes
     picture: bool
     budget: float
     limits: dict[str, int] = field(default_factory=dict)
@@ -423,7 +423,7 @@ class PlanPool:
 
     def submit(
         self,
-        request: dict[str, Any],
+        request: dict[str, Any] | bytes,
         *,
         picture: bool,
         budget: float,
@@ -432,6 +432,9 @@ class PlanPool:
         kind: str = "plan",
     ) -> Future[Outcome]:
         """Queue a plan; raise :class:`QueueFull` at once if there is no room.
+
+        ``request`` is the request body, parsed or as JSON bytes (what waits in the
+        queue is then only bytes, which no garbage collection scans).
 
         ``limits`` (``max_obstacles``, ``max_vertices``) are checked in the worker once
         the map is read, for maps whose size is unknown before (SVG, GeoJSON).
@@ -572,8 +575,8 @@ class PlanPool:
         if conn is None or not worker.ready:
             return Outcome("crashed", message="the worker could not start")
         try:
-            message = (job.request, job.picture, job.limits, job.vda5050, job.kind, job.budget)
-            conn.send((orjson.dumps(message[0]), *message[1:]))
+            raw = job.request if isinstance(job.request, bytes) else orjson.dumps(job.request)
+            conn.send((raw, job.picture, job.limits, job.vda5050, job.kind, job.budget))
             ready = self._wait(conn, job)
         except (OSError, EOFError):
             ready = True
