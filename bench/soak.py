@@ -7,7 +7,12 @@ clients that each send, one after another, a random request of these kinds:
 * invalid: schema errors, a source inside an obstacle, broken JSON, a wrong content
   type, a body over the limit, a bad ``X-Request-ID``, an unknown method;
 * hostile: a ``<use>`` bomb, 1e300 coordinates, multipart without a boundary, a plan
-  over the worker memory cap, a client that leaves after 0.5 s, an upload that stalls.
+  over the worker memory cap, a client that leaves after 0.5 s, an upload that stalls;
+* issue 28: ``POST /map`` of valid maps and of the hostile corpus
+  (``tests/hostile/corpus.py``: 30 KB lengths and points, a 2 MB path, CSS and
+  transform bombs, 50 000 rects, GeoJSON with 40 000 features), the same maps in
+  ``POST /plan``, duplicate JSON keys, ``?time_budget=1e-9``, an upload trickling one
+  byte a second, and ``HEAD`` on ``/metrics``.
 
 Every ``--kill-every`` seconds a random worker is killed with SIGKILL.  The resident
 memory of the server and of every worker is sampled each second.  At the end it
@@ -17,8 +22,10 @@ first and the last minute, and worker restarts::
 
     .venv/bin/python bench/soak.py --minutes 3
 
-It exits with status 1 if a request the client waited for got no answer, or if the
-server's RSS in the last minute is more than 1.5 times that in the first.
+A probe process asks ``/healthz`` every 10 ms throughout; its p50 / p99 / max are
+printed.  It exits with status 1 if a request the client waited for got no answer,
+if the server's RSS ever went more than 300 MiB over its first sample, or if the
+``/healthz`` p99 was 100 ms or more.
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ import os
 import random
 import signal
 import statistics
+import subprocess
 import sys
 import time
 from collections import Counter
@@ -41,6 +49,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from nipath.scenarios import scenario
 from tests.e2e.server import Server
+from tests.hostile.corpus import geojson_maps, svg_maps
+from tests.hostile.test_server import PROBE
 
 NS = 'xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink"'
 SVG_MAP = (
@@ -97,6 +107,39 @@ INSIDE = {
 }
 
 
+# Encoded once: the client's own JSON encoding of a 2 MB path would slow the soak.
+HOSTILE_MAPS = [json.dumps({"map": {"svg": text}}).encode() for text in svg_maps().values()] + [
+    json.dumps({"map": m}).encode() for m in geojson_maps().values()
+]
+HOSTILE_PLANS = [
+    json.dumps({"map": {"svg": text}, **SVG_ROBOTS}).encode() for text in svg_maps().values()
+]
+DUPLICATE = b'{"map": {"obstacles": []}, "robots": [], "robots": []}'
+
+
+async def trickled_upload(port: int) -> int | None:
+    """Send a body one byte a second: the server must answer 408 within seconds."""
+    reader, writer = await asyncio.open_connection("127.0.0.1", port)
+    writer.write(
+        b"POST /plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        b"Content-Length: 1000\r\n\r\n"
+    )
+    try:
+        for _ in range(30):
+            writer.write(b" ")
+            await writer.drain()
+            try:
+                line = await asyncio.wait_for(reader.readline(), 1.0)
+            except TimeoutError:
+                continue
+            return int(line.split()[1]) if line else None
+        return None
+    except OSError:
+        return None
+    finally:
+        writer.close()
+
+
 def multipart(parts: list[tuple[str, bytes]], boundary: str = "b0") -> bytes:
     body = b"".join(
         f'--{boundary}\r\nContent-Disposition: form-data; name="{n}"\r\n\r\n'.encode() + v + b"\r\n"
@@ -142,12 +185,41 @@ async def one(
             "memory",
             "abandon",
             "stall",
+            "map",
+            "hostile-map",
+            "hostile-plan",
+            "duplicate-keys",
+            "tiny-budget",
+            "trickle",
+            "head",
         ],
-        weights=[30, 6, 6, 6, 4, 3, 3, 2, 3, 2, 3, 3, 3, 1, 3, 1],
+        weights=[30, 6, 6, 6, 4, 3, 3, 2, 3, 2, 3, 3, 3, 1, 3, 1, 8, 6, 3, 2, 2, 1, 2],
     )[0]
     plan = url + "/plan"
+    json_type = {"content-type": "application/json"}
     if kind == "stall":
         return kind, await stalled_upload(port)
+    if kind == "trickle":
+        return kind, await trickled_upload(port)
+    if kind == "map":
+        body = rng.choice([{"map": {"svg": SVG_MAP}}, {"map": SMALL[0]["map"]}])
+        r = await client.post(url + "/map", json=body)
+        return kind, r.status_code
+    if kind == "hostile-map":
+        r = await client.post(url + "/map", content=rng.choice(HOSTILE_MAPS), headers=json_type)
+        return kind, r.status_code
+    if kind == "hostile-plan":
+        r = await client.post(plan, content=rng.choice(HOSTILE_PLANS), headers=json_type)
+        return kind, r.status_code
+    if kind == "duplicate-keys":
+        r = await client.post(plan, content=DUPLICATE, headers=json_type)
+        return kind, r.status_code
+    if kind == "tiny-budget":
+        r = await client.post(plan + "?time_budget=1e-9", json=rng.choice(SMALL))
+        return kind, r.status_code
+    if kind == "head":
+        r = await client.head(url + "/metrics")
+        return kind, r.status_code
     if kind == "abandon":
         try:
             await client.post(plan, json=LONG, timeout=0.5)
@@ -234,6 +306,11 @@ async def soak(args: argparse.Namespace) -> int:
     initial = set(server.workers())
     seen = set(initial)
     t_start = time.monotonic()
+    # Its own process: this one's event loop is busy with the clients.
+    probe = subprocess.Popen(
+        [sys.executable, "-c", PROBE, server.url + "/healthz", str(60 * args.minutes)],
+        stdout=subprocess.PIPE,
+    )
 
     async def client_loop() -> None:
         async with httpx.AsyncClient(timeout=60) as client:
@@ -262,17 +339,25 @@ async def soak(args: argparse.Namespace) -> int:
 
     try:
         await asyncio.gather(sampler(), *(client_loop() for _ in range(args.concurrency)))
+        out, _ = probe.communicate(timeout=120)
         await asyncio.sleep(2)
         ready = httpx.get(server.url + "/readyz").status_code
     finally:
         server.close()
 
+    health = sorted(float(v) for v in out.split())
     report(args, results, peaks, server_rss, kills, seen, initial, ready, server.proc.pid)
+    hq = statistics.quantiles(health, n=100) if len(health) > 1 else [0.0] * 99
+    print(
+        f"/healthz probe: {len(health)} answers, p50 {1000 * hq[49]:.1f} ms, "
+        f"p99 {1000 * hq[98]:.1f} ms, max {1000 * health[-1]:.1f} ms"
+    )
     unanswered = [r for r in results if r[0] == "error" or r[1] is None]
-    first = [v for t, v in server_rss if t < 60]
-    last = [v for t, v in server_rss if t >= server_rss[-1][0] - 60]
-    flat = statistics.median(last) <= 1.5 * statistics.median(first)
-    return 0 if not unanswered and flat and ready == 200 else 1
+    start = server_rss[0][1]
+    top = max(v for _, v in server_rss)
+    print(f"server RSS: first sample {start:.0f} MiB, peak {top:.0f} MiB (+{top - start:.0f})")
+    bounded = top - start <= 300
+    return 0 if not unanswered and bounded and hq[98] < 0.1 and ready == 200 else 1
 
 
 def report(args, results, peaks, server_rss, kills, seen, initial, ready, server_pid) -> None:
