@@ -290,7 +290,8 @@ def _arc_length(ctrl: FloatArray, t0: FloatArray, t1: FloatArray) -> FloatArray:
         tt = lo[:, None] + (hi - lo)[:, None] * _NODES[None, :]
         vx = (1 - tt) * d0[:, None, 0] + tt * d1[:, None, 0]
         vy = (1 - tt) * d0[:, None, 1] + tt * d1[:, None, 1]
-        out += (hi - lo) * (np.hypot(vx, vy) @ _WEIGHTS)
+        # A row sum, not a matrix product: the same digits for an arc alone or in a batch.
+        out += (hi - lo) * (np.hypot(vx, vy) * _WEIGHTS).sum(axis=1)
     return out
 
 
@@ -348,55 +349,89 @@ class _Chords:
         return first, second
 
 
-def _make(paths: dict[int, list[FloatArray]], step: float) -> tuple[_Chords, dict[int, float]]:
-    """Cut every path into chords of arc length about ``step`` at most; return the lengths."""
-    robot, ctrl, arc, t0, t1, s0, s1 = [], [], [], [], [], [], []
-    lengths: dict[int, float] = {}
+def _pieces(paths: dict[int, list[FloatArray]]) -> tuple[list[int], FloatArray, BoolArray]:
+    """Every piece of every path, in order: its robot, ``(k, 3, 2)`` controls, arc or not.
+
+    A line ``p0 p1`` is stored as ``p0 p0 p1``.
+    """
+    owner: list[int] = []
+    ctrl: list[FloatArray] = []
+    arc: list[bool] = []
     for i, pieces in paths.items():
-        at = 0.0
         for c in pieces:
-            c3 = np.array([c[0], c[1], c[2]]) if len(c) == 3 else np.array([c[0], c[0], c[1]])
-            is_arc = len(c) == 3
-            if is_arc:
-                total = float(_arc_length(c3[None], np.zeros(1), np.ones(1))[0])
-            else:
-                total = math.dist(c[0], c[1])
-            n = max(1, math.ceil(total / step)) if step > 0 else 1
-            ts = np.linspace(0.0, 1.0, n + 1)
-            if is_arc:
-                cum = _arc_length(np.repeat(c3[None], n, axis=0), np.zeros(n), ts[1:])
-                ss = at + np.concatenate([[0.0], cum])
-            else:
-                ss = at + ts * total
-            ss[-1] = at + total
-            for k in range(n):
-                robot.append(i)
-                ctrl.append(c3)
-                arc.append(is_arc)
-                t0.append(ts[k])
-                t1.append(ts[k + 1])
-                s0.append(ss[k])
-                s1.append(ss[k + 1])
-            at += total
+            owner.append(i)
+            arc.append(len(c) == 3)
+            ctrl.append(np.asarray(c, dtype=float) if len(c) == 3 else np.array([c[0], c[0], c[1]]))
+    return owner, np.array(ctrl, dtype=float).reshape(-1, 3, 2), np.array(arc, dtype=bool)
+
+
+def _totals(ctrl: FloatArray, arc: BoolArray) -> list[float]:
+    """Each piece's length: arcs by :func:`_arc_length` (in one batch), lines exactly."""
+    out = [math.dist(c[0], c[2]) for c in ctrl]
+    if arc.any():
+        k = np.flatnonzero(arc)
+        got = _arc_length(ctrl[k], np.zeros(len(k)), np.ones(len(k))).tolist()
+        for j, v in zip(k.tolist(), got, strict=True):
+            out[j] = v
+    return out
+
+
+def _make(paths: dict[int, list[FloatArray]], step: float) -> tuple[_Chords, dict[int, float]]:
+    """Cut every path into chords of arc length about ``step`` at most; return the lengths.
+
+    Every arc's length, and every chord's arc length from its piece's start, are
+    integrated in one batch each (the same per-row arithmetic as one piece at a time).
+    """
+    owner, ctrl, arc = _pieces(paths)
+    totals = _totals(ctrl, arc)
+    counts = [max(1, math.ceil(t / step)) if step > 0 else 1 for t in totals]
+    grids = [np.linspace(0.0, 1.0, n + 1) for n in counts]
+    # Arc lengths from each arc's start to each of its chords' ends, all arcs at once.
+    rows = [k for k in np.flatnonzero(arc).tolist() for _ in range(counts[k])]
+    ends = [t for k in np.flatnonzero(arc).tolist() for t in grids[k][1:].tolist()]
+    cum = _arc_length(ctrl[rows], np.zeros(len(rows)), np.array(ends)).tolist() if rows else []
+    robot: list[int] = []
+    t0: list[FloatArray] = []
+    t1: list[FloatArray] = []
+    s0: list[FloatArray] = []
+    s1: list[FloatArray] = []
+    lengths: dict[int, float] = {}
+    at = 0.0
+    used = 0
+    for k, (i, total, n, ts) in enumerate(zip(owner, totals, counts, grids, strict=True)):
+        if k == 0 or owner[k - 1] != i:
+            at = 0.0
+        if arc[k]:
+            ss = at + np.concatenate([[0.0], cum[used : used + n]])
+            used += n
+        else:
+            ss = at + ts * total
+        ss[-1] = at + total
+        robot += [i] * n
+        t0.append(ts[:-1])
+        t1.append(ts[1:])
+        s0.append(ss[:-1])
+        s1.append(ss[1:])
+        at += total
         lengths[i] = at
+    for i in paths:
+        lengths.setdefault(i, 0.0)
+    per = np.array(counts, dtype=np.int64)
     chords = _Chords(
-        np.array(robot, dtype=np.int64), np.array(ctrl, dtype=float).reshape(-1, 3, 2),
-        np.array(arc, dtype=bool), np.array(t0), np.array(t1), np.array(s0), np.array(s1),
+        np.array(robot, dtype=np.int64), np.repeat(ctrl, per, axis=0),
+        np.repeat(arc, per), np.concatenate(t0) if t0 else np.zeros(0),
+        np.concatenate(t1) if t1 else np.zeros(0), np.concatenate(s0) if s0 else np.zeros(0),
+        np.concatenate(s1) if s1 else np.zeros(0),
     )  # fmt: skip
     return chords, lengths
 
 
 def path_lengths(paths: dict[int, list[FloatArray]]) -> dict[int, float]:
     """Return the arc length of every path (lines exactly, arcs by Gauss-Legendre)."""
-    out = {}
-    for i, pieces in paths.items():
-        total = 0.0
-        for c in pieces:
-            if len(c) == 3:
-                total += float(_arc_length(np.asarray(c)[None], np.zeros(1), np.ones(1))[0])
-            else:
-                total += math.dist(c[0], c[1])
-        out[i] = total
+    owner, ctrl, arc = _pieces(paths)
+    out = dict.fromkeys(paths, 0.0)
+    for i, total in zip(owner, _totals(ctrl, arc), strict=True):
+        out[i] += total
     return out
 
 
