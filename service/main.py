@@ -10,7 +10,7 @@ import asyncio
 import logging
 import os
 import threading
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Sequence
 from contextlib import asynccontextmanager
 from importlib import resources
 from pathlib import Path
@@ -216,15 +216,15 @@ def negotiate(accept: str | None, servable: tuple[str, ...] = SERVABLE) -> str |
     return best
 
 
-def _invalid(location: str, message: str, detail: str | None = None) -> Response:
-    """Return a 422 problem with one error at ``location``."""
+def _invalid(
+    location: str, message: str, detail: str | None = None, merged: Sequence[str] = ()
+) -> Response:
+    """Return a 422 problem with one error at ``location`` (and the parts it names)."""
     where = f"{location}: " if location else ""
-    return problem(
-        422,
-        "invalid-request",
-        f"{where}{message}",
-        errors=[{"location": location, "detail": detail or message}],
-    )
+    error: dict[str, Any] = {"location": location, "detail": detail or message}
+    if merged:
+        error["merged"] = list(merged)
+    return problem(422, "invalid-request", f"{where}{message}", errors=[error])
 
 
 #: What a multipart request part's ``map`` may add to an uploaded SVG file.
@@ -662,7 +662,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 advance, parsed["request"], parsed["response"], parsed["t"]
             )
         except InputError as err:
-            return _invalid(err.location, err.message)
+            return _invalid(err.location, err.message, merged=err.merged)
         return JsonLine(state)
 
     app.add_api_route(
@@ -819,7 +819,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 return Response(outcome.body, media_type=SVG)
             return Response(outcome.body + b"\n", media_type=answer)
         if outcome.kind == "input_error":
-            return _invalid(outcome.location, outcome.message)
+            return _invalid(outcome.location, outcome.message, merged=outcome.merged)
         if outcome.kind == "unavailable":
             return _shutting_down()
         if outcome.kind == "timeout":
@@ -1047,6 +1047,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                 "description": "where in the request, e.g. robots[3].source",
                             },
                             "detail": {"type": "string", "description": "what is wrong there"},
+                            "merged": {
+                                "type": "array",
+                                "items": {"type": "string"},
+                                "description": (
+                                    "every part of the map the error concerns, when the "
+                                    "detail names only the nearest ones (obstacles merged "
+                                    "into the one an endpoint is inside)"
+                                ),
+                            },
                         },
                     },
                 },

@@ -80,6 +80,8 @@ class Outcome:
     body: bytes = b""
     location: str = ""
     message: str = ""
+    #: Every part of the map an input error concerns (``InputError.merged``).
+    merged: tuple[str, ...] = ()
     seconds: float = 0.0
     robots: tuple[int, int] = (0, 0)  # planned, discarded
     #: The worker's map cache since its last answer: hits, misses, evictions.
@@ -189,7 +191,11 @@ def _worker_main(conn: Connection, memory: int) -> None:
             conn.send(("stopped",))
         except nipath.InputError as err:
             # A reader that turned the stop into an error of the input ("cannot be read").
-            conn.send(("stopped",) if _fired else ("input_error", err.location, err.message))
+            conn.send(
+                ("stopped",)
+                if _fired
+                else ("input_error", err.location, err.message, tuple(err.merged))
+            )
         except MemoryError:
             full = True
         except Exception as err:  # any planner bug becomes a 500 for this request only
@@ -611,7 +617,10 @@ class PlanPool:
                 "ok", body=msg[1], seconds=elapsed, robots=(msg[2], msg[3]), map_cache=counts
             )
         if msg[0] == "input_error":
-            return Outcome("input_error", location=msg[1], message=msg[2], seconds=elapsed)
+            merged = tuple(msg[3]) if len(msg) > 3 else ()
+            return Outcome(
+                "input_error", location=msg[1], message=msg[2], merged=merged, seconds=elapsed
+            )
         return Outcome("error", message=msg[1], seconds=elapsed)
 
     def _wait(self, conn: Connection, job: _Job) -> bool:

@@ -97,3 +97,6 @@ def test_the_service_answers_with_the_short_message():
     body = r.json()
     assert len(body["detail"]) < MESSAGE_LIMIT + 40
     assert all(len(e["detail"]) < MESSAGE_LIMIT for e in body["errors"])
+    # every merged part, outside the detail
+    (error,) = body["errors"]
+    assert len(error["merged"]) == 17 and "map.svg <rect id='column-2'>" in error["merged"]
