@@ -689,19 +689,22 @@ def split_at(pieces: Sequence[Piece], at: Sequence[float]) -> tuple[list[Piece],
     >>> [p.points.tolist() for p in parts], begins
     ([[[0.0, 0.0], [4.0, 0.0]], [[4.0, 0.0], [10.0, 0.0]]], [1])
     """
-    out = list(pieces)
-    begins: list[int] = []
+    src = list(pieces)
+    if not at:
+        return src, []
+    # Every cut's piece and parameter on the pieces as given, from one measure of them.
+    arcs = _arcs(src)
+    ends = arcs.offsets + arcs.lengths
+    where: list[tuple[int, float | None]] = []  # (piece, parameter; None: at its start)
     for a in at:
-        arcs = _arcs(out)
-        ends = arcs.offsets + arcs.lengths
         k = int(np.searchsorted(ends, a, side="left"))
-        k = min(k, len(out) - 1)
+        k = min(k, len(src) - 1)
         rest = a - float(arcs.offsets[k])
         if rest <= 0.0:
-            begins.append(k)
+            where.append((k, None))
             continue
         if rest >= float(arcs.lengths[k]):
-            begins.append(k + 1)
+            where.append((k + 1, None))
             continue
         # The parameter at that arc length: bracketed on a grid (the length grows with
         # t), then Newton's steps with the exact speed |B'(t)| = 2 |a + t c|.
@@ -717,18 +720,42 @@ def split_at(pieces: Sequence[Piece], at: Sequence[float]) -> tuple[list[Piece],
             if speed <= 0.0:
                 break
             t = min(1.0, max(0.0, t - (float(arcs.along(kk, np.array([t]))[0]) - rest) / speed))
-        p = out[k].points
-        if out[k].kind == "line":
-            m = p[0] + t * (p[1] - p[0])
-            first, second = Piece("line", np.array([p[0], m])), Piece("line", np.array([m, p[1]]))
+        where.append((k, t))
+    cuts: dict[int, list[float]] = {}
+    for k, tk in where:
+        if tk is not None and 0.0 < tk < 1.0:
+            cuts.setdefault(k, []).append(tk)
+    out: list[Piece] = []
+    first: list[int] = []  # where each given piece begins in ``out``
+    at_param: dict[tuple[int, float], int] = {}
+    for k, piece in enumerate(src):
+        first.append(len(out))
+        done = 0.0  # the parameter where what is left of the piece begins
+        p = piece.points
+        for t in sorted(set(cuts.get(k, []))):
+            # What is left is the piece on [done, 1], parametrised again from 0.
+            u = (t - done) / (1.0 - done)
+            if piece.kind == "line":
+                m = p[0] + u * (p[1] - p[0])
+                head, p = np.array([p[0], m]), np.array([m, p[1]])
+            else:
+                q1 = (1 - u) * p[0] + u * p[1]
+                r1 = (1 - u) * p[1] + u * p[2]
+                m = (1 - u) * q1 + u * r1
+                head, p = np.array([p[0], q1, m]), np.array([m, r1, p[2]])
+            out.append(Piece(piece.kind, head))
+            at_param[(k, t)] = len(out)
+            done = t
+        out.append(piece if done == 0.0 else Piece(piece.kind, p))
+    first.append(len(out))
+    begins = []
+    for k, tk in where:
+        if tk is None or tk <= 0.0:
+            begins.append(first[k])
+        elif tk >= 1.0:
+            begins.append(first[k + 1])
         else:
-            q1 = (1 - t) * p[0] + t * p[1]
-            r1 = (1 - t) * p[1] + t * p[2]
-            m = (1 - t) * q1 + t * r1
-            first = Piece("quadratic", np.array([p[0], q1, m]))
-            second = Piece("quadratic", np.array([m, r1, p[2]]))
-        out[k : k + 1] = [first, second]
-        begins.append(k + 1)
+            begins.append(at_param[(k, tk)])
     return out, begins
 
 
