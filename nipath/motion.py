@@ -696,31 +696,43 @@ def split_at(pieces: Sequence[Piece], at: Sequence[float]) -> tuple[list[Piece],
     arcs = _arcs(src)
     ends = arcs.offsets + arcs.lengths
     where: list[tuple[int, float | None]] = []  # (piece, parameter; None: at its start)
+    inside: list[tuple[int, int, float]] = []  # (cut, piece, arc length into the piece)
     for a in at:
         k = int(np.searchsorted(ends, a, side="left"))
         k = min(k, len(src) - 1)
         rest = a - float(arcs.offsets[k])
         if rest <= 0.0:
             where.append((k, None))
-            continue
-        if rest >= float(arcs.lengths[k]):
+        elif rest >= float(arcs.lengths[k]):
             where.append((k + 1, None))
-            continue
-        # The parameter at that arc length: bracketed on a grid (the length grows with
-        # t), then Newton's steps with the exact speed |B'(t)| = 2 |a + t c|.
+        else:
+            inside.append((len(where), k, rest))
+            where.append((k, 0.0))
+    if inside:
+        # The parameters at those arc lengths, every cut at once: bracketed on a grid
+        # (the length grows with t), then Newton's steps with the exact speed
+        # |B'(t)| = 2 |a + t c|.
+        ks = np.array([k for _, k, _ in inside])
+        rests = np.array([r for _, _, r in inside])
         grid = np.linspace(0.0, 1.0, 129)
-        along = arcs.along(np.full(len(grid), k), grid)
-        j = int(np.clip(np.searchsorted(along, rest), 1, len(grid) - 1))
-        span = along[j] - along[j - 1]
-        frac = (rest - along[j - 1]) / span if span > 0 else 0.0
-        t = float(grid[j - 1] + frac * (grid[j] - grid[j - 1]))
-        kk = np.array([k])
+        along = arcs.along(np.repeat(ks, len(grid)), np.tile(grid, len(ks)))
+        along = along.reshape(len(ks), len(grid))
+        j = np.clip([int(np.searchsorted(row, r)) for row, r in zip(along, rests, strict=True)],
+                    1, len(grid) - 1)  # fmt: skip
+        rows = np.arange(len(ks))
+        lo, hi = along[rows, j - 1], along[rows, j]
+        span = hi - lo
+        frac = np.divide(rests - lo, span, out=np.zeros(len(ks)), where=span > 0)
+        t = grid[j - 1] + frac * (grid[j] - grid[j - 1])
+        live = np.ones(len(ks), dtype=bool)
         for _ in range(4):
-            speed = 2.0 * float(np.hypot(*(arcs.a[k] + t * arcs.c[k])))
-            if speed <= 0.0:
-                break
-            t = min(1.0, max(0.0, t - (float(arcs.along(kk, np.array([t]))[0]) - rest) / speed))
-        where.append((k, t))
+            speed = 2.0 * np.hypot(*(arcs.a[ks] + t[:, None] * arcs.c[ks]).T)
+            live &= speed > 0.0
+            step = np.divide(arcs.along(ks, t) - rests, speed, out=np.zeros(len(ks)),
+                             where=live)  # fmt: skip
+            t = np.clip(t - step, 0.0, 1.0)
+        for (n, k, _), tk in zip(inside, t.tolist(), strict=True):
+            where[n] = (k, tk)
     cuts: dict[int, list[float]] = {}
     for k, tk in where:
         if tk is not None and 0.0 < tk < 1.0:
