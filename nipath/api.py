@@ -181,12 +181,14 @@ def _certify(problem: Problem, body: dict[str, Any]) -> Verdict:
     return verdict
 
 
-def _alone(problem: Problem, motion: Motion) -> list[float | None]:
-    """Return each robot's trip alone on the map, s (None where it has no path alone)."""
-    return [
-        None if r.pieces is None else speed_profile(r.pieces, motion).duration
-        for r in plan_alone(problem)
-    ]
+def _alone(problem: Problem, motion: Motion, result: Plan) -> list[float | None]:
+    """Return each robot's trip alone on the map, s (None where it has no path alone).
+
+    A timed plan has planned every robot alone already (its first pass); the other
+    strategies plan them alone here.
+    """
+    first = result.alone if result.alone is not None else plan_alone(problem)
+    return [None if r.pieces is None else speed_profile(r.pieces, motion).duration for r in first]
 
 
 #: Whether the map cache's size was read from ``NIPATH_MAP_CACHE_BYTES`` yet.
@@ -266,7 +268,7 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     verdict = _certify(problem, body)
     if motion is not None:
         add_timing(body, motion)
-        alone = _alone(problem, motion)
+        alone = _alone(problem, motion, result)
         # Each new robot's trip alone (what waits and detours cost it is measured
         # against this); the longest bounds the makespan from below.
         for feat, trip in zip(body["features"], alone, strict=False):

@@ -129,6 +129,9 @@ class Plan:
     timings: dict[str, float] = field(default_factory=dict)
     #: Counters: graph nodes and edges, searches, collision checks, waves.
     stats: dict[str, int] = field(default_factory=dict)
+    #: Under ``timed``: every robot planned alone on the map, the strategy's first
+    #: pass (what :func:`nipath.timed.plan_alone` gives), in request order.
+    alone: tuple[RobotPlan, ...] | None = None
 
     @property
     def waves(self) -> int:
@@ -206,9 +209,10 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
         stats = {"nodes": len(graph.coords), "edges": len(graph.edges), "searches": 0}
         stats |= {"checks": 0, "lane_nodes": 0, "lane_edges": 0, "waves": 0}
         checker = map_checker(problem)
-        timed = plan_timed(problem, graph, static, checker, timer, stats)
+        first: list[RobotPlan] = []
+        timed = plan_timed(problem, graph, static, checker, timer, stats, alone=first)
         timer.stop()
-        return Plan(timed, dict(timer.totals), stats)
+        return Plan(timed, dict(timer.totals), stats, tuple(first))
     timer.start("order")
     spacing = lane_spacing(opts.separation, tol)
     if opts.order is Order.SHORTEST_FIRST:

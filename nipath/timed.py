@@ -104,6 +104,8 @@ def plan_timed(
     checker: CollisionChecker,
     timer: _Timer,
     stats: dict[str, int],
+    *,
+    alone: list[RobotPlan] | None = None,
 ) -> tuple[RobotPlan, ...]:
     """Plan every robot alone, order them in time, and give each its waits.
 
@@ -117,6 +119,9 @@ def plan_timed(
     timer : _Timer
     stats : dict
         Counters, updated.
+    alone : list, optional
+        Filled with the first pass: every robot planned alone on the map, in request
+        order (the same plans as :func:`plan_alone`).
 
     Returns
     -------
@@ -151,6 +156,8 @@ def plan_timed(
 
     for i in range(n):
         results[i] = plan(i)
+    if alone is not None:
+        alone.extend(results[i] for i in range(n))
     tol = problem.tolerance
     chord = _CHORD_REL * tol.scale
     reach = problem.options.separation + 4.0 * chord + tol.margin

@@ -225,3 +225,21 @@ def test_the_table_and_the_picture_say_what_closed_a_robots_way():
     assert f"blocked by {first['robot_id']}" in table
     picture = nipath.render_svg(req, body)
     assert f"blocked by {first['robot_id']}" in picture
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), n=st.integers(3, 12), radius=st.sampled_from([0.0, 0.3]))
+def test_the_timed_first_pass_is_the_plan_alone(seed, n, radius):
+    """What the lower bound and alone_s reuse: the same paths as plan_alone."""
+    from nipath.planner import plan
+    from nipath.problem import make_problem
+    from nipath.timed import plan_alone
+
+    req = {**random_pairs(9, n, seed=seed, robot_radius=radius).request, "strategy": "timed"}
+    problem = make_problem(req)
+    first = plan(problem).alone
+    assert first is not None
+    for a, b in zip(first, plan_alone(problem), strict=True):
+        assert (a.pieces is None) == (b.pieces is None)
+        if a.pieces is not None:
+            assert [p.points.tolist() for p in a.pieces] == [p.points.tolist() for p in b.pieces]
