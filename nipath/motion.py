@@ -902,14 +902,28 @@ def _timing_by_waits(
     # the first left where a cycle of robots waiting at different places stops it), so
     # that most are timed once.
     todo: list[str] = []
-    blocking = {rid: {o for _, o, _ in waits[rid] if o != rid} for rid in ids}
-    left = list(ids)
-    while left:
-        free = [rid for rid in left if not (blocking[rid] & set(left))]
-        take = free or left[:1]
-        todo += take
-        taken = set(take)
-        left = [rid for rid in left if rid not in taken]
+    blocking = {rid: {o for _, o, _ in waits[rid] if o != rid and o in waiting_on} for rid in ids}
+    missing = {rid: len(blocking[rid]) for rid in ids}  # robots it waits for, not placed
+    ready = [rid for rid in ids if not missing[rid]]
+    placed: set[str] = set()
+    rest = list(ids)
+    while len(todo) < len(ids):
+        if ready:
+            rid = ready.pop(0)
+        else:
+            # A cycle of robots waiting at different places: the one waiting for the
+            # fewest robots not placed yet goes next (timed again when they are).
+            rest = [r for r in rest if r not in placed]
+            rid = min(rest, key=lambda r: missing[r])
+        if rid in placed:
+            continue
+        placed.add(rid)
+        todo.append(rid)
+        for later in sorted(waiting_on[rid]):
+            if later != rid and later not in placed:
+                missing[later] -= 1
+                if missing[later] == 0:
+                    ready.append(later)
     queued = set(todo)
     budget = (len(ids) + 1) * (sum(len(w) for w in waits.values()) + 2)
     while todo:
