@@ -169,13 +169,19 @@ def advance(request: dict[str, Any], response: dict[str, Any], t: float) -> dict
                 # Not started: as fast as it was (a committed robot) or at rest.
                 speed = float(given.get(rid, {}).get("speed") or 0.0) * upm
             where[rid] = d
+            segments = given[rid]["segments"] if rid in base else props["segments"]
+            if not arrived and rid in base:
+                # As the next request will measure it: along the path it was given.
+                total = path_length(pieces_from_segments(segments))
+                arrived = total - (base[rid] + d) <= _ARRIVED_REL * max(1.0, total)
             if arrived:
+                where[rid] = math.inf  # every wait on it is satisfied
                 end = pieces[-1].points[-1]
                 parked.append({"id": rid, "position": [float(end[0]), float(end[1])]})
                 continue
             moving[rid] = {
                 "id": rid,
-                "segments": given[rid]["segments"] if rid in base else props["segments"],
+                "segments": segments,
                 "distance": d,
                 "waits": list(props.get("waits") or []),
                 "speed": speed / upm,
