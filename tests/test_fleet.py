@@ -372,3 +372,20 @@ def test_a_committed_speed_beyond_the_motion_limits_is_refused():
     assert err.value.location == "committed[0].speed"
     req["committed"][0]["speed"] = 1.5
     assert nipath.plan_json(req)["summary"]["verified"]
+
+
+def test_a_committed_robot_a_hair_from_its_end_comes_back_parked():
+    first = _floor(motion=MOTION, robots=[{"id": "a", "source": [1, 1], "destination": [19, 9]}])
+    body1 = nipath.plan_json(first)
+    s1 = advance(first, body1, 4.0)
+    second = {**first, **s1, "robots": [{"id": "n", "source": [3, 9], "destination": [5, 1]}]}
+    body2 = nipath.plan_json(second)
+    a = next(f["properties"] for f in body2["features"] if f["properties"]["robot_id"] == "a")
+    end = a["start_s"] + a["duration_s"]
+    for t in (end - 1e-9, end - 1e-5):
+        state = advance(second, body2, t)
+        # Either still driving short of the slack, or parked: never a state the next
+        # request refuses.
+        nxt = {**first, **state, "robots": [{"id": "m", "source": [17, 1], "destination": [15, 5]}]}
+        assert nipath.plan_json(nxt)["summary"]["verified"]
+    assert "a" in {p["id"] for p in advance(second, body2, end - 1e-9)["parked"]}
