@@ -236,7 +236,7 @@ def test_concurrent_uploads_are_capped_and_the_others_wait_unread():
     assert reader.uploads == 0
 
 
-def test_an_upload_that_waits_too_long_for_a_slot_gets_408():
+def test_an_upload_that_waits_too_long_for_a_slot_gets_503_not_408():
     reader = BodyLimit(_app, 10_000_000, read_timeout=0.2, max_uploads=1)
     chunk = {"type": "http.request", "body": b"x", "more_body": True}
 
@@ -246,7 +246,10 @@ def test_an_upload_that_waits_too_long_for_a_slot_gets_408():
         )
 
     first, second = asyncio.run(run())
-    assert first[0]["status"] == 408 and second[0]["status"] == 408
+    # The first stalled its own body: 408.  The second was never read (issue 28: no
+    # 408 for a body the service did not take): 503, to retry.
+    assert first[0]["status"] == 408 and second[0]["status"] == 503
+    assert (b"retry-after", b"1") in second[0]["headers"]
 
 
 def test_a_client_that_leaves_mid_upload_is_499_not_500():
