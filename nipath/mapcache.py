@@ -87,6 +87,28 @@ def map_key(obstacles: Iterable[np.ndarray[Any, Any]], bounds: Iterable[float] |
     return h.digest()
 
 
+#: Maps larger than this (vertices, SVG characters or GeoJSON features) get no key
+#: from their text (:func:`raw_key`).
+_RAW_KEY_MAX = 200_000
+
+
+def _too_big_to_key(raw_map: Any) -> bool:
+    if not isinstance(raw_map, dict):
+        return False
+    svg = raw_map.get("svg")
+    if isinstance(svg, str):
+        return len(svg) > 20 * _RAW_KEY_MAX
+    features = raw_map.get("features")
+    if isinstance(features, list):
+        return len(features) > _RAW_KEY_MAX // 10
+    obstacles = raw_map.get("obstacles")
+    if isinstance(obstacles, list):
+        if len(obstacles) > _RAW_KEY_MAX // 3:
+            return True
+        return sum(len(o) if isinstance(o, list) else 1 for o in obstacles) > _RAW_KEY_MAX
+    return False
+
+
 def raw_key(raw_map: Any) -> bytes | None:
     """Return a key of a map as sent (its JSON text, keys sorted), or None if it has none.
 
@@ -94,6 +116,11 @@ def raw_key(raw_map: Any) -> bytes | None:
     gets no key (``"bounds": null`` is valid and would collide with NaN bounds), and is
     simply parsed.
     """
+    if _too_big_to_key(raw_map):
+        # Its text would be megabytes: near a worker's memory cap orjson does not fail
+        # cleanly (a 160 000-square map crashed the worker with a segmentation fault
+        # instead of raising MemoryError).  Such a map is parsed, then keyed.
+        return None
     try:
         text = orjson.dumps(raw_map, option=orjson.OPT_SORT_KEYS)
     except (TypeError, orjson.JSONEncodeError):
