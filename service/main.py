@@ -24,12 +24,10 @@ from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
 from fastapi.openapi.utils import get_openapi
 from fastapi.staticfiles import StaticFiles
 from pydantic import ValidationError
-from starlette.concurrency import run_in_threadpool
 from starlette.datastructures import UploadFile
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.responses import FileResponse, HTMLResponse, JSONResponse, Response
 
-from nipath import InputError, advance
 from service.config import Settings, get_settings
 from service.metrics import Metrics
 from service.middleware import (
@@ -654,16 +652,17 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if isinstance(parsed, Response):
             return parsed
         try:
-            AdvanceRequest.model_validate(parsed)
+            model = await off_loop(AdvanceRequest.model_validate, parsed)
         except ValidationError as err:
             return _validation_problem([dict(e) for e in err.errors()], AdvanceRequest)
-        try:
-            state = await run_in_threadpool(
-                advance, parsed["request"], parsed["response"], parsed["t"]
-            )
-        except InputError as err:
-            return _invalid(err.location, err.message, merged=err.merged)
-        return JsonLine(state)
+        # In a worker, as plans are (it times every robot again): the memory cap, the
+        # time budget and cancellation.
+        payload = await _as_bytes(request, parsed)
+        del model
+        await off_loop(dispose, parsed)
+        return await _through_pool(
+            request, payload, kind="advance", budget=cfg.time_budget, limits={}
+        )
 
     app.add_api_route(
         "/plan/advance",
@@ -823,7 +822,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if outcome.kind == "unavailable":
             return _shutting_down()
         if outcome.kind == "timeout":
-            what = "reading the map" if kind == "map" else "the plan"
+            what = {"map": "reading the map", "advance": "advancing the plan"}.get(kind, "the plan")
             tail = "; its worker did not stop and was replaced" if outcome.replaced else ""
             return problem(
                 504,

@@ -20,7 +20,8 @@ worker answers "stopped" and takes the next job, so neither a tiny
 that has not answered ``stop_grace`` seconds later (inside compiled code that cannot
 be interrupted, such as a graph build) is killed and replaced.
 
-Jobs are plans (``kind="plan"``) or map reads for ``POST /map`` (``kind="map"``): the
+Jobs are plans (``kind="plan"``), map reads for ``POST /map`` (``kind="map"``) or the
+fleet at a time for ``POST /plan/advance`` (``kind="advance"``): the
 same queue, limits, budget and cancellation.
 """
 
@@ -254,6 +255,10 @@ def _answer(
 
     if kind == "map":
         return ("ok", orjson.dumps(_read_map(request.get("map"), limits)), 0, 0)
+    if kind == "advance":
+        # It times every robot of the plan again: CPU work with the plans' limits.
+        state = nipath.advance(request["request"], request["response"], request["t"])
+        return ("ok", orjson.dumps(state), 0, 0)
     if limits:
         _check_limits(request, limits)
     body = nipath.plan_json(request)
