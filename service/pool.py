@@ -155,9 +155,13 @@ def _stop_job(signum: int, frame: Any) -> None:
 def _run_job(job: Any, budget: float) -> tuple[Any, ...]:
     """Answer one job, stopped at ``budget`` seconds (or by the server's signal)."""
     global _busy, _fired
-    _busy, _fired = True, False
-    signal.setitimer(signal.ITIMER_REAL, budget)
+    _fired = False
+    # Armed inside the try: a budget of a microsecond fires before the next line, and
+    # a stop raised outside it would leave the timer armed and the worker "busy" (the
+    # next signal then raised in the loop that waits for a job, and the worker died).
     try:
+        _busy = True
+        signal.setitimer(signal.ITIMER_REAL, budget)
         return _answer(*job)
     finally:
         _busy = False
@@ -182,6 +186,8 @@ def _worker_main(conn: Connection, memory: int) -> None:
             request = _loads(raw)
         except (EOFError, OSError):
             return
+        except _Stopped:  # a late stop of the job before: nothing to stop now
+            continue
         except MemoryError:  # the request alone does not fit under the cap
             _out_of_memory(conn)
         full = False

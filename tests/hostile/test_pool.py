@@ -180,3 +180,19 @@ def test_map_jobs_read_within_the_limits(pool):
         kind="map",
     ).result(60)
     assert ok.kind == "ok" and b'"obstacles"' in ok.body
+
+
+def test_budgets_of_a_microsecond_never_kill_the_worker(pool):
+    """A stop that fires before the job starts leaves no armed timer behind.
+
+    (It did: the timer was armed outside the job's try, a first stop escaped it with
+    the timer re-armed, and the next one killed the idle worker with SIGALRM.)
+    """
+    (pid,) = pool.pids()
+    for budget in (1e-300, 1e-80, 1e-9, 1e-6, 1e-9, 1e-6):
+        for _ in range(3):
+            outcome = pool.submit(SMALL, picture=False, budget=budget).result(60)
+            assert outcome.kind in ("ok", "timeout"), outcome
+    time.sleep(0.5)  # past a re-armed stop (0.1 s) had one been left
+    assert pool.submit(SMALL, picture=False, budget=30).result(60).kind == "ok"
+    assert pool.pids() == [pid] and pool.restarts() == 0
