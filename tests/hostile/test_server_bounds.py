@@ -164,11 +164,17 @@ def test_a_client_leaving_mid_plan_costs_no_worker():
         sock.sendall(body)
         time.sleep(0.8)  # mid-plan
         sock.close()
-        time.sleep(1.0)
+        # The stop lands at the worker's next step: on a loaded machine that may take
+        # a few seconds, so wait for the 499 to be logged (at most 15 s).
+        deadline = time.monotonic() + 15.0
+        while time.monotonic() < deadline and not any(
+            line.get("status") == 499 for line in log_lines(server)
+        ):
+            time.sleep(0.2)
+        assert any(line.get("status") == 499 for line in log_lines(server))
         assert server.workers() == before
         metrics = httpx.get(server.url + "/metrics").text
         assert "nipath_worker_restarts_total 0.0" in metrics
-        assert any(line.get("status") == 499 for line in log_lines(server))
         assert httpx.post(server.url + "/plan", json=SMALL, timeout=60).status_code == 200
     finally:
         server.close()
