@@ -63,6 +63,10 @@ def test_trickling_uploads_lose_their_slot_within_seconds():
         assert statuses == [408] * 16
     finally:
         stop.set()
+        # Closed here: a socket left to the collector (the trickling threads hold them)
+        # warns, as an error, in whichever test runs next.
+        for s in locals().get("socks", []):
+            s.close()
         server.close()
 
 
@@ -127,10 +131,11 @@ def test_bodies_held_are_bounded_by_bytes_and_the_rest_get_503_at_once():
         assert set(codes) <= {422, 503}, codes
         # Sixteen parsed bodies held at once took gigabytes; four at most are held now.
         assert peak - before < 700, (before, peak)
-        for s in socks:
-            s.close()
         assert httpx.get(server.url + "/healthz", timeout=5).status_code == 200
     finally:
+        # Closed whatever happened: a socket left to the collector warns in a later test.
+        for s in locals().get("socks", []):
+            s.close()
         server.close()
 
 
@@ -244,4 +249,6 @@ def test_healthz_answers_within_half_a_second_while_hostile_maps_are_handled():
         assert took < 30, took
         assert peak - before < 300, (before, peak)
     finally:
+        for s in locals().get("socks", []):
+            s.close()
         server.close()
