@@ -162,7 +162,10 @@ def check_limits(pieces, motion, times_from_response=None, coords=None):
     dt, ds = np.diff(t), np.diff(s)
     assert np.all(dt > 0), "times must increase"
     mean = ds / dt
-    assert mean.max() <= motion.max_speed * (1 + 1e-9)
+    # Sample intervals can be microseconds long, where a few ulps of the clock (about
+    # 1e-14 s at t = 30 s) are a part in 1e8 of dt: each check allows that much, no more.
+    eps_t = 8 * np.spacing(max(float(t.max()), 1.0))
+    assert np.all(ds <= motion.max_speed * (dt + 2 * eps_t) * (1 + 1e-9))
     # A mean over an interval is at most the largest speed in it, and the speed is at
     # most sqrt(a_lat * rho) pointwise; rho is largest at an end of a parameter interval.
     rho_hi = np.maximum(rho[:-1], rho[1:])
@@ -171,8 +174,10 @@ def check_limits(pieces, motion, times_from_response=None, coords=None):
     # Twice the second divided difference of s(t) is a weighted mean of s'' over the
     # three samples: it lies within [-max_decel, max_accel].
     acc = 2 * np.diff(mean) / (t[2:] - t[:-2])
-    assert acc.max() <= motion.max_accel * (1 + 1e-4) + 1e-9
-    assert acc.min() >= -motion.max_decel * (1 + 1e-4) - 1e-9
+    # The clock's ulps put an error of about 2 * mean * eps_t / dt into each mean speed.
+    noise = 8 * mean.max() * eps_t / np.minimum(dt[:-1], dt[1:]) / (t[2:] - t[:-2])
+    assert np.all(acc <= motion.max_accel * (1 + 1e-4) + 1e-9 + noise)
+    assert np.all(acc >= -motion.max_decel * (1 + 1e-4) - 1e-9 - noise)
     assert profile.speed_at([0.0, profile.length]).tolist() == [0.0, 0.0]
     if times_from_response is not None:
         tr = np.array(times_from_response)
@@ -181,8 +186,10 @@ def check_limits(pieces, motion, times_from_response=None, coords=None):
         assert tr[0] == 0.0 and np.all(np.diff(tr) > 0)
         assert tr[-1] == pytest.approx(profile.duration, rel=1e-12)
         # A chord is no longer than its arc: the mean speed along it cannot exceed the top.
-        # (Coordinates are rounded to 6 decimals, hence the small absolute slack.)
-        assert np.all(chord <= motion.max_speed * np.diff(tr) * (1 + 1e-9) + 2e-6)
+        # Coordinates are rounded to 6 decimals of a map unit, so a chord is off by up to
+        # sqrt(2) * 1e-6 units, which is 1.5e-6 / units_per_meter metres.
+        slack = 1.5e-6 / upm
+        assert np.all(chord <= motion.max_speed * np.diff(tr) * (1 + 1e-9) + slack)
 
 
 motions = st.builds(
