@@ -375,6 +375,9 @@ class _Wave:
                 graph, static, problem.tolerance, problem.inner_bounds
             )
             self.roadmap.add_obstacles(_standing_footprints(problem, arrived))
+            if avoid is not None and standing:
+                # The graph goes round the points to avoid, not only the check.
+                self.roadmap.add_obstacles(_avoid_footprints(problem, standing))
         else:
             self.roadmap = None
             self.alive = np.ones(len(graph.edges), dtype=bool)
@@ -595,6 +598,29 @@ def _standing_footprints(problem: Problem, arrived: set[int]) -> list[Polygon]:
     for j in sorted(arrived):
         xy = np.array(problem.robots[j].destination, dtype=float)
         if len(free) and np.any(np.abs(free - xy).max(axis=1) <= half):
+            continue
+        shapes.append(footprint(xy, half))
+    return shapes
+
+
+def _avoid_footprints(problem: Problem, points: list[Any]) -> list[Polygon]:
+    """Squares round points a ``timed`` path must keep clear of, obstacles for the graph.
+
+    As for :func:`_standing_footprints`, a square that would cover another robot's
+    source or destination is left out (the collision check still keeps the path off
+    the point).
+    """
+    opts = problem.options
+    half = lane_spacing(opts.separation, problem.tolerance) * (1.0 + 1e-3)
+    half += problem.tolerance.margin
+    ends = np.array(
+        [xy for r in problem.robots for xy in (r.source, r.destination)], dtype=float
+    ).reshape(-1, 2)
+    shapes = []
+    for p in points:
+        xy = np.asarray(p, dtype=float)
+        cheb = np.abs(ends - xy).max(axis=1) if len(ends) else np.zeros(0)
+        if np.any((cheb <= half) & (cheb > 0.0)):
             continue
         shapes.append(footprint(xy, half))
     return shapes

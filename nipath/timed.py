@@ -1,31 +1,31 @@
 """The ``timed`` strategy: every robot drives its own shortest path, ordered in time.
 
-Paths may cross and share aisles.  For two robots whose paths come near each other,
-"A before B" means that B drives up to just before the first point where its path
-comes near A's, and holds there until A is past the last point where A's path comes
-near B's (a wait on B).  That order is possible unless B's source is near A's path
-(B would stand in A's way while it waits) or A's destination is near B's path (A,
-parked, would close B's way for good).  So every pair is one of:
+Paths may cross and share aisles.  Where two paths come near each other (a meeting),
+"A before B" means that B drives up to just before the first point where its path comes
+near A's, and holds there until A is past the last point where A's path comes near B's
+(a wait on B).  Each meeting is judged on its own: A cannot go first there when B's
+source lies in it (B stands in A's way while it waits) or when A's destination does (A,
+parked, would close B's way for good).  So each meeting is
 
-* free (either order works): the order of a global priority decides;
-* forced (only one works): for example a robot whose destination lies deep in an
-  aisle goes before the robots that must pass it;
-* stuck (neither works: each one's destination on the other's route, or two robots
-  swapping ends of a single-lane aisle): one of the two is planned again, alone,
-  keeping clear of the other's source or destination, whichever makes an order
-  possible; a robot that finds no such path is discarded, ``blocked_by`` the other.
+* free (either order works): a simulated timeline decides it (:func:`_schedule`);
+* forced (only one works): for example a robot whose destination lies deep in an aisle
+  goes before the robots that must pass it;
+* stuck (neither works: two robots swapping ends of a single-lane aisle): one of the two
+  is planned again, alone, keeping clear of the other's source or destination,
+  whichever adds least to its path.
 
-The global order is a topological order of the forced pairs, longest trip first
-among the robots free to go; a robot left in a cycle of forced pairs is discarded,
-``blocked_by`` the robots of the cycle.  A discarded robot stands at its source for
-good: every path near it is planned again round it.  The verifier checks the result
-without trusting any of this (:mod:`nipath.coordination`).
+The timeline drives every robot at unit speed and decides each free meeting when the
+first of its two robots gets there, so those decisions form no cycle of waits.  Forced
+meetings can (a cycle through several robots): a robot on one plans again round the
+source or destination that forces it, and a robot with no way round is discarded,
+``blocked_by`` the robot concerned.  A discarded robot stands at its source for good:
+every path near it is planned again round it.  The verifier checks the result without
+trusting any of this (:mod:`nipath.coordination`).
 """
 
 from __future__ import annotations
 
 import heapq
-from functools import partial
 from typing import Any
 
 import numpy as np
@@ -148,11 +148,14 @@ def plan_timed(
     blocked: dict[int, list[Blocker]] = {}
     shared = _Wave(problem, graph, static, checker, set(), avoid=np.zeros((0, 2)))
 
-    def plan(i: int) -> RobotPlan:
+    def plan_with(i: int, points: list[tuple[float, float]]) -> RobotPlan:
         state = shared
-        if avoid[i]:
-            state = _Wave(problem, graph, static, checker, set(), avoid=np.array(avoid[i]))
+        if points:
+            state = _Wave(problem, graph, static, checker, set(), avoid=np.array(points))
         return _plan_one(problem, state, i, rank[i], classes[i], 1, timer, stats)
+
+    def plan(i: int) -> RobotPlan:
+        return plan_with(i, avoid[i])
 
     for i in range(n):
         results[i] = plan(i)
@@ -175,6 +178,22 @@ def plan_timed(
     spots = [(c.destination, n + k) for k, c in enumerate(fleet)]
     spots += [(p.position, everyone + k) for k, p in enumerate(problem.parked)]
     fixed_lines = {i: _line(results[i], chord) for i in sorted(fixed)}
+    meet = _Meetings(reach)
+    index = {c.id: n + k for k, c in enumerate(fleet)}
+    given = {
+        n + k: [TimedWait(a, index[rid], d) for a, rid, d in c.waits] for k, c in enumerate(fleet)
+    }
+    waits: dict[int, list[TimedWait]] = {}
+    dropped: dict[int, list[int]] = {}
+    # One drawn line per plan, kept while the plan stands (the meetings found on it too).
+    drawn_of: dict[int, tuple[RobotPlan, Any]] = {}
+
+    def drawn(i: int) -> Any:
+        hit = drawn_of.get(i)
+        if hit is None or hit[0] is not results[i]:
+            hit = drawn_of[i] = (results[i], _line(results[i], chord))
+        return hit[1]
+
     pairs: dict[tuple[int, int], tuple[bool, bool]] = {}
     lines: dict[int, Any] = {}
     sequence: list[int] = []
@@ -182,7 +201,8 @@ def plan_timed(
         timer.start("lanes")
         movers = [i for i in range(n) if results[i].planned and i not in blocked]
         live = movers + sorted(fixed)
-        lines = {i: _line(results[i], chord) for i in movers} | fixed_lines
+        lines = {i: drawn(i) for i in movers} | fixed_lines
+        lengths = {i: float(results[i].length or 0.0) for i in live}
         again: set[int] = set()
         # Robots that will not drive stand at their sources, parked ones and committed
         # ones at their destinations: paths near them go round.
@@ -198,12 +218,14 @@ def plan_timed(
                     if home not in avoid[i]:
                         avoid[i].append(home)
                         again.add(i)
-        pairs = _pairs(live, lines, src, dst, reach, movers=movers, fixed=fixed)
+        pairs = _pairs(
+            live, lines, src, dst, reach, meet=meet, lengths=lengths, movers=movers, fixed=fixed
+        )
         for (i, j), (i_first, j_first) in pairs.items():
             if i_first or j_first or i in again or j in again:
                 continue
-            # Stuck: one of the two (the later in priority first) tries the ways round
-            # the other's source or destination that free an order, shortest first.
+            # Stuck: either of the two tries the ways round the other's source or
+            # destination that free an order; the way that adds least is taken.
             # A committed robot is never planned again.
             tried: list[tuple[int, float, int, list[tuple[float, float]], RobotPlan]] = []
             ways = [(x, y) for x, y in ((i, j), (j, i)) if x not in fixed]
@@ -219,11 +241,13 @@ def plan_timed(
                         # The way that leaves it stuck with the fewest robots, then the
                         # shortest: a detour that only moves the problem helps nobody.
                         mine = {**lines, x: _line(r, chord)}
-                        left = _pairs(live, mine, src, dst, reach)
-                        stuck_with = sum(1 for p, (a, b) in left.items() if x in p and not (a or b))
-                        tried.append((stuck_with, float(r.length or 0.0), x, [*keep, fix], r))
-                if tried:
-                    break
+                        long = {**lengths, x: float(r.length or 0.0)}
+                        others = [x, *(k for k in live if k != x)]
+                        left = _pairs(others, mine, src, dst, reach, meet=meet,
+                                      lengths=long, movers=[x], fixed=fixed)  # fmt: skip
+                        stuck_with = sum(1 for a, b in left.values() if not (a or b))
+                        longer = float(r.length or 0.0) - lengths[x]
+                        tried.append((stuck_with, longer, x, [*keep, fix], r))
             if tried:
                 _, _, x, way, r = min(tried, key=lambda t: (t[0], t[1], t[2]))
                 avoid[x] = way
@@ -249,22 +273,42 @@ def plan_timed(
                 other = j if later == i else i
                 blocked[later] = [_blocker(other, later, lines, src, dst, reach)]
         ordered = [i for i in movers if i not in blocked]
-        sequence, cycles = _order(ordered, pairs, lines, rank)
-        sequence = _committed_order(fleet, n) + sequence
-        for i, members in cycles.items():
+        sequence = _committed_order(fleet, n) + _order(ordered, pairs, lines, rank)
+        # The waits decide each meeting on its own; a robot that can neither go first
+        # nor hold there without a cycle of waits stays home, and the next round plans
+        # the others round its source.
+        waits, dropped = _schedule(
+            sequence, pairs, lines, lengths, reach, given, meet=meet, fixed=fixed
+        )
+        if dropped and _round < _ROUNDS:
+            # A cycle of forced meetings: a meeting is forced by a source or destination
+            # in it, so one of the two robots tries a way round the other's (the
+            # shortest that plans); only a robot with no such way stays home.
+            for x, members in dropped.items():
+                found: list[tuple[float, int, tuple[float, float], RobotPlan]] = []
+                for y in members:
+                    for a, b in ((x, y), (y, x)):
+                        if a in fixed or a in blocked:
+                            continue
+                        for p in _ends_near(b, lines[a], src, dst, reach, n):
+                            if p in avoid[a]:
+                                continue
+                            r = plan_with(a, [*avoid[a], p])
+                            if r.planned:
+                                found.append((float(r.length or 0.0) - lengths[a], a, p, r))
+                if found:
+                    _, a, p, r = min(found, key=lambda t: (t[0], t[1]))
+                    avoid[a] = [*avoid[a], p]
+                    results[a] = r
+                else:
+                    blocked[x] = [_blocker(j, x, lines, src, dst, reach) for j in members]
+            sequence = []
+            continue
+        for i, members in dropped.items():
             blocked[i] = [_blocker(j, i, lines, src, dst, reach) for j in members]
-        if (not stuck and not cycles) or _round == _ROUNDS:
+        if not stuck or _round == _ROUNDS:
             break
-        # Those left home stand at their sources: the next round plans round them.
         sequence = []
-    lengths = {i: float(results[i].length or 0.0) for i in sequence}
-    index = {c.id: n + k for k, c in enumerate(fleet)}
-    given = {
-        n + k: [TimedWait(a, index[rid], d) for a, rid, d in c.waits] for k, c in enumerate(fleet)
-    }
-    waits, dropped = _waits(sequence, pairs, lines, lengths, reach, given)
-    for i, members in dropped.items():
-        blocked[i] = [_blocker(j, i, lines, src, dst, reach) for j in members]
     place = {i: k for k, i in enumerate(sequence) if i not in dropped and i not in fixed}
     out = []
     for i in range(n):
@@ -295,6 +339,29 @@ def _line(r: RobotPlan, chord: float) -> Any:
     return shapely.linestrings(sample_path(r.pieces or (), chord))
 
 
+class _Meetings:
+    """Where two drawn paths meet (:func:`_meetings`), kept while both paths stand.
+
+    Keyed by the ordered pair; an entry holds the two line objects it was found on, so
+    a robot planned again (a new line) is met afresh.
+    """
+
+    def __init__(self, reach: float) -> None:
+        self.reach = reach
+        self._found: dict[tuple[int, int], tuple[Any, Any, list[Any]]] = {}
+
+    def __call__(
+        self, i: int, j: int, lines: dict[int, Any], lengths: dict[int, float]
+    ) -> list[tuple[float, float, float, float]]:
+        li, lj = lines[i], lines[j]
+        hit = self._found.get((i, j))
+        if hit is not None and hit[0] is li and hit[1] is lj:
+            return hit[2]
+        found = _meetings(li, lj, self.reach, lengths[i], lengths[j])
+        self._found[(i, j)] = (li, lj, found)
+        return found
+
+
 def _pairs(
     live: list[int],
     lines: dict[int, Any],
@@ -302,14 +369,25 @@ def _pairs(
     dst: list[Any],
     reach: float,
     *,
+    meet: _Meetings,
+    lengths: dict[int, float],
     movers: list[int] | None = None,
     fixed: set[int] | frozenset[int] = frozenset(),
 ) -> dict[tuple[int, int], tuple[bool, bool]]:
     """Each pair of paths that come near: whether ``i`` may go first, whether ``j`` may.
 
-    With ``movers``, only pairs with one of them (the others' pairs are settled); a
-    robot in ``fixed`` (committed: it waits for no one) never lets the other go first,
-    and two fixed robots make no pair.  Fixed robots come after the movers in ``live``.
+    Judged at each meeting (:func:`_meetings`): ``i`` may go first there when ``j`` can
+    hold short of it (its source is not in it) and ``i`` leaves it (its destination is
+    not in it).  A pair is stuck, ``(False, False)``, when some meeting allows neither;
+    forced when one robot may go first at every meeting and the other may not; free,
+    ``(True, True)``, otherwise, including pairs that meet more than once with
+    different robots forced first at different meetings (the waits order each meeting
+    on its own, :func:`_waits`).
+
+    With ``movers``, only pairs with one of them (the others' pairs are settled; the
+    movers are the first entries of ``live``); a robot in ``fixed`` (committed: it
+    waits for no one) never lets the other go first, and two fixed robots make no pair.
+    Fixed robots come after the movers in ``live``.
     """
     if len(live) < 2:
         return {}
@@ -331,16 +409,42 @@ def _pairs(
     def near(points: Any, paths: Any) -> Any:
         return shapely.dwithin(points, paths, reach)
 
-    # i first: j waits short of i's path (its source must not be on it) and i gets past
-    # j's path for good (its destination must not be on it); j first the other way.
-    i_first = ~near(s[ja], li) & ~near(d[ia], lj)
-    j_first = ~near(s[ia], lj) & ~near(d[ja], li)
-    if fixed:
-        i_first &= ~np.isin(ja, list(fixed))
-    return {
-        (int(i), int(j)): (bool(a), bool(b))
-        for i, j, a, b in zip(ia, ja, i_first, j_first, strict=True)
-    }
+    # Whose source or destination lies near the other's path, exactly (the meetings are
+    # found on buffers, whose chords sit a little inside the reach).
+    sj_on_i, di_on_j = near(s[ja], li), near(d[ia], lj)
+    si_on_j, dj_on_i = near(s[ia], lj), near(d[ja], li)
+    out: dict[tuple[int, int], tuple[bool, bool]] = {}
+    for k, (i, j) in enumerate(zip(ia.tolist(), ja.tolist(), strict=True)):
+        # The whole paths' answer: i first needs j's source off i's path and i's
+        # destination off j's; j first the other way round.
+        whole = (
+            not sj_on_i[k] and not di_on_j[k] and j not in fixed,
+            not si_on_j[k] and not dj_on_i[k],
+        )
+        if whole[0] or whole[1]:
+            out[(i, j)] = whole
+            continue
+        found = meet(i, j, lines, lengths)
+        li_, lj_ = lengths[i], lengths[j]
+        # The meetings must show what the exact test found, or the whole answer stands.
+        if (
+            not found
+            or bool(sj_on_i[k]) != any(y0 == 0.0 for _, _, y0, _ in found)
+            or bool(di_on_j[k]) != any(x1 == li_ for _, x1, _, _ in found)
+            or bool(si_on_j[k]) != any(x0 == 0.0 for x0, _, _, _ in found)
+            or bool(dj_on_i[k]) != any(y1 == lj_ for _, _, _, y1 in found)
+        ):
+            out[(i, j)] = whole
+            continue
+        i_may = [y0 > 0.0 and x1 < li_ and j not in fixed for _, x1, y0, _ in found]
+        j_may = [x0 > 0.0 and y1 < lj_ for x0, _, _, y1 in found]
+        if not all(a or b for a, b in zip(i_may, j_may, strict=True)):
+            out[(i, j)] = (False, False)
+        elif all(i_may) or all(j_may):
+            out[(i, j)] = (all(i_may), all(j_may))
+        else:
+            out[(i, j)] = (True, True)
+    return out
 
 
 def _detours_for(
@@ -369,6 +473,17 @@ def _detours_for(
         out.append((float(src[y][0]), float(src[y][1])))
     if not near(src[x], lines[y]) and near(dst[y], lines[x]):
         out.append((float(dst[y][0]), float(dst[y][1])))
+    return out
+
+
+def _ends_near(
+    b: int, line: Any, src: list[Any], dst: list[Any], reach: float, n: int
+) -> list[tuple[float, float]]:
+    """Return robot ``b``'s source (a new robot's only) and destination near ``line``."""
+    out = []
+    for p in (src[b], dst[b]) if b < n else (dst[b],):
+        if shapely.dwithin(shapely.points(p), line, reach):
+            out.append((float(p[0]), float(p[1])))
     return out
 
 
@@ -594,71 +709,73 @@ def _completes(
     return True
 
 
-class _Clock:
-    """A robot's nominal progress at unit speed, with its holds (arc length, release)."""
-
-    def __init__(self) -> None:
-        self.holds: list[tuple[float, float]] = []
-
-    def at(self, s: float) -> float:
-        """Return when the robot is at arc length ``s`` (having left every hold before)."""
-        t, pos = 0.0, 0.0
-        for a, release in self.holds:
-            if a >= s and not (a == 0.0 and s == 0.0):
-                break
-            t += a - pos
-            t = max(t, release)
-            pos = a
-        return t + (s - pos)
-
-    def hold(self, a: float, release: float) -> None:
-        self.holds.append((a, release))
-        self.holds.sort()
+#: Simulation step of :func:`_schedule`, in reaches (a robot moves at unit speed).
+_STEP = 0.5
+#: Most simulation steps, in steps of the longest path (a stall is a bug, never a plan).
+_STEPS_REL = 64
 
 
-def _waits(
+def _schedule(
     sequence: list[int],
     pairs: dict[tuple[int, int], tuple[bool, bool]],
     lines: dict[int, Any],
     lengths: dict[int, float],
     reach: float,
     given: dict[int, list[TimedWait]] | None = None,
+    *,
+    meet: _Meetings,
+    fixed: set[int] | frozenset[int] = frozenset(),
 ) -> tuple[dict[int, list[TimedWait]], dict[int, list[int]]]:
-    """Choose who goes first at each meeting, from a nominal timing, and the waits.
+    """Choose who goes first at each meeting along one simulated timeline, and the waits.
 
-    Robots are timed one by one in ``sequence`` (a topological order of the forced
-    pairs), driving at unit speed.  At each meeting with a robot timed before it, in the
-    order of its own path, a robot goes first when it may (no forced order against
-    it), when it is nominally past the meeting before the other reaches its hold
-    point (so the other's timing stands), and when that makes no cycle of waits;
-    otherwise it holds short of the meeting until the other is past.  Every wait
-    points along the nominal timeline, so the waits never form a cycle.  A robot
-    that could do neither (each way a cycle) is returned in ``dropped``, with the
-    robots concerned.
+    A meeting where only one robot may go first (the other's source or its own
+    destination lies in it) is decided before anyone moves.  Then every robot drives
+    at unit speed from time 0, holding where its waits hold it, and each other meeting
+    is decided when the first of its two robots is about to pass its hold point: that
+    robot goes first unless the other is already inside, and the other gets the waits
+    that keep it behind (:func:`_follow`).  Ties go to the earlier in ``sequence``.
+    Every free decision follows one timeline, so those waits form no cycle; a decision
+    that would close one with the forced ones (:func:`_completes`) is taken the other
+    way, or, when neither way is open, the robot stays home: it is returned in
+    ``dropped`` with the robot concerned, and the timeline is run again without it.
 
-    ``given`` holds the waits of committed robots (first in ``sequence``): they keep
-    them, get no more, and go first at every meeting with a robot after them.
+    ``given`` holds the waits of committed robots (``fixed``): they keep them, get no
+    more, and go first at every meeting with a new robot.
     """
     given = given or {}
+    out: dict[int, list[int]] = {}
+    while True:
+        live = [i for i in sequence if i not in out]
+        waits, drop = _timeline(live, pairs, lines, lengths, reach, given, meet, fixed)
+        if drop is None:
+            break
+        out[drop[0]] = [drop[1]]
+    return waits, out
+
+
+def _timeline(
+    sequence: list[int],
+    pairs: dict[tuple[int, int], tuple[bool, bool]],
+    lines: dict[int, Any],
+    lengths: dict[int, float],
+    reach: float,
+    given: dict[int, list[TimedWait]],
+    meet: _Meetings,
+    fixed: set[int] | frozenset[int],
+) -> tuple[dict[int, list[TimedWait]], tuple[int, int] | None]:
+    """One run of :func:`_schedule`: the waits, or the first robot that must stay home."""
     place = {i: k for k, i in enumerate(sequence)}
-    clock = {i: _Clock() for i in sequence}
     waits: dict[int, list[TimedWait]] = {
         i: sorted(given.get(i, []), key=lambda w: w.at) for i in sequence
     }
     needs: dict[int, set[int]] = {i: {w.robot for w in waits[i]} for i in sequence}
-    for i in sequence:
-        for w in waits[i]:
-            if w.robot in clock:
-                clock[i].hold(w.at, clock[w.robot].at(w.distance))
-    dropped: dict[int, list[int]] = {}
-    # Per robot, its meetings with the robots timed before it: (other, x0, x1, y0, y1),
-    # its own stretch near the other's path and the other's stretch near that.
-    meets: dict[int, list[tuple[int, float, float, float, float]]] = {i: [] for i in sequence}
-    for i, j in sorted(pairs):
-        if i in place and j in place:
-            x, b = (i, j) if place[i] > place[j] else (j, i)
-            for m in _meetings(lines[x], lines[b], reach, lengths[x], lengths[b]):
-                meets[x].append((b, *m))
+
+    def hold(start: float) -> float:
+        # Short of the stretch by the reach, or at the start if that is nearer.
+        return start - reach if start - reach >= reach else 0.0
+
+    def past(end: float, length: float) -> float:
+        return length if end + reach >= length - reach else end + reach
 
     def depends(a: int, b: int) -> bool:
         """Whether ``a`` waits, directly or through others, for ``b``."""
@@ -672,58 +789,119 @@ def _waits(
                     todo.append(nxt)
         return False
 
-    def hold(start: float) -> float:
-        # Short of the stretch by the reach, or at the start if that is nearer.
-        return start - reach if start - reach >= reach else 0.0
+    # Each meeting: the two robots and their stretches, (r, s, r0, r1, s0, s1).
+    meetings: list[tuple[int, int, float, float, float, float]] = []
+    for i, j in sorted(pairs):
+        if i in place and j in place and not (i in fixed and j in fixed):
+            for x0, x1, y0, y1 in meet(i, j, lines, lengths):
+                meetings.append((i, j, x0, x1, y0, y1))
 
-    def past(end: float, length: float) -> float:
-        return length if end + reach >= length - reach else end + reach
+    def may(m: int, first: int) -> bool:
+        """Whether ``first`` may go first at meeting ``m`` (the other holds short)."""
+        i, j, x0, x1, y0, y1 = meetings[m]
+        if first == i:
+            return y0 > 0.0 and x1 < lengths[i] and j not in fixed
+        return x0 > 0.0 and y1 < lengths[j] and i not in fixed
 
-    for x in sequence:
-        for b, x0, x1, y0, y1 in sorted(meets[x], key=lambda m: (hold(m[1]), m[0])):
-            # x first: b must hold short of it (its source not in the stretch), and x
-            # must leave it (its destination not in it); b first the other way round.
-            x_may = y0 > 0.0 and x1 < lengths[x] and b not in given
-            b_may = x0 > 0.0 and y1 < lengths[b]
-            hold_x, exit_x = hold(x0), past(x1, lengths[x])
-            hold_b, exit_b = hold(y0), past(y1, lengths[b])
-            # b waits: x goes first; x waits: b goes first.  Each as a staircase, so
-            # that a robot driving the same way follows the other along the stretch.
-            # Made only when needed: most meetings need one of the two.
-            # Each staircase is made at most once, and only when needed.
-            make_go = partial(_follow, lines[b], lines[x], hold_b, (y0, y1), (x0, x1),
-                              exit_x, reach, lengths[b], lengths[x], x)  # fmt: skip
-            make_stay = partial(_follow, lines[x], lines[b], hold_x, (x0, x1), (y0, y1),
-                                exit_b, reach, lengths[x], lengths[b], b)  # fmt: skip
-            go_waits = stay_waits = None
-            can_go = x_may
-            if x_may and depends(x, b):
-                go_waits = make_go()
-                can_go = _completes(waits, lengths, b, go_waits)
-            ahead = can_go and clock[x].at(exit_x) <= clock[b].at(hold_b)
-            can_stay = not ahead and b_may
-            if can_stay and depends(b, x):
-                stay_waits = make_stay()
-                can_stay = _completes(waits, lengths, x, stay_waits)
-            if ahead or (can_go and not can_stay):
-                go_waits = make_go() if go_waits is None else go_waits
-                waits[b] = sorted([*waits[b], *go_waits], key=lambda w: w.at)
-                needs[b].add(x)
-            elif can_stay:
-                stay_waits = make_stay() if stay_waits is None else stay_waits
-                waits[x] = sorted([*waits[x], *stay_waits], key=lambda w: w.at)
-                needs[x].add(b)
-                for w in stay_waits:
-                    clock[x].hold(w.at, clock[b].at(w.distance))
-            else:
-                dropped.setdefault(x, []).append(b)
-    if dropped:
-        # Their waits go, and waits on them: they stay home (the certifier checks it).
-        for i in dropped:
-            waits.pop(i, None)
-        for i in waits:
-            waits[i] = [w for w in waits[i] if w.robot not in dropped]
-    return waits, dropped
+    def decide(m: int, first: int) -> bool:
+        """Put the other robot of ``m`` behind ``first``, unless that closes a cycle."""
+        i, j, x0, x1, y0, y1 = meetings[m]
+        if first == i:
+            lead, back, lead_st, back_st = i, j, (x0, x1), (y0, y1)
+        else:
+            lead, back, lead_st, back_st = j, i, (y0, y1), (x0, x1)
+        new = _follow(
+            lines[back], lines[lead], hold(back_st[0]), back_st, lead_st,
+            past(lead_st[1], lengths[lead]), reach, lengths[back], lengths[lead], lead,
+        )  # fmt: skip
+        if depends(lead, back) and not _completes(waits, lengths, back, new):
+            return False
+        waits[back] = sorted([*waits[back], *new], key=lambda w: w.at)
+        needs[back].add(lead)
+        return True
+
+    # Forced meetings first, in the order of the sequence.
+    open_at: dict[int, list[tuple[float, int]]] = {i: [] for i in sequence}
+    for m, (i, j, x0, _x1, y0, _y1) in sorted(
+        enumerate(meetings), key=lambda e: (min(place[e[1][0]], place[e[1][1]]), e[0])
+    ):
+        i_may, j_may = may(m, i), may(m, j)
+        later = i if place[i] > place[j] else j
+        other = j if later == i else i
+        if i_may and j_may:
+            open_at[i].append((hold(x0), m))
+            open_at[j].append((hold(y0), m))
+        elif not (i_may or j_may) or not decide(m, i if i_may else j):
+            if later in fixed:
+                later, other = other, later
+            return waits, (later, other)
+    for i in sequence:
+        open_at[i].sort()
+
+    # The timeline.
+    pos = dict.fromkeys(sequence, 0.0)
+    nxt = dict.fromkeys(sequence, 0)  # first open meeting not yet decided, per robot
+    seen = dict.fromkeys(sequence, 0)  # first wait not yet passed, per robot
+    decided: set[int] = set()
+    step = _STEP * reach
+    longest = max(lengths[i] for i in sequence) if sequence else 0.0
+    budget = _STEPS_REL * (int(longest / step) + 2) + 4 * len(sequence)
+    eps = 1e-9 * max(longest, 1.0)
+
+    def allowed(r: int) -> float:
+        ws = waits[r]
+        k = seen[r]
+        while k < len(ws) and ws[k].at < pos[r] - eps:
+            k += 1
+        seen[r] = k
+        for w in ws[k:]:
+            if pos[w.robot] < w.distance - eps:
+                return w.at
+        return lengths[r]
+
+    moving = [i for i in sequence if lengths[i] > 0.0]
+    for _ in range(budget):
+        if not moving:
+            return waits, None
+        moved = False
+        for r in moving:
+            while True:
+                to = min(pos[r] + step, allowed(r))
+                opens = open_at[r]
+                k = nxt[r]
+                while k < len(opens) and opens[k][1] in decided:
+                    k += 1
+                nxt[r] = k
+                if k == len(opens) or opens[k][0] >= to - eps:
+                    break  # no meeting to decide before r gets to ``to``
+                m = opens[k][1]
+                i, j, x0, x1, y0, y1 = meetings[m]
+                o = j if r == i else i
+                o_hold = hold(y0) if r == i else hold(x0)
+                r_exit = past(x1, lengths[i]) if r == i else past(y1, lengths[j])
+                decided.add(m)
+                # r goes first when the other is not in yet and either r is through
+                # before the other can reach its hold point (no one is delayed) or r
+                # comes first in the sequence (the longer trip).
+                if (
+                    pos[o] <= o_hold + eps
+                    and (r_exit - pos[r] <= o_hold - pos[o] or place[r] < place[o])
+                    and decide(m, r)
+                ):
+                    continue
+                if not decide(m, o) and not (pos[o] <= o_hold + eps and decide(m, r)):
+                    later, other = (r, o) if r not in fixed else (o, r)
+                    return waits, (later, other)
+            if to > pos[r]:
+                pos[r] = to
+                moved = True
+        moving = [i for i in moving if pos[i] < lengths[i] - eps]
+        if not moved and moving:
+            # Every robot left is held: the waits close a cycle after all.
+            r = max(moving, key=lambda k: place[k])
+            return waits, (r, next(iter(needs[r]), r))
+    r = max(moving, key=lambda k: place[k])
+    return waits, (r, next(iter(needs[r]), r))
 
 
 def _order(
@@ -731,16 +909,17 @@ def _order(
     pairs: dict[tuple[int, int], tuple[bool, bool]],
     lines: dict[int, Any],
     rank: dict[int, int],
-) -> tuple[list[int], dict[int, list[int]]]:
-    """Return a topological order of the forced pairs, and the robots left in cycles.
+) -> list[int]:
+    """Return the robots in a topological order of the forced pairs, as far as one exists.
 
-    Among the robots free to go, the longest path first (its trip sets the makespan);
-    a robot that no order can place (a cycle of forced pairs) is taken out, with the
-    robots that must go before it.
+    Among the robots free to go, the longest path first (its trip sets the makespan).
+    A cycle of forced pairs is broken at the robot with the fewest robots still to
+    go before it: the pairs are forced path against path, but the waits order each
+    meeting on its own, and a cycle of meetings is what :func:`_schedule` refuses.
     """
-    alive = set(live)
     after: dict[int, set[int]] = {i: set() for i in live}
     before: dict[int, set[int]] = {i: set() for i in live}
+    alive = set(live)
     for (i, j), (i_first, j_first) in pairs.items():
         if i not in alive or j not in alive:
             continue
@@ -756,30 +935,22 @@ def _order(
         return (-length[i], rank[i])
 
     sequence: list[int] = []
-    cycles: dict[int, list[int]] = {}
     waiting = {i: len(before[i]) for i in live}
     ready = [(key(i), i) for i in live if waiting[i] == 0]
     heapq.heapify(ready)
     left = set(live)
-
-    def settle(i: int) -> None:
-        """Take ``i`` out; the robots that went after it may now be ready."""
+    while left:
+        if ready:
+            _, i = heapq.heappop(ready)
+            if i not in left:
+                continue
+        else:
+            i = min(left, key=lambda k: (waiting[k], key(k)))
+        sequence.append(i)
         left.discard(i)
         for j in after[i]:
             if j in left:
                 waiting[j] -= 1
                 if waiting[j] == 0:
                     heapq.heappush(ready, (key(j), j))
-
-    while left:
-        if not ready:
-            # A cycle: the lowest in priority of those left stays home.
-            drop = max(left, key=lambda k: rank[k])
-            cycles[drop] = sorted(before[drop] & left)
-            settle(drop)
-            continue
-        _, i = heapq.heappop(ready)
-        if i in left:
-            sequence.append(i)
-            settle(i)
-    return sequence, cycles
+    return sequence

@@ -88,8 +88,9 @@ def test_a_way_past_a_parking_spot_goes_before_the_robot_parks():
 
 
 def test_two_robots_swapping_ends_of_a_single_lane_aisle():
-    # Racks above and below a lane 2 wide; room round the racks.  One of the two goes
-    # round (a detour), since neither order can share the lane.
+    # Racks above and below a lane 2 wide; room round the racks.  The lane is shared in
+    # time: one robot drives through while the other holds short of it, and only its
+    # last stretch bends round the holder (b's destination lies next to a's source).
     req = {
         "map": {
             "obstacles": [
@@ -110,8 +111,15 @@ def test_two_robots_swapping_ends_of_a_single_lane_aisle():
     p = _props(body)
     assert p["a"]["status"] == p["b"]["status"] == "planned"
     straight = {"a": 26.0, "b": 28.0}
-    longer = [k for k in "ab" if p[k]["length"] > straight[k] + 1.0]
-    assert len(longer) == 1  # exactly one goes round
+    # Neither takes the long way round the racks (about 12 longer).
+    assert all(p[k]["length"] < straight[k] + 2.0 for k in "ab")
+    waits = [(k, w) for k in "ab" for w in p[k]["waits"]]
+    assert len(waits) == 1
+    holder, w = waits[0]
+    other = "b" if holder == "a" else "a"
+    # Held short of the lane (it starts 3 or 4 in) until the other is out of it.
+    assert w["robot_id"] == other and w["at"] < 3.0 - 0.8
+    assert w["distance"] >= (23.0 if other == "a" else 24.0)
     rng = np.random.default_rng(5)
     for _ in range(5):
         run = simulate(req, body, rng)
@@ -216,9 +224,26 @@ def test_the_lower_bound_is_the_longest_trip_alone_and_no_schedule_beats_it():
 def test_the_table_and_the_picture_say_what_closed_a_robots_way():
     from nipath.cli import robot_table
 
-    req = _hall()
+    # A single-lane corridor closed at both ends by the bounds: each robot's
+    # destination lies on the other's only route, so one of them stays home.
+    req = {
+        "map": {
+            "obstacles": [
+                [[-6, 0.7], [26, 0.7], [26, 3], [-6, 3]],
+                [[-6, -3], [26, -3], [26, -0.7], [-6, -0.7]],
+            ],
+            "bounds": [-6, -3, 26, 3],
+        },
+        "robots": [
+            {"id": "a", "source": [-4, 0], "destination": [15, 0]},
+            {"id": "b", "source": [24, 0], "destination": [5, 0]},
+        ],
+        "robot_radius": 0.3,
+        "strategy": "timed",
+    }
     body = nipath.plan_json(req)
     blocked = [f for f in body["features"] if f["properties"]["blocked_by"]]
+    assert body["summary"]["planned"] == 1
     assert blocked
     first = blocked[0]["properties"]["blocked_by"][0]
     table = robot_table(body)

@@ -26,7 +26,11 @@ from nipath.coordination import (
 )
 from nipath.geometry import quad_length
 
-coord = st.floats(-50, 50, allow_nan=False, allow_infinity=False)
+# Coordinates of a magnitude under 1e-6 (but 0) are left out: GEOS's own distance
+# between near-zero-length segments there is NaN, with a warning, not a reference.
+coord = st.floats(-50, 50, allow_nan=False, allow_infinity=False).filter(
+    lambda v: v == 0.0 or abs(v) >= 1e-6
+)
 point = st.tuples(coord, coord)
 
 
