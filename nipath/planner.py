@@ -43,6 +43,7 @@ from nipath.priority import (
 )
 from nipath.problem import Options, Order, Problem, Robot, Smoothing, Strategy
 from nipath.rounding import FINE_PIECE_TURN, MAX_PIECE_TURN, round_corners
+from nipath.schedule import TimedWait
 from nipath.search import Adjacency, independent_paths, shortest_path
 from nipath.smoothing import Misfit, Smoothed, shift_path, smooth_path
 from nipath.visibility import ObstacleSet, VisibilityGraph, build_visibility_graph, map_graph
@@ -69,15 +70,6 @@ class Reason(StrEnum):
     TURNING_RADIUS = "turning_radius_unmet"
     #: The verifier rejected the planned path (set by :func:`nipath.plan_json`).
     NOT_CERTIFIED = "not_certified"
-
-
-@dataclass(frozen=True, slots=True)
-class TimedWait:
-    """Hold at arc length ``at`` or before until robot ``robot`` is at ``distance``."""
-
-    at: float
-    robot: int
-    distance: float
 
 
 @dataclass(frozen=True, slots=True)

@@ -7,7 +7,7 @@ near A's, and holds there until A is past the last point where A's path comes ne
 source lies in it (B stands in A's way while it waits) or when A's destination does (A,
 parked, would close B's way for good).  So each meeting is
 
-* free (either order works): a simulated timeline decides it (:func:`_schedule`);
+* free (either order works): a simulated timeline decides it (:func:`schedule_meetings`);
 * forced (only one works): for example a robot whose destination lies deep in an aisle
   goes before the robots that must pass it;
 * stuck (neither works: two robots swapping ends of a single-lane aisle): one of the two
@@ -37,7 +37,6 @@ from nipath.planner import (
     Blocker,
     Reason,
     RobotPlan,
-    TimedWait,
     _plan_one,
     _Timer,
     _Wave,
@@ -47,6 +46,7 @@ from nipath.planner import (
 )
 from nipath.priority import SuccessClass, hull_hit_counts, priority_order, success_classes
 from nipath.problem import Problem, Robot
+from nipath.schedule import Meetings, TimedWait, schedule_meetings
 from nipath.visibility import ObstacleSet, VisibilityGraph
 
 __all__ = ["plan_alone", "plan_timed"]
@@ -178,7 +178,7 @@ def plan_timed(
     spots = [(c.destination, n + k) for k, c in enumerate(fleet)]
     spots += [(p.position, everyone + k) for k, p in enumerate(problem.parked)]
     fixed_lines = {i: _line(results[i], chord) for i in sorted(fixed)}
-    meet = _Meetings(reach)
+    meet = Meetings(reach)
     index = {c.id: n + k for k, c in enumerate(fleet)}
     given = {
         n + k: [TimedWait(a, index[rid], d) for a, rid, d in c.waits] for k, c in enumerate(fleet)
@@ -277,7 +277,7 @@ def plan_timed(
         # The waits decide each meeting on its own; a robot that can neither go first
         # nor hold there without a cycle of waits stays home, and the next round plans
         # the others round its source.
-        waits, dropped = _schedule(
+        waits, dropped = schedule_meetings(
             sequence, pairs, lines, lengths, reach, given, meet=meet, fixed=fixed
         )
         if dropped and _round < _ROUNDS:
@@ -339,29 +339,6 @@ def _line(r: RobotPlan, chord: float) -> Any:
     return shapely.linestrings(sample_path(r.pieces or (), chord))
 
 
-class _Meetings:
-    """Where two drawn paths meet (:func:`_meetings`), kept while both paths stand.
-
-    Keyed by the ordered pair; an entry holds the two line objects it was found on, so
-    a robot planned again (a new line) is met afresh.
-    """
-
-    def __init__(self, reach: float) -> None:
-        self.reach = reach
-        self._found: dict[tuple[int, int], tuple[Any, Any, list[Any]]] = {}
-
-    def __call__(
-        self, i: int, j: int, lines: dict[int, Any], lengths: dict[int, float]
-    ) -> list[tuple[float, float, float, float]]:
-        li, lj = lines[i], lines[j]
-        hit = self._found.get((i, j))
-        if hit is not None and hit[0] is li and hit[1] is lj:
-            return hit[2]
-        found = _meetings(li, lj, self.reach, lengths[i], lengths[j])
-        self._found[(i, j)] = (li, lj, found)
-        return found
-
-
 def _pairs(
     live: list[int],
     lines: dict[int, Any],
@@ -369,14 +346,14 @@ def _pairs(
     dst: list[Any],
     reach: float,
     *,
-    meet: _Meetings,
+    meet: Meetings,
     lengths: dict[int, float],
     movers: list[int] | None = None,
     fixed: set[int] | frozenset[int] = frozenset(),
 ) -> dict[tuple[int, int], tuple[bool, bool]]:
     """Each pair of paths that come near: whether ``i`` may go first, whether ``j`` may.
 
-    Judged at each meeting (:func:`_meetings`): ``i`` may go first there when ``j`` can
+    Judged at each meeting (:func:`find_meetings`): ``i`` may go first there when ``j`` can
     hold short of it (its source is not in it) and ``i`` leaves it (its destination is
     not in it).  A pair is stuck, ``(False, False)``, when some meeting allows neither;
     forced when one robot may go first at every meeting and the other may not; free,
@@ -561,349 +538,6 @@ def _committed_order(fleet: Any, n: int) -> list[int]:
     return out
 
 
-def _meetings(
-    line: Any, other: Any, reach: float, length: float, other_length: float
-) -> list[tuple[float, float, float, float]]:
-    """Return where two paths meet: ``(x0, x1, y0, y1)`` for each stretch.
-
-    ``[x0, x1]`` is a stretch of ``line`` within ``reach`` of ``other`` (arc lengths,
-    the drawn line scaled to the exact ``length``), ``[y0, y1]`` the stretch of
-    ``other`` within ``reach`` of it; stretches whose partners overlap are one meeting.
-    A point at a path's very start or end is exactly 0 or its length.
-    """
-    near = shapely.intersection(line, shapely.buffer(other, reach))
-    parts = [p for p in shapely.get_parts(shapely.line_merge(near)) if not p.is_empty]
-    if near.geom_type == "Point":
-        parts = [near]
-    fx = length / line.length if line.length > 0 else 1.0
-    fy = other_length / other.length if other.length > 0 else 1.0
-    found = []
-    for part in parts:
-        pts = shapely.points(shapely.get_coordinates(part))
-        xs = shapely.line_locate_point(line, pts)
-        mate = shapely.intersection(other, shapely.buffer(part, reach))
-        if mate.is_empty:
-            continue
-        ys = shapely.line_locate_point(other, shapely.points(shapely.get_coordinates(mate)))
-        x0, x1 = float(xs.min()) * fx, float(xs.max()) * fx
-        y0, y1 = float(ys.min()) * fy, float(ys.max()) * fy
-        # The ends exactly: a stretch from a path's start or to its end.
-        x0 = 0.0 if x0 <= 1e-12 * length else x0
-        y0 = 0.0 if y0 <= 1e-12 * other_length else y0
-        x1 = length if x1 >= length * (1 - 1e-12) else x1
-        y1 = other_length if y1 >= other_length * (1 - 1e-12) else y1
-        found.append([x0, x1, y0, y1])
-    found.sort(key=lambda m: m[2])
-    merged: list[list[float]] = []
-    for m in found:
-        if merged and m[2] <= merged[-1][3]:
-            last = merged[-1]
-            last[:] = [min(last[0], m[0]), max(last[1], m[1]), last[2], max(last[3], m[3])]
-        else:
-            merged.append(m)
-    return [(a, b, c, d) for a, b, c, d in merged]
-
-
-def _follow(
-    line: Any,
-    leader: Any,
-    hold_at: float,
-    stretch: tuple[float, float],
-    leader_stretch: tuple[float, float],
-    leader_past: float,
-    reach: float,
-    length: float,
-    leader_length: float,
-    leader_id: int,
-) -> list[TimedWait]:
-    """Return the waits that keep a robot behind ``leader`` along one meeting.
-
-    The robot holds at ``hold_at`` (short of its ``stretch``), then at points a step
-    apart along the stretch; past each it needs the leader clear of everything it may
-    reach before the next one: the leader's last point within ``reach`` of the robot's
-    path up to there, plus ``reach``.  The last step needs the leader past the whole
-    meeting (``leader_past``).  Head-on, every step needs the same and only the first
-    is kept; following, the robot keeps a few steps behind.  Both paths are sampled a
-    quarter of ``reach`` apart, and a sample counts as near within ``reach`` plus that.
-    """
-    start, end = stretch
-    step = max(2.0 * reach, (end - start) / 32.0)
-    points = [hold_at, *np.arange(start + step, end, step).tolist()]
-    out: list[TimedWait] = []
-    if len(points) > 1:
-        # A quarter of the reach apart, but no more than about 256 samples a stretch
-        # (point robots have a reach of a few tolerances: near counts within reach
-        # plus the spacing, so a coarser spacing only asks for a little more room).
-        longest = max(end - start, leader_stretch[1] - leader_stretch[0]) + 4.0 * reach
-        gap = max(reach / 4.0, longest / 256.0)
-        fw = line.length / length if length > 0 else 1.0
-        fl = leader.length / leader_length if leader_length > 0 else 1.0
-        # Only the robot's own stretch can come near the leader's (the meeting holds
-        # every part of it near that stretch).
-        ws = np.arange(max(0.0, start - reach), min(end + 2.0 * reach, length) + gap, gap)
-        lo, hi = max(0.0, leader_stretch[0] - reach), min(leader_length, leader_stretch[1] + reach)
-        ys = np.arange(lo, hi + gap, gap)
-        pw = shapely.get_coordinates(shapely.line_interpolate_point(line, ws * fw))
-        pl = shapely.get_coordinates(shapely.line_interpolate_point(leader, ys * fl))
-        d = np.hypot(pl[:, None, 0] - pw[None, :, 0], pl[:, None, 1] - pw[None, :, 1])
-        near = d <= reach + gap
-        # Where the robot first comes near each leader sample, and the furthest leader
-        # sample it has come near by each point of its own way.
-        first = np.where(near.any(axis=1), ws[np.argmax(near, axis=1)], np.inf)
-        order = np.argsort(first, kind="stable")
-        reached = np.maximum.accumulate(ys[order])
-        firsts = first[order]
-    last = 0.0
-    for k, p in enumerate(points):
-        if k + 1 < len(points):
-            n = int(np.searchsorted(firsts, points[k + 1] + reach, side="right"))
-            if n == 0:
-                continue  # nothing of the leader near the robot's way up to there
-            need = float(reached[n - 1]) + gap + reach
-            need = leader_length if need >= leader_length - reach else need
-        else:
-            need = leader_past
-        if need > last:
-            out.append(TimedWait(p, leader_id, need))
-            last = need
-    return out
-
-
-def _completes(
-    waits: dict[int, list[TimedWait]],
-    lengths: dict[int, float],
-    who: int,
-    extra: list[TimedWait],
-) -> bool:
-    """Whether every robot still gets home with ``extra`` added to ``who``'s waits.
-
-    The waits so far let every robot home (they are only added here when they do), so
-    a deadlock needs one of the new waits: ``who`` holding at ``a`` until a robot is at
-    ``d``, while getting that robot to ``d`` needs (through the waits it meets on the
-    way, and theirs, and so on) ``who`` past ``a``.  Only the waits on that way are
-    followed.
-    """
-    # (Every robot's waits are kept sorted by ``at``.)
-    mine = sorted([*waits.get(who, []), *extra], key=lambda w: w.at)
-
-    def of(r: int) -> list[TimedWait]:
-        return mine if r == who else waits.get(r, [])
-
-    for e in extra:
-        need: dict[int, float] = {e.robot: e.distance}
-        done: dict[int, int] = {}
-        todo = [e.robot]
-        while todo:
-            r = todo.pop()
-            ws = of(r)
-            k = done.get(r, 0)
-            while k < len(ws) and ws[k].at < need[r]:
-                w = ws[k]
-                k += 1
-                if w.distance > need.get(w.robot, 0.0):
-                    need[w.robot] = w.distance
-                    if w.robot == who and w.distance > e.at:
-                        return False  # who must pass where it holds: a cycle
-                    todo.append(w.robot)
-            done[r] = k
-    return True
-
-
-#: Simulation step of :func:`_schedule`, in reaches (a robot moves at unit speed).
-_STEP = 0.5
-#: Most simulation steps, in steps of the longest path (a stall is a bug, never a plan).
-_STEPS_REL = 64
-
-
-def _schedule(
-    sequence: list[int],
-    pairs: dict[tuple[int, int], tuple[bool, bool]],
-    lines: dict[int, Any],
-    lengths: dict[int, float],
-    reach: float,
-    given: dict[int, list[TimedWait]] | None = None,
-    *,
-    meet: _Meetings,
-    fixed: set[int] | frozenset[int] = frozenset(),
-) -> tuple[dict[int, list[TimedWait]], dict[int, list[int]]]:
-    """Choose who goes first at each meeting along one simulated timeline, and the waits.
-
-    A meeting where only one robot may go first (the other's source or its own
-    destination lies in it) is decided before anyone moves.  Then every robot drives
-    at unit speed from time 0, holding where its waits hold it, and each other meeting
-    is decided when the first of its two robots is about to pass its hold point: that
-    robot goes first unless the other is already inside, and the other gets the waits
-    that keep it behind (:func:`_follow`).  Ties go to the earlier in ``sequence``.
-    Every free decision follows one timeline, so those waits form no cycle; a decision
-    that would close one with the forced ones (:func:`_completes`) is taken the other
-    way, or, when neither way is open, the robot stays home: it is returned in
-    ``dropped`` with the robot concerned, and the timeline is run again without it.
-
-    ``given`` holds the waits of committed robots (``fixed``): they keep them, get no
-    more, and go first at every meeting with a new robot.
-    """
-    given = given or {}
-    out: dict[int, list[int]] = {}
-    while True:
-        live = [i for i in sequence if i not in out]
-        waits, drop = _timeline(live, pairs, lines, lengths, reach, given, meet, fixed)
-        if drop is None:
-            break
-        out[drop[0]] = [drop[1]]
-    return waits, out
-
-
-def _timeline(
-    sequence: list[int],
-    pairs: dict[tuple[int, int], tuple[bool, bool]],
-    lines: dict[int, Any],
-    lengths: dict[int, float],
-    reach: float,
-    given: dict[int, list[TimedWait]],
-    meet: _Meetings,
-    fixed: set[int] | frozenset[int],
-) -> tuple[dict[int, list[TimedWait]], tuple[int, int] | None]:
-    """One run of :func:`_schedule`: the waits, or the first robot that must stay home."""
-    place = {i: k for k, i in enumerate(sequence)}
-    waits: dict[int, list[TimedWait]] = {
-        i: sorted(given.get(i, []), key=lambda w: w.at) for i in sequence
-    }
-    needs: dict[int, set[int]] = {i: {w.robot for w in waits[i]} for i in sequence}
-
-    def hold(start: float) -> float:
-        # Short of the stretch by the reach, or at the start if that is nearer.
-        return start - reach if start - reach >= reach else 0.0
-
-    def past(end: float, length: float) -> float:
-        return length if end + reach >= length - reach else end + reach
-
-    def depends(a: int, b: int) -> bool:
-        """Whether ``a`` waits, directly or through others, for ``b``."""
-        seen, todo = {a}, [a]
-        while todo:
-            for nxt in needs[todo.pop()]:
-                if nxt == b:
-                    return True
-                if nxt not in seen:
-                    seen.add(nxt)
-                    todo.append(nxt)
-        return False
-
-    # Each meeting: the two robots and their stretches, (r, s, r0, r1, s0, s1).
-    meetings: list[tuple[int, int, float, float, float, float]] = []
-    for i, j in sorted(pairs):
-        if i in place and j in place and not (i in fixed and j in fixed):
-            for x0, x1, y0, y1 in meet(i, j, lines, lengths):
-                meetings.append((i, j, x0, x1, y0, y1))
-
-    def may(m: int, first: int) -> bool:
-        """Whether ``first`` may go first at meeting ``m`` (the other holds short)."""
-        i, j, x0, x1, y0, y1 = meetings[m]
-        if first == i:
-            return y0 > 0.0 and x1 < lengths[i] and j not in fixed
-        return x0 > 0.0 and y1 < lengths[j] and i not in fixed
-
-    def decide(m: int, first: int) -> bool:
-        """Put the other robot of ``m`` behind ``first``, unless that closes a cycle."""
-        i, j, x0, x1, y0, y1 = meetings[m]
-        if first == i:
-            lead, back, lead_st, back_st = i, j, (x0, x1), (y0, y1)
-        else:
-            lead, back, lead_st, back_st = j, i, (y0, y1), (x0, x1)
-        new = _follow(
-            lines[back], lines[lead], hold(back_st[0]), back_st, lead_st,
-            past(lead_st[1], lengths[lead]), reach, lengths[back], lengths[lead], lead,
-        )  # fmt: skip
-        if depends(lead, back) and not _completes(waits, lengths, back, new):
-            return False
-        waits[back] = sorted([*waits[back], *new], key=lambda w: w.at)
-        needs[back].add(lead)
-        return True
-
-    # Forced meetings first, in the order of the sequence.
-    open_at: dict[int, list[tuple[float, int]]] = {i: [] for i in sequence}
-    for m, (i, j, x0, _x1, y0, _y1) in sorted(
-        enumerate(meetings), key=lambda e: (min(place[e[1][0]], place[e[1][1]]), e[0])
-    ):
-        i_may, j_may = may(m, i), may(m, j)
-        later = i if place[i] > place[j] else j
-        other = j if later == i else i
-        if i_may and j_may:
-            open_at[i].append((hold(x0), m))
-            open_at[j].append((hold(y0), m))
-        elif not (i_may or j_may) or not decide(m, i if i_may else j):
-            if later in fixed:
-                later, other = other, later
-            return waits, (later, other)
-    for i in sequence:
-        open_at[i].sort()
-
-    # The timeline.
-    pos = dict.fromkeys(sequence, 0.0)
-    nxt = dict.fromkeys(sequence, 0)  # first open meeting not yet decided, per robot
-    seen = dict.fromkeys(sequence, 0)  # first wait not yet passed, per robot
-    decided: set[int] = set()
-    step = _STEP * reach
-    longest = max(lengths[i] for i in sequence) if sequence else 0.0
-    budget = _STEPS_REL * (int(longest / step) + 2) + 4 * len(sequence)
-    eps = 1e-9 * max(longest, 1.0)
-
-    def allowed(r: int) -> float:
-        ws = waits[r]
-        k = seen[r]
-        while k < len(ws) and ws[k].at < pos[r] - eps:
-            k += 1
-        seen[r] = k
-        for w in ws[k:]:
-            if pos[w.robot] < w.distance - eps:
-                return w.at
-        return lengths[r]
-
-    moving = [i for i in sequence if lengths[i] > 0.0]
-    for _ in range(budget):
-        if not moving:
-            return waits, None
-        moved = False
-        for r in moving:
-            while True:
-                to = min(pos[r] + step, allowed(r))
-                opens = open_at[r]
-                k = nxt[r]
-                while k < len(opens) and opens[k][1] in decided:
-                    k += 1
-                nxt[r] = k
-                if k == len(opens) or opens[k][0] >= to - eps:
-                    break  # no meeting to decide before r gets to ``to``
-                m = opens[k][1]
-                i, j, x0, x1, y0, y1 = meetings[m]
-                o = j if r == i else i
-                o_hold = hold(y0) if r == i else hold(x0)
-                r_exit = past(x1, lengths[i]) if r == i else past(y1, lengths[j])
-                decided.add(m)
-                # r goes first when the other is not in yet and either r is through
-                # before the other can reach its hold point (no one is delayed) or r
-                # comes first in the sequence (the longer trip).
-                if (
-                    pos[o] <= o_hold + eps
-                    and (r_exit - pos[r] <= o_hold - pos[o] or place[r] < place[o])
-                    and decide(m, r)
-                ):
-                    continue
-                if not decide(m, o) and not (pos[o] <= o_hold + eps and decide(m, r)):
-                    later, other = (r, o) if r not in fixed else (o, r)
-                    return waits, (later, other)
-            if to > pos[r]:
-                pos[r] = to
-                moved = True
-        moving = [i for i in moving if pos[i] < lengths[i] - eps]
-        if not moved and moving:
-            # Every robot left is held: the waits close a cycle after all.
-            r = max(moving, key=lambda k: place[k])
-            return waits, (r, next(iter(needs[r]), r))
-    r = max(moving, key=lambda k: place[k])
-    return waits, (r, next(iter(needs[r]), r))
-
-
 def _order(
     live: list[int],
     pairs: dict[tuple[int, int], tuple[bool, bool]],
@@ -915,7 +549,7 @@ def _order(
     Among the robots free to go, the longest path first (its trip sets the makespan).
     A cycle of forced pairs is broken at the robot with the fewest robots still to
     go before it: the pairs are forced path against path, but the waits order each
-    meeting on its own, and a cycle of meetings is what :func:`_schedule` refuses.
+    meeting on its own, and a cycle of meetings is what :func:`schedule_meetings` refuses.
     """
     after: dict[int, set[int]] = {i: set() for i in live}
     before: dict[int, set[int]] = {i: set() for i in live}

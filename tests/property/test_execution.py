@@ -90,10 +90,14 @@ def test_shortening_a_distance_to_the_start_of_the_other_path_is_rejected(strate
     assert body["summary"]["verified"] and body["summary"]["waves"] > 1
     checked = 0
     for k, f in enumerate(body["features"]):
-        for j, w in enumerate(f["properties"]["waits"]):
+        for w in f["properties"]["waits"]:
             bad = copy.deepcopy(body)
-            # B has barely moved: A may then drive while B is anywhere on its way.
-            bad["features"][k]["properties"]["waits"][j]["distance"] = 1e-6 * w["distance"]
+            # B has barely moved: A may then drive while B is anywhere on its way.  (All
+            # of A's waits on B: a staircase of them keeps A behind B step by step, and
+            # the step before one shortened would still hold A back.)
+            for v in bad["features"][k]["properties"]["waits"]:
+                if v["robot_id"] == w["robot_id"]:
+                    v["distance"] = 1e-6 * v["distance"]
             other = next(g for g in body["features"] if g["id"] == w["robot_id"])
             a = shapely.LineString(f["geometry"]["coordinates"])
             b = shapely.LineString(other["geometry"]["coordinates"])
