@@ -330,6 +330,7 @@ class _Wave:
         checker: CollisionChecker,
         arrived: set[int],
         avoid: Coords | None = None,
+        avoid_reach: float | None = None,
     ) -> None:
         self.problem = problem
         robots = problem.robots
@@ -369,7 +370,7 @@ class _Wave:
             self.roadmap.add_obstacles(_standing_footprints(problem, arrived))
             if avoid is not None and standing:
                 # The graph goes round the points to avoid, not only the check.
-                self.roadmap.add_obstacles(_avoid_footprints(problem, standing))
+                self.roadmap.add_obstacles(_avoid_footprints(problem, standing, avoid_reach))
         else:
             self.roadmap = None
             self.alive = np.ones(len(graph.edges), dtype=bool)
@@ -595,16 +596,19 @@ def _standing_footprints(problem: Problem, arrived: set[int]) -> list[Polygon]:
     return shapes
 
 
-def _avoid_footprints(problem: Problem, points: list[Any]) -> list[Polygon]:
+def _avoid_footprints(
+    problem: Problem, points: list[Any], reach: float | None = None
+) -> list[Polygon]:
     """Squares round points a ``timed`` path must keep clear of, obstacles for the graph.
 
-    As for :func:`_standing_footprints`, a square that would cover another robot's
-    source or destination is left out (the collision check still keeps the path off
-    the point).
+    Half a side is ``reach`` (how near the strategy counts a path as passing a point),
+    or the separation.  As for :func:`_standing_footprints`, a square that would cover
+    another robot's source or destination is left out (the collision check still
+    keeps the path off the point).
     """
     opts = problem.options
-    half = lane_spacing(opts.separation, problem.tolerance) * (1.0 + 1e-3)
-    half += problem.tolerance.margin
+    half = lane_spacing(opts.separation, problem.tolerance) if reach is None else reach
+    half = half * (1.0 + 1e-3) + problem.tolerance.margin
     ends = np.array(
         [xy for r in problem.robots for xy in (r.source, r.destination)], dtype=float
     ).reshape(-1, 2)

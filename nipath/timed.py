@@ -147,11 +147,17 @@ def plan_timed(
     results: dict[int, RobotPlan] = {}
     blocked: dict[int, list[Blocker]] = {}
     shared = _Wave(problem, graph, static, checker, set(), avoid=np.zeros((0, 2)))
+    tol = problem.tolerance
+    chord = _CHORD_REL * tol.scale
+    # How near two paths, or a path and a robot standing, count as meeting.
+    reach = problem.options.separation + 4.0 * chord + tol.margin
 
     def plan_with(i: int, points: list[tuple[float, float]]) -> RobotPlan:
         state = shared
         if points:
-            state = _Wave(problem, graph, static, checker, set(), avoid=np.array(points))
+            state = _Wave(
+                problem, graph, static, checker, set(), avoid=np.array(points), avoid_reach=reach
+            )
         return _plan_one(problem, state, i, rank[i], classes[i], 1, timer, stats)
 
     def plan(i: int) -> RobotPlan:
@@ -161,9 +167,6 @@ def plan_timed(
         results[i] = plan(i)
     if alone is not None:
         alone.extend(results[i] for i in range(n))
-    tol = problem.tolerance
-    chord = _CHORD_REL * tol.scale
-    reach = problem.options.separation + 4.0 * chord + tol.margin
     src = [np.asarray(r.source, dtype=float) for r in robots]
     dst = [np.asarray(r.destination, dtype=float) for r in robots]
     src += [np.asarray(c.position, dtype=float) for c in fleet]

@@ -106,6 +106,25 @@ def test_a_parked_robot_in_the_way_is_driven_round_and_certified():
     _executions_keep_apart(req, body)
 
 
+def test_a_committed_robots_spot_on_a_new_way_is_driven_round_not_a_discard():
+    # c parks at (10, 5), on a's straight way, for good: a goes round the spot.  (The
+    # graph's square round the spot is as wide as the planner's reach, not only the
+    # separation: a path hugging a narrower one still counted as passing it.)
+    req = _floor(
+        robots=[{"id": "a", "source": [1, 5], "destination": [19, 5]}],
+        committed=[
+            {"id": "c", "segments": [{"type": "line", "points": [[10.0, 0.5], [10.0, 5.0]]}],
+             "distance": 1.0, "waits": []}
+        ],
+    )  # fmt: skip
+    body = nipath.plan_json(req)
+    assert body["summary"]["verified"], body["summary"]["violations"]
+    a = body["features"][0]["properties"]
+    assert a["status"] == "planned", a["blocked_by"]
+    assert 18.0 < a["length"] < 19.0  # a small bend round the spot
+    _executions_keep_apart(req, body)
+
+
 def test_a_new_robot_whose_source_is_on_a_committed_path_is_discarded_blocked_by_it():
     req = _floor(
         robots=[{"id": "a", "source": [10, 7], "destination": [19, 5]}],
