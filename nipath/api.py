@@ -260,10 +260,10 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
             )
     parse_vda5050(request.get("vda5050"), [r.id for r in problem.robots])
     t1 = time.perf_counter()
-    result = plan(problem, clock=time.perf_counter)
+    result = plan(problem, clock=time.perf_counter, motion=motion)
     body = plan_to_geojson(problem, result)
     if problem.options.strategy is not Strategy.TIMED:
-        add_waits(problem, body)
+        add_waits(problem, body, motion)
     t2 = time.perf_counter()
     verdict = _certify(problem, body)
     if motion is not None:

@@ -57,6 +57,7 @@ __all__ = [
     "arc_positions",
     "parse_motion",
     "pieces_from_segments",
+    "profile_stations",
     "speed_profile",
     "split_at",
     "timing",
@@ -441,6 +442,39 @@ def arc_positions(pieces: Sequence[Piece], index: int, t: ArrayLike) -> FloatArr
     tt = np.atleast_1d(np.asarray(t, dtype=float))
     k = np.full(len(tt), index)
     return arcs.offsets[index] + arcs.along(k, tt)  # type: ignore[no-any-return]
+
+
+#: Stations of :func:`profile_stations` along a path.
+_PACE_STATIONS = 129
+
+
+def profile_stations(pieces: Sequence[Piece], motion: Motion) -> tuple[FloatArray, FloatArray]:
+    """Return a path's time-optimal profile at evenly spaced stations, for pacing.
+
+    Parameters
+    ----------
+    pieces : sequence of Piece
+        The exact path, in map units.
+    motion : Motion
+
+    Returns
+    -------
+    stations : ndarray
+        Arc lengths in map units, from 0 to the length, increasing.
+    times : ndarray
+        Seconds from the start (at rest) to each station, increasing.
+
+    Examples
+    --------
+    >>> line = Piece("line", np.array([[0., 0.], [10., 0.]]))
+    >>> s, t = profile_stations([line], Motion(2.0, 1.0, 1.0, 1.0))
+    >>> float(s[-1]), round(float(t[-1]), 9)
+    (10.0, 7.0)
+    """
+    profile = speed_profile(pieces, motion)
+    stations = np.linspace(0.0, profile.length * motion.units_per_meter, _PACE_STATIONS)
+    times = np.asarray(profile.time_at(stations / motion.units_per_meter), dtype=float)
+    return stations, times
 
 
 def speed_profile(pieces: Sequence[Piece], motion: Motion) -> SpeedProfile:

@@ -32,6 +32,7 @@ from nipath.collision import CollisionChecker, Samples, sample_smoothed
 from nipath.geometry import Tolerance, merge_obstacles, near_segments, quad_min_radius
 from nipath.lanes import Roadmap, corridor, footprint, lane_spacing
 from nipath.mapcache import part
+from nipath.motion import Motion
 from nipath.pieces import Piece, path_length
 from nipath.priority import (
     SuccessClass,
@@ -159,7 +160,7 @@ class _Timer:
         self.start("")
 
 
-def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
+def plan(problem: Problem, *, clock: Clock = _no_clock, motion: Motion | None = None) -> Plan:
     """Plan non-intersecting smooth paths for every robot of ``problem``.
 
     Parameters
@@ -169,6 +170,10 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
     clock : callable, optional
         Returns seconds; used only to fill ``Plan.timings`` (the core reads no clock
         of its own).
+    motion : Motion, optional
+        The robots' limits (``nipath.motion.parse_motion``): under ``timed``, who goes
+        first at a meeting is judged on each robot's time-optimal profile instead of
+        unit speed.
 
     Returns
     -------
@@ -202,7 +207,9 @@ def plan(problem: Problem, *, clock: Clock = _no_clock) -> Plan:
         stats |= {"checks": 0, "lane_nodes": 0, "lane_edges": 0, "waves": 0}
         checker = map_checker(problem)
         first: list[RobotPlan] = []
-        timed = plan_timed(problem, graph, static, checker, timer, stats, alone=first)
+        timed = plan_timed(
+            problem, graph, static, checker, timer, stats, alone=first, motion=motion
+        )
         timer.stop()
         return Plan(timed, dict(timer.totals), stats, tuple(first))
     timer.start("order")

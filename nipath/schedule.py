@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 import shapely
 
+from nipath._types import FloatArray
+from nipath.motion import Motion, pieces_from_segments, profile_stations
 from nipath.problem import Problem
 
 __all__ = [
@@ -46,7 +48,7 @@ class TimedWait:
     distance: float
 
 
-def add_waits(problem: Problem, body: dict[str, Any]) -> None:
+def add_waits(problem: Problem, body: dict[str, Any], motion: Motion | None = None) -> None:
     """Give every feature of a response body its ``properties.waits``, in place.
 
     Robots of the first wave (and every robot of a plan without waves) get ``[]``.
@@ -56,6 +58,8 @@ def add_waits(problem: Problem, body: dict[str, Any]) -> None:
     problem : Problem
     body : dict
         A body of :func:`nipath.plan_to_geojson`; modified.
+    motion : Motion, optional
+        With it, the timeline drives each robot on its time-optimal profile.
 
     Examples
     --------
@@ -84,7 +88,7 @@ def add_waits(problem: Problem, body: dict[str, Any]) -> None:
     lines = np.array([shapely.linestrings(features[k]["geometry"]["coordinates"]) for k in planned])
     tree = shapely.STRtree(lines)
     qi, ti = tree.query(lines, predicate="dwithin", distance=reach)
-    timed = _by_timeline(features, planned, wave, lines, qi, ti, reach)
+    timed = _by_timeline(features, planned, wave, lines, qi, ti, reach, motion)
     for k in planned:
         features[k]["properties"]["waits"] = timed[k]
 
@@ -97,6 +101,7 @@ def _by_timeline(
     qi: Any,
     ti: Any,
     reach: float,
+    motion: Motion | None = None,
 ) -> dict[int, list[dict[str, Any]]]:
     """Return the waves' waits from one simulated timeline.
 
@@ -117,14 +122,29 @@ def _by_timeline(
         if ka < kb and wave[ka] != wave[kb]:
             pairs[(ka, kb)] = (True, True)
     sequence = sorted(planned, key=lambda k: (wave[k], -length[k], k))
-    waits, dropped = schedule_meetings(
-        sequence, pairs, drawn, length, reach, meet=Meetings(reach),
-        trusted=lambda back, lead: wave[back] > wave[lead],
-    )  # fmt: skip
+    pace = None
+    if motion is not None:
+        pace = {
+            k: profile_stations(pieces_from_segments(features[k]["properties"]["segments"]), motion)
+            for k in planned
+        }
+    # A robot the timeline would leave home keeps to the wave order at every meeting
+    # (as do the robots concerned), and the timeline runs again.
+    strict: set[int] = set()
+    meet = Meetings(reach)
+    for _ in range(_STRICT_ROUNDS):
+        waits, dropped = schedule_meetings(
+            sequence, pairs, drawn, length, reach, meet=meet,
+            trusted=lambda back, lead: wave[back] > wave[lead],
+            barred=partial(_out_of_wave_order, strict=frozenset(strict), wave=wave),
+            pace=pace,
+        )  # fmt: skip
+        if not dropped:
+            break
+        strict |= set(dropped) | {k for ks in dropped.values() for k in ks}
     if dropped:
         # The earlier wave first at every meeting: every wait points to an earlier
         # wave, so none can close a cycle.
-        meet = Meetings(reach)
         waits = {k: [] for k in planned}
         for ka, kb in sorted(pairs):
             lead, back = (ka, kb) if wave[ka] < wave[kb] else (kb, ka)
@@ -323,6 +343,8 @@ def _completes(
     return True
 
 
+#: Runs of the waves' timeline, each with more robots kept to the wave order.
+_STRICT_ROUNDS = 6
 #: Simulation step of :func:`schedule_meetings`, in reaches (a robot moves at unit speed).
 _STEP = 0.5
 #: Most simulation steps, in steps of the longest path (a stall is a bug, never a plan).
@@ -340,6 +362,8 @@ def schedule_meetings(
     meet: Meetings,
     fixed: set[int] | frozenset[int] = frozenset(),
     trusted: Callable[[int, int], bool] | None = None,
+    barred: Callable[[int, int], bool] | None = None,
+    pace: dict[int, tuple[FloatArray, FloatArray]] | None = None,
 ) -> tuple[dict[int, list[TimedWait]], dict[int, list[int]]]:
     """Choose who goes first at each meeting along one simulated timeline, and the waits.
 
@@ -379,6 +403,13 @@ def schedule_meetings(
         and ``lead``'s destination at the separation from the other's path (waves do),
         so that ``back`` may hold at its source and ``lead`` may park in a meeting with
         ``back`` going first.
+    barred : callable, optional
+        ``barred(first, other)`` is true when ``first`` may not go first at any meeting
+        with ``other``.
+    pace : dict, optional
+        Robot to ``(stations, times)``: when it would be at each arc length driving
+        alone (:func:`nipath.motion.profile_stations`).  A robot drives on its own
+        clock, which stands still while it holds; robots not in it drive at unit speed.
 
     Returns
     -------
@@ -392,8 +423,9 @@ def schedule_meetings(
     while True:
         live = [i for i in sequence if i not in out]
         waits, drop = _timeline(
-            live, pairs, lines, lengths, reach, given, meet, fixed, trusted or _never
-        )
+            live, pairs, lines, lengths, reach, given, meet, fixed, trusted or _never,
+            barred or _never, pace,
+        )  # fmt: skip
         if drop is None:
             break
         out[drop[0]] = [drop[1]]
@@ -402,6 +434,39 @@ def schedule_meetings(
 
 def _never(back: int, lead: int) -> bool:
     return False
+
+
+def _out_of_wave_order(
+    first: int, other: int, *, strict: frozenset[int], wave: dict[int, int]
+) -> bool:
+    """Whether ``first`` going first against ``other`` breaks the wave order for ``strict``."""
+    return (first in strict or other in strict) and wave[first] > wave[other]
+
+
+def _goes_first(
+    r_through: float,
+    r_left: float,
+    o_there: float,
+    o_through: float,
+    o_left: float,
+    r_ranks_first: bool,
+) -> bool:
+    """Whether robot r, at its hold point, goes first rather than robot o (not in yet).
+
+    Times from now on each robot's own clock: r is through the meeting after
+    ``r_through`` and home after ``r_left``; o reaches its hold point after ``o_there``,
+    is through after ``o_through`` and home after ``o_left``.  Going first delays the
+    other by what it makes it wait.  The choice is the one whose later arrival of the
+    two is earlier (the makespan is the latest arrival), then the one that delays
+    less, then the sequence.
+    """
+    o_delay = max(0.0, r_through - o_there)
+    r_delay = o_through
+    if_r = (max(r_left, o_left + o_delay), o_delay)
+    if_o = (max(r_left + r_delay, o_left), r_delay)
+    if if_r != if_o:
+        return if_r < if_o
+    return r_ranks_first
 
 
 def _hold(start: float, *, reach: float) -> float:
@@ -424,6 +489,8 @@ def _timeline(
     meet: Meetings,
     fixed: set[int] | frozenset[int],
     trusted: Callable[[int, int], bool],
+    barred: Callable[[int, int], bool],
+    pace: dict[int, tuple[FloatArray, FloatArray]] | None = None,
 ) -> tuple[dict[int, list[TimedWait]], tuple[int, int] | None]:
     """One run of :func:`schedule_meetings`: the waits, or the first robot that must stay home."""
     place = {i: k for k, i in enumerate(sequence)}
@@ -459,9 +526,9 @@ def _timeline(
         i, j, x0, x1, y0, y1 = meetings[m]
         if first == i:
             ok = trusted(j, i) or (y0 > 0.0 and x1 < lengths[i])
-            return ok and j not in fixed
+            return ok and j not in fixed and not barred(i, j)
         ok = trusted(i, j) or (x0 > 0.0 and y1 < lengths[j])
-        return ok and i not in fixed
+        return ok and i not in fixed and not barred(j, i)
 
     def decide(m: int, first: int) -> bool:
         """Put the other robot of ``m`` behind ``first``, unless that closes a cycle."""
@@ -505,8 +572,31 @@ def _timeline(
     decided: set[int] = set()
     step = _STEP * reach
     longest = max(lengths[i] for i in sequence) if sequence else 0.0
-    budget = _STEPS_REL * (int(longest / step) + 2) + 4 * len(sequence)
     eps = 1e-9 * max(longest, 1.0)
+    # Each robot's pace: its own driving time at each arc length (unit speed without),
+    # and its own clock, which stands still while it holds.
+    paced = pace or {}
+    own = dict.fromkeys(sequence, 0.0)
+
+    def when(r: int, s: float) -> float:
+        if r not in paced:
+            return s
+        st, tt = paced[r]
+        return float(np.interp(s, st, tt))
+
+    def where(r: int, t: float) -> float:
+        if r not in paced:
+            return t
+        st, tt = paced[r]
+        return float(np.interp(t, tt, st))
+
+    top = max(
+        [1.0 if r not in paced else float(np.max(np.diff(paced[r][0]) / np.diff(paced[r][1])))
+         for r in sequence] or [1.0]
+    )  # fmt: skip
+    tick = step / top
+    slowest = max([when(r, lengths[r]) for r in sequence] or [0.0])
+    budget = _STEPS_REL * (int(slowest / tick) + 2) + 4 * len(sequence)
 
     def allowed(r: int) -> float:
         ws = waits[r]
@@ -526,7 +616,7 @@ def _timeline(
         moved = False
         for r in moving:
             while True:
-                to = min(pos[r] + step, allowed(r))
+                to = min(where(r, own[r] + tick), allowed(r))
                 opens = open_at[r]
                 k = nxt[r]
                 while k < len(opens) and opens[k][1] in decided:
@@ -543,17 +633,23 @@ def _timeline(
                 # r goes first when the other is not in yet and either r is through
                 # before the other can reach its hold point (no one is delayed) or r
                 # comes first in the sequence (the longer trip).
+                o_exit = past(y1, lengths[j]) if r == i else past(x1, lengths[i])
                 if (
                     pos[o] <= o_hold + eps
-                    and (r_exit - pos[r] <= o_hold - pos[o] or place[r] < place[o])
+                    and _goes_first(
+                        when(r, r_exit) - own[r], when(r, lengths[r]) - own[r],
+                        when(o, o_hold) - own[o], when(o, o_exit) - own[o],
+                        when(o, lengths[o]) - own[o], place[r] < place[o],
+                    )
                     and decide(m, r)
-                ):
+                ):  # fmt: skip
                     continue
                 if not decide(m, o) and not (pos[o] <= o_hold + eps and decide(m, r)):
                     later, other = (r, o) if r not in fixed else (o, r)
                     return waits, (later, other)
             if to > pos[r]:
                 pos[r] = to
+                own[r] = when(r, to)
                 moved = True
         moving = [i for i in moving if pos[i] < lengths[i] - eps]
         if not moved and moving:

@@ -32,6 +32,7 @@ import numpy as np
 import shapely
 
 from nipath.collision import CollisionChecker
+from nipath.motion import Motion, profile_stations
 from nipath.pieces import sample_path
 from nipath.planner import (
     Blocker,
@@ -106,6 +107,7 @@ def plan_timed(
     stats: dict[str, int],
     *,
     alone: list[RobotPlan] | None = None,
+    motion: Motion | None = None,
 ) -> tuple[RobotPlan, ...]:
     """Plan every robot alone, order them in time, and give each its waits.
 
@@ -122,6 +124,9 @@ def plan_timed(
     alone : list, optional
         Filled with the first pass: every robot planned alone on the map, in request
         order (the same plans as :func:`plan_alone`).
+    motion : Motion, optional
+        With it, the timeline that decides the meetings drives each robot on its
+        time-optimal profile (:func:`nipath.schedule.schedule_meetings`, ``pace``).
 
     Returns
     -------
@@ -195,6 +200,15 @@ def plan_timed(
         hit = drawn_of.get(i)
         if hit is None or hit[0] is not results[i]:
             hit = drawn_of[i] = (results[i], _line(results[i], chord))
+        return hit[1]
+
+    pace_of: dict[int, tuple[RobotPlan, tuple[Any, Any]]] = {}
+
+    def paced(i: int, limits: Motion) -> tuple[Any, Any]:
+        """Robot ``i``'s time-optimal profile: seconds alone at stations along its path."""
+        hit = pace_of.get(i)
+        if hit is None or hit[0] is not results[i]:
+            hit = pace_of[i] = (results[i], profile_stations(results[i].pieces or (), limits))
         return hit[1]
 
     pairs: dict[tuple[int, int], tuple[bool, bool]] = {}
@@ -280,8 +294,9 @@ def plan_timed(
         # The waits decide each meeting on its own; a robot that can neither go first
         # nor hold there without a cycle of waits stays home, and the next round plans
         # the others round its source.
+        pace = None if motion is None else {k: paced(k, motion) for k in sequence}
         waits, dropped = schedule_meetings(
-            sequence, pairs, lines, lengths, reach, given, meet=meet, fixed=fixed
+            sequence, pairs, lines, lengths, reach, given, meet=meet, fixed=fixed, pace=pace
         )
         if dropped and _round < _ROUNDS:
             # A cycle of forced meetings: a meeting is forced by a source or destination
