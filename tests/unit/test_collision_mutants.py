@@ -245,3 +245,38 @@ def test_a_sample_is_sure_only_below_an_eighth_of_the_slack():
     inside = [c - 3e-8 * up for c in corners]
     problem = _problem(obstacles=[[tuple(c) for c in inside]], robots=robots)
     assert _checker(problem).first_collision(samples, 0) is not None
+
+
+def test_a_map_far_out_with_no_obstacles_is_checked():
+    # Far from the origin rounding noise sets the tolerance (tol.noisy); the walls are
+    # then shrunk about a point of the map, but a map without obstacles has none to
+    # take (``tol.noisy and problem.merged``: with ``or`` this raised IndexError).
+    off = 1e7
+    problem = make_problem(
+        {
+            "map": {"obstacles": []},
+            "robots": [{"id": "a", "source": [off, off], "destination": [off + 10.0, off]}],
+        }
+    )
+    assert problem.tolerance.noisy and not problem.merged
+    checker = CollisionChecker(problem, separation=0.0)
+    piece = Piece("line", np.array([[off, off], [off + 10.0, off]]))
+    samples = sample_smoothed(Smoothed((piece,), ((0, 0),), None), problem.tolerance.sample)
+    assert checker.first_collision(samples, 0) is None
+
+
+def test_the_head_shortcut_counts_a_sample_at_an_eighth_of_the_slack_as_sure():
+    # A robot whose last path hit near its start is checked on its first samples
+    # first; a sample whose error is exactly slack / 8 is a sure hit there as in the
+    # whole-path check (``<=``), so both give the same first collision.
+    pieces = [((2.0 + 0.5 * k, 5.0), (2.5 + 0.5 * k, 5.0)) for k in range(30)]
+    samples = _path(*pieces)
+    problem = _problem(obstacles=[[(3.2, 4.0), (4.8, 4.0), (4.8, 6.0), (3.2, 6.0)]])
+    checker = _checker(problem)
+    first = checker.first_collision(samples, 0)
+    assert first is not None and 0 < first < 16 < len(samples.a)
+    err = samples.err.copy()
+    err[first] = checker._slack / 8.0
+    tied = dataclasses.replace(samples, err=err)
+    assert checker.first_collision(tied, 0) == first  # the head shortcut (recent hit)
+    assert _checker(problem).first_collision(tied, 0) == first  # the whole path
