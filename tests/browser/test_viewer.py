@@ -526,9 +526,24 @@ def test_a_loaded_request_keeps_motion_and_vda5050_to_the_orders(page, server, t
 
 
 def test_discarded_robots_say_what_closed_their_way(page, server, tmp_path):
-    request = json.loads((ROOT / "examples" / "hall.json").read_text())
-    request["map"] = {"svg": (ROOT / "examples" / "hall.svg").read_text()}
-    path = tmp_path / "hall.json"
+    # A single-lane corridor closed at both ends: each robot's destination lies on the
+    # other's only route, so one of them stays home, blocked by the other.
+    request = {
+        "map": {
+            "obstacles": [
+                [[-6, 0.7], [26, 0.7], [26, 3], [-6, 3]],
+                [[-6, -3], [26, -3], [26, -0.7], [-6, -0.7]],
+            ],
+            "bounds": [-6, -3, 26, 3],
+        },
+        "robots": [
+            {"id": "a", "source": [-4, 0], "destination": [15, 0]},
+            {"id": "b", "source": [24, 0], "destination": [5, 0]},
+        ],
+        "robot_radius": 0.3,
+        "strategy": "timed",
+    }
+    path = tmp_path / "corridor.json"
     path.write_text(json.dumps(request))
     page.goto(server.url + "/")
     page.fill("#api-key", "viewer-key")
@@ -542,7 +557,7 @@ def test_discarded_robots_say_what_closed_their_way(page, server, tmp_path):
         for f in features
         if f["properties"]["status"] == "discarded" and f["properties"].get("blocked_by")
     }
-    assert blocked  # the hall leaves robots whose way another robot closes
+    assert blocked
     lines = dict(t.split(": ", 1) for t in page.locator("#discarded li").all_text_contents())
     for rid, items in blocked.items():
         assert lines[rid].split("; ", 1)[1].startswith("blocked by " + items[0]["robot_id"]), lines[

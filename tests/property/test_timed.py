@@ -185,14 +185,15 @@ def _hall():
     return req
 
 
-def test_the_hall_example_plans_certified_and_every_discard_names_its_blocker():
+def test_the_hall_example_plans_every_robot_certified():
     import orjson
 
     req = _hall()
     body = _plan(req)
     orjson.dumps(body)  # every value is plain JSON (no numpy scalars)
     planned = [f for f in body["features"] if f["properties"]["status"] == "planned"]
-    assert len(planned) >= 8
+    # Every robot of the hall plans alone, and every one is planned (issue 26).
+    assert len(planned) == len(req["robots"]) == 20
     for f in body["features"]:
         p = f["properties"]
         if p["status"] != "planned" and p["reason"] == "no_path":
