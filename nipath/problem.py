@@ -925,8 +925,16 @@ def _check_robots(
                     if poly.contains(pt) and poly.exterior.distance(pt) > tol.linear:
                         raise InputError(where, f"{list(xy)} lies inside {names[j]}")
             owners.append((xy, where))
-        if math.dist(robot.source, robot.destination) <= tol.linear:
-            raise InputError(f"robots[{i}].destination", "equals the robot's own source")
+        gone = math.dist(robot.source, robot.destination)
+        if gone <= tol.linear:
+            # (Exactly equal endpoints were refused before the tolerances.)  The map
+            # dwarfs the robots: an SVG's transforms or units made it huge, say.
+            raise InputError(
+                f"robots[{i}].destination",
+                f"is {gone:.3g} from the robot's own source, within the planner's tolerance "
+                f"{tol.linear:.3g} on a map and robots {tol.scale:.3g} across: the map is far "
+                "too large for these robots (check its units and transforms)",
+            )
     pts = np.array([xy for xy, _ in owners])
     for k, (xy, where) in enumerate(owners):
         d = np.hypot(*(pts[:k] - np.array(xy)).T) if k else np.zeros(0)

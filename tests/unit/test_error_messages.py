@@ -100,3 +100,20 @@ def test_the_service_answers_with_the_short_message():
     # every merged part, outside the detail
     (error,) = body["errors"]
     assert len(error["merged"]) == 17 and "map.svg <rect id='column-2'>" in error["merged"]
+
+
+def test_a_map_blown_up_by_nested_transforms_is_named_not_the_robot():
+    # 60 nested scale(1.5) groups: the rack is 1e11 across, and a robot moving 70
+    # units is within the tolerance.  The message names the map's size, not a robot
+    # whose destination "equals its source".
+    group = '<rect x="1" y="1" width="2" height="2"/>'
+    for _ in range(60):
+        group = f'<g transform="scale(1.5)">{group}</g>'
+    svg = f'<svg xmlns="http://www.w3.org/2000/svg" width="100" height="100">{group}</svg>'
+    robot = {"id": "a", "source": [0.5, 0.5], "destination": [50, 50]}
+    req = {"map": {"svg": svg}, "robots": [robot]}
+    with pytest.raises(InputError) as err:
+        nipath.plan_json(req)
+    assert err.value.location == "robots[0].destination"
+    assert "equals" not in str(err.value) and "far too large" in str(err.value)
+    assert "transforms" in str(err.value) and len(str(err.value)) < 250
