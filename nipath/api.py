@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from nipath import mapcache
-from nipath.errors import InputError
+from nipath.errors import InputError, Stopped
 from nipath.fleet import Committed, Parked
 from nipath.io import load_problem
 from nipath.motion import Motion, add_timing, parse_motion, speed_profile
@@ -212,7 +213,9 @@ def _size_map_cache() -> None:
         mapcache.configure(size)
 
 
-def plan_json(request: dict[str, Any]) -> dict[str, Any]:
+def plan_json(
+    request: dict[str, Any], *, should_stop: Callable[[], bool] | None = None
+) -> dict[str, Any]:
     """Plan a request body and return the verified response body (docs/design.md §5).
 
     Parameters
@@ -221,6 +224,9 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
         ``map`` (``obstacles`` and optional ``bounds``), ``robots`` and the options
         ``turning_radius`` (default 0), ``max_attempts`` (default 40) and
         ``smoothing`` (``"curvature"``, the default, or ``"thesis"``).
+    should_stop : callable, optional
+        A termination condition: asked between robots, attempts, searches and rounds,
+        and before the verification; when it returns true, :class:`Stopped` is raised.
 
     Returns
     -------
@@ -234,6 +240,8 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
     ------
     InputError
         If the request is invalid; ``location`` names the offending part.
+    Stopped
+        If ``should_stop`` returned true.
 
     Examples
     --------
@@ -260,10 +268,12 @@ def plan_json(request: dict[str, Any]) -> dict[str, Any]:
             )
     parse_vda5050(request.get("vda5050"), [r.id for r in problem.robots])
     t1 = time.perf_counter()
-    result = plan(problem, clock=time.perf_counter, motion=motion)
+    result = plan(problem, clock=time.perf_counter, motion=motion, should_stop=should_stop)
     body = plan_to_geojson(problem, result)
     if problem.options.strategy is not Strategy.TIMED:
         add_waits(problem, body, motion)
+    if should_stop is not None and should_stop():
+        raise Stopped("planning stopped: should_stop returned true")
     t2 = time.perf_counter()
     verdict = _certify(problem, body)
     if motion is not None:

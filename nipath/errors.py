@@ -3,7 +3,8 @@
 The tree::
 
     NipathError                 base class; never raised itself
-    └── InputError (ValueError) the request is malformed or describes an impossible problem
+    ├── InputError (ValueError) the request is malformed or describes an impossible problem
+    └── Stopped                 the caller's ``should_stop`` said stop; no plan is returned
 
 A robot that cannot be planned is not an error: it is reported in the plan with
 ``status == "discarded"`` and a ``reason``.  Programming errors (a wrong Python type
@@ -14,11 +15,29 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-__all__ = ["MESSAGE_LIMIT", "InputError", "NipathError", "nearest_parts", "short_name"]
+__all__ = ["MESSAGE_LIMIT", "InputError", "NipathError", "Stopped", "nearest_parts", "short_name"]
 
 
 class NipathError(Exception):
     """Base class of every error nipath raises on purpose."""
+
+
+class Stopped(NipathError):
+    """Planning stopped because the caller's ``should_stop`` returned true.
+
+    The planner asks between robots, attempts, searches and rounds (as OMPL asks its
+    ``PlannerTerminationCondition``); it keeps no clock of its own.
+
+    Examples
+    --------
+    >>> import nipath
+    >>> req = {"map": {"obstacles": []},
+    ...        "robots": [{"id": "a", "source": [0, 0], "destination": [10, 0]}]}
+    >>> nipath.plan_json(req, should_stop=lambda: True)
+    Traceback (most recent call last):
+    ...
+    nipath.errors.Stopped: planning stopped: should_stop returned true
+    """
 
 
 class InputError(NipathError, ValueError):

@@ -29,6 +29,7 @@ from shapely.geometry import Polygon
 
 from nipath._types import BoolArray, Coords, IntArray
 from nipath.collision import CollisionChecker, Samples, sample_smoothed
+from nipath.errors import Stopped
 from nipath.geometry import Tolerance, merge_obstacles, near_segments, quad_min_radius
 from nipath.lanes import Roadmap, corridor, footprint, lane_spacing
 from nipath.mapcache import part
@@ -137,8 +138,9 @@ def _no_clock() -> float:
 
 
 class _Timer:
-    def __init__(self, clock: Clock) -> None:
+    def __init__(self, clock: Clock, should_stop: Callable[[], bool] | None = None) -> None:
         self.clock = clock
+        self.should_stop = should_stop
         self.totals = {
             "visibility_graph": 0.0,
             "order": 0.0,
@@ -150,7 +152,15 @@ class _Timer:
         self._stage = ""
         self._t = 0.0
 
+    def check(self) -> None:
+        """Raise :class:`~nipath.errors.Stopped` if the caller asks to stop."""
+        if self.should_stop is not None and self.should_stop():
+            raise Stopped("planning stopped: should_stop returned true")
+
     def start(self, stage: str) -> None:
+        # Every stage begins here (searches, smoothing, checks, rounds): where the
+        # caller's termination condition is asked.
+        self.check()
         now = self.clock()
         if self._stage:
             self.totals[self._stage] += now - self._t
@@ -160,7 +170,13 @@ class _Timer:
         self.start("")
 
 
-def plan(problem: Problem, *, clock: Clock = _no_clock, motion: Motion | None = None) -> Plan:
+def plan(
+    problem: Problem,
+    *,
+    clock: Clock = _no_clock,
+    motion: Motion | None = None,
+    should_stop: Callable[[], bool] | None = None,
+) -> Plan:
     """Plan non-intersecting smooth paths for every robot of ``problem``.
 
     Parameters
@@ -174,6 +190,10 @@ def plan(problem: Problem, *, clock: Clock = _no_clock, motion: Motion | None = 
         The robots' limits (``nipath.motion.parse_motion``): under ``timed``, who goes
         first at a meeting is judged on each robot's time-optimal profile instead of
         unit speed.
+    should_stop : callable, optional
+        Asked between robots, attempts, searches and rounds; when it returns true the
+        planner raises :class:`~nipath.errors.Stopped` (a deadline is the caller's:
+        the planner reads no clock).
 
     Returns
     -------
@@ -189,7 +209,7 @@ def plan(problem: Problem, *, clock: Clock = _no_clock, motion: Motion | None = 
     >>> r.planned, r.attempts, r.wave, r.reference.tolist()
     (True, 1, 1, [[0.0, 0.0], [4.0, -1.0], [6.0, -1.0], [10.0, 0.0]])
     """
-    timer = _Timer(clock)
+    timer = _Timer(clock, should_stop)
     robots = problem.robots
     opts = problem.options
     tol = problem.tolerance

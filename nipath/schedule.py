@@ -364,6 +364,7 @@ def schedule_meetings(
     trusted: Callable[[int, int], bool] | None = None,
     barred: Callable[[int, int], bool] | None = None,
     pace: dict[int, tuple[FloatArray, FloatArray]] | None = None,
+    checkpoint: Callable[[], None] | None = None,
 ) -> tuple[dict[int, list[TimedWait]], dict[int, list[int]]]:
     """Choose who goes first at each meeting along one simulated timeline, and the waits.
 
@@ -410,6 +411,8 @@ def schedule_meetings(
         Robot to ``(stations, times)``: when it would be at each arc length driving
         alone (:func:`nipath.motion.profile_stations`).  A robot drives on its own
         clock, which stands still while it holds; robots not in it drive at unit speed.
+    checkpoint : callable, optional
+        Called at every step of the timeline (it may raise, to stop the planner).
 
     Returns
     -------
@@ -424,7 +427,7 @@ def schedule_meetings(
         live = [i for i in sequence if i not in out]
         waits, drop = _timeline(
             live, pairs, lines, lengths, reach, given, meet, fixed, trusted or _never,
-            barred or _never, pace,
+            barred or _never, pace, checkpoint,
         )  # fmt: skip
         if drop is None:
             break
@@ -491,6 +494,7 @@ def _timeline(
     trusted: Callable[[int, int], bool],
     barred: Callable[[int, int], bool],
     pace: dict[int, tuple[FloatArray, FloatArray]] | None = None,
+    checkpoint: Callable[[], None] | None = None,
 ) -> tuple[dict[int, list[TimedWait]], tuple[int, int] | None]:
     """One run of :func:`schedule_meetings`: the waits, or the first robot that must stay home."""
     place = {i: k for k, i in enumerate(sequence)}
@@ -613,6 +617,8 @@ def _timeline(
     for _ in range(budget):
         if not moving:
             return waits, None
+        if checkpoint is not None:
+            checkpoint()
         moved = False
         for r in moving:
             while True:

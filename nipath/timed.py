@@ -296,8 +296,9 @@ def plan_timed(
         # the others round its source.
         pace = None if motion is None else {k: paced(k, motion) for k in sequence}
         waits, dropped = schedule_meetings(
-            sequence, pairs, lines, lengths, reach, given, meet=meet, fixed=fixed, pace=pace
-        )
+            sequence, pairs, lines, lengths, reach, given, meet=meet, fixed=fixed, pace=pace,
+            checkpoint=timer.check,
+        )  # fmt: skip
         if dropped and _round < _ROUNDS:
             # A cycle of forced meetings: a meeting is forced by a source or destination
             # in it, so one of the two robots tries a way round the other's (the

@@ -13,8 +13,10 @@ then answers "too large" and is replaced, instead of the host running out of mem
 A plan whose client has gone is dropped from the queue, or stopped.
 
 Stopping is cooperative: a worker arms a timer at the job's budget, and the server
-signals it (``SIGUSR1``) when the client leaves; either raises :class:`_Stopped` in
-the planner at its next Python step (between robots, attempts, searches), and the
+signals it (``SIGUSR1``) when the client leaves.  Either sets the flag that the
+planner's ``should_stop`` reads between robots, attempts, searches and rounds (it then
+raises :class:`nipath.Stopped`); a job still running a tenth of a second later (a map
+read, the verifier) gets :class:`_Stopped` raised at its next Python step.  The
 worker answers "stopped" and takes the next job, so neither a tiny
 ``?time_budget`` nor a client leaving mid-plan costs a process start.  Only a worker
 that has not answered ``stop_grace`` seconds later (inside compiled code that cannot
@@ -147,9 +149,19 @@ _AGAIN_SECONDS = 0.1
 def _stop_job(signum: int, frame: Any) -> None:
     global _fired
     if _busy:
-        _fired = True
         signal.setitimer(signal.ITIMER_REAL, _AGAIN_SECONDS)
-        raise _Stopped
+        if _fired:
+            # The planner has not stopped at its next check (or the job has none: a
+            # map read, the verifier): stop it here, at its next Python step.
+            raise _Stopped
+        # First the planner's own termination condition (should_stop, between robots,
+        # attempts and searches), which stops it where its state is whole.
+        _fired = True
+
+
+def _stop_asked() -> bool:
+    """Return whether this job was told to stop (the planner's ``should_stop``)."""
+    return _fired
 
 
 def _run_job(job: Any, budget: float) -> tuple[Any, ...]:
@@ -193,7 +205,7 @@ def _worker_main(conn: Connection, memory: int) -> None:
         full = False
         try:
             conn.send(_run_job((request, picture, limits, vda5050, kind), budget))
-        except _Stopped:
+        except (_Stopped, nipath.Stopped):
             request = None
             conn.send(("stopped",))
         except nipath.InputError as err:
@@ -267,7 +279,7 @@ def _answer(
         return ("ok", orjson.dumps(state), 0, 0)
     if limits:
         _check_limits(request, limits)
-    body = nipath.plan_json(request)
+    body = nipath.plan_json(request, should_stop=_stop_asked)
     s = body["summary"]
     if vda5050:
         data = orjson.dumps(nipath.to_vda5050(request, body))

@@ -24,7 +24,8 @@ PLAN = {
 def heavy_plan(n=60, size=40):
     """Robots across a grid of small obstacles: seconds of planning in Python steps.
 
-    About 1 s at the defaults and 2 s at ``heavy_plan(160, 60)`` on the 2-core test
+    About 0.3 s at the defaults, 0.8 s at ``heavy_plan(160, 60)`` and 2 s at
+    ``heavy_plan(300, 80)`` on the 2-core test
     host, two thirds of it in searches, lanes and checks (not in a compiled build).
     """
     obstacles = [
@@ -65,7 +66,7 @@ def test_a_tiny_budget_stops_the_plan_and_keeps_the_worker(client):
 def test_a_plan_past_its_budget_stops_mid_plan_without_a_restart(client):
     pool = client.app_state.pool
     pids, restarts = pool.pids(), pool.restarts()
-    r = client.post("/plan?time_budget=0.3", json=heavy_plan())
+    r = client.post("/plan?time_budget=0.3", json=heavy_plan(160, 60))  # about 0.8 s
     assert r.status_code == 504, r.text
     assert pool.pids() == pids and pool.restarts() == restarts
     assert client.post("/plan", json=PLAN).status_code == 200

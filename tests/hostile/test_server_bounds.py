@@ -96,7 +96,7 @@ def test_bodies_held_are_bounded_by_bytes_and_the_rest_get_503_at_once():
         before = rss_mib(server.proc.pid)
         # A long plan keeps the worker busy, so that admitted bodies wait in the queue.
         busy = threading.Thread(
-            target=lambda: httpx.post(server.url + "/plan", json=heavy_plan(160, 60), timeout=120)
+            target=lambda: httpx.post(server.url + "/plan", json=heavy_plan(300, 80), timeout=120)
         )
         busy.start()
         time.sleep(0.3)
@@ -164,7 +164,7 @@ def test_a_client_leaving_mid_plan_costs_no_worker():
     server = Server(workers=1)
     try:
         before = server.workers()
-        body = json.dumps(heavy_plan(160, 60)).encode()
+        body = json.dumps(heavy_plan(300, 80)).encode()  # about 2 s: mid-plan at 0.8 s
         sock = open_post(server.port, len(body))
         sock.sendall(body)
         time.sleep(0.8)  # mid-plan
