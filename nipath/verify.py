@@ -522,7 +522,7 @@ def _check_time(
     out: list[Violation] = []
     for i in paths:
         if i >= n:
-            waits[i] = [Wait(a, ids[rid], d) for a, rid, d in prob.committed[i - n].waits]
+            waits[i] = _fleet_waits(prob.committed[i - n].waits, ids, lengths, tol.linear)
             continue
         props = features[i].get("properties") or {}
         ws, problems = parse_waits(
@@ -562,6 +562,31 @@ def _check_time(
                     "them within the separation",
                 )
             )
+    return out
+
+
+def _fleet_waits(
+    given: Any, ids: dict[str, int], lengths: dict[int, float], slack: float
+) -> list[Wait]:
+    """Return a committed robot's waits ``(at, robot_id, distance)`` as :class:`Wait`.
+
+    The fleet's distances were measured by the planner: one that is the other robot's
+    arrival may exceed this verifier's measure of its length in the last digits
+    (within ``slack``), and is then arrival here too, as for a new robot's waits
+    (:func:`nipath.coordination.parse_waits`); left longer, no execution would meet it
+    and the fleet would be a deadlock.
+
+    Examples
+    --------
+    >>> _fleet_waits([(0.0, "d", 10.000000000001)], {"d": 3}, {3: 10.0}, 1e-9)
+    [Wait(at=0.0, robot=3, distance=10.0)]
+    """
+    out = []
+    for a, rid, d in given:
+        j = ids[rid]
+        if d <= lengths[j] + slack:
+            d = min(d, lengths[j])
+        out.append(Wait(a, j, d))
     return out
 
 

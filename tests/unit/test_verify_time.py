@@ -234,3 +234,20 @@ def test_a_robot_parked_at_its_destination_keeps_the_separation(tol, offset, ok)
                           {"at": 0.0, "robot_id": "C", "distance": c_len}))  # fmt: skip
     plan["features"][2] = _feature("C", (15, 12), (15, 1 + offset * tol))
     assert kinds(problem, plan) == ([] if ok else ["time_collision"])
+
+
+def test_a_fleet_wait_for_arrival_measured_a_hair_longer_is_arrival():
+    # The planner measured d's arc 4e-15 longer than the verifier's quadrature does; a
+    # committed robot waiting for d to arrive (its planner length) must count it as
+    # arrived at the verifier's length, or no execution meets the wait: a false deadlock
+    # (it failed a fleet of 300 committed robots).
+    from nipath.coordination import Wait, incomplete
+    from nipath.verify import _fleet_waits
+
+    lengths = {0: 8.0, 1: 10.062963721402127}
+    got = _fleet_waits([(0.0, "d", 10.06296372140213)], {"d": 1}, lengths, 1e-8)
+    assert got == [Wait(0.0, 1, lengths[1])]
+    assert incomplete({0: got}, lengths) == {}
+    # Beyond the slack it is kept as given: no execution meets it.
+    far = _fleet_waits([(0.0, "d", 10.1)], {"d": 1}, lengths, 1e-8)
+    assert far == [Wait(0.0, 1, 10.1)] and incomplete({0: far}, lengths) == {0: 0.0}
