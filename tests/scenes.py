@@ -16,6 +16,29 @@ def square(x0: float, y0: float, size: float) -> list[list[float]]:
     return [[x0, y0], [x0 + size, y0], [x0 + size, y0 + size], [x0, y0 + size]]
 
 
+def closed_corridor() -> dict[str, Any]:
+    """A single-lane corridor closed at both ends by the bounds, two robots, ``timed``.
+
+    Each robot's destination lies on the other's only route, so one of them must stay
+    home, blocked by the other.
+    """
+    return {
+        "map": {
+            "obstacles": [
+                [[-6, 0.7], [26, 0.7], [26, 3], [-6, 3]],
+                [[-6, -3], [26, -3], [26, -0.7], [-6, -0.7]],
+            ],
+            "bounds": [-6, -3, 26, 3],
+        },
+        "robots": [
+            {"id": "a", "source": [-4, 0], "destination": [15, 0]},
+            {"id": "b", "source": [24, 0], "destination": [5, 0]},
+        ],
+        "robot_radius": 0.3,
+        "strategy": "timed",
+    }
+
+
 def request(obstacles: list[Any], robots: list[tuple[Any, Any]], **opts: Any) -> dict[str, Any]:
     body: dict[str, Any] = {
         "map": {"obstacles": obstacles},

@@ -20,6 +20,7 @@ from playwright.sync_api import expect, sync_playwright
 
 from nipath.render import REASON_TEXT, robot_colours
 from tests.e2e.server import Server
+from tests.scenes import closed_corridor
 
 pytestmark = pytest.mark.slow
 
@@ -526,23 +527,7 @@ def test_a_loaded_request_keeps_motion_and_vda5050_to_the_orders(page, server, t
 
 
 def test_discarded_robots_say_what_closed_their_way(page, server, tmp_path):
-    # A single-lane corridor closed at both ends: each robot's destination lies on the
-    # other's only route, so one of them stays home, blocked by the other.
-    request = {
-        "map": {
-            "obstacles": [
-                [[-6, 0.7], [26, 0.7], [26, 3], [-6, 3]],
-                [[-6, -3], [26, -3], [26, -0.7], [-6, -0.7]],
-            ],
-            "bounds": [-6, -3, 26, 3],
-        },
-        "robots": [
-            {"id": "a", "source": [-4, 0], "destination": [15, 0]},
-            {"id": "b", "source": [24, 0], "destination": [5, 0]},
-        ],
-        "robot_radius": 0.3,
-        "strategy": "timed",
-    }
+    request = closed_corridor()  # one of the two must stay home, blocked by the other
     path = tmp_path / "corridor.json"
     path.write_text(json.dumps(request))
     page.goto(server.url + "/")

@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 import nipath
 from nipath.scenarios import aisles, random_pairs
 from tests.execution import simulate
+from tests.scenes import closed_corridor
 
 
 def _sep(req):
@@ -225,23 +226,7 @@ def test_the_lower_bound_is_the_longest_trip_alone_and_no_schedule_beats_it():
 def test_the_table_and_the_picture_say_what_closed_a_robots_way():
     from nipath.cli import robot_table
 
-    # A single-lane corridor closed at both ends by the bounds: each robot's
-    # destination lies on the other's only route, so one of them stays home.
-    req = {
-        "map": {
-            "obstacles": [
-                [[-6, 0.7], [26, 0.7], [26, 3], [-6, 3]],
-                [[-6, -3], [26, -3], [26, -0.7], [-6, -0.7]],
-            ],
-            "bounds": [-6, -3, 26, 3],
-        },
-        "robots": [
-            {"id": "a", "source": [-4, 0], "destination": [15, 0]},
-            {"id": "b", "source": [24, 0], "destination": [5, 0]},
-        ],
-        "robot_radius": 0.3,
-        "strategy": "timed",
-    }
+    req = closed_corridor()  # one of the two must stay home
     body = nipath.plan_json(req)
     blocked = [f for f in body["features"] if f["properties"]["blocked_by"]]
     assert body["summary"]["planned"] == 1
