@@ -14,8 +14,9 @@ parked, would close B's way for good).  So each meeting is
   is planned again, alone, keeping clear of the other's source or destination,
   whichever adds least to its path.
 
-The timeline drives every robot at unit speed and decides each free meeting when the
-first of its two robots gets there, so those decisions form no cycle of waits.  Forced
+The timeline drives every robot (at unit speed, or with ``motion`` on its time-optimal
+profile) and decides each free meeting when the first of its two robots gets there, so
+those decisions form no cycle of waits.  Forced
 meetings can (a cycle through several robots): a robot on one plans again round the
 source or destination that forces it, and a robot with no way round is discarded,
 ``blocked_by`` the robot concerned.  A discarded robot stands at its source for good:
