@@ -23,7 +23,7 @@ from nipath.pieces import path_length, sample_path
 from nipath.planner import Plan, Reason, RobotPlan, plan
 from nipath.problem import Problem, Strategy
 from nipath.schedule import add_waits, drop_waits_on
-from nipath.timed import plan_alone
+from nipath.strategies.timed import plan_alone
 from nipath.vda5050 import parse_vda5050
 from nipath.verify import Verdict, verify
 

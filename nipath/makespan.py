@@ -24,7 +24,7 @@ from nipath.api import plan_json
 from nipath.io import load_problem
 from nipath.motion import parse_motion, speed_profile, timing
 from nipath.scenarios import aisles, random_pairs, scenario
-from nipath.timed import plan_alone
+from nipath.strategies.timed import plan_alone
 
 __all__ = ["MOTION", "STRATEGIES", "MakespanRow", "floors", "markdown", "measure", "plot"]
 

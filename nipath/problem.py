@@ -95,7 +95,7 @@ class Strategy(StrEnum):
     #: The thesis's Stage I: graph edges near the path are deleted for good.
     THESIS = "thesis"
     #: Nothing: every robot drives its own shortest path, and waits order the robots
-    #: in time where paths meet (``nipath.timed``).
+    #: in time where paths meet (``nipath.strategies.timed``).
     TIMED = "timed"
 
 

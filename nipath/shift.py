@@ -21,7 +21,7 @@ from nipath.chaining import advance
 from nipath.io import load_problem
 from nipath.motion import parse_motion, speed_profile
 from nipath.scenarios import aisles
-from nipath.timed import plan_alone
+from nipath.strategies.timed import plan_alone
 
 __all__ = ["ShiftResult", "shift"]
 

@@ -244,7 +244,7 @@ def test_the_timed_first_pass_is_the_plan_alone(seed, n, radius):
     """What the lower bound and alone_s reuse: the same paths as plan_alone."""
     from nipath.planner import plan
     from nipath.problem import make_problem
-    from nipath.timed import plan_alone
+    from nipath.strategies.timed import plan_alone
 
     req = {**random_pairs(9, n, seed=seed, robot_radius=radius).request, "strategy": "timed"}
     problem = make_problem(req)

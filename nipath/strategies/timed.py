@@ -27,7 +27,7 @@ trusting any of this (:mod:`nipath.coordination`).
 from __future__ import annotations
 
 import heapq
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import shapely
@@ -35,28 +35,55 @@ import shapely
 from nipath.collision import CollisionChecker
 from nipath.motion import Motion, profile_stations
 from nipath.pieces import sample_path
-from nipath.planner import (
-    Blocker,
-    Reason,
-    RobotPlan,
-    _plan_one,
-    _Timer,
-    _Wave,
-    map_checker,
-    map_obstacles,
-    robots_graph,
-)
+from nipath.planner import Blocker, Plan, Reason, RobotPlan, Timer, plan_robot
 from nipath.priority import SuccessClass, hull_hit_counts, priority_order, success_classes
 from nipath.problem import Problem, Robot
 from nipath.schedule import Meetings, TimedWait, schedule_meetings
+from nipath.strategies.base import map_checker, map_obstacles, robots_graph
+from nipath.strategies.lanes import Corridors
 from nipath.visibility import ObstacleSet, VisibilityGraph
 
-__all__ = ["plan_alone", "plan_timed"]
+__all__ = ["Timed", "plan_alone", "plan_timed"]
 
 #: Rounds of detours and discards before what is left is ordered as it is.
 _ROUNDS = 12
 #: Chord of the drawn paths the pairs are judged on, relative to the map's scale.
 _CHORD_REL = 1e-4
+
+
+class Timed:
+    """The ``timed`` strategy (:class:`nipath.strategies.Strategy`)."""
+
+    name: ClassVar[str] = "timed"
+
+    def plan(self, problem: Problem, timer: Timer, *, motion: Motion | None = None) -> Plan:
+        """Plan every robot alone, then order them in time (:func:`plan_timed`).
+
+        Parameters
+        ----------
+        problem : Problem
+        timer : Timer
+        motion : Motion, optional
+            With it, who goes first at a meeting is judged on each robot's
+            time-optimal profile.
+
+        Returns
+        -------
+        Plan
+            With ``alone``: every robot planned alone on the map.
+        """
+        timer.start("visibility_graph")
+        graph = robots_graph(problem, through_nodes=False)
+        static = map_obstacles(problem)
+        stats = {"nodes": len(graph.coords), "edges": len(graph.edges), "searches": 0}
+        stats |= {"checks": 0, "lane_nodes": 0, "lane_edges": 0, "waves": 0}
+        checker = map_checker(problem)
+        first: list[RobotPlan] = []
+        timed = plan_timed(
+            problem, graph, static, checker, timer, stats, alone=first, motion=motion
+        )
+        timer.stop()
+        return Plan(timed, dict(timer.totals), stats, tuple(first))
 
 
 def plan_alone(problem: Problem) -> tuple[RobotPlan, ...]:
@@ -90,11 +117,11 @@ def plan_alone(problem: Problem) -> tuple[RobotPlan, ...]:
     order = priority_order(robots)
     rank = {i: k for k, i in enumerate(order)}
     classes = success_classes(robots, order, hull_hit_counts(robots, problem.obstacles))
-    state = _Wave(problem, graph, static, checker, set(), avoid=np.zeros((0, 2)))
-    timer = _Timer(lambda: 0.0)
+    state = Corridors(problem, graph, static, checker, set(), avoid=np.zeros((0, 2)))
+    timer = Timer(lambda: 0.0)
     stats = {"searches": 0, "checks": 0}
     return tuple(
-        _plan_one(problem, state, i, rank[i], classes[i], 1, timer, stats)
+        plan_robot(problem, state, i, rank[i], classes[i], 1, timer, stats)
         for i in range(len(robots))
     )
 
@@ -104,7 +131,7 @@ def plan_timed(
     graph: VisibilityGraph,
     static: ObstacleSet,
     checker: CollisionChecker,
-    timer: _Timer,
+    timer: Timer,
     stats: dict[str, int],
     *,
     alone: list[RobotPlan] | None = None,
@@ -119,7 +146,7 @@ def plan_timed(
         The map's graph (as for ``lanes``).
     static : ObstacleSet
     checker : CollisionChecker
-    timer : _Timer
+    timer : Timer
     stats : dict
         Counters, updated.
     alone : list, optional
@@ -152,7 +179,7 @@ def plan_timed(
     avoid: dict[int, list[tuple[float, float]]] = {i: [] for i in range(n)}
     results: dict[int, RobotPlan] = {}
     blocked: dict[int, list[Blocker]] = {}
-    shared = _Wave(problem, graph, static, checker, set(), avoid=np.zeros((0, 2)))
+    shared = Corridors(problem, graph, static, checker, set(), avoid=np.zeros((0, 2)))
     tol = problem.tolerance
     chord = _CHORD_REL * tol.scale
     # How near two paths, or a path and a robot standing, count as meeting.
@@ -161,10 +188,10 @@ def plan_timed(
     def plan_with(i: int, points: list[tuple[float, float]]) -> RobotPlan:
         state = shared
         if points:
-            state = _Wave(
+            state = Corridors(
                 problem, graph, static, checker, set(), avoid=np.array(points), avoid_reach=reach
             )
-        return _plan_one(problem, state, i, rank[i], classes[i], 1, timer, stats)
+        return plan_robot(problem, state, i, rank[i], classes[i], 1, timer, stats)
 
     def plan(i: int) -> RobotPlan:
         return plan_with(i, avoid[i])
