@@ -365,6 +365,7 @@ def schedule_meetings(
     barred: Callable[[int, int], bool] | None = None,
     pace: dict[int, tuple[FloatArray, FloatArray]] | None = None,
     checkpoint: Callable[[], None] | None = None,
+    finish: list[float] | None = None,
 ) -> tuple[dict[int, list[TimedWait]], dict[int, list[int]]]:
     """Choose who goes first at each meeting along one simulated timeline, and the waits.
 
@@ -413,6 +414,9 @@ def schedule_meetings(
         clock, which stands still while it holds; robots not in it drive at unit speed.
     checkpoint : callable, optional
         Called at every step of the timeline (it may raise, to stop the planner).
+    finish : list, optional
+        Gets one entry appended: when the last robot arrives on the timeline (seconds
+        with ``pace``, else arc length at unit speed), to within one step.
 
     Returns
     -------
@@ -423,15 +427,18 @@ def schedule_meetings(
     """
     given = given or {}
     out: dict[int, list[int]] = {}
+    clock = [0.0]
     while True:
         live = [i for i in sequence if i not in out]
         waits, drop = _timeline(
             live, pairs, lines, lengths, reach, given, meet, fixed, trusted or _never,
-            barred or _never, pace, checkpoint,
+            barred or _never, pace, checkpoint, clock,
         )  # fmt: skip
         if drop is None:
             break
         out[drop[0]] = [drop[1]]
+    if finish is not None:
+        finish.append(clock[0])
     return waits, out
 
 
@@ -495,8 +502,13 @@ def _timeline(
     barred: Callable[[int, int], bool],
     pace: dict[int, tuple[FloatArray, FloatArray]] | None = None,
     checkpoint: Callable[[], None] | None = None,
+    clock: list[float] | None = None,
 ) -> tuple[dict[int, list[TimedWait]], tuple[int, int] | None]:
-    """One run of :func:`schedule_meetings`: the waits, or the first robot that must stay home."""
+    """One run of :func:`schedule_meetings`: the waits, or the first robot that must stay home.
+
+    ``clock[0]`` is set to when the last robot arrives (the run's step count times its
+    tick).
+    """
     place = {i: k for k, i in enumerate(sequence)}
     waits: dict[int, list[TimedWait]] = {
         i: sorted(given.get(i, []), key=lambda w: w.at) for i in sequence
@@ -614,8 +626,10 @@ def _timeline(
         return lengths[r]
 
     moving = [i for i in sequence if lengths[i] > 0.0]
-    for _ in range(budget):
+    for steps in range(budget):
         if not moving:
+            if clock is not None:
+                clock[0] = steps * tick
             return waits, None
         if checkpoint is not None:
             checkpoint()

@@ -27,6 +27,7 @@ trusting any of this (:mod:`nipath.coordination`).
 from __future__ import annotations
 
 import heapq
+import math
 from typing import Any, ClassVar
 
 import numpy as np
@@ -49,6 +50,21 @@ __all__ = ["Timed", "plan_alone", "plan_timed"]
 _ROUNDS = 12
 #: Chord of the drawn paths the pairs are judged on, relative to the map's scale.
 _CHORD_REL = 1e-4
+#: Passing lanes: tried only while the timeline's finish is over this many times the
+#: longest trip alone, at most this many tries a plan (each runs the time stage again,
+#: whose cost grows with the square of the robots: a fleet of ``n`` gets at most
+#: ``_LANE_WORK / n**2`` tries) and robots planned again; a lane may add this share of
+#: the stretch it passes (plus the reach) to the robot's path, and is kept only when
+#: the fleet gets home this much sooner.
+_LANE_RATIO = 1.2
+_LANE_TRIES = 12
+_LANE_WORK = 20_000
+_LANE_PLANS = 48
+#: A lane keeps within this many reaches of the robot's own path (a way round a rack
+#: is not a lane).
+_LANE_WIDE = 3.0
+_LANE_EXTRA = 0.25
+_LANE_GAIN = 0.02
 
 
 class Timed:
@@ -219,8 +235,6 @@ def plan_timed(
     given = {
         n + k: [TimedWait(a, index[rid], d) for a, rid, d in c.waits] for k, c in enumerate(fleet)
     }
-    waits: dict[int, list[TimedWait]] = {}
-    dropped: dict[int, list[int]] = {}
     # One drawn line per plan, kept while the plan stands (the meetings found on it too).
     drawn_of: dict[int, tuple[RobotPlan, Any]] = {}
 
@@ -239,123 +253,199 @@ def plan_timed(
             hit = pace_of[i] = (results[i], profile_stations(results[i].pieces or (), limits))
         return hit[1]
 
-    pairs: dict[tuple[int, int], tuple[bool, bool]] = {}
-    lines: dict[int, Any] = {}
-    sequence: list[int] = []
-    for _round in range(_ROUNDS + 1):
-        timer.start("lanes")
-        movers = [i for i in range(n) if results[i].planned and i not in blocked]
-        live = movers + sorted(fixed)
-        lines = {i: drawn(i) for i in movers} | fixed_lines
-        lengths = {i: float(results[i].length or 0.0) for i in live}
-        again: set[int] = set()
-        # Robots that will not drive stand at their sources, parked ones and committed
-        # ones at their destinations: paths near them go round.
-        standing = [(src[j], j) for j in range(n) if j not in live]
-        standing += [(np.asarray(xy, dtype=float), j) for xy, j in spots]
-        if standing and movers:
-            where = shapely.points(np.array([xy for xy, _ in standing]))
-            tree = shapely.STRtree(where)
-            for i in movers:
-                for k in tree.query(lines[i], predicate="dwithin", distance=reach).tolist():
-                    xy = standing[k][0]
-                    home = (float(xy[0]), float(xy[1]))
-                    if home not in avoid[i]:
-                        avoid[i].append(home)
-                        again.add(i)
-        pairs = _pairs(
-            live, lines, src, dst, reach, meet=meet, lengths=lengths, movers=movers, fixed=fixed
-        )
-        for (i, j), (i_first, j_first) in pairs.items():
-            if i_first or j_first or i in again or j in again:
-                continue
-            # Stuck: either of the two tries the ways round the other's source or
-            # destination that free an order; the way that adds least is taken.
-            # A committed robot is never planned again.
-            tried: list[tuple[int, float, int, list[tuple[float, float]], RobotPlan]] = []
-            ways = [(x, y) for x, y in ((i, j), (j, i)) if x not in fixed]
-            for x, y in sorted(ways, key=lambda p: -rank[p[0]]):
-                for fix in _detours_for(x, y, lines, src, dst, reach, y_first_only=y in fixed):
-                    if fix in avoid[x]:
-                        continue
-                    keep = avoid[x]
-                    avoid[x] = [*keep, fix]
-                    r = plan(x)
-                    avoid[x] = keep
-                    if r.planned:
-                        # The way that leaves it stuck with the fewest robots, then the
-                        # shortest: a detour that only moves the problem helps nobody.
-                        mine = {**lines, x: _line(r, chord)}
-                        long = {**lengths, x: float(r.length or 0.0)}
-                        others = [x, *(k for k in live if k != x)]
-                        left = _pairs(others, mine, src, dst, reach, meet=meet,
-                                      lengths=long, movers=[x], fixed=fixed)  # fmt: skip
-                        stuck_with = sum(1 for a, b in left.values() if not (a or b))
-                        longer = float(r.length or 0.0) - lengths[x]
-                        tried.append((stuck_with, longer, x, [*keep, fix], r))
-            if tried:
-                _, _, x, way, r = min(tried, key=lambda t: (t[0], t[1], t[2]))
-                avoid[x] = way
-                results[x] = r
-                again.add(x)
-        if _round == _ROUNDS:
-            again.clear()  # no more detours: what is still stuck stays home
-        stuck = [p for p, (a, b) in pairs.items() if not (a or b)]
-        if again:
-            for i in sorted(again):
-                if results[i].planned and _avoids(results[i], avoid[i], chord, reach):
-                    continue  # planned round them already (a detour above)
-                results[i] = plan(i)
-                if not results[i].planned:
-                    blocked[i] = _blame(i, avoid[i], src, dst, spots)
-            continue
-        for i, j in stuck:
-            if i not in blocked and j not in blocked:
-                if j in fixed:
-                    later = i
-                else:
-                    later = max(i, j, key=lambda k: rank[k])
-                other = j if later == i else i
-                blocked[later] = [_blocker(other, later, lines, src, dst, reach)]
-        ordered = [i for i in movers if i not in blocked]
-        sequence = _committed_order(fleet, n) + _order(ordered, pairs, lines, rank)
-        # The waits decide each meeting on its own; a robot that can neither go first
-        # nor hold there without a cycle of waits stays home, and the next round plans
-        # the others round its source.
-        pace = None if motion is None else {k: paced(k, motion) for k in sequence}
-        waits, dropped = schedule_meetings(
-            sequence, pairs, lines, lengths, reach, given, meet=meet, fixed=fixed, pace=pace,
-            checkpoint=timer.check,
-        )  # fmt: skip
-        if dropped and _round < _ROUNDS:
-            # A cycle of forced meetings: a meeting is forced by a source or destination
-            # in it, so one of the two robots tries a way round the other's (the
-            # shortest that plans); only a robot with no such way stays home.
-            for x, members in dropped.items():
-                found: list[tuple[float, int, tuple[float, float], RobotPlan]] = []
-                for y in members:
-                    for a, b in ((x, y), (y, x)):
-                        if a in fixed or a in blocked:
+    def settle() -> tuple[list[int], dict[int, list[TimedWait]], dict[int, list[int]], float]:
+        """Detour, discard and order until nothing is stuck: the sequence, waits, finish."""
+        pairs: dict[tuple[int, int], tuple[bool, bool]] = {}
+        lines: dict[int, Any] = {}
+        sequence: list[int] = []
+        waits: dict[int, list[TimedWait]] = {}
+        dropped: dict[int, list[int]] = {}
+        clock: list[float] = []
+        for _round in range(_ROUNDS + 1):
+            timer.start("lanes")
+            movers = [i for i in range(n) if results[i].planned and i not in blocked]
+            live = movers + sorted(fixed)
+            lines = {i: drawn(i) for i in movers} | fixed_lines
+            lengths = {i: float(results[i].length or 0.0) for i in live}
+            again: set[int] = set()
+            # Robots that will not drive stand at their sources, parked ones and committed
+            # ones at their destinations: paths near them go round.
+            standing = [(src[j], j) for j in range(n) if j not in live]
+            standing += [(np.asarray(xy, dtype=float), j) for xy, j in spots]
+            if standing and movers:
+                where = shapely.points(np.array([xy for xy, _ in standing]))
+                tree = shapely.STRtree(where)
+                for i in movers:
+                    for k in tree.query(lines[i], predicate="dwithin", distance=reach).tolist():
+                        xy = standing[k][0]
+                        home = (float(xy[0]), float(xy[1]))
+                        if home not in avoid[i]:
+                            avoid[i].append(home)
+                            again.add(i)
+            pairs = _pairs(
+                live, lines, src, dst, reach, meet=meet, lengths=lengths, movers=movers, fixed=fixed
+            )
+            for (i, j), (i_first, j_first) in pairs.items():
+                if i_first or j_first or i in again or j in again:
+                    continue
+                # Stuck: either of the two tries the ways round the other's source or
+                # destination that free an order; the way that adds least is taken.
+                # A committed robot is never planned again.
+                tried: list[tuple[int, float, int, list[tuple[float, float]], RobotPlan]] = []
+                ways = [(x, y) for x, y in ((i, j), (j, i)) if x not in fixed]
+                for x, y in sorted(ways, key=lambda p: -rank[p[0]]):
+                    for fix in _detours_for(x, y, lines, src, dst, reach, y_first_only=y in fixed):
+                        if fix in avoid[x]:
                             continue
-                        for p in _ends_near(b, lines[a], src, dst, reach, n):
-                            if p in avoid[a]:
+                        keep = avoid[x]
+                        avoid[x] = [*keep, fix]
+                        r = plan(x)
+                        avoid[x] = keep
+                        if r.planned:
+                            # The way that leaves it stuck with the fewest robots, then the
+                            # shortest: a detour that only moves the problem helps nobody.
+                            mine = {**lines, x: _line(r, chord)}
+                            long = {**lengths, x: float(r.length or 0.0)}
+                            others = [x, *(k for k in live if k != x)]
+                            left = _pairs(others, mine, src, dst, reach, meet=meet,
+                                          lengths=long, movers=[x], fixed=fixed)  # fmt: skip
+                            stuck_with = sum(1 for a, b in left.values() if not (a or b))
+                            longer = float(r.length or 0.0) - lengths[x]
+                            tried.append((stuck_with, longer, x, [*keep, fix], r))
+                if tried:
+                    _, _, x, way, r = min(tried, key=lambda t: (t[0], t[1], t[2]))
+                    avoid[x] = way
+                    results[x] = r
+                    again.add(x)
+            if _round == _ROUNDS:
+                again.clear()  # no more detours: what is still stuck stays home
+            stuck = [p for p, (a, b) in pairs.items() if not (a or b)]
+            if again:
+                for i in sorted(again):
+                    if results[i].planned and _avoids(results[i], avoid[i], chord, reach):
+                        continue  # planned round them already (a detour above)
+                    results[i] = plan(i)
+                    if not results[i].planned:
+                        blocked[i] = _blame(i, avoid[i], src, dst, spots)
+                continue
+            for i, j in stuck:
+                if i not in blocked and j not in blocked:
+                    if j in fixed:
+                        later = i
+                    else:
+                        later = max(i, j, key=lambda k: rank[k])
+                    other = j if later == i else i
+                    blocked[later] = [_blocker(other, later, lines, src, dst, reach)]
+            ordered = [i for i in movers if i not in blocked]
+            sequence = _committed_order(fleet, n) + _order(ordered, pairs, lines, rank)
+            # The waits decide each meeting on its own; a robot that can neither go first
+            # nor hold there without a cycle of waits stays home, and the next round plans
+            # the others round its source.
+            pace = None if motion is None else {k: paced(k, motion) for k in sequence}
+            waits, dropped = schedule_meetings(
+                sequence, pairs, lines, lengths, reach, given, meet=meet, fixed=fixed, pace=pace,
+                checkpoint=timer.check, finish=clock,
+            )  # fmt: skip
+            if dropped and _round < _ROUNDS:
+                # A cycle of forced meetings: a meeting is forced by a source or destination
+                # in it, so one of the two robots tries a way round the other's (the
+                # shortest that plans); only a robot with no such way stays home.
+                for x, members in dropped.items():
+                    found: list[tuple[float, int, tuple[float, float], RobotPlan]] = []
+                    for y in members:
+                        for a, b in ((x, y), (y, x)):
+                            if a in fixed or a in blocked:
                                 continue
-                            r = plan_with(a, [*avoid[a], p])
-                            if r.planned:
-                                found.append((float(r.length or 0.0) - lengths[a], a, p, r))
-                if found:
-                    _, a, p, r = min(found, key=lambda t: (t[0], t[1]))
-                    avoid[a] = [*avoid[a], p]
-                    results[a] = r
-                else:
-                    blocked[x] = [_blocker(j, x, lines, src, dst, reach) for j in members]
+                            for p in _ends_near(b, lines[a], src, dst, reach, n):
+                                if p in avoid[a]:
+                                    continue
+                                r = plan_with(a, [*avoid[a], p])
+                                if r.planned:
+                                    found.append((float(r.length or 0.0) - lengths[a], a, p, r))
+                    if found:
+                        _, a, p, r = min(found, key=lambda t: (t[0], t[1]))
+                        avoid[a] = [*avoid[a], p]
+                        results[a] = r
+                    else:
+                        blocked[x] = [_blocker(j, x, lines, src, dst, reach) for j in members]
+                sequence = []
+                continue
+            for i, members in dropped.items():
+                blocked[i] = [_blocker(j, i, lines, src, dst, reach) for j in members]
+            if not stuck or _round == _ROUNDS:
+                break
             sequence = []
-            continue
-        for i, members in dropped.items():
-            blocked[i] = [_blocker(j, i, lines, src, dst, reach) for j in members]
-        if not stuck or _round == _ROUNDS:
-            break
-        sequence = []
+        return sequence, waits, dropped, clock[-1] if clock else 0.0
+
+    sequence, waits, dropped, finish = settle()
+
+    def home(seq: list[int], gone: dict[int, list[int]]) -> int:
+        return sum(1 for i in seq if i not in gone and i not in fixed)
+
+    def alone_time(i: int) -> float:
+        return (
+            float(paced(i, motion)[1][-1])
+            if motion is not None
+            else float(results[i].length or 0.0)
+        )
+
+    # Passing lanes: two robots that meet head-on along a stretch are ordered by waits,
+    # one holding until the other is through; where the aisle is wide enough, one of
+    # them may instead take a lane beside the other's path (planned again keeping the
+    # reach from that stretch).  A lane is kept only when the whole fleet gets home
+    # sooner and no robot is lost; the plan stays certified either way.
+    movers0 = [i for i in sequence if i not in dropped and i not in fixed]
+    bound = max((alone_time(i) for i in movers0), default=0.0)
+    tries = plans = 0
+    most = min(_LANE_TRIES, _LANE_WORK // max(1, len(movers0)) ** 2)
+    seen: set[tuple[int, int, int]] = set()
+    improved = True
+    while improved and tries < most and plans < _LANE_PLANS and finish > _LANE_RATIO * bound:
+        improved = False
+        placed = [i for i in sequence if i not in dropped]
+        lines_now = {i: drawn(i) for i in placed if i not in fixed} | fixed_lines
+        lengths_now = {i: float(results[i].length or 0.0) for i in placed}
+        for x, y, s0, s1 in _head_on(placed, waits, lines_now, lengths_now, meet, reach, fixed):
+            key = (x, y, int(s0 / reach))
+            if key in seen:
+                continue
+            seen.add(key)
+            if tries >= most or plans >= _LANE_PLANS:
+                break
+            timer.start("lanes")
+            # The stretch's ends, where the two paths meet or part, and the robot's own
+            # ends stay open to it.
+            pts = _stretch_points(
+                lines_now[y], lengths_now[y], s0 + 2.0 * reach, s1 - 2.0 * reach, reach / 2.0
+            )
+            ends = np.array([src[x], dst[x]])
+            pts = [p for p in pts if np.hypot(*(ends - p).T).min() > 2.0 * reach]
+            if not pts:
+                continue
+            plans += 1
+            lane = plan_with(x, [*avoid[x], *pts])
+            extra = float(lane.length or 0.0) - lengths_now[x]
+            if not lane.planned or extra > _LANE_EXTRA * (s1 - s0) + reach:
+                continue
+            if shapely.hausdorff_distance(_line(lane, chord), lines_now[x]) > _LANE_WIDE * reach:
+                continue  # not a lane beside the other's path: a way round something else
+            tries += 1
+            kept = (dict(results), {k: list(v) for k, v in avoid.items()}, dict(blocked))
+            results[x] = lane
+            avoid[x] = [*avoid[x], *pts]
+            got = settle()
+            if home(got[0], got[2]) >= home(sequence, dropped) and got[3] < finish * (
+                1.0 - _LANE_GAIN
+            ):
+                sequence, waits, dropped, finish = got
+                improved = True
+                break
+            results.clear()
+            results.update(kept[0])
+            avoid.clear()
+            avoid.update(kept[1])
+            blocked.clear()
+            blocked.update(kept[2])
     place = {i: k for k, i in enumerate(sequence) if i not in dropped and i not in fixed}
     out = []
     for i in range(n):
@@ -373,6 +463,62 @@ def plan_timed(
         else:
             out.append(r)
     return tuple(out)
+
+
+def _head_on(
+    placed: list[int],
+    waits: dict[int, list[TimedWait]],
+    lines: dict[int, Any],
+    lengths: dict[int, float],
+    meet: Meetings,
+    reach: float,
+    fixed: set[int],
+) -> list[tuple[int, int, float, float]]:
+    """Return ``(x, y, s0, s1)``: ``x`` might pass ``y``'s stretch ``[s0, s1]`` in a lane.
+
+    The meetings of robots one of which waits for the other, where the two drive the
+    stretch in opposite directions and it is longer than twice the reach; each both
+    ways round (``x`` the robot that would move, never a committed one), the longest
+    stretches first.
+    """
+    out: list[tuple[float, int, int, float, float]] = []
+    done: set[tuple[int, int]] = set()
+    for a in placed:
+        for w in waits.get(a, ()):
+            b = w.robot
+            i, j = min(a, b), max(a, b)
+            if (i, j) in done or i not in lines or j not in lines:
+                continue
+            done.add((i, j))
+            for x0, x1, y0, y1 in meet(i, j, lines, lengths):
+                if min(x1 - x0, y1 - y0) < 2.0 * reach:
+                    continue
+                li, lj = lines[i], lines[j]
+                fi = li.length / lengths[i] if lengths[i] > 0 else 1.0
+                fj = lj.length / lengths[j] if lengths[j] > 0 else 1.0
+                p = li.interpolate(x0 * fi)
+                if p.distance(lj.interpolate(y1 * fj)) >= p.distance(lj.interpolate(y0 * fj)):
+                    continue  # the same way: the one behind follows, it holds only briefly
+                for x, y, s0, s1 in ((i, j, y0, y1), (j, i, x0, x1)):
+                    if x not in fixed:
+                        out.append((-(s1 - s0), x, y, s0, s1))
+    out.sort()
+    return [(x, y, s0, s1) for _, x, y, s0, s1 in out]
+
+
+def _stretch_points(
+    line: Any, length: float, s0: float, s1: float, step: float
+) -> list[tuple[float, float]]:
+    """Return points along a drawn path from arc length ``s0`` to ``s1``, ``step`` apart."""
+    if s1 < s0:
+        return []
+    f = line.length / length if length > 0 else 1.0
+    k = max(1, math.ceil((s1 - s0) / step))
+    out = []
+    for s in np.linspace(s0, s1, k + 1):
+        p = line.interpolate(float(s) * f)
+        out.append((float(p.x), float(p.y)))
+    return out
 
 
 def _with(r: RobotPlan, *, waits: tuple[TimedWait, ...]) -> RobotPlan:

@@ -254,3 +254,47 @@ def test_the_timed_first_pass_is_the_plan_alone(seed, n, radius):
         assert (a.pieces is None) == (b.pieces is None)
         if a.pieces is not None:
             assert [p.points.tolist() for p in a.pieces] == [p.points.tolist() for p in b.pieces]
+
+
+def test_passing_lanes_bring_a_random_floor_home_within_the_target():
+    # random_pairs(50, 50, seed=0): the longest trip met others head-on along long
+    # stretches and held there (1.26 times the lower bound); passing lanes beside those
+    # stretches bring it to the target, every robot planned and certified.
+    from nipath.makespan import MOTION
+
+    req = {**random_pairs(50, 50, seed=0).request, "motion": MOTION}
+    body = _plan(req)
+    s = body["summary"]
+    assert s["planned"] == 50
+    assert s["makespan_s"] <= 1.2 * s["makespan_lower_bound_s"]
+    run = simulate(req, body, np.random.default_rng(5))
+    assert run.finished and run.closest >= _sep(req) - 1e-3
+
+
+def test_passing_lanes_cut_the_halls_makespan():
+    req = _hall()
+    s = _plan(req)["summary"]
+    assert s["planned"] == 20
+    # Without lanes it was 4.43 times the lower bound.
+    assert s["makespan_s"] <= 4.0 * s["makespan_lower_bound_s"]
+
+
+def test_head_on_meetings_are_found_and_same_way_ones_are_not():
+    import shapely
+
+    from nipath.schedule import Meetings, TimedWait
+    from nipath.strategies.timed import _head_on
+
+    lines = {
+        0: shapely.LineString([(0, 0), (20, 0)]),
+        1: shapely.LineString([(18, 0.2), (2, 0.2)]),  # head-on along 16 m
+        2: shapely.LineString([(3, -0.2), (17, -0.2)]),  # the same way as 0
+    }
+    lengths = {k: float(v.length) for k, v in lines.items()}
+    waits = {1: [TimedWait(0.0, 0, 20.0)], 2: [TimedWait(0.0, 0, 20.0)]}
+    found = _head_on([0, 1, 2], waits, lines, lengths, Meetings(1.0), 1.0, set())
+    assert {(x, y) for x, y, _, _ in found} == {(0, 1), (1, 0)}
+    # The longest stretch first, and never a committed robot moved.
+    assert found[0][3] - found[0][2] >= found[-1][3] - found[-1][2]
+    fixed = _head_on([0, 1, 2], waits, lines, lengths, Meetings(1.0), 1.0, {1})
+    assert [(x, y) for x, y, _, _ in fixed] == [(0, 1)]
