@@ -642,6 +642,12 @@ EQUIVALENT[(_K, "_SCREEN_SLACK = 1e-9", "_SCREEN_SLACK = 1e-08")] = (
     "a wider slack leaves more pairs to numpy, whose answer the screen only anticipates "
     "(screen_pairs decides a pair only when it is clear by more than the slack)"
 )
+EQUIVALENT[(_K, "_SCREEN_SLACK = 1e-9", "_SCREEN_SLACK = 1e-10")] = (
+    "the screen's distances are numpy's to the bit (tests/unit/test_collision_mutants.py: "
+    "at slack 0 every pair it decides, with the bound at numpy's distance or an ulp "
+    "below, is decided as numpy decides it), so any slack >= 0 gives numpy's answer: a "
+    "narrower one only leaves fewer pairs to numpy"
+)
 _KEEP = (
     "the walls' outer ring is filtered by a box m outside the inner bounds: a segment "
     "there is only near a path whose piece has a control point outside the bounds, "

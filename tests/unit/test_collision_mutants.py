@@ -280,3 +280,34 @@ def test_the_head_shortcut_counts_a_sample_at_an_eighth_of_the_slack_as_sure():
     tied = dataclasses.replace(samples, err=err)
     assert checker.first_collision(tied, 0) == first  # the head shortcut (recent hit)
     assert _checker(problem).first_collision(tied, 0) == first  # the whole path
+
+
+@pytest.mark.parametrize(("scale", "offset"), [(1.0, 0.0), (1e-3, 0.0), (10.0, 1e6), (100.0, 1e9)])
+def test_the_distance_screen_decides_as_numpy_to_the_bit_with_no_slack(scale, offset):
+    # Why _SCREEN_SLACK's value only moves pairs between the screen and numpy (its
+    # mutants are equivalent): the compiled distances are numpy's bit for bit, so even
+    # at slack 0 a bound at numpy's distance is "within" and one ulp below it "beyond",
+    # for every pair the screen decides (segments and points, long, short and tiny).
+    from nipath.geometry import point_segment_distance, segment_distance
+    from nipath.geometry.grid import screen_pairs
+
+    rng = np.random.default_rng(7)
+    n = 2000
+    size = scale * rng.choice([1.0, 1e-3, 1e-8], (n, 1))
+    a = rng.uniform(-1, 1, (n, 2)) * scale + offset
+    b = a + rng.uniform(-1, 1, (n, 2)) * size
+    c = rng.uniform(-1, 1, (n, 2)) * scale + offset
+    d = c + rng.uniform(-1, 1, (n, 2)) * size[rng.permutation(n)]
+    qi, ti = np.arange(n), rng.permutation(n)
+    decided = 0
+    for tb in (d, None):
+        if tb is None:
+            dist = point_segment_distance(c[ti], a[qi], b[qi])
+        else:
+            dist = segment_distance(a[qi], b[qi], c[ti], d[ti])
+        for bound, want in ((dist, 1), (np.nextafter(dist, -np.inf), 0)):
+            flag = screen_pairs(a, b, c, tb, qi, ti, bound, 0.0)
+            sure = flag != 2
+            assert (flag[sure] == want).all()
+            decided += int(sure.sum())
+    assert decided > 0.99 * 4 * n

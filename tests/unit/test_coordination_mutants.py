@@ -12,7 +12,7 @@ import pytest
 
 from nipath import load_problem, verify
 from nipath.coordination import Wait, check_pairs, parse_waits
-from tests.unit.test_verify_time import _plan, _request
+from tests.unit.test_verify_time import _feature, _plan, _request
 
 
 @pytest.fixture(scope="module")
@@ -126,3 +126,45 @@ def test_a_pair_that_never_crosses_is_checked_where_it_comes_near(distance, kind
     # The chords never touch: only their boxes grown by the gap find the pair.
     req, plan = _beside(distance)
     assert sorted({v.kind for v in verify(req, plan).violations}) == kinds
+
+
+def test_a_first_chord_length_of_zero_is_one_chord_a_piece():
+    # check_pairs' own guard: with no positive step each piece starts as one chord
+    # (then split as usual), the same answer as with a step; not a division by zero.
+    paths = {0: [np.array([[0.0, 0.0], [10.0, 0.0]])], 1: [np.array([[5.0, -5.0], [5.0, 5.0]])]}
+    related = np.array([[False, True], [False, False]])
+    for step in (1.0, 0.0):
+        assert check_pairs(paths, {0: [Wait(0.0, 1, 1.0)]}, related, 1.0, step, 0.1) == {(0, 1)}
+        assert check_pairs(paths, {0: [Wait(0.0, 1, 10.0)]}, related, 1.0, step, 0.1) == set()
+
+
+@pytest.mark.parametrize(("distance", "kinds"), [(11.0, []), (5.0, ["time_collision"])])
+def test_point_robots_whose_chords_cross_between_their_ends_meet(distance, kinds):
+    # Point robots (gap tol.separation): A waits at its start until B is at
+    # ``distance``.  The first chords (30 / 64 long) cross at (10, 0), which is no
+    # chord's end (the ends' distances are about 0.2): only the crossing test, with
+    # orientation products of about 0.01, finds them.  At 5, B is short of the crossing
+    # when A starts, and they can meet there.
+    problem = load_problem(_request(robot_radius=0.0))
+    assert problem.tolerance.scale == 30.0
+    plan = _plan(a_waits=({"at": 0.0, "robot_id": "B", "distance": distance},))
+    assert _kinds(problem, plan) == kinds
+
+
+def test_a_robot_arrived_on_a_later_robots_path_is_met_whichever_is_listed_first():
+    # tests/unit/test_verify_time.py parks the second robot on the first one's way;
+    # here the first robot (A, index 0) parks at (10, 0) on B's way, and B waits at its
+    # start for A's arrival: the cell of A's last chord is reachable exactly at its
+    # end (A home), where B then drives through it.
+    req = _request()
+    req["robots"][:2] = [
+        {"id": "A", "source": [10, -10], "destination": [10, 0]},
+        {"id": "B", "source": [0, 0], "destination": [20, 0]},
+    ]
+    problem = load_problem(req)
+    plan = _plan()
+    plan["features"][:2] = [
+        _feature("A", (10, -10), (10, 0)),
+        _feature("B", (0, 0), (20, 0), [{"at": 0.0, "robot_id": "A", "distance": 10.0}]),
+    ]
+    assert _kinds(problem, plan) == ["time_collision"]

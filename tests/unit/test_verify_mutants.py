@@ -448,3 +448,76 @@ def test_a_first_round_doubt_just_above_the_floor_is_split_not_rejected():
 
     assert kinds(tol + 8e-9) == []
     assert kinds(tol - 4e-9) == ["standing"]
+
+
+_COMMITTED_LINE = {"type": "line", "points": [[10.0, 0.5], [10.0, 9.5]]}
+
+
+@pytest.mark.parametrize(
+    ("radius", "spot", "safe"),
+    [
+        (0.3, [10.5, 7], False),
+        (0.3, [10.7, 7], True),
+        (0.0, [10, 7], False),
+        (0.0, [10.01, 7], True),
+    ],
+)
+def test_a_committed_robot_keeps_the_separation_from_a_parked_one(radius, spot, safe):
+    # A committed robot waits for no one: it must keep the separation (0.6, or for
+    # point robots the tolerance) from a robot parked beside its way, here 0.5 off it
+    # (0.7: clear), or for point robots on it (0.01: clear).
+    req = {
+        "map": {"obstacles": [], "bounds": [0, 0, 20, 10]},
+        "strategy": "timed",
+        "robot_radius": radius,
+        "robots": [{"id": "a", "source": [1, 1], "destination": [4, 1]}],
+        "committed": [{"id": "c", "segments": [_COMMITTED_LINE], "distance": 0.0, "waits": []}],
+        "parked": [{"id": "p", "position": spot}],
+    }
+    summary = nipath.plan_json(req)["summary"]
+    assert summary["verified"] is safe
+    if not safe:
+        assert [(v["robot_id"], v["kind"]) for v in summary["violations"]] == [("c", "standing")]
+
+
+@pytest.mark.parametrize(
+    ("short", "kinds"), [(0.96, []), (0.98, ["time_collision"]), (0.995, ["time_collision"])]
+)
+def test_a_timing_doubt_finer_than_the_resolution_is_rejected(short, kinds):
+    # tests/unit/test_verify_time.py's crossing: A holds at 8.5 until B is at 11 - short
+    # tol, the closest approach 1 - short tol against the gap 1 - tol.  Keeping the
+    # separation by 0.04 tol is resolved; by 0.02 tol or less the cells that would tell
+    # reach the time check's resolution (tol.separation / 8 of arc length) first, and
+    # the doubt is rejected, as when the split budget runs out: never "clear" unshown.
+    from tests.unit.test_verify_time import _plan as _timed_plan
+    from tests.unit.test_verify_time import _request as _timed_request
+
+    problem = nipath.load_problem(_timed_request())
+    tol = problem.tolerance.separation
+    plan = _timed_plan(a_waits=({"at": 8.5, "robot_id": "B", "distance": 11.0 - short * tol},))
+    assert _kinds(problem, plan) == kinds
+
+
+@pytest.mark.parametrize("y", [1.249804704100825, 1.2498047043627594, 1.249804704610142])
+def test_two_arcs_just_outside_the_gap_are_split_the_first_on_ties_and_certified(y):
+    # Two point robots on arcs that bulge towards each other, 1.02 to 1.05 tolerances
+    # apart (measured on a zooming grid of the curves: 1.0216, 1.0377, 1.0529), inside
+    # the zone where the separation check may give up (errors below tol / 4).  a's
+    # chords have four times b's error: once a's is halved they tie, exactly (dyadic
+    # coordinates), and again every second round.  Halving the first chord of a pair on
+    # a tie (a's), as the first round does, resolves these; halving b's leaves a doubt
+    # (a false "crossing").  Both orders are sound (a pair is dropped only when its
+    # chords' distance shows it clear); this pins the precision of the one in use.
+    assert (y * 2.0**36).is_integer()
+    req = {
+        "map": {"obstacles": []},
+        "robots": [
+            {"id": "a", "source": [0, 0], "destination": [16, 0]},
+            {"id": "b", "source": [0.25, y], "destination": [16.25, y]},
+        ],
+    }
+    plan = _plan(
+        _feature("a", [_quad((0, 0), (8, 2), (16, 0))]),
+        _feature("b", [_quad((0.25, y), (8.25, y - 0.5), (16.25, y))]),
+    )
+    assert _kinds(req, plan) == []
