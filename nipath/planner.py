@@ -410,6 +410,7 @@ def plan_robot(
     wave: int,
     timer: Timer,
     stats: dict[str, int],
+    max_length: float | None = None,
 ) -> RobotPlan:
     """Plan robot ``i`` in ``state``: search, smooth, check, blame an edge, retry.
 
@@ -435,6 +436,9 @@ def plan_robot(
     timer : Timer
     stats : dict
         Counters (``searches``, ``checks``), updated.
+    max_length : float, optional
+        A path that is clear but longer than this is not accepted: the robot is
+        discarded (``no_path``) and nothing of its path stays in ``state``.
 
     Returns
     -------
@@ -551,6 +555,10 @@ def plan_robot(
             if state.detours and detours is None:
                 blockers.append(state.blockers(samples, hit, i))
             continue
+        if max_length is not None and path_length(smoothed.pieces) > max_length:
+            # Clear, but too long a way round: not accepted, so nothing of it stays.
+            drop_extra()
+            return discard(Reason.NO_PATH)
         timer.start("lanes")
         state.accept(i, nodes, smoothed, samples)
         drop_extra()

@@ -146,6 +146,7 @@ def plan_in_waves(
     *,
     graph_for: Callable[[set[int]], VisibilityGraph],
     space_for: Callable[[VisibilityGraph, set[int]], Space],
+    max_length: dict[int, float] | None = None,
 ) -> Plan:
     """Plan the robots in ``order``, wave after wave with ``waves``, and return the plan.
 
@@ -164,6 +165,11 @@ def plan_in_waves(
         (``arrived``) standing at their destinations.
     space_for : callable
         ``space_for(graph, arrived)``: the strategy's space for the wave.
+    max_length : dict, optional
+        With ``waves``: a robot whose path in a wave would be longer than this waits
+        for a later wave instead.  A wave that would plan no robot plans again without
+        the limits, and so do all later waves, so every robot that can be planned
+        still is.
 
     Returns
     -------
@@ -174,23 +180,32 @@ def plan_in_waves(
     results: dict[int, RobotPlan] = {}
     waiting = list(order)
     wave = 0
+    limits = dict(max_length) if opts.waves and max_length else None
     while waiting:
         wave += 1
         arrived = {i for i, r in results.items() if r.planned}
         timer.start("visibility_graph")
         wave_graph = graph_for(arrived)
-        timer.start("lanes")
-        state = space_for(wave_graph, arrived)
-        outcome: dict[int, RobotPlan] = {}
-        state.pending = set(waiting)
-        for i in waiting:
-            state.pending.discard(i)
-            outcome[i] = plan_robot(problem, state, i, rank[i], classes[i], wave, timer, stats)
-            if not outcome[i].planned:
-                # It stays at its source for the rest of the wave: its destination need
-                # not be kept free (kept, it blocked later robots' lines wave after wave).
-                state.release_destination(i)
-        state.finish(stats)
+        while True:
+            timer.start("lanes")
+            state = space_for(wave_graph, arrived)
+            outcome: dict[int, RobotPlan] = {}
+            state.pending = set(waiting)
+            for i in waiting:
+                state.pending.discard(i)
+                outcome[i] = plan_robot(
+                    problem, state, i, rank[i], classes[i], wave, timer, stats,
+                    None if limits is None else limits.get(i),
+                )  # fmt: skip
+                if not outcome[i].planned:
+                    # It stays at its source for the rest of the wave: its destination
+                    # need not be kept free (kept, it blocked later robots' lines wave
+                    # after wave).
+                    state.release_destination(i)
+            state.finish(stats)
+            if limits is None or any(outcome[i].planned for i in waiting):
+                break
+            limits = None  # no robot within its limit: the rest plan as they can
         done = [i for i in waiting if outcome[i].planned]
         last = not opts.waves or not done
         for i in waiting:

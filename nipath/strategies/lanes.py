@@ -22,7 +22,7 @@ from nipath.lanes import Roadmap, corridor, footprint, lane_spacing
 from nipath.motion import Motion
 from nipath.planner import Plan, Space, Timer
 from nipath.problem import Problem
-from nipath.search import Adjacency
+from nipath.search import Adjacency, independent_paths
 from nipath.smoothing import Smoothed
 from nipath.strategies.base import (
     map_checker,
@@ -43,6 +43,9 @@ _WAYPOINT_RINGS = (2.0, 4.0)
 #: Detour nodes round a robot standing in the way: a square's corners (its sides keep
 #: the separation), few, since each is joined to every node it sees.
 _DETOUR_DIRECTIONS = 4
+#: With waves, a route longer than this many times the robot's shortest on the map
+#: waits for a later wave (:func:`nipath.strategies.base.plan_in_waves`).
+_DEFER_LONGER = 1.25
 
 
 class Corridors(Space):
@@ -287,8 +290,20 @@ class Lanes:
         order, classes, stats = wave_order(problem, graph, timer)
         timer.start("collision")
         checker = map_checker(problem)
+        limits = None
+        if problem.options.waves:
+            # With waves, a robot whose route round this wave's corridors would be far
+            # longer than its shortest waits for a later wave: waits order the waves
+            # meeting by meeting, so a later wave costs little, and a long way round
+            # sets the makespan.
+            limits = {
+                i: _DEFER_LONGER * float(np.hypot(*np.diff(graph.coords[p], axis=0).T).sum())
+                for i, p in enumerate(independent_paths(graph))
+                if p is not None
+            }
         return plan_in_waves(
             problem, order, classes, timer, stats,
             graph_for=lambda arrived: graph,
             space_for=lambda g, arrived: Corridors(problem, g, static, checker, arrived),
+            max_length=limits,
         )  # fmt: skip

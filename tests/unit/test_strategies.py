@@ -96,3 +96,50 @@ def test_only_the_corridors_rescue_arcs_and_offer_detours():
                          map_checker(problem), set())  # fmt: skip
     assert len(space.add_waypoints(0)) == 0
     assert len(space.add_detours(0, np.array([[5.0, 2.0]]))) == 0
+
+
+def test_a_path_over_its_length_limit_is_not_accepted_and_leaves_nothing():
+    problem = _aisle("lanes")
+    graph = robots_graph(problem, through_nodes=False)
+    space = Corridors(problem, graph, map_obstacles(problem), map_checker(problem), set())
+    r = plan_robot(problem, space, 0, 0, SuccessClass.HIGH, 1, Timer(lambda: 0.0),
+                   {"searches": 0, "checks": 0}, max_length=5.0)  # fmt: skip
+    assert not r.planned and r.reason == "no_path"
+    assert space.roadmap.added_nodes == 0  # no corridor of a path that was refused
+    ok = plan_robot(problem, space, 0, 0, SuccessClass.HIGH, 1, Timer(lambda: 0.0),
+                    {"searches": 0, "checks": 0}, max_length=50.0)  # fmt: skip
+    assert ok.planned and ok.length <= 50.0
+
+
+def test_waves_with_limits_no_robot_meets_still_plan_every_robot():
+    from nipath.strategies.base import plan_in_waves, wave_order
+
+    problem = _aisle("lanes", waves=True)
+    graph = robots_graph(problem, through_nodes=False)
+    static = map_obstacles(problem)
+    checker = map_checker(problem)
+    timer = Timer(lambda: 0.0)
+    order, classes, stats = wave_order(problem, graph, timer)
+    out = plan_in_waves(
+        problem, order, classes, timer, stats,
+        graph_for=lambda arrived: graph,
+        space_for=lambda g, arrived: Corridors(problem, g, static, checker, arrived),
+        max_length={0: 1.0, 1: 1.0},  # shorter than any way: the wave plans again without
+    )  # fmt: skip
+    assert all(r.planned for r in out.robots)
+
+
+def test_lanes_waves_keep_long_ways_round_for_later_waves():
+    # random_pairs(50, 50, seed=0) with waves: a robot whose way round this wave's
+    # corridors is over 1.25 times its shortest waits for a later wave, and the fleet
+    # gets home within 1.5 times the lower bound (2.38 when every robot took its first
+    # way).
+    import nipath
+    from nipath.makespan import MOTION
+    from nipath.scenarios import random_pairs
+
+    req = {**random_pairs(50, 50, seed=0).request, "motion": MOTION}
+    body = nipath.plan_json({**req, "strategy": "lanes", "waves": True})
+    s = body["summary"]
+    assert s["verified"] and s["planned"] == 50
+    assert s["makespan_s"] <= 1.5 * s["makespan_lower_bound_s"]
