@@ -200,6 +200,7 @@ def plan_timed(
     chord = _CHORD_REL * tol.scale
     # How near two paths, or a path and a robot standing, count as meeting.
     reach = problem.options.separation + 4.0 * chord + tol.margin
+    room = _free_space(problem, static, reach)
 
     def plan_with(i: int, points: list[tuple[float, float]]) -> RobotPlan:
         state = shared
@@ -294,13 +295,30 @@ def plan_timed(
                 tried: list[tuple[int, float, int, list[tuple[float, float]], RobotPlan]] = []
                 ways = [(x, y) for x, y in ((i, j), (j, i)) if x not in fixed]
                 for x, y in sorted(ways, key=lambda p: -rank[p[0]]):
-                    for fix in _detours_for(x, y, lines, src, dst, reach, y_first_only=y in fixed):
-                        if fix in avoid[x]:
-                            continue
+                    fixes: list[list[tuple[float, float]]] = [
+                        [fix]
+                        for fix in _detours_for(
+                            x, y, lines, src, dst, reach, y_first_only=y in fixed
+                        )
+                        if fix not in avoid[x]
+                    ]
+                    # Or a lane beside the other's path where the two meet head-on (the
+                    # middle of its stretch), if the aisle is wide enough for two.
+                    fixes += _lanes_for(x, y, i, j, lines, lengths, meet, reach, src, dst, room)
+                    for fix_pts in fixes:
                         keep = avoid[x]
-                        avoid[x] = [*keep, fix]
+                        avoid[x] = [*keep, *fix_pts]
                         r = plan(x)
                         avoid[x] = keep
+                        if (
+                            r.planned
+                            and len(fix_pts) > 1
+                            and (
+                                shapely.hausdorff_distance(_line(r, chord), lines[x])
+                                > _LANE_WIDE * reach
+                            )
+                        ):
+                            continue  # not a lane: a way round something else
                         if r.planned:
                             # The way that leaves it stuck with the fewest robots, then the
                             # shortest: a detour that only moves the problem helps nobody.
@@ -311,7 +329,7 @@ def plan_timed(
                                           lengths=long, movers=[x], fixed=fixed)  # fmt: skip
                             stuck_with = sum(1 for a, b in left.values() if not (a or b))
                             longer = float(r.length or 0.0) - lengths[x]
-                            tried.append((stuck_with, longer, x, [*keep, fix], r))
+                            tried.append((stuck_with, longer, x, [*keep, *fix_pts], r))
                 if tried:
                     _, _, x, way, r = min(tried, key=lambda t: (t[0], t[1], t[2]))
                     avoid[x] = way
@@ -413,11 +431,9 @@ def plan_timed(
             if tries >= most or plans >= _LANE_PLANS:
                 break
             timer.start("lanes")
-            # The stretch's ends, where the two paths meet or part, and the robot's own
-            # ends stay open to it.
-            pts = _stretch_points(
-                lines_now[y], lengths_now[y], s0 + 2.0 * reach, s1 - 2.0 * reach, reach / 2.0
-            )
+            # Beside the other's path where there is room for two; the robot's own ends
+            # stay open to it.
+            pts = _wide_points(lines_now[y], lengths_now[y], s0, s1, reach, room)
             ends = np.array([src[x], dst[x]])
             pts = [p for p in pts if np.hypot(*(ends - p).T).min() > 2.0 * reach]
             if not pts:
@@ -504,6 +520,112 @@ def _head_on(
                         out.append((-(s1 - s0), x, y, s0, s1))
     out.sort()
     return [(x, y, s0, s1) for _, x, y, s0, s1 in out]
+
+
+def _lanes_for(
+    x: int,
+    y: int,
+    i: int,
+    j: int,
+    lines: dict[int, Any],
+    lengths: dict[int, float],
+    meet: Meetings,
+    reach: float,
+    src: list[Any],
+    dst: list[Any],
+    room: Any,
+) -> list[list[tuple[float, float]]]:
+    """Return, per head-on meeting of ``i < j``, the points of ``y``'s stretch ``x`` avoids.
+
+    Those with room for a lane beside them (:func:`_wide_points`), less the points near
+    ``x``'s own source or destination.
+    """
+    out = []
+    found = _head_on([i, j], {i: [TimedWait(0.0, j, 0.0)]}, lines, lengths, meet, reach, set())
+    ends = np.array([src[x], dst[x]])
+    for a, b, s0, s1 in found:
+        if (a, b) != (x, y):
+            continue
+        pts = _wide_points(lines[y], lengths[y], s0, s1, reach, room)
+        pts = [p for p in pts if np.hypot(*(ends - p).T).min() > 2.0 * reach]
+        if pts:
+            out.append(pts)
+    return out
+
+
+def _free_space(problem: Problem, static: ObstacleSet, reach: float) -> Any:
+    """Return where a robot's centre may be: the bounds less the grown obstacles (prepared).
+
+    Without bounds, a box round the obstacles and endpoints, padded by ten reaches.
+    """
+    box = problem.inner_bounds
+    if box is None:
+        pts = [
+            np.asarray(p, dtype=float) for r in problem.robots for p in (r.source, r.destination)
+        ]
+        pts += [np.asarray(o, dtype=float) for o in problem.grown]
+        allp = np.concatenate([p.reshape(-1, 2) for p in pts])
+        lo, hi = allp.min(axis=0) - 10.0 * reach, allp.max(axis=0) + 10.0 * reach
+        box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+    room = shapely.box(*box)
+    region = static.region_geometry()
+    if region is not None and not region.is_empty:
+        room = room.difference(region)
+    shapely.prepare(room)
+    return room
+
+
+def _wide_points(
+    line: Any,
+    length: float,
+    s0: float,
+    s1: float,
+    reach: float,
+    room: Any,
+) -> list[tuple[float, float]]:
+    """Return the points of a drawn path's stretch ``[s0, s1]`` with room for a lane beside.
+
+    A station has room when a point ``reach`` to one side of the path (a little more)
+    lies in ``room`` (free space: the bounds less the grown obstacles) and the way to it
+    does too.  Only runs of such stations at least twice the reach long count, each
+    less the reach at both ends (where the lane leaves the path and joins it again),
+    ``reach / 2`` apart.
+    """
+    if s1 - s0 < 2.0 * reach or room is None:
+        return []
+    f = line.length / length if length > 0 else 1.0
+    step = reach / 2.0
+    k = max(2, math.ceil((s1 - s0) / step) + 1)
+    st = np.linspace(s0, s1, k)
+    pts = shapely.get_coordinates(shapely.line_interpolate_point(line, st * f))
+    ahead = shapely.get_coordinates(
+        shapely.line_interpolate_point(line, np.minimum(st * f + 1e-3 * reach, line.length))
+    )
+    back = shapely.get_coordinates(
+        shapely.line_interpolate_point(line, np.maximum(st * f - 1e-3 * reach, 0.0))
+    )
+    d = ahead - back
+    norm = np.hypot(d[:, 0], d[:, 1])
+    norm[norm == 0] = 1.0
+    n = np.stack([-d[:, 1], d[:, 0]], axis=1) / norm[:, None]
+    wide = np.zeros(k, dtype=bool)
+    for side in (1.0, -1.0):
+        q = pts + side * 1.05 * reach * n
+        ways = shapely.linestrings(np.stack([pts, q], axis=1))
+        wide |= shapely.covers(room, ways)
+    out: list[tuple[float, float]] = []
+    start = None
+    for m in range(k + 1):
+        if m < k and wide[m]:
+            start = m if start is None else start
+            continue
+        if start is not None:
+            a, b = st[start] + reach, st[m - 1] - reach
+            if st[m - 1] - st[start] >= 2.0 * reach and b >= a:
+                keep = (st >= a) & (st <= b)
+                out += [(float(x), float(y)) for x, y in pts[keep]]
+            start = None
+    return out
 
 
 def _stretch_points(

@@ -88,15 +88,13 @@ def test_a_way_past_a_parking_spot_goes_before_the_robot_parks():
     assert p["b"]["length"] == 20.0  # no detour: time does it
 
 
-def test_two_robots_swapping_ends_of_a_single_lane_aisle():
-    # Racks above and below a lane 2 wide; room round the racks.  The lane is shared in
-    # time: one robot drives through while the other holds short of it, and only its
-    # last stretch bends round the holder (b's destination lies next to a's source).
-    req = {
+def _lane(width):
+    half = width / 2
+    return {
         "map": {
             "obstacles": [
-                [[0, 1], [20, 1], [20, 3], [0, 3]],
-                [[0, -3], [20, -3], [20, -1], [0, -1]],
+                [[0, half], [20, half], [20, half + 2], [0, half + 2]],
+                [[0, -half - 2], [20, -half - 2], [20, -half], [0, -half]],
             ],
             "bounds": [-6, -8, 26, 8],
         },
@@ -108,19 +106,53 @@ def test_two_robots_swapping_ends_of_a_single_lane_aisle():
         "clearance": 0.1,
         "turning_radius": 0.6,
     }
+
+
+def test_two_robots_pass_each_other_in_a_lane_wide_enough_for_two():
+    # A lane 2 wide: two robots of radius 0.35 with clearance 0.1 fit side by side
+    # (1.5), so they pass each other in it instead of one holding until the other is
+    # through (passing lanes), and neither goes round the racks.
+    req = _lane(2.0)
+    body = _plan(req)
+    p = _props(body)
+    assert p["a"]["status"] == p["b"]["status"] == "planned"
+    assert p["a"]["length"] < 26.0 + 2.0 and p["b"]["length"] < 28.0 + 2.0
+    for k, through in (("a", 24.0), ("b", 23.0)):
+        for w in p[k]["waits"]:
+            # No hold short of the lane until the other is out of it.
+            assert not (w["at"] < 3.0 and w["distance"] >= through - 3.0), (k, w)
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        run = simulate(req, body, rng)
+        assert run.finished and run.closest >= _sep(req) - 1e-6
+
+
+def test_two_robots_swapping_ends_of_a_single_lane_aisle():
+    # Racks above and below a lane 1.4 wide (two robots side by side need 1.5); room
+    # round the racks.  The lane is shared in time: one robot drives through while the
+    # other holds short of it, and only its last stretch bends round the holder (b's
+    # destination lies next to a's source).
+    req = _lane(1.4)
     body = _plan(req)
     p = _props(body)
     assert p["a"]["status"] == p["b"]["status"] == "planned"
     straight = {"a": 26.0, "b": 28.0}
     # Neither takes the long way round the racks (about 12 longer).
     assert all(p[k]["length"] < straight[k] + 2.0 for k in "ab")
-    waits = [(k, w) for k in "ab" for w in p[k]["waits"]]
-    assert len(waits) == 1
-    holder, w = waits[0]
-    other = "b" if holder == "a" else "a"
-    # Held short of the lane (it starts 3 or 4 in) until the other is out of it.
-    assert w["robot_id"] == other and w["at"] < 3.0 - 0.8
-    assert w["distance"] >= (23.0 if other == "a" else 24.0)
+    # One of them holds short of the lane (it starts 3 or 4 in) until the other is out
+    # of it; any other wait is a short one at the lane's far end.
+    through = {"a": 23.0, "b": 24.0}
+    start = {"a": 3.0, "b": 4.0}
+    held = [
+        (k, w)
+        for k in "ab"
+        for w in p[k]["waits"]
+        if w["at"] < start[k] - 0.8 and w["distance"] >= through[w["robot_id"]]
+    ]
+    assert len(held) == 1
+    holder, w = held[0]
+    assert w["robot_id"] == ("b" if holder == "a" else "a")
+    assert sum(len(p[k]["waits"]) for k in "ab") <= 3
     rng = np.random.default_rng(5)
     for _ in range(5):
         run = simulate(req, body, rng)
@@ -275,8 +307,9 @@ def test_passing_lanes_cut_the_halls_makespan():
     req = _hall()
     s = _plan(req)["summary"]
     assert s["planned"] == 20
-    # Without lanes it was 4.43 times the lower bound.
-    assert s["makespan_s"] <= 4.0 * s["makespan_lower_bound_s"]
+    # Without lanes it was 4.43 times the lower bound (3.87 with lanes after the
+    # ordering only, and beside whole stretches).
+    assert s["makespan_s"] <= 3.5 * s["makespan_lower_bound_s"]
 
 
 def test_head_on_meetings_are_found_and_same_way_ones_are_not():
