@@ -31,6 +31,7 @@ either side (:func:`corridor_widths`).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -68,6 +69,9 @@ _TRACE_STEPS = 16
 _TRACE_STOP = 1e-2
 #: Nearest path samples looked at to find one of another path.
 _NEIGHBOURS = 12
+#: Corridors heed the waits (pairs of samples never there at once) for fleets of up to
+#: this many robots.
+_WAIT_ROBOTS = 400
 
 
 @dataclass(frozen=True, slots=True)
@@ -437,6 +441,81 @@ def _corridor_widths(
     """:func:`corridor_widths` of paths given as quadratic control points and lengths."""
     if not paths:
         return {}
+    out = _corridor_trace(
+        paths, path_lengths, waves, obstacles=obstacles, bounds=bounds,
+        robot_radius=robot_radius, clearance=clearance, parked=parked,
+    )  # fmt: skip
+    return {r: (float(p.left.min()), float(p.right.min())) for r, p in out.items()}
+
+
+@dataclass(frozen=True)
+class _Profile:
+    """The room along one path: per sample, its arc length and the widths either side."""
+
+    station: FloatArray
+    left: FloatArray
+    right: FloatArray
+    #: The samples' nominal spacing (the widths were traced to hold that far apart).
+    spacing: float
+
+    def cover(self) -> tuple[FloatArray, FloatArray]:
+        """Return where each sample's widths hold: half-way to its neighbours."""
+        mid = (self.station[1:] + self.station[:-1]) / 2.0
+        return np.concatenate([[-np.inf], mid]), np.concatenate([mid, [np.inf]])
+
+    def within(self, a: float, b: float) -> tuple[float, float]:
+        """Return the least room either side over the arc lengths ``[a, b]``."""
+        lo, hi = self.cover()
+        keep = (lo < b) & (hi > a)
+        if not keep.any():  # a stretch shorter than a sample's share, at its edge
+            keep = (lo <= b) & (hi >= a)
+        return float(self.left[keep].min()), float(self.right[keep].min())
+
+    def changes(self, unit: float) -> list[float]:
+        """Return the arc lengths where the room changes markedly, to cut the path at.
+
+        The room (both sides together) is put in classes: none, then factors of two
+        from ``unit``; a cut falls half-way between two samples of different classes
+        where both runs are at least three samples long.
+        """
+        w = self.left + self.right
+        cls = np.where(w <= 0.0, -1, np.clip(np.floor(np.log2(np.maximum(w, 1e-300) / unit)), 0, 8))
+        runs: list[tuple[int, int, float]] = []
+        start = 0
+        for k in range(1, len(cls) + 1):
+            if k == len(cls) or cls[k] != cls[start]:
+                runs.append((start, k - 1, float(cls[start])))
+                start = k
+        out = []
+        for (a0, a1, _), (b0, b1, _) in itertools.pairwise(runs):
+            if a1 - a0 >= 2 and b1 - b0 >= 2:
+                out.append(float((self.station[a1] + self.station[b0]) / 2.0))
+        return out
+
+
+def _corridor_trace(
+    paths: Mapping[str, FloatArray],
+    path_lengths: Mapping[str, FloatArray],
+    waves: Mapping[str, int],
+    *,
+    obstacles: Sequence[ArrayLike],
+    bounds: Sequence[float] | None,
+    robot_radius: float,
+    clearance: float,
+    parked: Mapping[int, ArrayLike] | None,
+    waits: Mapping[str, Sequence[tuple[str, float, float]]] | None = None,
+    profile: bool = False,
+) -> dict[str, _Profile]:
+    """Trace the room along every path (see :func:`corridor_widths`).
+
+    With ``profile`` every ray is traced to its end (the widths of every sample hold);
+    without, a ray stops once it is wider than a finished ray of its side, which is
+    all the least width needs.  ``waits[r]`` lists ``(other, at, distance)``: ``r``
+    holds at arc length ``at`` until ``other`` is at ``distance``.  A sample of ``r``
+    past ``at`` then never meets ``other`` short of ``distance``, and a sample of
+    ``other`` short of ``distance`` never meets ``r`` past ``at``: such pairs of samples
+    do not narrow each other (the two robots are never there at once).
+    """
     scale = _extent(obstacles, bounds, paths)
     radius = robot_radius
     gap = 2.0 * radius + clearance
@@ -460,6 +539,14 @@ def _corridor_widths(
     delta = scale / _CORRIDOR_SAMPLES
     ring = _ring_samples(obstacles, delta)
     obstacle_tree = cKDTree(ring) if len(ring) else None
+    # Arc length of every sample (its chords, scaled to the exact length).
+    station = np.zeros(len(pts))
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    for k, (a, c) in enumerate(zip(starts.tolist(), counts.tolist(), strict=True)):
+        seg = np.hypot(*np.diff(pts[a : a + c], axis=0).T)
+        run = np.concatenate([[0.0], np.cumsum(seg)])
+        total = float(lengths[k].sum())
+        station[a : a + c] = run * (total / run[-1]) if run[-1] > 0 else run
     # One tree of path samples per wave with two or more paths; labelled by robot.
     wave_trees = {}
     for w in np.unique(wave_of):
@@ -467,13 +554,47 @@ def _corridor_widths(
         if len(members) > 1:
             sel = np.isin(owner, members)
             slack = float(spacing[members].max()) / 2.0
-            wave_trees[int(w)] = (cKDTree(pts[sel]), owner[sel], slack)
+            wave_trees[int(w)] = (cKDTree(pts[sel]), owner[sel], slack, np.flatnonzero(sel))
     ray_wave = wave_of[ray_owner]
     parked_trees = {
         int(w): cKDTree(np.asarray(xy, dtype=float).reshape(-1, 2))
         for w, xy in (parked or {}).items()
         if len(np.asarray(xy).reshape(-1, 2))
     }
+    # Per sample and robot, the arc lengths of that robot's path it may meet: at least
+    # ``low``, at most ``high`` (rows: samples; columns: robots).  Only for fleets of
+    # at most _WAIT_ROBOTS robots (the tables grow with samples times robots); larger
+    # ones keep every other path, which only narrows the corridors.
+    low = high = None
+    # Where each sample's widths hold (half-way to the next, and a little more).
+    eps = 1e-6 * max(float(ln.sum()) for ln in lengths)
+    cover_lo = station - spacing[owner] / 2.0 - eps
+    cover_hi = station + spacing[owner] / 2.0 + eps
+    if waits and len(ids) <= _WAIT_ROBOTS:
+        index = {r: k for k, r in enumerate(ids)}
+        low = np.full((len(pts), len(ids)), -np.inf, dtype=np.float32)
+        high = np.full((len(pts), len(ids)), np.inf, dtype=np.float32)
+        for r, ws in waits.items():
+            if r not in index:
+                continue
+            ra, rc = int(starts[index[r]]), int(counts[index[r]])
+            for who, hold, dist in ws:
+                if who not in index:
+                    continue
+                oa, oc = int(starts[index[who]]), int(counts[index[who]])
+                k_r, k_o = index[r], index[who]
+                # r past its hold (all of the sample's stretch): the other is at
+                # ``dist`` or beyond.
+                past = ra + np.flatnonzero(cover_lo[ra : ra + rc] > hold)
+                low[past, k_o] = np.maximum(low[past, k_o], np.float32(dist))
+                # The other short of ``dist``: r is at its hold or before.
+                short = oa + np.flatnonzero(cover_hi[oa : oa + oc] < dist)
+                high[short, k_r] = np.minimum(high[short, k_r], np.float32(hold))
+        # float32 rounding must only ever keep a pair: widen by a few ulps of the path.
+        ulp = np.float32(8.0 * np.spacing(np.float32(max(float(ln.sum()) for ln in lengths))))
+        low -= ulp
+        high += ulp
+    ray_sample = np.concatenate([np.arange(len(pts)), np.arange(len(pts))])
     u = np.zeros(len(origin))
     best = np.full(2 * len(ids), np.inf)
     active = np.ones(len(origin), dtype=bool)
@@ -493,7 +614,7 @@ def _corridor_widths(
                 free[mine] = np.minimum(free[mine], d_parked)
         # Only rays the obstacles let move need the (dearer) look at the other paths.
         moving = free > _TRACE_STOP * h[idx]
-        for w, (tree, label, slack) in wave_trees.items():
+        for w, (tree, label, slack, which) in wave_trees.items():
             mine = np.flatnonzero((ray_wave[idx] == w) & moving)
             if not len(mine):
                 continue
@@ -502,6 +623,11 @@ def _corridor_widths(
             d, j = d.reshape(len(mine), k), j.reshape(len(mine), k)
             foreign = label[np.minimum(j, tree.n - 1)] != ray_owner[idx[mine], None]
             foreign &= j < tree.n
+            if low is not None and high is not None:
+                rows = ray_sample[idx[mine], None]
+                jj = which[np.minimum(j, tree.n - 1)]
+                cols = owner[jj]
+                foreign &= (cover_hi[jj] >= low[rows, cols]) & (cover_lo[jj] <= high[rows, cols])
             # The nearest sample of another path; if none is among the k nearest, the
             # k-th distance is still a lower bound on it.
             other = np.where(
@@ -514,10 +640,18 @@ def _corridor_widths(
         done = idx[step <= _TRACE_STOP * h[idx]]
         np.minimum.at(best, group[done], u[done])
         active[done] = False
-        active &= u < best[group]
-    width = np.full(2 * len(ids), np.inf)
-    np.minimum.at(width, group, u)
-    return {r: (float(width[2 * i]), float(width[2 * i + 1])) for i, r in enumerate(ids)}
+        if not profile:
+            active &= u < best[group]
+    n = len(pts)
+    return {
+        r: _Profile(
+            station[starts[i] : starts[i] + counts[i]],
+            u[starts[i] : starts[i] + counts[i]],
+            u[n + starts[i] : n + starts[i] + counts[i]],
+            float(spacing[i]),
+        )
+        for i, r in enumerate(ids)
+    }
 
 
 def _parked(request: dict[str, Any], waves: Mapping[str, int]) -> dict[int, Coords]:
@@ -718,19 +852,29 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
         waves[rid] = 1 if props.get("wave") is None else int(props["wave"])
         waits[rid] = list(props.get("waits") or [])
     # Ordered by waits, robots of any wave may drive at once: every path narrows every
-    # other's corridor (a plan from before waits keeps its waves apart).
+    # other's corridor (a plan from before waits keeps its waves apart), except where
+    # the waits keep the two from being there at once: a robot past its hold point
+    # never meets the other short of the distance waited for.
     timed = any("waits" in f["properties"] for f in response["features"])
     together = dict.fromkeys(waves, 1) if timed else waves
+    radius = float(request.get("robot_radius") or 0.0)
+    clearance = float(request.get("clearance") or 0.0)
+    held = {
+        rid: [(str(w["robot_id"]), float(w["at"]), float(w["distance"])) for w in ws]
+        for rid, ws in waits.items()
+    }
     # Committed robots drive at the same time: their paths narrow the corridors too.
-    corridors = _corridor_widths(
+    profiles = _corridor_trace(
         {**ctrls, **others},
         {**spans, **{rid: _lengths(c) for rid, c in others.items()}},
         {**together, **dict.fromkeys(others, 1)},
         obstacles=floor.get("obstacles") or [],
         bounds=floor.get("bounds"),
-        robot_radius=float(request.get("robot_radius") or 0.0),
-        clearance=float(request.get("clearance") or 0.0),
+        robot_radius=radius,
+        clearance=clearance,
         parked=_parked(request, together),
+        waits=held if timed else None,
+        profile=True,
     )
     # Where each path is cut into nodes: its own holds, and the distances that other
     # robots wait for on it (a master control sees nodes passed, not arc lengths).
@@ -742,6 +886,14 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
             other = str(w["robot_id"])
             if other in cuts and 0.0 < float(w["distance"]) < lengths[other]:
                 cuts[other].add(float(w["distance"]))
+    # And where the room beside the path changes markedly, so that each edge gets the
+    # corridor of its own stretch (one edge's least room is no longer the whole path's).
+    unit = max(2.0 * radius + clearance, _extent(floor.get("obstacles") or [], floor.get(
+        "bounds"), ctrls) / _CORRIDOR_SAMPLES) / 4.0  # fmt: skip
+    for rid in planned:
+        for a in profiles[rid].changes(unit):
+            if 0.0 < a < lengths[rid] and all(abs(a - c) > 1e-9 * lengths[rid] for c in cuts[rid]):
+                cuts[rid].add(a)
     nodes_at: dict[str, list[tuple[float, str]]] = {}
     for rid in planned:
         at = sorted(cuts[rid])
@@ -787,7 +939,7 @@ def to_vda5050(request: dict[str, Any], response: dict[str, Any]) -> dict[str, A
             }
             if motion is not None:
                 edge["maxSpeed"] = motion.max_speed
-            left, right = corridors[rid]
+            left, right = profiles[rid].within(marks[k][0], marks[k + 1][0])
             if y_up:
                 left, right = right, left  # the mirror turns left into right
             # VDA 5050 6.6.5: no corridor at all, rather than one of zero width.

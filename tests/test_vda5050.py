@@ -74,6 +74,52 @@ def assert_nurbs_matches(trajectory, segments, upm, scale):
         assert np.max(np.hypot(*(got - bezier).T)) <= 1e-9 * scale
 
 
+def _exact_line(segments, per_piece=4000):
+    pts = []
+    for seg in segments:
+        p = np.array(seg["points"], dtype=float)
+        if len(p) == 2:
+            p = np.array([p[0], (p[0] + p[1]) / 2, p[1]])
+        t = np.linspace(0.0, 1.0, per_piece)[:, None]
+        pts.append((1 - t) ** 2 * p[0] + 2 * t * (1 - t) * p[1] + t * t * p[2])
+    return shapely.LineString(np.concatenate(pts))
+
+
+def assert_edges_trace_the_path(order, segments, upm, scale, back=None):
+    """Every edge's NURBS lies on the exact path, the edges join exactly and in order.
+
+    An order is cut into edges at holds, at the distances others wait for and where the
+    room beside the path changes; a single edge is checked piece by piece
+    (:func:`assert_nurbs_matches`), several by their points' distance to the path.
+    """
+    edges = order["edges"]
+    if len(edges) == 1 and back is None:
+        assert_nurbs_matches(edges[0]["trajectory"], segments, upm, scale)
+    back = back or (lambda xy: xy * upm)
+    line = _exact_line(segments)
+    start = np.array(segments[0]["points"][0], dtype=float)
+    end = np.array(segments[-1]["points"][-1], dtype=float)
+    prev = None
+    for k, edge in enumerate(edges):
+        assert edge["sequenceId"] == 2 * k + 1
+        if k:
+            assert edge["startNodeId"] == edges[k - 1]["endNodeId"]
+        cps = np.array([[c["x"], c["y"]] for c in edge["trajectory"]["controlPoints"]])
+        if prev is not None:
+            assert cps[0].tolist() == prev.tolist()  # the pieces join exactly
+        prev = cps[-1]
+        _, spline = evaluate_nurbs(edge["trajectory"])
+        u = np.linspace(0.0, 1.0, 300)
+        u[-1] = np.nextafter(1.0, 0.0)
+        got = back(spline(u))
+        assert shapely.distance(shapely.points(got), line).max() <= 1e-6 * scale
+    first = back(np.array([[c["x"], c["y"]] for c in edges[0]["trajectory"]["controlPoints"]]))
+    assert np.hypot(*(first[0] - start)) <= 1e-9 * scale
+    assert np.hypot(*(back(prev[None, :])[0] - end)) <= 1e-9 * scale
+    total = sum(e["length"] for e in edges) * upm
+    assert total == pytest.approx(line.length, rel=1e-6)
+
+
 def test_every_order_validates_against_the_vda5050_schema(demo_orders):
     _, _, out = demo_orders
     assert out["orders"]
@@ -87,22 +133,27 @@ def test_the_nurbs_is_the_exact_path(demo_orders):
     by_id = {f["id"]: f for f in body["features"]}
     scale = 100.0  # the demo map's extent
     for entry in out["orders"]:
-        edge = entry["order"]["edges"][0]
         segs = by_id[entry["robot_id"]]["properties"]["segments"]
-        assert_nurbs_matches(edge["trajectory"], segs, 2.0, scale)
+        assert_edges_trace_the_path(entry["order"], segs, 2.0, scale)
 
 
 def test_the_knot_vector_has_the_size_the_schema_says(demo_orders):
     _, body, out = demo_orders
     by_id = {f["id"]: f for f in body["features"]}
     for entry in out["orders"]:
-        traj = entry["order"]["edges"][0]["trajectory"]
+        edges = entry["order"]["edges"]
         n = len(by_id[entry["robot_id"]]["properties"]["segments"])
-        assert len(traj["controlPoints"]) == 2 * n + 1
-        assert len(traj["knotVector"]) == len(traj["controlPoints"]) + traj["degree"] + 1
-        knots = traj["knotVector"]
-        assert knots[:3] == [0.0, 0.0, 0.0] and knots[-3:] == [1.0, 1.0, 1.0]
-        assert all(a <= b for a, b in itertools.pairwise(knots))
+        # Cut into edges, a piece cut in two counts in both.
+        assert n <= sum(len(np.unique(e["trajectory"]["knotVector"])) - 1 for e in edges)
+        for edge in edges:
+            traj = edge["trajectory"]
+            spans = len(np.unique(traj["knotVector"])) - 1
+            assert len(traj["controlPoints"]) == 2 * spans + 1
+            assert len(traj["knotVector"]) == len(traj["controlPoints"]) + traj["degree"] + 1
+            knots = traj["knotVector"]
+            assert knots[:3] == [0.0, 0.0, 0.0] and knots[-3:] == [1.0, 1.0, 1.0]
+            assert all(a <= b for a, b in itertools.pairwise(knots))
+            assert knots[3:-3:2] == knots[4:-3:2]  # each boundary knot is doubled
 
 
 def test_edge_length_and_nodes_are_in_metres(demo_orders):
@@ -111,10 +162,11 @@ def test_edge_length_and_nodes_are_in_metres(demo_orders):
     for entry in out["orders"]:
         feat = by_id[entry["robot_id"]]
         order = entry["order"]
-        edge = order["edges"][0]
-        assert edge["length"] == pytest.approx(feat["properties"]["length"] / 2.0, rel=1e-12)
-        assert edge["maxSpeed"] == 1.5
-        src, dst = order["nodes"]
+        edges = order["edges"]
+        total = sum(e["length"] for e in edges)
+        assert total == pytest.approx(feat["properties"]["length"] / 2.0, rel=1e-12)
+        assert all(e["maxSpeed"] == 1.5 for e in edges)
+        src, dst = order["nodes"][0], order["nodes"][-1]
         segs = feat["properties"]["segments"]
         first, last = np.array(segs[0]["points"]), np.array(segs[-1]["points"])
         assert [src["nodePosition"]["x"], src["nodePosition"]["y"]] == pytest.approx(
@@ -127,8 +179,10 @@ def test_edge_length_and_nodes_are_in_metres(demo_orders):
         head1 = math.atan2(*(last[-1] - last[-2])[::-1])
         assert src["nodePosition"]["theta"] == pytest.approx(head0)
         assert dst["nodePosition"]["theta"] == pytest.approx(head1)
-        assert edge["startNodeId"] == src["nodeId"] and edge["endNodeId"] == dst["nodeId"]
-        assert [src["sequenceId"], edge["sequenceId"], dst["sequenceId"]] == [0, 1, 2]
+        assert edges[0]["startNodeId"] == src["nodeId"]
+        assert edges[-1]["endNodeId"] == dst["nodeId"]
+        seq = [n["sequenceId"] for n in order["nodes"]] + [e["sequenceId"] for e in edges]
+        assert sorted(seq) == list(range(2 * len(edges) + 1))
 
 
 def walled_in():
@@ -297,23 +351,29 @@ def test_random_plans_give_valid_exact_orders_and_safe_corridors(body):
     for entry in orders["orders"]:
         VALIDATOR.validate(entry["order"])
         feat = by_id[entry["robot_id"]]
-        edge = entry["order"]["edges"][0]
-        assert_nurbs_matches(edge["trajectory"], feat["properties"]["segments"], 10.0, 100.0)
-        assert edge["length"] * 10.0 == pytest.approx(feat["properties"]["length"], rel=1e-12)
-        if "corridor" not in edge:
-            continue
-        # The corridor's edges (offsets of the path by its widths) keep the radius from
-        # every obstacle (checked with GEOS, to within the verifier's tolerance).
-        path = shapely.LineString(feat["geometry"]["coordinates"])
-        for side, width in (
-            (1, edge["corridor"]["leftWidth"]),
-            (-1, edge["corridor"]["rightWidth"]),
-        ):
-            if width <= 0:
+        order = entry["order"]
+        assert_edges_trace_the_path(order, feat["properties"]["segments"], 10.0, 100.0)
+        total = sum(e["length"] for e in order["edges"]) * 10.0
+        assert total == pytest.approx(feat["properties"]["length"], rel=1e-12)
+        for edge in order["edges"]:
+            if "corridor" not in edge:
                 continue
-            band = shapely.buffer(path, side * width * 10.0, single_sided=True)
-            if not obstacles.is_empty:
-                assert shapely.distance(band, obstacles) >= r - 1e-6 * 100.0
+            # The corridor's edges (offsets of the edge's own stretch by its widths) keep
+            # the radius from every obstacle (checked with GEOS, to within the
+            # verifier's tolerance).
+            _, spline = evaluate_nurbs(edge["trajectory"])
+            u = np.linspace(0.0, 1.0, 400)
+            u[-1] = np.nextafter(1.0, 0.0)
+            stretch = shapely.LineString(spline(u) * 10.0)
+            for side, width in (
+                (1, edge["corridor"]["leftWidth"]),
+                (-1, edge["corridor"]["rightWidth"]),
+            ):
+                if width <= 0:
+                    continue
+                band = shapely.buffer(stretch, side * width * 10.0, single_sided=True)
+                if not obstacles.is_empty:
+                    assert shapely.distance(band, obstacles) >= r - 1e-6 * 100.0
 
 
 def test_an_unverified_plan_gives_no_orders():
@@ -413,13 +473,18 @@ def test_the_fleet_example_of_the_readme():
 def test_piece_boundaries_sit_at_their_fraction_of_the_length(demo_orders):
     _, body, out = demo_orders
     by_id = {f["id"]: f for f in body["features"]}
+    checked = 0
     for entry in out["orders"]:
+        if len(entry["order"]["edges"]) != 1:
+            continue  # cut into edges: each edge's knots are its own pieces' fractions
         pieces = pieces_from_segments(by_id[entry["robot_id"]]["properties"]["segments"])
         lengths = np.array([p.length() for p in pieces])
         want = np.cumsum(lengths)[:-1] / lengths.sum()
         knots = entry["order"]["edges"][0]["trajectory"]["knotVector"]
         np.testing.assert_allclose(knots[3:-3:2], want, rtol=1e-12, atol=1e-15)
         assert knots[3:-3:2] == knots[4:-3:2]  # each boundary knot is doubled
+        checked += 1
+    assert checked
 
 
 def test_a_hold_is_a_node_the_order_is_released_up_to_and_a_release_says_when():
@@ -466,3 +531,57 @@ def test_a_hold_is_a_node_the_order_is_released_up_to_and_a_release_says_when():
     assert release["after"]["node_id"] in their_ids[1:]
     # the robot waited for is fully released and has no releases of its own
     assert all(n["released"] for n in theirs["order"]["nodes"]) and theirs["releases"] == []
+
+
+def test_a_crossing_held_by_a_wait_does_not_narrow_the_corridors():
+    # Under timed b holds short of the crossing until a is past it: b past its hold
+    # never meets a short of the distance waited for, and a there never meets b past
+    # its hold, so those stretches do not narrow each other's corridors.  Heeding
+    # every stretch of the other path instead leaves no corridor at the crossing (a
+    # ray along the other path hits it at once); what is left narrows the corridor
+    # towards where b waits, half the gap to it.
+    req = {
+        "map": {"obstacles": [], "bounds": [-15, -15, 35, 15]},
+        "robots": [
+            {"id": "a", "source": [0, 0], "destination": [20, 0]},
+            {"id": "b", "source": [10, -10], "destination": [10, 10]},
+        ],
+        "robot_radius": 0.5,
+        "strategy": "timed",
+        "motion": {"max_speed": 1.0, "max_accel": 0.5},
+    }
+    body = nipath.plan_json(req)
+    (hold,) = body["features"][1]["properties"]["waits"]
+    out = to_vda5050(req, body)
+    for entry in out["orders"]:
+        edges = entry["order"]["edges"]
+        assert edges and all("corridor" in e for e in edges), entry["robot_id"]
+        least = min(min(e["corridor"]["leftWidth"], e["corridor"]["rightWidth"]) for e in edges)
+        assert least >= 0.2, entry["robot_id"]
+    # a's corridor at the crossing keeps half the gap from b held at (10, -2.04): a
+    # robot of radius 0.5 drives there (gap 1), so at most (2.04 - 1) / 2 to the right.
+    crossing = next(
+        e for e in out["orders"][0]["order"]["edges"]
+        if e["startNodeId"] != "a:source" and e["endNodeId"] != "a:destination"
+        and e["length"] > 5.0
+    )  # fmt: skip
+    assert crossing["corridor"]["rightWidth"] <= (10.0 - hold["at"] - 1.0) / 2.0 + 1e-9
+
+
+def test_edges_are_cut_where_the_room_beside_the_path_changes():
+    # The warehouse example: one robot's path runs along racks (little room) and
+    # across open floor (much): its order is cut into edges of their own corridors.
+    req = json.loads(
+        (Path(__file__).parents[1] / "examples" / "warehouse-request.json").read_text()
+    )
+    req["motion"] = {"max_speed": 1.0, "max_accel": 0.5}
+    body = nipath.plan_json(req)
+    out = to_vda5050(req, body)
+    edges = [e for o in out["orders"] for e in o["order"]["edges"]]
+    assert len(edges) > len(out["orders"])  # cut beyond holds (this plan has none)
+    with_room = [e for e in edges if "corridor" in e]
+    assert len(with_room) >= len(edges) // 2
+    widths = {round(e["corridor"]["leftWidth"] + e["corridor"]["rightWidth"], 6) for e in with_room}
+    assert len(widths) > 1  # each edge its own stretch's room
+    for entry in out["orders"]:
+        VALIDATOR.validate(entry["order"])

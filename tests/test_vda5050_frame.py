@@ -10,6 +10,7 @@ from scipy.interpolate import BSpline
 import nipath
 from nipath import InputError
 from nipath.vda5050 import OrderOptions, map_frame, parse_vda5050
+from tests.test_vda5050 import assert_edges_trace_the_path
 
 RACKS = '<rect x="10" y="4" width="4" height="12"/><rect x="26" y="4" width="4" height="12"/>'
 
@@ -54,7 +55,16 @@ def test_the_nurbs_is_the_path_in_the_y_up_frame():
     checked = 0
     for feature in response["features"]:
         props = feature["properties"]
-        (edge,) = orders[props["robot_id"]]["order"]["edges"]
+        edges = orders[props["robot_id"]]["order"]["edges"]
+        assert_edges_trace_the_path(
+            orders[props["robot_id"]]["order"], props["segments"], upm, 40.0,
+            back=lambda xy: np.column_stack([xy[:, 0] * upm, oy - xy[:, 1] * upm]),
+        )  # fmt: skip
+        if len(edges) != 1:
+            # Cut into edges where the room changes: traced above, piece by piece.
+            checked += sum(len(np.unique(e["trajectory"]["knotVector"])) - 1 for e in edges)
+            continue
+        (edge,) = edges
         t = edge["trajectory"]
         knots = np.array(t["knotVector"])
         ctrl = np.array([[c["x"], c["y"]] for c in t["controlPoints"]])
