@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Callable
 from typing import Any, ClassVar
 
 import numpy as np
@@ -200,7 +201,13 @@ def plan_timed(
     chord = _CHORD_REL * tol.scale
     # How near two paths, or a path and a robot standing, count as meeting.
     reach = problem.options.separation + 4.0 * chord + tol.margin
-    room = _free_space(problem, static, reach)
+    # Free space, for passing lanes: built the first time a lane is tried.
+    made: list[Any] = []
+
+    def room() -> Any:
+        if not made:
+            made.append(_free_space(problem, static, reach))
+        return made[0]
 
     def plan_with(i: int, points: list[tuple[float, float]]) -> RobotPlan:
         state = shared
@@ -433,7 +440,7 @@ def plan_timed(
             timer.start("lanes")
             # Beside the other's path where there is room for two; the robot's own ends
             # stay open to it.
-            pts = _wide_points(lines_now[y], lengths_now[y], s0, s1, reach, room)
+            pts = _wide_points(lines_now[y], lengths_now[y], s0, s1, reach, room())
             ends = np.array([src[x], dst[x]])
             pts = [p for p in pts if np.hypot(*(ends - p).T).min() > 2.0 * reach]
             if not pts:
@@ -533,7 +540,7 @@ def _lanes_for(
     reach: float,
     src: list[Any],
     dst: list[Any],
-    room: Any,
+    room: Callable[[], Any],
 ) -> list[list[tuple[float, float]]]:
     """Return, per head-on meeting of ``i < j``, the points of ``y``'s stretch ``x`` avoids.
 
@@ -546,7 +553,7 @@ def _lanes_for(
     for a, b, s0, s1 in found:
         if (a, b) != (x, y):
             continue
-        pts = _wide_points(lines[y], lengths[y], s0, s1, reach, room)
+        pts = _wide_points(lines[y], lengths[y], s0, s1, reach, room())
         pts = [p for p in pts if np.hypot(*(ends - p).T).min() > 2.0 * reach]
         if pts:
             out.append(pts)
@@ -625,21 +632,6 @@ def _wide_points(
                 keep = (st >= a) & (st <= b)
                 out += [(float(x), float(y)) for x, y in pts[keep]]
             start = None
-    return out
-
-
-def _stretch_points(
-    line: Any, length: float, s0: float, s1: float, step: float
-) -> list[tuple[float, float]]:
-    """Return points along a drawn path from arc length ``s0`` to ``s1``, ``step`` apart."""
-    if s1 < s0:
-        return []
-    f = line.length / length if length > 0 else 1.0
-    k = max(1, math.ceil((s1 - s0) / step))
-    out = []
-    for s in np.linspace(s0, s1, k + 1):
-        p = line.interpolate(float(s) * f)
-        out.append((float(p.x), float(p.y)))
     return out
 
 
