@@ -415,35 +415,9 @@ def corridor_widths(
     extent.
     """
     ctrls = {r: _controls(pieces) for r, pieces in paths.items()}
-    return _corridor_widths(
-        ctrls,
-        {r: _lengths(c) for r, c in ctrls.items()},
-        waves,
-        obstacles=obstacles,
-        bounds=bounds,
-        robot_radius=robot_radius,
-        clearance=clearance,
-        parked=parked,
-    )
-
-
-def _corridor_widths(
-    paths: Mapping[str, FloatArray],
-    path_lengths: Mapping[str, FloatArray],
-    waves: Mapping[str, int],
-    *,
-    obstacles: Sequence[ArrayLike],
-    bounds: Sequence[float] | None,
-    robot_radius: float,
-    clearance: float,
-    parked: Mapping[int, ArrayLike] | None,
-) -> dict[str, tuple[float, float]]:
-    """:func:`corridor_widths` of paths given as quadratic control points and lengths."""
-    if not paths:
-        return {}
     out = _corridor_trace(
-        paths, path_lengths, waves, obstacles=obstacles, bounds=bounds,
-        robot_radius=robot_radius, clearance=clearance, parked=parked,
+        ctrls, {r: _lengths(c) for r, c in ctrls.items()}, waves, obstacles=obstacles,
+        bounds=bounds, robot_radius=robot_radius, clearance=clearance, parked=parked,
     )  # fmt: skip
     return {r: (float(p.left.min()), float(p.right.min())) for r, p in out.items()}
 
@@ -516,6 +490,8 @@ def _corridor_trace(
     ``other`` short of ``distance`` never meets ``r`` past ``at``: such pairs of samples
     do not narrow each other (the two robots are never there at once).
     """
+    if not paths:
+        return {}
     scale = _extent(obstacles, bounds, paths)
     radius = robot_radius
     gap = 2.0 * radius + clearance

@@ -585,3 +585,24 @@ def test_edges_are_cut_where_the_room_beside_the_path_changes():
     assert len(widths) > 1  # each edge its own stretch's room
     for entry in out["orders"]:
         VALIDATOR.validate(entry["order"])
+
+
+def test_a_plan_with_no_robot_planned_gives_no_orders_and_says_why():
+    # The only robot's destination is walled in: it is discarded, and the orders are
+    # an empty list with the reason (no corridor to trace at all).
+    walls = [
+        [[4, 4], [6, 4], [6, 4.5], [4, 4.5]],
+        [[4, 5.5], [6, 5.5], [6, 6], [4, 6]],
+        [[4, 4], [4.5, 4], [4.5, 6], [4, 6]],
+        [[5.5, 4], [6, 4], [6, 6], [5.5, 6]],
+    ]
+    req = {
+        "map": {"obstacles": walls, "bounds": [0, 0, 10, 10]},
+        "robots": [{"id": "a", "source": [1, 1], "destination": [5, 5]}],
+        "robot_radius": 0.1,
+    }
+    body = nipath.plan_json(req)
+    assert body["summary"]["planned"] == 0
+    out = to_vda5050(req, body)
+    assert out["orders"] == []
+    assert [d["robot_id"] for d in out["discarded"]] == ["a"]
